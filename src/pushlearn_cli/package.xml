@@ -1,0 +1,14 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>pushlearn_cli</name>
+  <version>0.1.0</version>
+  <description>The ros2 command subset pushlearn needs on installs without ros2cli.</description>
+  <maintainer email="dev@pushlearn.invalid">pushlearn developers</maintainer>
+  <license>Apache-2.0</license>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>pushlearn_bag</exec_depend>
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

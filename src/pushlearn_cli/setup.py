@@ -1,0 +1,22 @@
+from setuptools import find_packages, setup
+
+PACKAGE = "pushlearn_cli"
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
+        ("share/" + PACKAGE, ["package.xml"]),
+    ],
+    package_data={PACKAGE: ["**/*.yaml"]},
+    install_requires=["setuptools"],
+    zip_safe=False,
+    description="The ros2 command subset pushlearn needs on installs without ros2cli.",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+        ],
+    },
+)
