@@ -13,7 +13,7 @@ setup(
     package_data={PACKAGE: ["**/*.yaml"]},
     install_requires=["setuptools"],
     zip_safe=False,
-    description="Memory-based online learners (AITM, AIM, gating and interaction-state models), their ROS 2 nodes, experiment runners and offline evaluation.",
+    description="Memory-based online push learners, their nodes, runners and evaluation.",
     license="Apache-2.0",
     entry_points={
         "console_scripts": [

@@ -1,0 +1,99 @@
+"""Plain world-state values the learning core works on (thesis §4.1, Table A.1).
+
+The models are planar: an object is described by its position (x, y) on the table, its
+yaw and the corresponding velocities. These dataclasses are what the ROS adapters build
+from ``pushlearn_msgs/WorldState`` and what the offline evaluation builds from bags.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+SHAPE_SPHERE = 0
+SHAPE_BOX = 1
+
+# Action commands (thesis §4.1.2), the same values as pushlearn_msgs/ActuatorCommand.
+CMD_NOTHING = 0
+CMD_MOVE = 1
+
+# Name of the actuator in every scenario shipped with pushlearn_sim.
+ACTUATOR_NAME = "actuator"
+
+
+def wrap_angle(angle: float) -> float:
+    """Wrap an angle to (-pi, pi] so that orientation differences never exceed half a turn."""
+    wrapped = math.remainder(angle, 2.0 * math.pi)
+    return math.pi if wrapped == -math.pi else wrapped
+
+
+@dataclass(frozen=True)
+class ObjectState:
+    """One object: identity, shape and planar pose/velocity in the world frame (SI units).
+
+    ``scale`` follows ModelState: sphere -> (radius, radius, radius); box -> full extents.
+    """
+
+    name: str
+    id: int
+    shape: int
+    scale: tuple[float, float, float]
+    x: float
+    y: float
+    yaw: float = 0.0
+    vx: float = 0.0
+    vy: float = 0.0
+    wz: float = 0.0
+    is_static: bool = False
+
+    def moved(self, x: float, y: float, yaw: float) -> ObjectState:
+        """The same object at another pose (velocities kept)."""
+        return replace(self, x=x, y=y, yaw=yaw)
+
+
+@dataclass(frozen=True)
+class Action:
+    """An action primitive: command and planar velocity in m/s (thesis §4.1.2)."""
+
+    vx: float = 0.0
+    vy: float = 0.0
+    cmd: int = CMD_MOVE
+
+    @property
+    def vector(self) -> tuple[float, float]:
+        return (self.vx, self.vy)
+
+
+@dataclass(frozen=True)
+class WorldState:
+    """All objects at one control frame; ``run`` changes with every reset of the world."""
+
+    frame: int
+    objects: tuple[ObjectState, ...]
+    run: int = 0
+    time: float = 0.0
+    _by_name: dict = field(default=None, init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "_by_name", {o.name: o for o in self.objects})
+
+    def get(self, name: str) -> ObjectState:
+        try:
+            return self._by_name[name]
+        except KeyError as err:
+            known = ", ".join(sorted(self._by_name)) or "none"
+            raise KeyError(
+                f"no object named '{name}' in the world state (known: {known})"
+            ) from err
+
+    def __contains__(self, name: str) -> bool:
+        return name in self._by_name
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(o.name for o in self.objects)
+
+    def with_objects(self, objects, frame: int | None = None) -> WorldState:
+        """A copy holding other object states (and optionally another frame number)."""
+        return WorldState(frame=self.frame if frame is None else frame, objects=tuple(objects),
+                          run=self.run, time=self.time)
