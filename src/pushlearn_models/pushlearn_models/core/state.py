@@ -97,3 +97,25 @@ class WorldState:
         """A copy holding other object states (and optionally another frame number)."""
         return WorldState(frame=self.frame if frame is None else frame, objects=tuple(objects),
                           run=self.run, time=self.time)
+
+
+@dataclass(frozen=True)
+class Target:
+    """A move-to-target goal: the named object's desired planar pose (thesis §5.3)."""
+
+    object: str
+    x: float
+    y: float
+    yaw: float
+
+    def errors(self, world: WorldState) -> tuple[float, float]:
+        """(position error in m, |wrapped yaw error| in rad) of the object in ``world``."""
+        obj = world.get(self.object)
+        return (math.hypot(self.x - obj.x, self.y - obj.y), abs(wrap_angle(self.yaw - obj.yaw)))
+
+
+def is_continuation(previous: WorldState, current: WorldState) -> bool:
+    """True when ``current`` directly follows ``previous`` in the same run, i.e. the pair is
+    an interaction the models may learn from. A reset (new run id) or a restarted, skipped or
+    repeated frame counter starts a new episode instead."""
+    return current.run == previous.run and current.frame == previous.frame + 1
