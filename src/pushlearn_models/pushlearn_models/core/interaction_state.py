@@ -1,0 +1,207 @@
+"""Pairwise interaction states, episodes and changed-feature sets (thesis §3.2, §4.2.1, §4.2.2).
+
+An interaction state describes one object pair in the coordinate frame of its *reference*
+object (Table 4.2)::
+
+    [id_ref, id_other, ref_x, ref_y, ref_yaw, other_x, other_y, other_yaw]
+
+A freshly computed state has ``ref_x = ref_y = ref_yaw = 0``; the fields exist because the
+forward models predict how they change. Besides the features, a state keeps the transform
+``T`` of its reference frame (eq. 4.1), its inverse and the reference's global yaw, which is
+everything needed to turn a predicted state back into object states (eq. 4.3).
+
+Every orientation feature and difference is wrapped to (-pi, pi] (the thesis's features are
+not, §6.2).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .state import ObjectState, WorldState, wrap_angle
+
+FEATURE_NAMES = (
+    "id_ref", "id_other", "ref_x", "ref_y", "ref_yaw", "other_x", "other_y", "other_yaw",
+)
+N_FEATURES = len(FEATURE_NAMES)
+REF_POSITION = slice(2, 4)
+REF_YAW = 4
+OTHER_POSITION = slice(5, 7)
+OTHER_YAW = 7
+ORIENTATION_FEATURES = (REF_YAW, OTHER_YAW)
+# The features that describe the reference object's own pose: a move-to-target goal only
+# constrains these (§4.2.3).
+REFERENCE_POSE_FEATURES = (2, 3, 4)
+
+
+def frame_transform(x: float, y: float, yaw: float) -> np.ndarray:
+    """Homogeneous transform T from a frame at (x, y, yaw) to the world frame (eq. 4.1)."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, x], [s, c, y], [0.0, 0.0, 1.0]])
+
+
+def invert_transform(transform: np.ndarray) -> np.ndarray:
+    """T^-1 of a rigid planar transform, in closed form (R^T, -R^T p)."""
+    rotation_t = transform[:2, :2].T
+    inverse = np.eye(3)
+    inverse[:2, :2] = rotation_t
+    inverse[:2, 2] = -rotation_t @ transform[:2, 2]
+    return inverse
+
+
+def _apply(transform: np.ndarray, x: float, y: float) -> tuple[float, float]:
+    """Transform the point (x, y) with homogeneous coordinates (eqs. 4.2, 4.3)."""
+    px = transform[0, 0] * x + transform[0, 1] * y + transform[0, 2]
+    py = transform[1, 0] * x + transform[1, 1] * y + transform[1, 2]
+    return float(px), float(py)
+
+
+@dataclass(frozen=True, eq=False)
+class InteractionState:
+    """One object pair seen from the reference object (Table 4.2, §4.2.1).
+
+    ``features`` may hold a *predicted* state: then its poses are expressed in the frame of
+    the state it was predicted from, whose ``transform``/``yaw`` it keeps (§3.2.2).
+    """
+
+    reference: str
+    other: str
+    features: np.ndarray
+    transform: np.ndarray
+    inverse: np.ndarray
+    yaw: float
+
+    @property
+    def key(self) -> tuple[str, str]:
+        return (self.reference, self.other)
+
+    @classmethod
+    def from_objects(cls, reference: ObjectState, other: ObjectState) -> InteractionState:
+        """The interaction state of ``other`` relative to ``reference`` (eqs. 4.1, 4.2)."""
+        transform = frame_transform(reference.x, reference.y, reference.yaw)
+        inverse = invert_transform(transform)
+        features = np.zeros(N_FEATURES)
+        features[0] = reference.id
+        features[1] = other.id
+        features[OTHER_POSITION] = _apply(inverse, other.x, other.y)
+        features[OTHER_YAW] = wrap_angle(other.yaw - reference.yaw)
+        return cls(reference.name, other.name, features, transform, inverse,
+                   float(reference.yaw))
+
+    def with_features(self, features: np.ndarray) -> InteractionState:
+        """The same pair and frame holding other (e.g. predicted) features."""
+        return InteractionState(self.reference, self.other, np.asarray(features, dtype=float),
+                                self.transform, self.inverse, self.yaw)
+
+    def to_local(self, vx: float, vy: float) -> np.ndarray:
+        """A global vector (e.g. an action's velocity) in the reference frame; translation
+        does not apply to vectors (§4.2.3)."""
+        return self.inverse[:2, :2] @ np.array([vx, vy], dtype=float)
+
+    def to_global(self, local: Sequence[float]) -> np.ndarray:
+        """A vector of the reference frame in world coordinates."""
+        return self.transform[:2, :2] @ np.asarray(local, dtype=float)
+
+    def point_to_global(self, local: Sequence[float]) -> np.ndarray:
+        """A point of the reference frame in world coordinates (eq. 4.3)."""
+        return np.array(_apply(self.transform, float(local[0]), float(local[1])))
+
+    def reference_pose(self) -> tuple[float, float, float]:
+        """Global (x, y, yaw) of the reference object held in the features (eq. 4.3)."""
+        x, y = _apply(self.transform, *self.features[REF_POSITION])
+        return x, y, wrap_angle(self.features[REF_YAW] + self.yaw)
+
+    def other_pose(self) -> tuple[float, float, float]:
+        """Global (x, y, yaw) of the second object held in the features (eq. 4.3)."""
+        x, y = _apply(self.transform, *self.features[OTHER_POSITION])
+        return x, y, wrap_angle(self.features[OTHER_YAW] + self.yaw)
+
+
+def episode_difference(pre: InteractionState, post: InteractionState) -> np.ndarray:
+    """The difference vector d = Post* - Pre of an episode (eqs. 4.4, 4.5).
+
+    ``Post`` is first brought into the frame of ``Pre``: positions via T_pre^-1 T_post,
+    orientations by adding Post's and subtracting Pre's reference yaw (§4.2.2); orientation
+    differences are wrapped to (-pi, pi].
+    """
+    if pre.key != post.key:
+        raise ValueError(f"episode between different pairs: {pre.key} and {post.key}")
+    relative = pre.inverse @ post.transform
+    post_star = post.features.copy()
+    post_star[REF_POSITION] = _apply(relative, *post.features[REF_POSITION])
+    post_star[OTHER_POSITION] = _apply(relative, *post.features[OTHER_POSITION])
+    difference = post_star - pre.features
+    for index in ORIENTATION_FEATURES:
+        difference[index] = wrap_angle(
+            post.features[index] + post.yaw - pre.yaw - pre.features[index])
+    return difference
+
+
+def changed_features(difference: np.ndarray, noise: float) -> tuple[int, ...]:
+    """The set S of feature indices with |Pre(f) - Post*(f)| > eps_noise (eq. 3.2)."""
+    if not noise >= 0.0:
+        raise ValueError(f"the noise threshold must be >= 0, got {noise}")
+    return tuple(int(i) for i in np.flatnonzero(np.abs(difference) > noise))
+
+
+@dataclass(frozen=True, eq=False)
+class Episode:
+    """Pre state, performed action and resulting state of one pair (§4.2.2)."""
+
+    pre: InteractionState
+    action: tuple[float, float]
+    post: InteractionState
+    difference: np.ndarray
+
+    @classmethod
+    def observe(cls, pre: InteractionState, action: tuple[float, float],
+                post: InteractionState) -> Episode:
+        return cls(pre, action, post, episode_difference(pre, post))
+
+
+def interaction_states(world: WorldState, actuator: str) -> dict[tuple[str, str], InteractionState]:
+    """All interaction states of a world: every object but the actuator is a reference object,
+    paired with every other object, the actuator included (§4.2.1)."""
+    states = {}
+    for reference in world.objects:
+        if reference.name == actuator:
+            continue
+        for other in world.objects:
+            if other.name != reference.name:
+                state = InteractionState.from_objects(reference, other)
+                states[state.key] = state
+    return states
+
+
+def finalize(world: WorldState, predicted: dict[tuple[str, str], InteractionState],
+             frame: int | None = None) -> WorldState:
+    """Object states extracted from predicted interaction states (§4.2.1, eq. 4.3).
+
+    An object is taken from the states in which it is the reference; an object that is never
+    a reference (the actuator) from those in which it is the second object. Where several
+    states predict the same object, their positions are averaged and their yaws combined by
+    the circular mean (the thesis keeps whichever came last, which is order-dependent).
+    Objects without any interaction state keep their current state.
+    """
+    as_reference: dict[str, list[tuple[float, float, float]]] = {}
+    as_other: dict[str, list[tuple[float, float, float]]] = {}
+    for state in predicted.values():
+        as_reference.setdefault(state.reference, []).append(state.reference_pose())
+        as_other.setdefault(state.other, []).append(state.other_pose())
+    objects = []
+    for obj in world.objects:
+        poses = as_reference.get(obj.name) or as_other.get(obj.name)
+        objects.append(obj.moved(*_mean_pose(poses)) if poses else obj)
+    return world.with_objects(objects, frame=world.frame + 1 if frame is None else frame)
+
+
+def _mean_pose(poses: list[tuple[float, float, float]]) -> tuple[float, float, float]:
+    if len(poses) == 1:
+        return poses[0]
+    xs, ys, yaws = zip(*poses, strict=True)
+    yaw = math.atan2(sum(math.sin(a) for a in yaws), sum(math.cos(a) for a in yaws))
+    return sum(xs) / len(xs), sum(ys) / len(ys), wrap_angle(yaw)

@@ -1,0 +1,134 @@
+"""Interaction states, episodes and changed-feature sets against hand-computed values
+(thesis Table 4.2, eqs. 3.2, 4.1-4.5)."""
+
+import math
+
+import numpy as np
+import pytest
+from pushlearn_models.core.interaction_state import (
+    Episode,
+    InteractionState,
+    changed_features,
+    episode_difference,
+    finalize,
+    frame_transform,
+    interaction_states,
+    invert_transform,
+)
+from pushlearn_models.core.state import SHAPE_BOX, SHAPE_SPHERE, ObjectState, WorldState
+
+
+def block(x, y, yaw=0.0, name="blue", id_=15):
+    return ObjectState(name, id_, SHAPE_BOX, (0.5, 0.1, 0.1), x, y, yaw)
+
+
+def actuator(x, y):
+    return ObjectState("actuator", 8, SHAPE_SPHERE, (0.025, 0.025, 0.025), x, y)
+
+
+def test_transform_eq_4_1_and_its_inverse():
+    t = frame_transform(1.0, 2.0, math.pi / 2)
+    np.testing.assert_allclose(t, [[0, -1, 1], [1, 0, 2], [0, 0, 1]], atol=1e-12)
+    np.testing.assert_allclose(invert_transform(t) @ t, np.eye(3), atol=1e-12)
+    np.testing.assert_allclose(invert_transform(t), np.linalg.inv(t), atol=1e-12)
+
+
+def test_interaction_state_table_4_2():
+    # Block at (0, 0.5) turned by +90 deg; actuator at (0.1, 0.3): the offset (0.1, -0.2)
+    # rotated by -90 deg is (-0.2, -0.1) in the block's frame.
+    state = InteractionState.from_objects(block(0.0, 0.5, math.pi / 2), actuator(0.1, 0.3))
+    np.testing.assert_allclose(
+        state.features, [15, 8, 0, 0, 0, -0.2, -0.1, -math.pi / 2], atol=1e-12)
+    assert state.key == ("blue", "actuator")
+    assert state.yaw == pytest.approx(math.pi / 2)
+    # Actions are vectors: rotated, not translated.
+    np.testing.assert_allclose(state.to_local(0.0, 0.5), [0.5, 0.0], atol=1e-12)
+    np.testing.assert_allclose(state.to_global([0.5, 0.0]), [0.0, 0.5], atol=1e-12)
+
+
+def test_extraction_eq_4_3_recovers_both_objects():
+    state = InteractionState.from_objects(block(0.3, -0.2, 2.5), actuator(0.1, 0.3))
+    assert state.reference_pose() == pytest.approx((0.3, -0.2, 2.5))
+    assert state.other_pose() == pytest.approx((0.1, 0.3, 0.0), abs=1e-12)
+
+
+@pytest.mark.parametrize("yaw", [0.0, math.pi / 2, -2.0])
+def test_episode_difference_eqs_4_4_4_5(yaw):
+    # In the pre block's frame the block moves by (0.01, 0.02) and turns by 0.1 rad while the
+    # actuator moves by (0, 0.005); the same episode is built in a world turned by ``yaw``.
+    pre_block = block(0.2, 0.5, yaw)
+    pre_act_local = np.array([0.0, -0.1])
+    t = frame_transform(pre_block.x, pre_block.y, yaw)
+
+    def world_point(local):
+        return (t @ np.array([local[0], local[1], 1.0]))[:2]
+
+    post_block_xy = world_point([0.01, 0.02])
+    pre_act_xy = world_point(pre_act_local)
+    post_act_xy = world_point(pre_act_local + [0.0, 0.005])
+    pre = InteractionState.from_objects(pre_block, actuator(*pre_act_xy))
+    post = InteractionState.from_objects(block(*post_block_xy, yaw + 0.1),
+                                         actuator(*post_act_xy))
+    d = episode_difference(pre, post)
+    np.testing.assert_allclose(d, [0, 0, 0.01, 0.02, 0.1, 0.0, 0.005, 0.0], atol=1e-12)
+    assert changed_features(d, 0.001) == (2, 3, 4, 6)
+    assert changed_features(d, 0.015) == (3, 4)
+
+
+def test_orientation_difference_is_wrapped():
+    pre = InteractionState.from_objects(block(0, 0.5, 3.1), actuator(0, 0))
+    post = InteractionState.from_objects(block(0, 0.5, -3.1), actuator(0, 0))
+    d = episode_difference(pre, post)
+    assert d[4] == pytest.approx(2 * math.pi - 6.2)
+    # The actuator's yaw did not change, only the reference turned: d[7] stays 0.
+    assert d[7] == pytest.approx(0.0, abs=1e-12)
+
+
+def test_changed_features_rejects_bad_threshold():
+    with pytest.raises(ValueError, match="noise"):
+        changed_features(np.zeros(8), float("nan"))
+
+
+def test_episode_between_different_pairs_is_an_error():
+    a = InteractionState.from_objects(block(0, 0.5), actuator(0, 0))
+    b = InteractionState.from_objects(block(0, 0.5, name="red", id_=27), actuator(0, 0))
+    with pytest.raises(ValueError, match="different pairs"):
+        Episode.observe(a, (0.0, 0.5), b)
+
+
+def test_interaction_states_pair_every_object_with_every_other():
+    world = WorldState(0, (actuator(0, 0), block(0, 0.5), block(-0.6, 0.35, name="red", id_=27)))
+    assert sorted(interaction_states(world, "actuator")) == [
+        ("blue", "actuator"), ("blue", "red"), ("red", "actuator"), ("red", "blue")]
+
+
+def test_finalize_moves_objects_by_predicted_changes():
+    world = WorldState(4, (actuator(0.0, 0.3), block(0.0, 0.5, math.pi / 2)))
+    state = interaction_states(world, "actuator")[("blue", "actuator")]
+    predicted = state.features.copy()
+    # In the block's frame (x axis = world +y): block 0.01 forward and +0.1 rad; actuator
+    # 0.005 forward as well.
+    predicted[[2, 4, 5]] += [0.01, 0.1, 0.005]
+    result = finalize(world, {state.key: state.with_features(predicted)})
+    assert result.frame == 5
+    b, a = result.get("blue"), result.get("actuator")
+    assert (b.x, b.y, b.yaw) == pytest.approx((0.0, 0.51, math.pi / 2 + 0.1), abs=1e-12)
+    assert (a.x, a.y, a.yaw) == pytest.approx((0.0, 0.305, 0.0), abs=1e-12)
+
+
+def test_finalize_averages_several_predictions_of_one_object():
+    world = WorldState(0, (actuator(0.0, 0.0), block(0.0, 0.5), block(1.0, 0.5, name="red",
+                                                                       id_=27)))
+    states = interaction_states(world, "actuator")
+    predicted = {}
+    for key, state in states.items():
+        f = state.features.copy()
+        if key == ("blue", "actuator"):
+            f[2] += 0.02
+            f[4] += 0.2
+        predicted[key] = state.with_features(f)
+    result = finalize(world, predicted)
+    b = result.get("blue")
+    # (blue, actuator) says +0.02 / +0.2 rad, (blue, red) says unchanged.
+    assert (b.x, b.yaw) == pytest.approx((0.01, 0.1))
+    assert result.get("red").x == pytest.approx(1.0)
