@@ -1,0 +1,158 @@
+"""Relative interaction features of the gating model and the planar geometry behind them.
+
+Thesis §4.3.1, Table 4.4: the actuator (or any second object) is described in the coordinate
+frame of a reference object by the vector
+
+    [id_ref, id_other, distance, closing, rel_x, rel_y, rel_vx, rel_vy]
+
+* ``distance``: the closest corner–edge distance between the two outlines; a sphere is a
+  single corner (its centre) whose radius is subtracted.
+* ``closing`` (eq. 4.6): c = n · rv with n the unit vector from the closest point of the
+  reference object towards the closest point of the other object (for a sphere: its centre)
+  and rv = v_other − v_ref, the non-normalised relative velocity.
+* ``rel_x, rel_y`` (eq. 4.7): the other object's position in the reference frame.
+* ``rel_vx, rel_vy``: the other object's velocity (per-frame displacement, §4.3.1 "finite
+  difference of the current and last position") rotated into the reference frame.
+
+Plain ``math`` on floats instead of tiny numpy arrays: these functions run several times per
+control frame and dominate nothing only when they stay in the microsecond range.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .state import SHAPE_BOX, SHAPE_SPHERE, ObjectState, wrap_angle
+
+# Positions of the features in the relative feature vector (Table 4.4).
+ID_REF, ID_OTHER, DISTANCE, CLOSING, REL_X, REL_Y, REL_VX, REL_VY = range(8)
+N_FEATURES = 8
+FEATURE_NAMES = ("id_ref", "id_other", "distance", "closing", "rel_x", "rel_y", "rel_vx",
+                 "rel_vy")
+
+
+def to_local(ref_x: float, ref_y: float, ref_yaw: float, x: float, y: float):
+    """A global point in the frame of a reference pose: T⁻¹ · p (eq. 4.1, 4.2, 4.7)."""
+    c, s = math.cos(ref_yaw), math.sin(ref_yaw)
+    dx, dy = x - ref_x, y - ref_y
+    return (c * dx + s * dy, -s * dx + c * dy)
+
+
+def to_global(ref_x: float, ref_y: float, ref_yaw: float, x: float, y: float):
+    """A point given in the frame of a reference pose back in world coordinates: T · q (4.3)."""
+    c, s = math.cos(ref_yaw), math.sin(ref_yaw)
+    return (ref_x + c * x - s * y, ref_y + s * x + c * y)
+
+
+def vector_to_local(ref_yaw: float, vx: float, vy: float):
+    """A free vector (velocity, displacement) rotated into a frame of orientation ``ref_yaw``."""
+    c, s = math.cos(ref_yaw), math.sin(ref_yaw)
+    return (c * vx + s * vy, -s * vx + c * vy)
+
+
+def vector_to_global(ref_yaw: float, vx: float, vy: float):
+    """A free vector given in a frame of orientation ``ref_yaw`` in world coordinates."""
+    c, s = math.cos(ref_yaw), math.sin(ref_yaw)
+    return (c * vx - s * vy, s * vx + c * vy)
+
+
+def outline(obj: ObjectState):
+    """The planar outline used for distances: (corners in world coordinates, radius).
+
+    A box contributes its four footprint corners (scale = full extents) and radius 0; a
+    sphere its centre as the only corner and its radius (§4.3.1)."""
+    if obj.shape == SHAPE_SPHERE:
+        return ((obj.x, obj.y),), float(obj.scale[0])
+    if obj.shape == SHAPE_BOX:
+        hx, hy = 0.5 * obj.scale[0], 0.5 * obj.scale[1]
+        local = ((-hx, hy), (-hx, -hy), (hx, -hy), (hx, hy))
+        return tuple(to_global(obj.x, obj.y, obj.yaw, px, py) for px, py in local), 0.0
+    raise ValueError(f"object '{obj.name}' has unknown shape {obj.shape} "
+                     f"(known: {SHAPE_SPHERE} sphere, {SHAPE_BOX} box)")
+
+
+def closest_point_on_segment(ax, ay, bx, by, px, py):
+    """The point of segment a–b closest to p."""
+    ex, ey = bx - ax, by - ay
+    length2 = ex * ex + ey * ey
+    if length2 == 0.0:
+        return ax, ay
+    t = ((px - ax) * ex + (py - ay) * ey) / length2
+    t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
+    return ax + t * ex, ay + t * ey
+
+
+def _segments(corners):
+    """The edges of a polygon outline; a single corner (sphere centre) is a point segment."""
+    if len(corners) == 1:
+        return ((corners[0], corners[0]),)
+    return tuple((corners[i], corners[(i + 1) % len(corners)]) for i in range(len(corners)))
+
+
+def _closest_corner_to_segment(corners, segments):
+    """(distance, corner, closest point) of the closest pair of a corner and a segment."""
+    best = (math.inf, None, None)
+    for px, py in corners:
+        for (ax, ay), (bx, by) in segments:
+            qx, qy = closest_point_on_segment(ax, ay, bx, by, px, py)
+            d = math.hypot(px - qx, py - qy)
+            if d < best[0]:
+                best = (d, (px, py), (qx, qy))
+    return best
+
+
+def closest_distance(ref: ObjectState, other: ObjectState):
+    """(distance, unit normal from ``ref`` towards ``other``) between two outlines (§4.3.1).
+
+    Every corner of one outline is compared with every edge of the other; the smallest
+    corner–edge distance minus the radii wins. The normal points from the closest point on
+    ``ref`` to the closest point on ``other`` (for a sphere: its centre); it is (0, 0) when
+    the two points coincide.
+    """
+    ref_corners, ref_radius = outline(ref)
+    other_corners, other_radius = outline(other)
+    d_other, corner, on_ref = _closest_corner_to_segment(other_corners, _segments(ref_corners))
+    d_ref, corner_ref, on_other = _closest_corner_to_segment(ref_corners,
+                                                             _segments(other_corners))
+    if d_ref < d_other:
+        best, normal = d_ref, (on_other[0] - corner_ref[0], on_other[1] - corner_ref[1])
+    else:
+        best, normal = d_other, (corner[0] - on_ref[0], corner[1] - on_ref[1])
+    length = math.hypot(*normal)
+    unit = (normal[0] / length, normal[1] / length) if length > 0.0 else (0.0, 0.0)
+    return best - ref_radius - other_radius, unit
+
+
+def relative_features(ref: ObjectState, other: ObjectState,
+                      other_velocity=(0.0, 0.0), ref_velocity=(0.0, 0.0),
+                      decimals: int | None = None) -> np.ndarray:
+    """The relative interaction feature vector of ``other`` in the frame of ``ref``
+    (Table 4.4, eq. 4.6, 4.7). Velocities are global vectors in the unit the caller chooses
+    (the gating model passes per-frame displacements, §4.3.1). ``decimals`` rounds every
+    feature like the thesis's reference implementation (3); None keeps full precision."""
+    distance, (nx, ny) = closest_distance(ref, other)
+    rvx, rvy = other_velocity[0] - ref_velocity[0], other_velocity[1] - ref_velocity[1]
+    closing = nx * rvx + ny * rvy
+    rel_x, rel_y = to_local(ref.x, ref.y, ref.yaw, other.x, other.y)
+    rel_vx, rel_vy = vector_to_local(ref.yaw, other_velocity[0], other_velocity[1])
+    features = np.array((ref.id, other.id, distance, closing, rel_x, rel_y, rel_vx, rel_vy),
+                        dtype=float)
+    if decimals is not None:
+        np.round(features, decimals, out=features)
+    return features
+
+
+def local_change(old: ObjectState, new: ObjectState) -> np.ndarray:
+    """The change [dx, dy, dyaw] from ``old`` to ``new`` in the frame of ``old`` (§4.3,
+    T_pre⁻¹ applied to the displacement, eq. 4.4); dyaw wrapped to (−π, π]."""
+    dx, dy = vector_to_local(old.yaw, new.x - old.x, new.y - old.y)
+    return np.array((dx, dy, wrap_angle(new.yaw - old.yaw)))
+
+
+def apply_local_change(obj: ObjectState, change) -> tuple[float, float, float]:
+    """The pose (x, y, yaw) reached from ``obj`` by a change given in its own frame — the
+    inverse of :func:`local_change`; the yaw is wrapped to (−π, π]."""
+    gx, gy = vector_to_global(obj.yaw, float(change[0]), float(change[1]))
+    return obj.x + gx, obj.y + gy, wrap_angle(obj.yaw + float(change[2]))

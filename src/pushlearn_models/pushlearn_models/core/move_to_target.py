@@ -1,0 +1,127 @@
+"""From preconditions to an actuator action: approach, circling and push (shared by both
+models).
+
+Thesis §3.3.2, §4.2.3, §4.3.2 and Appendix A.1. The inverse model (AIM) returns
+*preconditions*: where the actuator should be relative to the object (``goal``, object frame)
+and in which direction it should then move (``push``, object frame). The planner turns them
+into an action every frame:
+
+1. no preconditions → a move towards the object with a random component (§4.2.3: "a random
+   action primitive in the general direction of the object");
+2. actuator farther than ``close`` (0.1 m) from the goal point → circle around the object at
+   0.04–0.06 m (Appendix A.1, Alg. A.1) so that the object is not pushed on the way;
+3. closer than that but farther than ``close_enough`` (0.01 m) → straight to the goal point,
+   unless ``contact_predicted`` says that this move would touch the object (gating model,
+   §4.3.2) — then circle instead;
+4. at the goal point → the push itself, along the precondition's direction.
+
+Pushes and approaches run at ``push_speed`` (0.3 m/s, §4.1.2), circling at ``circle_speed``
+(0.4 m/s, the reference implementation).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from .features import closest_distance, local_change, to_global, to_local, vector_to_global
+from .state import Action, ObjectState, Target
+
+
+@dataclass(frozen=True)
+class ApproachSettings:
+    """Thresholds and speeds of the planner (Table 5.3 "Move To Target", Appendix A.1)."""
+
+    close: float = 0.1
+    close_enough: float = 0.01
+    push_speed: float = 0.3
+    circle_speed: float = 0.4
+    circle_min_distance: float = 0.04
+    circle_max_distance: float = 0.06
+    reached_tolerance: float = 0.01
+
+    def __post_init__(self):
+        for name in ("close", "close_enough", "push_speed", "circle_speed",
+                     "circle_min_distance", "circle_max_distance", "reached_tolerance"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValueError(f"move-to-target setting '{name}' must be a positive number, "
+                                 f"got {value!r}")
+        if self.circle_min_distance >= self.circle_max_distance:
+            raise ValueError("circle_min_distance must be smaller than circle_max_distance")
+        if self.close_enough >= self.close:
+            raise ValueError("close_enough must be smaller than close")
+
+
+def target_difference(obj: ObjectState, target: Target) -> np.ndarray:
+    """The difference [dx, dy, dyaw] from the object to its target in the object's frame
+    (§4.3.2 footnote 6), yaw wrapped so that π and −π+0.01 are 0.01 apart."""
+    return local_change(obj, obj.moved(target.x, target.y, target.yaw))
+
+
+def target_reached(obj: ObjectState, target: Target, tolerance: float) -> bool:
+    """True when ‖[dx, dy, dyaw]‖ < tolerance (§5.3.1), with the yaw difference wrapped."""
+    return float(np.linalg.norm(target_difference(obj, target))) < tolerance
+
+
+def _scaled(vx: float, vy: float, speed: float) -> Action:
+    norm = math.hypot(vx, vy)
+    if norm == 0.0:
+        return Action(0.0, 0.0)
+    return Action(float(speed * vx / norm), float(speed * vy / norm))
+
+
+def circling_action(obj: ObjectState, actuator: ObjectState, goal_local,
+                    settings: ApproachSettings) -> Action:
+    """Alg. A.1: keep the actuator 0.04–0.06 m from the object and move along the tangent that
+    turns it the shorter way round towards the goal point (angles in the object frame)."""
+    distance, _ = closest_distance(obj, actuator)
+    radial_x, radial_y = actuator.x - obj.x, actuator.y - obj.y   # object -> actuator
+    if distance < settings.circle_min_distance:
+        return _scaled(radial_x, radial_y, settings.circle_speed)
+    if distance > settings.circle_max_distance:
+        return _scaled(-radial_x, -radial_y, settings.circle_speed)
+    act_x, act_y = to_local(obj.x, obj.y, obj.yaw, actuator.x, actuator.y)
+    angle_difference = math.atan2(goal_local[1], goal_local[0]) - math.atan2(act_y, act_x)
+    counter_clockwise = (angle_difference > 0.0) == (abs(angle_difference) < math.pi)
+    sign = 1.0 if counter_clockwise else -1.0
+    return _scaled(-sign * radial_y, sign * radial_x, settings.circle_speed)
+
+
+def plan_action(obj: ObjectState, actuator: ObjectState, preconditions,
+                settings: ApproachSettings,
+                contact_predicted: Callable[[Action], bool] | None = None,
+                rng: np.random.Generator | None = None) -> Action:
+    """The actuator action for one frame of move-to-target (§4.3.2, §4.2.3).
+
+    ``preconditions`` is None or a pair (goal, push) of 2-vectors in the object's frame: the
+    actuator position the inverse model asks for and the direction to move from there.
+    ``contact_predicted(action)`` (optional) tells whether a direct move would touch the
+    object; when it does, the actuator circles instead. ``rng`` draws the random component of
+    the no-precondition fallback (a fixed default seed keeps runs reproducible).
+    """
+    if preconditions is None:
+        rng = rng if rng is not None else np.random.default_rng(0)
+        noise = rng.random(2) - 0.5
+        return _scaled(obj.x - actuator.x + noise[0], obj.y - actuator.y + noise[1],
+                       settings.push_speed)
+    goal_local, push_local = preconditions
+    goal_x, goal_y = to_global(obj.x, obj.y, obj.yaw, float(goal_local[0]),
+                               float(goal_local[1]))
+    to_goal_x, to_goal_y = goal_x - actuator.x, goal_y - actuator.y
+    distance = math.hypot(to_goal_x, to_goal_y)
+    if distance > settings.close:
+        return circling_action(obj, actuator, goal_local, settings)
+    if distance > settings.close_enough:
+        direct = _scaled(to_goal_x, to_goal_y, settings.push_speed)
+        if contact_predicted is not None and contact_predicted(direct):
+            return circling_action(obj, actuator, goal_local, settings)
+        return direct
+    push_x, push_y = vector_to_global(obj.yaw, float(push_local[0]), float(push_local[1]))
+    if push_x == 0.0 and push_y == 0.0:
+        # A precondition without motion: push through the object's centre.
+        push_x, push_y = obj.x - actuator.x, obj.y - actuator.y
+    return _scaled(push_x, push_y, settings.push_speed)

@@ -1,0 +1,134 @@
+"""Relative interaction features (thesis §4.3.1, Table 4.4, eq. 4.6, 4.7) against values
+computed by hand."""
+
+import math
+
+import numpy as np
+import pytest
+from pushlearn_models.core.features import (
+    CLOSING,
+    DISTANCE,
+    REL_VX,
+    REL_VY,
+    REL_X,
+    REL_Y,
+    apply_local_change,
+    closest_distance,
+    local_change,
+    relative_features,
+    to_global,
+    to_local,
+    vector_to_global,
+    vector_to_local,
+)
+from pushlearn_models.core.state import SHAPE_BOX, SHAPE_SPHERE, ObjectState
+
+
+def blue(x=0.0, y=0.5, yaw=0.0):
+    return ObjectState("blue", 15, SHAPE_BOX, (0.5, 0.1, 0.1), x, y, yaw)
+
+
+def red(x=0.0, y=0.5, yaw=0.0):
+    return ObjectState("red", 27, SHAPE_BOX, (0.3, 0.3, 0.1), x, y, yaw)
+
+
+def actuator(x=0.0, y=0.0):
+    return ObjectState("actuator", 8, SHAPE_SPHERE, (0.025, 0.025, 0.025), x, y)
+
+
+def test_blue_block_above_actuator_moving_up():
+    f = relative_features(blue(), actuator(), other_velocity=(0.0, 0.5))
+    assert f[0] == 15 and f[1] == 8
+    assert f[DISTANCE] == pytest.approx(0.425)        # 0.5 - 0.05 - 0.025
+    assert f[CLOSING] == pytest.approx(-0.5)          # n = (0, -1)
+    assert f[REL_X] == pytest.approx(0.0) and f[REL_Y] == pytest.approx(-0.5)
+    assert f[REL_VX] == pytest.approx(0.0) and f[REL_VY] == pytest.approx(0.5)
+
+
+def test_closing_weights_only_the_normal_component():
+    f = relative_features(blue(), actuator(), other_velocity=(0.2, 0.1))
+    assert f[CLOSING] == pytest.approx(-0.1)
+    assert f[DISTANCE] == pytest.approx(0.425)
+
+
+def test_red_block_distance():
+    f = relative_features(red(), actuator(), other_velocity=(0.0, 0.5))
+    assert f[DISTANCE] == pytest.approx(0.325)        # 0.5 - 0.15 - 0.025
+
+
+def test_closing_uses_the_relative_velocity():
+    # Block moving with the actuator: nothing closes.
+    f = relative_features(blue(), actuator(), other_velocity=(0.0, 0.5),
+                          ref_velocity=(0.0, 0.5))
+    assert f[CLOSING] == pytest.approx(0.0)
+
+
+def test_rotated_block_expresses_the_actuator_in_its_frame():
+    # Block turned by 90°: its local x axis is the global y axis.
+    f = relative_features(blue(yaw=math.pi / 2), actuator(), other_velocity=(0.0, 0.5))
+    assert f[REL_X] == pytest.approx(-0.5) and f[REL_Y] == pytest.approx(0.0, abs=1e-12)
+    assert f[REL_VX] == pytest.approx(0.5) and f[REL_VY] == pytest.approx(0.0, abs=1e-12)
+    # The short end (half-length 0.25) now faces the actuator.
+    assert f[DISTANCE] == pytest.approx(0.5 - 0.25 - 0.025)
+    assert f[CLOSING] == pytest.approx(-0.5)
+
+
+def test_corner_is_the_closest_point_diagonally():
+    a = actuator(0.35, 0.35)                            # beyond the corner (0.25, 0.45)
+    d, n = closest_distance(blue(), a)
+    assert d == pytest.approx(math.hypot(0.1, 0.1) - 0.025)
+    assert n == pytest.approx((math.sqrt(0.5), -math.sqrt(0.5)))
+
+
+def test_box_against_box_uses_corners_of_both():
+    d, n = closest_distance(blue(0.0, 0.0), red(0.0, 0.3))    # blue top y=0.05, red bottom 0.15
+    assert d == pytest.approx(0.1)
+    assert n == pytest.approx((0.0, 1.0))
+
+
+def test_sphere_reference_sees_the_box_from_the_outside():
+    d, n = closest_distance(actuator(), blue())
+    assert d == pytest.approx(0.425) and n == pytest.approx((0.0, 1.0))
+
+
+def test_rounding_like_the_reference():
+    f = relative_features(blue(), actuator(0.01234, 0.0), other_velocity=(0.0, 0.00512),
+                          decimals=3)
+    assert f[REL_X] == 0.012 and f[REL_VY] == 0.005
+
+
+def test_unknown_shape_is_a_clear_error():
+    odd = ObjectState("odd", 3, 7, (0.1, 0.1, 0.1), 0.0, 0.0)
+    with pytest.raises(ValueError, match="unknown shape 7"):
+        relative_features(odd, actuator())
+
+
+def test_frame_transforms_are_inverse():
+    p = to_local(0.3, -0.2, 0.7, 1.0, 2.0)
+    assert to_global(0.3, -0.2, 0.7, *p) == pytest.approx((1.0, 2.0))
+    v = vector_to_local(-2.5, 0.4, 0.1)
+    assert vector_to_global(-2.5, *v) == pytest.approx((0.4, 0.1))
+
+
+def test_local_change_is_in_the_old_frame_and_wrapped():
+    old = blue(yaw=math.pi / 2)
+    new = blue(0.0, 0.51, -math.pi + 0.01)
+    # Moved +0.01 in global y = +0.01 along the old local x axis; yaw π/2 -> -π+0.01 is a
+    # turn of +π/2 + 0.01, not -3π/2 + 0.01.
+    change = local_change(old, new)
+    assert change[0] == pytest.approx(0.01) and change[1] == pytest.approx(0.0, abs=1e-12)
+    assert change[2] == pytest.approx(math.pi / 2 + 0.01)
+
+
+def test_yaw_across_pi_is_a_small_change():
+    old = blue(yaw=math.pi - 0.005)
+    new = blue(yaw=-math.pi + 0.005)
+    assert local_change(old, new)[2] == pytest.approx(0.01)
+
+
+def test_apply_local_change_inverts_local_change():
+    old = blue(0.1, 0.2, 2.9)
+    new = blue(0.13, 0.18, -3.0)
+    x, y, yaw = apply_local_change(old, local_change(old, new))
+    assert (x, y, yaw) == pytest.approx((0.13, 0.18, -3.0))
+    assert np.all(np.isfinite(local_change(old, new)))

@@ -1,0 +1,112 @@
+"""Move-to-target planner (thesis §4.3.2, §4.2.3, Appendix A.1)."""
+
+import math
+
+import numpy as np
+import pytest
+from pushlearn_models.core.move_to_target import (
+    ApproachSettings,
+    circling_action,
+    plan_action,
+    target_difference,
+    target_reached,
+)
+from pushlearn_models.core.state import SHAPE_BOX, SHAPE_SPHERE, ObjectState, Target
+
+SETTINGS = ApproachSettings()
+
+
+def blue(x=0.0, y=0.25, yaw=0.0):
+    return ObjectState("blue", 15, SHAPE_BOX, (0.5, 0.1, 0.1), x, y, yaw)
+
+
+def actuator(x, y):
+    return ObjectState("actuator", 8, SHAPE_SPHERE, (0.025, 0.025, 0.025), x, y)
+
+
+def speed(action):
+    return math.hypot(action.vx, action.vy)
+
+
+def test_far_from_the_goal_point_and_far_from_the_object_moves_towards_it():
+    # Actuator 0.225 m below the block's lower face, goal point on the far side (above).
+    a = plan_action(blue(), actuator(0.0, 0.0), ((0.0, 0.08), (0.0, -1.0)), SETTINGS)
+    assert speed(a) == pytest.approx(0.4)
+    assert a.vx == pytest.approx(0.0) and a.vy == pytest.approx(0.4)
+
+
+def test_too_close_to_the_object_backs_off_radially():
+    a = circling_action(blue(), actuator(0.0, 0.25 - 0.05 - 0.025 - 0.02), (0.0, 0.08), SETTINGS)
+    assert a.vx == pytest.approx(0.0) and a.vy == pytest.approx(-0.4)
+
+
+def test_inside_the_band_circles_the_short_way_round():
+    # Actuator below the block centre (local angle -90°) at 0.05 m from its face.
+    act = actuator(0.0, 0.25 - 0.05 - 0.025 - 0.05)
+    # Goal point to the right (local angle 0°): counter-clockwise = +x on the lower side.
+    right = circling_action(blue(), act, (0.35, 0.0), SETTINGS)
+    assert right.vx == pytest.approx(0.4) and right.vy == pytest.approx(0.0)
+    # Goal point to the left (local angle 180°): clockwise = -x.
+    left = circling_action(blue(), act, (-0.35, 0.0), SETTINGS)
+    assert left.vx == pytest.approx(-0.4) and left.vy == pytest.approx(0.0)
+
+
+def test_circling_direction_follows_the_object_frame():
+    # Same situation, block rotated by 180°: the local goal (0.35, 0) now lies on the global
+    # left, and the short way there is clockwise in global terms too.
+    act = actuator(0.0, 0.25 - 0.05 - 0.025 - 0.05)
+    a = circling_action(blue(yaw=math.pi), act, (0.35, 0.0), SETTINGS)
+    assert a.vx == pytest.approx(-0.4) and a.vy == pytest.approx(0.0, abs=1e-9)
+
+
+def test_close_to_the_goal_point_moves_straight_there_unless_contact_is_predicted():
+    goal = (0.05, -0.1)                        # 0.05 m to the right of the actuator
+    act = actuator(0.0, 0.15)
+    direct = plan_action(blue(), act, (goal, (0.0, 1.0)), SETTINGS)
+    assert direct.vx == pytest.approx(0.3) and direct.vy == pytest.approx(0.0)
+    seen = []
+
+    def touching(action):
+        seen.append(action)
+        return True
+
+    circled = plan_action(blue(), act, (goal, (0.0, 1.0)), SETTINGS, contact_predicted=touching)
+    assert seen == [direct]
+    assert circled == circling_action(blue(), act, goal, SETTINGS)
+    assert speed(circled) == pytest.approx(0.4)
+
+
+def test_at_the_goal_point_pushes_along_the_precondition_in_global_terms():
+    block = blue(yaw=math.pi / 2)
+    # Goal point (0, -0.08) in the block frame = (0.08, 0.25) globally.
+    act = actuator(0.08 + 0.005, 0.25)
+    a = plan_action(block, act, ((0.0, -0.08), (0.0, 0.005)), SETTINGS)
+    # Local +y is global -x for a block turned by 90°.
+    assert a.vx == pytest.approx(-0.3) and a.vy == pytest.approx(0.0, abs=1e-9)
+
+
+def test_without_preconditions_heads_for_the_object_reproducibly():
+    act = actuator(0.0, -0.75)
+    a1 = plan_action(blue(), act, None, SETTINGS, rng=np.random.default_rng(3))
+    a2 = plan_action(blue(), act, None, SETTINGS, rng=np.random.default_rng(3))
+    assert a1 == a2
+    assert speed(a1) == pytest.approx(0.3)
+    # The random part is at most 0.5 per axis; the object is 1 m up: still heading up.
+    assert a1.vy > 0.0
+
+
+def test_target_difference_is_local_and_wrapped():
+    block = blue(0.0, 0.25, -math.pi + 0.01)
+    diff = target_difference(block, Target("blue", 0.0, 0.25, math.pi))
+    assert diff == pytest.approx((0.0, 0.0, -0.01))
+    assert target_reached(block, Target("blue", 0.0, 0.25, math.pi), 0.011)
+    turned = blue(yaw=math.pi / 2)
+    assert target_difference(turned, Target("blue", 0.0, 0.35, math.pi / 2)) == \
+        pytest.approx((0.1, 0.0, 0.0))
+
+
+def test_bad_settings_are_rejected():
+    with pytest.raises(ValueError, match="push_speed"):
+        ApproachSettings(push_speed=float("nan"))
+    with pytest.raises(ValueError, match="circle_min_distance"):
+        ApproachSettings(circle_min_distance=0.07)
