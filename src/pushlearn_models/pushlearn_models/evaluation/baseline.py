@@ -1,0 +1,236 @@
+"""Brute-force nearest-neighbour baseline in the manner of Lau et al. (thesis §2.3.2).
+
+Lau et al. predict pushes by k-NN regression over every interaction they have seen. This
+baseline stores every observed transition of every episode without any abstraction and
+answers with the change of the single nearest stored one (k = 1), found by a linear scan:
+
+* actuator: nearest stored action -> the actuator displacement it caused (world frame);
+* every other object: nearest stored situation ``[rel_x, rel_y, tau * rel_vx, tau * rel_vy]``
+  — the actuator's position and commanded velocity in the object's frame (§4.1.4: local
+  features, predicted differences) — -> the object's change [dx, dy, dyaw] in its own frame.
+
+``tau`` turns velocities into metres so one Euclidean metric covers both. ``act`` is the
+matching inverse: it picks the stored push whose change points most nearly where the target
+lies, steers the actuator around the object to that push's start and repeats the push.
+It implements the same ``PushModel`` protocol as the gating and interaction models, so
+every table of the evaluation carries a baseline row.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from pushlearn_models.core.features import (
+    apply_local_change,
+    local_change,
+    to_global,
+    to_local,
+    vector_to_global,
+    vector_to_local,
+)
+from pushlearn_models.core.model import register
+from pushlearn_models.core.state import (
+    ACTUATOR_NAME,
+    CMD_MOVE,
+    SHAPE_BOX,
+    Action,
+    ObjectState,
+    Target,
+    WorldState,
+    is_continuation,
+    wrap_angle,
+)
+
+VELOCITY_SCALE = 0.1  # tau (s): 0.5 m/s counts like 0.05 m of position difference
+MOVED = 1e-4  # a stored change counts as a push when its norm exceeds this (m, rad)
+ROTATION_RADIUS = 0.25  # m of arc per rad when comparing changes of position and yaw
+PUSH_SPEED = 0.3  # m/s, pushing (as the thesis's reference implementation)
+MOVE_SPEED = 0.4  # m/s, approaching / circling
+CLOSE_ENOUGH = 0.01  # m: at the push start -> push (Table 5.3, eps_closeEnough)
+CLEARANCE = 0.02  # m kept between actuator and object outline while circling
+STICKY_MARGIN = 0.1  # keep the current push while its score is within this of the best
+
+
+class _Memory:
+    """Growable array of (input, output) rows searched by brute force."""
+
+    def __init__(self, n_in: int, n_out: int):
+        self.inputs = np.empty((64, n_in))
+        self.outputs = np.empty((64, n_out))
+        self.size = 0
+
+    def add(self, x, y):
+        if self.size == len(self.inputs):
+            self.inputs = np.concatenate([self.inputs, np.empty_like(self.inputs)])
+            self.outputs = np.concatenate([self.outputs, np.empty_like(self.outputs)])
+        self.inputs[self.size] = x
+        self.outputs[self.size] = y
+        self.size += 1
+
+    def nearest(self, x) -> np.ndarray | None:
+        if self.size == 0:
+            return None
+        d = self.inputs[: self.size] - np.asarray(x, dtype=float)
+        return self.outputs[int(np.argmin(np.einsum("ij,ij->i", d, d)))]
+
+    def state(self) -> dict:
+        return {"inputs": self.inputs[: self.size].copy(),
+                "outputs": self.outputs[: self.size].copy()}
+
+
+def _situation(obj: ObjectState, actuator: ObjectState, action: Action) -> np.ndarray:
+    rel_x, rel_y = to_local(obj.x, obj.y, obj.yaw, actuator.x, actuator.y)
+    rel_vx, rel_vy = vector_to_local(obj.yaw, action.vx, action.vy)
+    return np.array((rel_x, rel_y, VELOCITY_SCALE * rel_vx, VELOCITY_SCALE * rel_vy))
+
+
+@register("nearest_neighbour")
+class NearestNeighbourModel:
+    """k = 1 nearest-neighbour forward model over every stored transition (§2.3.2)."""
+
+    kind = "nearest_neighbour"
+
+    def __init__(self, config=None, actuator: str = ACTUATOR_NAME):
+        self.actuator = actuator
+        self._actuator = _Memory(2, 2)
+        self._objects: dict[int, _Memory] = {}
+        self._dt = 0.01
+        self._push = None  # the stored push row act() currently follows
+
+    # -- forward model -----------------------------------------------------------------
+    def learn(self, world: WorldState, action: Action, next_world: WorldState) -> None:
+        if not is_continuation(world, next_world) or self.actuator not in world:
+            return
+        if next_world.time > world.time:
+            self._dt = next_world.time - world.time
+        act0, act1 = world.get(self.actuator), next_world.get(self.actuator)
+        self._actuator.add(action.vector, (act1.x - act0.x, act1.y - act0.y))
+        for obj in world.objects:
+            if obj.name == self.actuator or obj.is_static or obj.name not in next_world:
+                continue
+            memory = self._objects.setdefault(obj.id, _Memory(4, 3))
+            memory.add(_situation(obj, act0, action), local_change(obj, next_world.get(obj.name)))
+
+    def predict(self, world: WorldState, action: Action) -> WorldState:
+        objects = []
+        actuator = world.get(self.actuator) if self.actuator in world else None
+        for obj in world.objects:
+            if obj.name == self.actuator:
+                move = self._actuator.nearest(action.vector)
+                dx, dy = (0.0, 0.0) if move is None else (float(move[0]), float(move[1]))
+                objects.append(obj.moved(obj.x + dx, obj.y + dy, obj.yaw))
+                continue
+            memory = self._objects.get(obj.id)
+            change = None
+            if memory is not None and actuator is not None and not obj.is_static:
+                change = memory.nearest(_situation(obj, actuator, action))
+            objects.append(obj if change is None else obj.moved(*apply_local_change(obj, change)))
+        return WorldState(frame=world.frame + 1, objects=tuple(objects), run=world.run,
+                          time=world.time + self._dt)
+
+    # -- inverse model -----------------------------------------------------------------
+    def _desired_change(self, obj: ObjectState, target: Target) -> np.ndarray:
+        dx, dy = vector_to_local(obj.yaw, target.x - obj.x, target.y - obj.y)
+        return np.array((dx, dy, ROTATION_RADIUS * wrap_angle(target.yaw - obj.yaw)))
+
+    def _best_push(self, obj: ObjectState, desired: np.ndarray):
+        """The stored push (situation row, score) whose change best matches ``desired``."""
+        memory = self._objects.get(obj.id)
+        if memory is None or memory.size == 0 or not np.any(desired):
+            return None
+        changes = memory.outputs[: memory.size] * (1.0, 1.0, ROTATION_RADIUS)
+        norms = np.linalg.norm(changes, axis=1)
+        pushes = norms > MOVED
+        if not np.any(pushes):
+            return None
+        scores = np.full(memory.size, -np.inf)
+        scores[pushes] = changes[pushes] @ desired / (norms[pushes] * np.linalg.norm(desired))
+        best = int(np.argmax(scores))
+        if self._push is not None and self._push[0] == obj.id:
+            current = self._push[1]
+            if current < memory.size and scores[current] >= scores[best] - STICKY_MARGIN:
+                best = current
+        self._push = (obj.id, best)
+        return memory.inputs[best]
+
+    def act(self, world: WorldState, target: Target) -> Action:
+        obj, actuator = world.get(target.object), world.get(self.actuator)
+        push = self._best_push(obj, self._desired_change(obj, target))
+        if push is None:  # nothing learned about this object yet: move towards it
+            return _towards(actuator, obj.x, obj.y, MOVE_SPEED, self._dt)
+        start = to_global(obj.x, obj.y, obj.yaw, push[0], push[1])
+        if math.hypot(start[0] - actuator.x, start[1] - actuator.y) < CLOSE_ENOUGH:
+            vx, vy = vector_to_global(obj.yaw, push[2], push[3])
+            norm = math.hypot(vx, vy)
+            if norm > 0.0:
+                return Action(PUSH_SPEED * vx / norm, PUSH_SPEED * vy / norm, CMD_MOVE)
+        if _path_blocked(obj, actuator, start):
+            return _circle(obj, actuator, start)
+        return _towards(actuator, start[0], start[1], MOVE_SPEED, self._dt)
+
+    # -- bookkeeping -------------------------------------------------------------------
+    def reset_episode(self) -> None:
+        self._push = None
+
+    def node_counts(self) -> dict[str, int]:
+        counts = {"actuator transitions": self._actuator.size}
+        counts.update({f"object {oid} transitions": m.size for oid, m in self._objects.items()})
+        return counts
+
+    def state_dict(self) -> dict:
+        return {"kind": self.kind, "dt": self._dt, "actuator": self._actuator.state(),
+                "objects": {oid: m.state() for oid, m in self._objects.items()}}
+
+
+def _towards(actuator: ObjectState, x: float, y: float, speed: float, dt: float) -> Action:
+    dx, dy = x - actuator.x, y - actuator.y
+    dist = math.hypot(dx, dy)
+    if dist == 0.0:
+        return Action(0.0, 0.0, CMD_MOVE)
+    v = min(speed, dist / dt)  # do not overshoot the point within one frame
+    return Action(v * dx / dist, v * dy / dist, CMD_MOVE)
+
+
+def _half_extents(obj: ObjectState, actuator: ObjectState) -> tuple[float, float]:
+    margin = actuator.scale[0] + CLEARANCE
+    if obj.shape == SHAPE_BOX:
+        return 0.5 * obj.scale[0] + margin, 0.5 * obj.scale[1] + margin
+    return obj.scale[0] + margin, obj.scale[0] + margin
+
+
+def _path_blocked(obj: ObjectState, actuator: ObjectState, goal) -> bool:
+    """Does the straight path actuator -> goal cross the object's outline grown by the
+    actuator radius and the clearance? (slab test in the object's frame)"""
+    hx, hy = _half_extents(obj, actuator)
+    ax, ay = to_local(obj.x, obj.y, obj.yaw, actuator.x, actuator.y)
+    gx, gy = to_local(obj.x, obj.y, obj.yaw, goal[0], goal[1])
+    t0, t1 = 0.0, 1.0
+    for start, delta, half in ((ax, gx - ax, hx), (ay, gy - ay, hy)):
+        if abs(delta) < 1e-12:
+            if abs(start) >= half:
+                return False
+            continue
+        ta, tb = sorted(((-half - start) / delta, (half - start) / delta))
+        t0, t1 = max(t0, ta), min(t1, tb)
+        if t0 >= t1:
+            return False
+    return True
+
+
+def _circle(obj: ObjectState, actuator: ObjectState, goal) -> Action:
+    """Move around the object (the shorter way towards ``goal``) on a circle that clears
+    its outline, correcting the radius on the way."""
+    hx, hy = _half_extents(obj, actuator)
+    radius = math.hypot(hx, hy)
+    rx, ry = actuator.x - obj.x, actuator.y - obj.y
+    dist = math.hypot(rx, ry) or 1e-9
+    ux, uy = rx / dist, ry / dist
+    turn = wrap_angle(math.atan2(goal[1] - obj.y, goal[0] - obj.x) - math.atan2(ry, rx))
+    sign = 1.0 if turn >= 0.0 else -1.0
+    tx, ty = -sign * uy, sign * ux
+    radial = max(-1.0, min(1.0, (radius - dist) / 0.02))
+    vx, vy = tx + radial * ux, ty + radial * uy
+    norm = math.hypot(vx, vy)
+    return Action(MOVE_SPEED * vx / norm, MOVE_SPEED * vy / norm, CMD_MOVE)

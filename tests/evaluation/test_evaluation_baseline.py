@@ -1,0 +1,86 @@
+"""The nearest-neighbour baseline (§2.3.2) on scripted streams."""
+
+import math
+
+import pytest
+from evaluation_helpers import actuator, block, world
+from pushlearn_models.core.state import Action, Target
+from pushlearn_models.evaluation.baseline import NearestNeighbourModel
+
+PUSH = Action(0.0, 0.5)
+
+
+def _scripted_push(run=0, contact_frame=5, frames=12):
+    """Actuator moves 5 mm per frame; from ``contact_frame`` on the block moves with it and
+    turns by 0.01 rad per frame."""
+    states = []
+    for f in range(frames):
+        pushed = max(0, f - contact_frame)
+        states.append(world(f, actuator(0.0, 0.005 * f),
+                            block(0.0, 0.25 + 0.005 * pushed, 0.01 * pushed), run=run))
+    return states
+
+
+def _train(model, states, action=PUSH):
+    for a, b in zip(states, states[1:], strict=False):
+        model.learn(a, action, b)
+
+
+def test_untrained_baseline_predicts_no_change():
+    model = NearestNeighbourModel()
+    start = _scripted_push()[0]
+    nxt = model.predict(start, PUSH)
+    assert nxt.frame == 1
+    assert [(o.x, o.y, o.yaw) for o in nxt.objects] == [(o.x, o.y, o.yaw)
+                                                        for o in start.objects]
+
+
+def test_open_loop_replay_of_a_seen_push_reproduces_it():
+    model = NearestNeighbourModel()
+    states = _scripted_push()
+    _train(model, states)
+    assert model.node_counts() == {"actuator transitions": 11, "object 1 transitions": 11}
+    predicted = states[0]
+    for _ in range(len(states) - 1):
+        predicted = model.predict(predicted, PUSH)
+    actual = states[-1].get("blue_block")
+    got = predicted.get("blue_block")
+    assert math.hypot(got.x - actual.x, got.y - actual.y) < 1e-9
+    assert got.yaw == pytest.approx(actual.yaw)
+    assert predicted.get("actuator").y == pytest.approx(0.055)
+
+
+def test_nearest_situation_wins():
+    model = NearestNeighbourModel()
+    _train(model, _scripted_push())
+    far = world(0, actuator(0.0, -1.0), block(0.0, 0.25))
+    assert model.predict(far, PUSH).get("blue_block").y == 0.25  # like the free frames
+    touching = world(0, actuator(0.0, 0.06), block(0.0, 0.25))
+    moved = model.predict(touching, PUSH).get("blue_block")
+    assert moved.y == pytest.approx(0.255) and moved.yaw == pytest.approx(0.01)
+
+
+def test_resets_are_not_learned():
+    model = NearestNeighbourModel()
+    first, second = _scripted_push(run=0), _scripted_push(run=1)
+    model.learn(first[-1], PUSH, second[0])  # the jump of a reset
+    assert model.node_counts() == {"actuator transitions": 0}
+
+
+def test_act_pushes_with_the_stored_push_when_at_its_start():
+    model = NearestNeighbourModel()
+    _train(model, _scripted_push())
+    target = Target("blue_block", 0.0, 0.5, 0.0)
+    at_start = world(0, actuator(0.0, 0.025), block(0.0, 0.25))  # a stored push start
+    action = model.act(at_start, target)
+    assert (action.vx, action.vy) == pytest.approx((0.0, 0.3))
+
+
+def test_act_circles_around_the_block_instead_of_crossing_it():
+    model = NearestNeighbourModel()
+    _train(model, _scripted_push())
+    target = Target("blue_block", 0.0, 0.5, 0.0)
+    behind = world(0, actuator(0.0, 0.55), block(0.0, 0.25))  # far side of the block
+    action = model.act(behind, target)
+    assert abs(action.vx) > abs(action.vy)  # sideways, not straight through the block
+    assert math.hypot(action.vx, action.vy) == pytest.approx(0.4)

@@ -1,0 +1,98 @@
+"""ROS message <-> core value conversions and the frames they refuse."""
+
+import math
+
+import pytest
+from pushlearn_models.conversions import (
+    InvalidMessageError,
+    action_from_msg,
+    action_to_msg,
+    quaternion_to_yaw,
+    world_from_msg,
+    world_to_msg,
+    yaw_to_quaternion,
+)
+from pushlearn_models.core.state import SHAPE_BOX, SHAPE_SPHERE, Action, ObjectState, WorldState
+
+from pushlearn_msgs.msg import ActuatorCommand, ModelState
+from pushlearn_msgs.msg import WorldState as WorldStateMsg
+
+
+def _world():
+    return WorldState(frame=42, run=3, time=1.25, objects=(
+        ObjectState("actuator", 0, SHAPE_SPHERE, (0.025,) * 3, 0.1, -0.2, 0.0, 0.0, 0.5),
+        ObjectState("blue_block", 1, SHAPE_BOX, (0.5, 0.1, 0.1), 0.0, 0.25, -2.5, 0.01, 0.02,
+                    0.3),
+    ))
+
+
+def test_world_state_round_trip_keeps_every_core_field():
+    world = _world()
+    back = world_from_msg(world_to_msg(world))
+    assert back.frame == 42 and back.run == 3 and back.time == pytest.approx(1.25)
+    for a, b in zip(world.objects, back.objects, strict=True):
+        assert (a.name, a.id, a.shape, a.is_static) == (b.name, b.id, b.shape, b.is_static)
+        assert b.scale == pytest.approx(a.scale)
+        assert (b.x, b.y, b.yaw, b.vx, b.vy, b.wz) == pytest.approx((a.x, a.y, a.yaw, a.vx,
+                                                                      a.vy, a.wz))
+    msg = world_to_msg(world)
+    assert msg.header.frame_id == "world"
+    assert msg.models[1].pose.position.z == pytest.approx(0.05)
+
+
+def test_quaternion_to_yaw_known_values():
+    assert quaternion_to_yaw(0, 0, 0, 1) == pytest.approx(0.0)
+    assert quaternion_to_yaw(0, 0, math.sin(math.pi / 4), math.cos(math.pi / 4)) == \
+        pytest.approx(math.pi / 2)
+    assert quaternion_to_yaw(*yaw_to_quaternion(3.0)) == pytest.approx(3.0)
+    # non-normalised input is normalised first
+    assert quaternion_to_yaw(0, 0, 2.0, 2.0) == pytest.approx(math.pi / 2)
+    with pytest.raises(InvalidMessageError, match="not a rotation"):
+        quaternion_to_yaw(0, 0, 0, 0)
+
+
+def test_action_round_trip_and_bad_commands():
+    msg = action_to_msg(Action(0.0, 0.5), frame=17)
+    assert msg.frame == 17 and msg.cmd == ActuatorCommand.MOVE
+    assert action_from_msg(msg) == Action(0.0, 0.5, 1)
+    msg.cmd = 9
+    with pytest.raises(InvalidMessageError, match="unknown actuator command 9"):
+        action_from_msg(msg)
+    msg.cmd = 1
+    msg.direction.x = math.nan
+    with pytest.raises(InvalidMessageError, match="direction.x is nan"):
+        action_from_msg(msg)
+
+
+def _msg_with(**changes):
+    msg = world_to_msg(_world())
+    for path, value in changes.items():
+        target = msg
+        *parts, last = path.split("__")
+        for part in parts:
+            target = target.models[int(part[1:])] if part.startswith("m") else \
+                getattr(target, part)
+        setattr(target, last, value)
+    return msg
+
+
+@pytest.mark.parametrize("changes, reason", [
+    ({"m1__pose__position__x": math.inf}, "position.x is inf"),
+    ({"m0__lin_vel__y": math.nan}, "lin_vel.y is nan"),
+    ({"m1__pose__position__y": 1e9}, "beyond"),
+    ({"m1__id": 0}, "duplicate object ids"),
+    ({"m1__name": "actuator"}, "duplicate object names"),
+    ({"m1__shape": 7}, "unknown shape 7"),
+    ({"m1__scale__x": -0.5}, "non-positive size"),
+    ({"m1__pose__orientation__w": 0.0, "m1__pose__orientation__z": 0.0}, "not a rotation"),
+])
+def test_corrupted_world_states_are_rejected_with_a_reason(changes, reason):
+    with pytest.raises(InvalidMessageError, match=reason):
+        world_from_msg(_msg_with(**changes))
+
+
+def test_empty_world_state_is_rejected():
+    with pytest.raises(InvalidMessageError, match="without objects"):
+        world_from_msg(WorldStateMsg())
+    assert isinstance(InvalidMessageError("x"), ValueError)
+    assert ModelState.SHAPE_BOX == SHAPE_BOX
