@@ -1,0 +1,521 @@
+"""Adapted Instantaneous Topological Map (AITM), thesis §4.4.2, eqs. 4.8-4.18.
+
+An incremental regression / classification learner in the style of River
+(``learn_one``/``predict_one``). Every node holds an input vector w_in, an output vector w_out
+and (with the linear-map improvement) a local linear map A (eq. 4.8). The network output
+mixes the nearest nodes with the weights exp(-|x - w_in|^2 / sigma^2) (eq. 4.9/4.10 as in
+the reference implementation: the printed eq. 4.10 drops the minus sign and the square).
+
+Training a sample (x, y), in this order:
+
+1. nearest n and second s (eq. 4.11) and the network output y_net(x) before adaptation;
+2. the LLM adaptation of the winner (eq. 4.12; all rates 0 in the thesis);
+3. edge n-s, pruning of n's edges by eq. 4.18, deletion of nodes left isolated;
+4. if |y_net - y| > eps_ITM(|y|) (eqs. 4.13, 4.16): insert a node at (x, y) linked to n,
+   unless |x - w_in^n| <= eps_max (eq. 4.14), where the winner's output moves halfway to y
+   instead (eq. 4.15);
+5. the second winner is deleted when it lies closer than eps_max to the winner (classic ITM;
+   the printed eq. 4.17 has the inequality reversed).
+
+The first two samples always become nodes (an ITM needs a winner and a second), and the
+network never deletes below two nodes. Classification stores the label as a 1-D output,
+answers the nearest node's label (no interpolation, §6.3) and, because a class label has
+no halfway point, overwrites the winner's label where eq. 4.15 would average.
+
+Node inputs live in a preallocated array that doubles when full; deleted rows become holes
+(input +inf, never a nearest node) that later insertions reuse, so row numbers are stable.
+Above ``index_min_nodes`` nodes the nearest-node search uses a cell hash (``_CellIndex``).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+
+import numpy as np
+
+from .config import AITMConfig
+
+MODES = ("regression", "classification")
+_INITIAL_CAPACITY = 64
+
+
+def insertion_threshold(output_norm: float, zero_output_exponent: int = 3) -> float:
+    """eps_ITM = 10^d of eq. 4.16 for a target output of norm ``output_norm``.
+
+    d = floor(log10 |y|) for |y| > 0, except d = -1 for the whole interval 1 <= |y| < 10
+    (reference implementation; the printed text applies it to |y| = 1 only), and
+    d = -k for |y| = 0 (k = ``zero_output_exponent``, footnote 13).
+    """
+    if not output_norm > 0:
+        return 10.0 ** (-zero_output_exponent)
+    if 1.0 <= output_norm < 10.0:
+        return 0.1
+    return 10.0 ** math.floor(math.log10(output_norm))
+
+
+class AITM:
+    """Adapted Instantaneous Topological Map for regression or classification (§4.4.2).
+
+    ``AITM(input_dim, output_dim, mode="regression"|"classification", config=AITMConfig())``.
+    Classification requires ``output_dim == 1`` and integer labels >= 0.
+    """
+
+    def __init__(self, input_dim: int, output_dim: int = 1, *, mode: str = "regression",
+                 config: AITMConfig | None = None):
+        if not isinstance(input_dim, int | np.integer) or input_dim < 1:
+            raise ValueError(f"input_dim must be a positive integer, got {input_dim!r}")
+        if not isinstance(output_dim, int | np.integer) or output_dim < 1:
+            raise ValueError(f"output_dim must be a positive integer, got {output_dim!r}")
+        if mode not in MODES:
+            raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
+        if mode == "classification" and output_dim != 1:
+            raise ValueError("classification predicts one label: output_dim must be 1")
+        config = AITMConfig() if config is None else config
+        if config.input_scale and len(config.input_scale) != input_dim:
+            raise ValueError(f"config.input_scale has {len(config.input_scale)} weights for "
+                             f"{input_dim} input dimensions")
+        self.input_dim = int(input_dim)
+        self.output_dim = int(output_dim)
+        self.mode = mode
+        self.config = config
+        self._classify = mode == "classification"
+        self._scale = (np.asarray(config.input_scale, dtype=float) if config.input_scale
+                       else None)
+        self._inv_sigma2 = 1.0 / config.sigma**2
+        self._eps_max2 = config.eps_max**2
+        self._k = 1 if self._classify else config.neighbours
+        self._linear = config.lr_linear > 0 and not self._classify
+        self._adapts = config.lr_in > 0 or config.lr_out > 0 or self._linear
+        self._allocate(_INITIAL_CAPACITY)
+        self._n_updates = 0
+        self._index: _CellIndex | None = None
+
+    # -- storage --------------------------------------------------------------------------
+
+    def _allocate(self, capacity: int) -> None:
+        self._w_in = np.full((capacity, self.input_dim), np.inf)
+        self._w_out = np.zeros((capacity, self.output_dim))
+        self._a = np.zeros((capacity, self.output_dim, self.input_dim)) if self._linear else None
+        self._absorbed = np.zeros(capacity)  # samples each node's output averages ("mean")
+        self._edges: list[set[int]] = [set() for _ in range(capacity)]
+        self._free: list[int] = []
+        self._top = 0  # rows ever used; rows >= _top are unused
+        self._n_nodes = 0
+
+    def _grow(self) -> None:
+        capacity = 2 * len(self._w_in)
+        extra = capacity - len(self._w_in)
+        self._w_in = np.vstack([self._w_in, np.full((extra, self.input_dim), np.inf)])
+        self._w_out = np.vstack([self._w_out, np.zeros((extra, self.output_dim))])
+        if self._a is not None:
+            self._a = np.concatenate(
+                [self._a, np.zeros((extra, self.output_dim, self.input_dim))])
+        self._absorbed = np.concatenate([self._absorbed, np.zeros(extra)])
+        self._edges.extend(set() for _ in range(extra))
+
+    def _insert(self, xs: np.ndarray, y: np.ndarray, a: np.ndarray | None = None) -> int:
+        if self._free:
+            row = self._free.pop()
+        else:
+            if self._top == len(self._w_in):
+                self._grow()
+            row = self._top
+            self._top += 1
+        self._w_in[row] = xs
+        self._w_out[row] = y
+        if self._a is not None:
+            self._a[row] = 0.0 if a is None else a
+        self._absorbed[row] = 1.0
+        self._n_nodes += 1
+        if self._index is not None:
+            self._index.moved(row)
+        elif self._n_nodes >= self.config.index_min_nodes:
+            self._index = _CellIndex(self)
+        return row
+
+    def _delete(self, row: int) -> None:
+        for other in self._edges[row]:
+            self._edges[other].discard(row)
+        self._edges[row].clear()
+        self._w_in[row] = np.inf
+        self._free.append(row)
+        self._n_nodes -= 1
+        if self._index is not None:
+            self._index.deleted(row)
+
+    def _connect(self, a: int, b: int) -> None:
+        self._edges[a].add(b)
+        self._edges[b].add(a)
+
+    # -- queries --------------------------------------------------------------------------
+
+    def _prepare_input(self, x) -> np.ndarray:
+        xs = np.asarray(x, dtype=float)
+        if xs.shape != (self.input_dim,):
+            raise ValueError(f"input must have shape ({self.input_dim},), got {xs.shape}")
+        if not np.isfinite(xs).all():
+            raise ValueError(f"input must be finite, got {xs}")
+        return xs * self._scale if self._scale is not None else xs
+
+    def _nearest(self, xs: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """Rows of the k nearest nodes (k <= number of nodes), nearest first, and their
+        squared distances to xs (eq. 4.11)."""
+        if self._index is not None:
+            return self._index.nearest(xs, k)
+        return _brute_force_nearest(self._w_in[: self._top], xs, k)
+
+    def _node_outputs(self, rows: np.ndarray, xs: np.ndarray) -> np.ndarray:
+        """y^i(x) = w_out^i + A^i (x - w_in^i) for the given rows (eq. 4.8)."""
+        outputs = self._w_out[rows]
+        if self._a is not None:
+            outputs = outputs + np.einsum("koi,ki->ko", self._a[rows], xs - self._w_in[rows])
+        return outputs
+
+    def _network_output(self, rows: np.ndarray, d2: np.ndarray, xs: np.ndarray) -> np.ndarray:
+        """eq. 4.9 over the given nearest rows, weights exp(-|x - w_in|^2 / sigma^2) (4.10),
+        computed relative to the nearest so that far queries do not underflow to 0/0."""
+        if len(rows) == 1:
+            return self._node_outputs(rows, xs)[0]
+        weights = np.exp((d2[0] - d2) * self._inv_sigma2)
+        return weights @ self._node_outputs(rows, xs) / weights.sum()
+
+    def predict_one(self, x):
+        """Regression: the output vector (zeros for an empty network). Classification: the
+        label of the nearest node (0 for an empty network)."""
+        xs = self._prepare_input(x)
+        if self._n_nodes == 0:
+            return 0 if self._classify else np.zeros(self.output_dim)
+        rows, d2 = self._nearest(xs, min(self._k, self._n_nodes))
+        if self._classify:
+            return int(self._w_out[rows[0], 0])
+        return self._network_output(rows, d2, xs)
+
+    # -- training -------------------------------------------------------------------------
+
+    def _prepare_target(self, y) -> np.ndarray:
+        if self._classify:
+            label = y.item() if isinstance(y, np.ndarray) and y.size == 1 else y
+            if (isinstance(label, bool) or not isinstance(label, int | np.integer)
+                    or label < 0):
+                raise ValueError(f"classification labels must be integers >= 0, got {y!r}")
+            return np.array([float(label)])
+        yv = np.asarray(y, dtype=float).reshape(-1)
+        if yv.shape != (self.output_dim,):
+            raise ValueError(f"output must have shape ({self.output_dim},), got "
+                             f"{np.shape(y)}")
+        if not np.isfinite(yv).all():
+            raise ValueError(f"output must be finite, got {yv}")
+        return yv
+
+    def learn_one(self, x, y) -> bool:
+        """Train on one sample; True when a node was inserted."""
+        xs = self._prepare_input(x)
+        yv = self._prepare_target(y)
+        self._n_updates += 1
+        if self._n_nodes < 2:
+            row = self._insert(xs, yv)
+            if self._n_nodes == 2:
+                self._connect(row, next(r for r in range(self._top)
+                                        if r != row and np.isfinite(self._w_in[r, 0])))
+            return True
+        k = max(2, self._k)
+        rows, d2 = self._nearest(xs, min(k, self._n_nodes))
+        n, s = int(rows[0]), int(rows[1])
+        if self._classify:
+            wrong = int(self._w_out[n, 0]) != int(yv[0])
+            error = abs(self._w_out[n, 0] - yv[0])
+        else:
+            wrong = False
+            error = float(np.linalg.norm(self._network_output(rows[: self._k], d2[: self._k],
+                                                              xs) - yv))
+        if self._adapts:
+            self._adapt_winner(n, xs, yv)
+        self._connect(n, s)
+        self._prune_edges(n, s)
+        inserted = False
+        needs_node = (wrong if self._classify and self.config.label_insertion
+                      else error > insertion_threshold(float(np.linalg.norm(yv)),
+                                                       self.config.zero_output_exponent))
+        if needs_node:
+            if d2[0] > self._eps_max2:  # eq. 4.14
+                a = self._a[n] if self._a is not None and self.config.inherit_linear_map \
+                    else None
+                self._connect(n, self._insert(xs, yv, a))
+                inserted = True
+            else:
+                self._absorb(n, yv)
+        w_n, w_s = self._w_in[n], self._w_in[s]
+        if self._n_nodes > 2 and np.dot(w_n - w_s, w_n - w_s) < self._eps_max2:
+            self._delete_second(n, s)
+        return inserted
+
+    def _adapt_winner(self, n: int, xs: np.ndarray, yv: np.ndarray) -> None:
+        """LLM update of the winner (eq. 4.12); with ``linear_regularisation`` > 0 the A
+        step is normalised by |x - w_in|^2 + delta^2 (regularised NLMS, bounded steps)."""
+        cfg = self.config
+        offset = xs - self._w_in[n]
+        error = yv - self._node_outputs(np.array([n]), xs)[0]
+        delta_in = cfg.lr_in * offset
+        if self._a is not None:
+            norm2 = float(offset @ offset) + cfg.linear_regularisation**2
+            if norm2 > 0:
+                self._a[n] += cfg.lr_linear * np.outer(error, offset) / norm2
+            self._w_out[n] += cfg.lr_out * error + self._a[n] @ delta_in
+        else:
+            self._w_out[n] += cfg.lr_out * error
+        if cfg.lr_in > 0:
+            self._w_in[n] += delta_in
+            if self._index is not None:
+                self._index.moved(n)
+
+    def _absorb(self, n: int, yv: np.ndarray) -> None:
+        """The sample is too close to the winner for a new node (eq. 4.14): eq. 4.15 moves
+        the winner's output halfway ("half"), "mean" keeps the running mean, a classifier
+        takes the new label."""
+        if self._classify:
+            self._w_out[n] = yv
+        elif self.config.close_update == "mean":
+            self._absorbed[n] += 1.0
+            self._w_out[n] += (yv - self._w_out[n]) / self._absorbed[n]
+        else:
+            self._w_out[n] += 0.5 * (yv - self._w_out[n])
+
+    def _prune_edges(self, n: int, s: int) -> None:
+        """eq. 4.18: drop edge (n, c) when (w_n - w_s) . (w_c - w_s) < 0, i.e. s lies inside
+        the Thales sphere over n and c; neighbours left without edges are deleted."""
+        others = [c for c in self._edges[n] if c != s]
+        if not others:
+            return
+        w_n, w_s = self._w_in[n], self._w_in[s]
+        dots = (self._w_in[others] - w_s) @ (w_n - w_s)
+        for c, dot in zip(others, dots, strict=True):
+            if dot < 0:
+                self._edges[n].discard(c)
+                self._edges[c].discard(n)
+                if not self._edges[c] and self._n_nodes > 2:
+                    self._delete(c)
+
+    def _delete_second(self, n: int, s: int) -> None:
+        """The second winner lies closer than eps_max to the winner: delete it, and delete
+        its former neighbours (other than the winner) that are left isolated."""
+        neighbours = [c for c in self._edges[s] if c != n]
+        self._delete(s)
+        for c in neighbours:
+            if not self._edges[c] and self._n_nodes > 2:
+                self._delete(c)
+
+    # -- introspection ----------------------------------------------------------------------
+
+    @property
+    def n_nodes(self) -> int:
+        return self._n_nodes
+
+    @property
+    def n_updates(self) -> int:
+        return self._n_updates
+
+    def _alive_rows(self) -> np.ndarray:
+        return np.flatnonzero(np.isfinite(self._w_in[: self._top, 0]))
+
+    def nodes(self) -> tuple[np.ndarray, np.ndarray]:
+        """(inputs, outputs) of all nodes in row order, inputs in the caller's units."""
+        rows = self._alive_rows()
+        inputs = self._w_in[rows] / self._scale if self._scale is not None else \
+            self._w_in[rows].copy()
+        return inputs, self._w_out[rows].copy()
+
+    def edges(self) -> list[tuple[int, int]]:
+        """Edges as pairs of positions in ``nodes()``."""
+        rows = self._alive_rows()
+        position = {int(r): i for i, r in enumerate(rows)}
+        return sorted((position[a], position[b]) for a in rows for b in self._edges[a]
+                      if position[a] < position[b])
+
+    def state_dict(self) -> dict:
+        """Everything learned, as plain numpy arrays / numbers (rows compacted)."""
+        from .config import _to_plain
+
+        rows = self._alive_rows()
+        position = {int(r): i for i, r in enumerate(rows)}
+        edges = np.array([(position[a], position[b]) for a in rows for b in sorted(self._edges[a])
+                          if position[a] < position[b]], dtype=np.int64).reshape(-1, 2)
+        state = {
+            "input_dim": self.input_dim,
+            "output_dim": self.output_dim,
+            "mode": self.mode,
+            "config": _to_plain(self.config),
+            "n_updates": self._n_updates,
+            "w_in": self._w_in[rows].copy(),
+            "w_out": self._w_out[rows].copy(),
+            "absorbed": self._absorbed[rows].copy(),
+            "edges": edges,
+        }
+        if self._a is not None:
+            state["linear_maps"] = self._a[rows].copy()
+        return state
+
+    @classmethod
+    def from_state_dict(cls, state: dict) -> AITM:
+        """The AITM that ``state_dict`` described."""
+        from .config import _from_plain
+
+        try:
+            model = cls(int(state["input_dim"]), int(state["output_dim"]),
+                        mode=str(state["mode"]),
+                        config=_from_plain(AITMConfig, dict(state["config"]), "aitm."))
+            w_in = np.asarray(state["w_in"], dtype=float).reshape(-1, model.input_dim)
+            w_out = np.asarray(state["w_out"], dtype=float).reshape(-1, model.output_dim)
+            absorbed = np.asarray(state["absorbed"], dtype=float).reshape(-1)
+            edges = np.asarray(state["edges"], dtype=np.int64).reshape(-1, 2)
+            count = len(w_in)
+            if len(w_out) != count or len(absorbed) != count:
+                raise ValueError("w_in, w_out and absorbed differ in length")
+            if edges.size and (edges.min() < 0 or edges.max() >= count):
+                raise ValueError("an edge refers to a missing node")
+            capacity = _INITIAL_CAPACITY
+            while capacity < count:
+                capacity *= 2
+            model._allocate(capacity)
+            model._w_in[:count] = w_in
+            model._w_out[:count] = w_out
+            model._absorbed[:count] = absorbed
+            if model._a is not None:
+                model._a[:count] = np.asarray(state["linear_maps"], dtype=float).reshape(
+                    count, model.output_dim, model.input_dim)
+            for a, b in edges:
+                model._connect(int(a), int(b))
+            model._top = count
+            model._n_nodes = count
+            model._n_updates = int(state["n_updates"])
+        except (KeyError, TypeError, ValueError) as err:
+            raise ValueError(f"invalid AITM state: {err}") from err
+        if count >= model.config.index_min_nodes:
+            model._index = _CellIndex(model)
+        return model
+
+
+def _brute_force_nearest(w_in: np.ndarray, xs: np.ndarray, k: int):
+    diff = w_in - xs
+    return _brute_force_nearest_d2(np.einsum("ij,ij->i", diff, diff), k)
+
+
+def _brute_force_nearest_d2(d2: np.ndarray, k: int):
+    """Positions of the k smallest squared distances, smallest first, and their values."""
+    if k == 1:
+        best = np.array([int(np.argmin(d2))])
+    elif k >= len(d2):
+        best = np.argsort(d2, kind="stable")[:k]
+    else:
+        part = np.argpartition(d2, k - 1)[:k]
+        best = part[np.argsort(d2[part], kind="stable")]
+    return best, d2[best]
+
+
+_KEY_BASE = 1 << 21
+_KEY_OFFSET = 1 << 20
+
+
+@functools.cache
+def _ring_offsets(dims: int, radius: int) -> np.ndarray:
+    """Integer cell offsets at Chebyshev distance exactly ``radius`` (in ``dims`` dims)."""
+    axes = [np.arange(-radius, radius + 1)] * dims
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, dims)
+    return grid[np.abs(grid).max(axis=1) == radius]
+
+
+class _CellIndex:
+    """Cell hash for the nearest-node search of large networks (issue 4/8: query cost
+    sublinear in the number of nodes beyond ``index_min_nodes``).
+
+    Nodes are hashed by their cell on the ``index_dims`` input dimensions of largest
+    spread, cells sized so that an occupied cell holds about eight nodes. A query scans
+    rings of cells around its own until the k-th best full distance is no larger than the
+    distance to the unscanned region (exact k nearest: a projection never increases a
+    distance). The hashed part is a key-sorted array built at once; rows inserted, moved or
+    reused since the last build are kept in a short list searched by brute force, and the
+    hash is rebuilt when that list exceeds 64 + 4 sqrt(n) rows (amortised O(log n) per
+    insertion).
+    """
+
+    def __init__(self, net: AITM):
+        self._net = net
+        self.rebuild()
+
+    def rebuild(self) -> None:
+        net = self._net
+        rows = net._alive_rows()
+        points = net._w_in[rows]
+        dims = min(net.config.index_dims, net.input_dim, 3)
+        spread = points.max(axis=0) - points.min(axis=0)
+        self._dims = np.sort(np.argsort(-spread, kind="stable")[:dims])
+        cells_per_dim = max(1.0, (len(rows) / 8.0) ** (1.0 / dims))
+        cell = spread[self._dims] / cells_per_dim
+        self._cell = np.where(cell > 0, cell, 1.0)
+        self._origin = points[:, self._dims].min(axis=0)
+        coords = np.floor((points[:, self._dims] - self._origin) / self._cell).astype(np.int64)
+        self._cmin, self._cmax = coords.min(axis=0), coords.max(axis=0)
+        self._strides = _KEY_BASE ** np.arange(dims, dtype=np.int64)
+        keys = (coords + _KEY_OFFSET) @ self._strides
+        order = np.argsort(keys, kind="stable")
+        self._rows = rows[order]
+        self._keys, self._starts, self._counts = np.unique(
+            keys[order], return_index=True, return_counts=True)
+        self._valid = np.zeros(len(net._w_in), dtype=bool)
+        self._valid[rows] = True
+        self._recent: list[int] = []
+        self._recent_set: set[int] = set()
+        self._recent_limit = 64 + 4 * int(math.sqrt(len(rows)))
+
+    def moved(self, row: int) -> None:
+        """``row`` was inserted, reused or its input changed."""
+        if row < len(self._valid):
+            self._valid[row] = False
+        if row not in self._recent_set:
+            self._recent.append(row)
+            self._recent_set.add(row)
+            if len(self._recent) > self._recent_limit:
+                self.rebuild()
+
+    def deleted(self, row: int) -> None:
+        if row < len(self._valid):
+            self._valid[row] = False
+
+    def _ring_rows(self, cell: np.ndarray, radius: int) -> np.ndarray:
+        """Valid hashed rows in the cells at Chebyshev distance ``radius`` from ``cell``."""
+        keys = (cell + _KEY_OFFSET + _ring_offsets(len(cell), radius)) @ self._strides
+        at = np.searchsorted(self._keys, keys)
+        inside = at < len(self._keys)
+        at = at[inside]
+        hits = at[self._keys[at] == keys[inside]]
+        if not len(hits):
+            return hits
+        counts = self._counts[hits]
+        firsts = np.repeat(self._starts[hits] - np.cumsum(counts) + counts, counts)
+        rows = self._rows[firsts + np.arange(counts.sum())]
+        return rows[self._valid[rows]]
+
+    def nearest(self, xs: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
+        w_in = self._net._w_in
+        q = (xs[self._dims] - self._origin) / self._cell
+        cell = np.clip(np.floor(q).astype(np.int64), self._cmin - 1, self._cmax + 1)
+        rows = np.array(self._recent, dtype=np.int64)
+        diff = w_in[rows] - xs
+        d2 = np.einsum("ij,ij->i", diff, diff)
+        radius = 0
+        while True:
+            ring = self._ring_rows(cell, radius)
+            if len(ring):
+                diff = w_in[ring] - xs
+                rows = np.concatenate([rows, ring])
+                d2 = np.concatenate([d2, np.einsum("ij,ij->i", diff, diff)])
+            if np.all(cell - radius <= self._cmin) and np.all(cell + radius >= self._cmax):
+                break  # every hashed cell scanned
+            if len(rows) >= k:
+                gap = np.minimum(q - (cell - radius), cell + radius + 1 - q) * self._cell
+                bound = max(0.0, float(gap.min()))
+                if np.partition(d2, k - 1)[k - 1] <= bound * bound:
+                    break
+            radius += 1
+        best, best_d2 = _brute_force_nearest_d2(d2, k)
+        return rows[best], best_d2
