@@ -229,8 +229,11 @@ class AITM:
             wrong = False
             error = float(np.linalg.norm(self._network_output(rows[: self._k], d2[: self._k],
                                                               xs) - yv))
+        gap2 = float(d2[0])
         if self._adapts:
             self._adapt_winner(n, xs, yv)
+            offset = xs - self._w_in[n]
+            gap2 = float(offset @ offset)
         self._connect(n, s)
         self._prune_edges(n, s)
         inserted = False
@@ -238,7 +241,7 @@ class AITM:
                       else error > insertion_threshold(float(np.linalg.norm(yv)),
                                                        self.config.zero_output_exponent))
         if needs_node:
-            if d2[0] > self._eps_max2:  # eq. 4.14
+            if gap2 > self._eps_max2:  # eq. 4.14, after the adaptation
                 a = self._a[n] if self._a is not None and self.config.inherit_linear_map \
                     else None
                 self._connect(n, self._insert(xs, yv, a))

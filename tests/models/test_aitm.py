@@ -1,0 +1,369 @@
+"""AITM (thesis §4.4.2): interpolation, insertion thresholds, deletion, pruning,
+classification, the default-preset switches, the cell index, snapshots of the state."""
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+from pushlearn_models.core.aitm import AITM, insertion_threshold
+from pushlearn_models.core.config import AITMConfig, preset
+
+THESIS = preset("thesis").aitm
+DEFAULT = preset("default").aitm
+
+
+def test_third_input_between_two_nodes_is_interpolated_not_inserted():
+    net = AITM(2, 1, config=THESIS)
+    assert net.learn_one([0.0, 0.0], [0.0])
+    assert net.learn_one([0.1, 0.0], [1.0])
+    # x = (0.03, 0): |x - w0|^2 = 0.0009, |x - w1|^2 = 0.0049, sigma^2 = 0.0025, so
+    # k0 = exp(-0.36), k1 = exp(-1.96) and y = k1 / (k0 + k1) = 1 / (1 + e^1.6) = 0.167982.
+    assert net.predict_one([0.03, 0.0])[0] == pytest.approx(0.167982, abs=1e-6)
+    # |y| = 0.17 -> eps_ITM = 0.1; the error 0.002 is below it: no node.
+    assert not net.learn_one([0.03, 0.0], [0.17])
+    assert net.n_nodes == 2 and net.n_updates == 3
+    assert net.predict_one([0.03, 0.0])[0] == pytest.approx(0.167982, abs=1e-6)
+    # The same input with |y| = 0.5 (eps_ITM = 0.1, error 0.33) is inserted.
+    assert net.learn_one([0.03, 0.0], [0.5])
+    assert net.n_nodes == 3
+    # ... and is still mixed with its second, node 0: 0.5 / (1 + e^-0.36) = 0.294520.
+    assert net.predict_one([0.03, 0.0])[0] == pytest.approx(0.294520, abs=1e-6)
+
+
+def test_empty_network_predicts_zeros_and_label_zero():
+    assert np.array_equal(AITM(3, 2).predict_one([1.0, 2.0, 3.0]), [0.0, 0.0])
+    assert AITM(3, 1, mode="classification").predict_one([1.0, 2.0, 3.0]) == 0
+
+
+@pytest.mark.parametrize(("norm", "threshold"), [
+    (0.0, 1e-3),        # d = -k, k = 3
+    (0.0004, 1e-4),     # floor(log10 0.0004) = -4
+    (0.05, 1e-2),
+    (0.5, 1e-1),
+    (1.0, 1e-1),        # d = -1 on 1 <= |y| < 10 (reference)
+    (5.0, 1e-1),
+    (9.99, 1e-1),
+    (10.0, 10.0),
+    (42.0, 10.0),
+    (250.0, 100.0),
+])
+def test_insertion_threshold_eq_4_16(norm, threshold):
+    assert insertion_threshold(norm) == pytest.approx(threshold)
+
+
+def test_zero_output_exponent_sets_threshold_of_zero_outputs():
+    assert insertion_threshold(0.0, zero_output_exponent=5) == pytest.approx(1e-5)
+
+
+@pytest.mark.parametrize(("target", "below", "above"), [
+    (0.05, 0.009, 0.011),   # eps_ITM = 0.01
+    (0.5, 0.09, 0.11),      # eps_ITM = 0.1
+    (3.0, 0.09, 0.11),      # eps_ITM = 0.1 (1 <= |y| < 10)
+    (20.0, 9.0, 11.0),      # eps_ITM = 10
+])
+def test_insertion_happens_exactly_above_eps_itm(target, below, above):
+    def network():
+        net = AITM(1, 1, config=THESIS)
+        net.learn_one([0.0], [target])
+        net.learn_one([10.0], [target])  # far away: no influence at x = 1
+        return net
+
+    near_miss = network()
+    assert not near_miss.learn_one([1.0], [target + below])
+    assert near_miss.n_nodes == 2
+    hit = network()
+    assert hit.learn_one([1.0], [target + above])
+    assert hit.n_nodes == 3
+
+
+def test_too_close_sample_moves_winner_halfway_eq_4_15():
+    net = AITM(1, 1, config=THESIS)
+    net.learn_one([0.0], [1.0])
+    net.learn_one([5.0], [0.0])
+    assert not net.learn_one([0.0005], [2.0])  # |x - w| = 0.0005 <= eps_max = 0.001
+    assert net.n_nodes == 2
+    assert net.predict_one([0.0])[0] == pytest.approx(1.5)
+    net.learn_one([0.0], [2.0])
+    assert net.predict_one([0.0])[0] == pytest.approx(1.75)
+
+
+def test_close_update_mean_keeps_running_mean():
+    net = AITM(1, 1, config=replace(THESIS, close_update="mean"))
+    net.learn_one([0.0], [1.0])
+    net.learn_one([5.0], [0.0])
+    net.learn_one([0.0], [2.0])
+    assert net.predict_one([0.0])[0] == pytest.approx(1.5)
+    net.learn_one([0.0], [3.0])
+    assert net.predict_one([0.0])[0] == pytest.approx(2.0)  # (1 + 2 + 3) / 3
+
+
+def test_second_winner_closer_than_eps_max_is_deleted():
+    net = AITM(2, 1, config=THESIS)
+    net.learn_one([0.0, 0.0], [0.0])
+    net.learn_one([0.0, 0.0], [0.0])  # the first two samples always become nodes
+    assert net.n_nodes == 2
+    # winner and second are the two nodes at the origin: a node is inserted at (1, 0),
+    # then the second winner, 0 < eps_max from the winner, is deleted.
+    assert net.learn_one([1.0, 0.0], [1.0])
+    inputs, outputs = net.nodes()
+    assert net.n_nodes == 2
+    assert inputs.tolist() == [[0.0, 0.0], [1.0, 0.0]]
+    assert outputs.tolist() == [[0.0], [1.0]]
+    assert net.edges() == [(0, 1)]
+
+
+def test_never_deletes_below_two_nodes():
+    net = AITM(1, 1, config=THESIS)
+    for _ in range(5):
+        net.learn_one([0.3], [0.2])
+    assert net.n_nodes == 2
+
+
+def test_moving_winner_next_to_second_deletes_it():
+    net = AITM(1, 1, config=replace(THESIS, eps_max=0.6))
+    for x in (0.0, 1.0, 3.0):
+        assert net.learn_one([x], [x])
+    state = net.state_dict()
+    state["config"]["lr_in"] = 1.0
+    net = AITM.from_state_dict(state)
+    # winner 0.0 moves onto x = 0.45 (lr_in = 1) and lies 0.55 < eps_max from its second
+    # (1.0), which is deleted; the network keeps its minimum of two nodes.
+    net.learn_one([0.45], [1.0])
+    assert net.nodes()[0].ravel().tolist() == [0.45, 3.0]
+
+
+def _three_in_a_row():
+    """Nodes 0 at (0,0) and 1 at (1,0) linked; node 2 at (0.5,0) linked to node 0."""
+    net = AITM(2, 1, config=THESIS)
+    net.learn_one([0.0, 0.0], [0.0])
+    net.learn_one([1.0, 0.0], [1.0])
+    # nearest is a tie of nodes 0 and 1 (the lower row wins); y_net = 0.5, error 4.5
+    assert net.learn_one([0.5, 0.0], [5.0])
+    assert net.edges() == [(0, 1), (0, 2)]
+    return net
+
+
+def test_edge_pruning_eq_4_18_and_isolated_node_deleted():
+    net = _three_in_a_row()
+    # winner 0, second 2: (w0 - w2).(w1 - w2) = (-0.5)(0.5) < 0 -> edge (0, 1) goes,
+    # node 1 has no edge left and is deleted.
+    assert not net.learn_one([0.1, 0.0], [0.0])
+    inputs, _ = net.nodes()
+    assert inputs.tolist() == [[0.0, 0.0], [0.5, 0.0]]
+    assert net.edges() == [(0, 1)]
+
+
+def test_edge_pruning_keeps_node_that_has_other_neighbours():
+    net = AITM(2, 1, config=THESIS)
+    net.learn_one([0.0, 0.0], [0.0])
+    net.learn_one([1.0, 0.0], [1.0])
+    assert net.learn_one([1.5, 0.0], [9.0])   # node 2, linked to node 1
+    assert net.learn_one([0.5, 0.0], [5.0])   # node 3, linked to node 0
+    assert not net.learn_one([0.1, 0.0], [0.0])
+    assert net.n_nodes == 4
+    assert net.edges() == [(0, 3), (1, 2)]
+
+
+def test_edge_pruning_relinks_through_the_node_between():
+    net = _three_in_a_row()
+    # winner 1 at (1,0), second 2 at (0.5,0), neighbour 0: (w1 - w2).(w0 - w2) < 0, so edge
+    # (1, 0) goes; node 0 keeps its edge to node 2 and survives.
+    net.learn_one([2.0, 0.0], [1.0])
+    assert net.edges() == [(0, 2), (1, 2)]
+    assert net.n_nodes == 3
+
+
+def test_edge_kept_when_second_is_outside_thales_sphere():
+    net = AITM(2, 1, config=THESIS)
+    net.learn_one([0.0, 0.0], [0.0])
+    net.learn_one([1.0, 0.0], [1.0])
+    assert net.learn_one([0.0, 0.5], [5.0])  # node 2, linked to node 0
+    # winner 0, second 2, neighbour 1: (w0 - w2).(w1 - w2) = (0,-0.5).(1,-0.5) = 0.25 > 0
+    net.learn_one([0.0, 0.1], [0.0])
+    assert net.edges() == [(0, 1), (0, 2)]
+
+
+def test_classification_answers_winner_label_and_inserts_on_wrong_label():
+    net = AITM(2, 1, mode="classification", config=DEFAULT)
+    assert net.learn_one([0.0, 0.0], 0)
+    assert net.learn_one([1.0, 0.0], 1)
+    assert net.predict_one([0.4, 0.0]) == 0 and net.predict_one([0.6, 0.0]) == 1
+    assert not net.learn_one([0.2, 0.0], 0)  # right label: nothing to insert
+    assert net.learn_one([0.45, 0.0], 1)     # wrong label (0): new node
+    assert net.predict_one([0.4, 0.0]) == 1
+    assert isinstance(net.predict_one([0.4, 0.0]), int)
+
+
+def test_classification_labels_of_ten_and_more():
+    ours = AITM(1, 1, mode="classification", config=DEFAULT)
+    reference = AITM(1, 1, mode="classification", config=THESIS)
+    for net in (ours, reference):
+        net.learn_one([0.0], 12)
+        net.learn_one([1.0], 30)
+    # predicted 12 for label 11: |12 - 11| = 1 is below eps_ITM(11) = 10 in the reference
+    assert ours.learn_one([0.2], 11) and ours.predict_one([0.2]) == 11
+    assert not reference.learn_one([0.2], 11) and reference.predict_one([0.2]) == 12
+    # labels below 10 insert in both (eps_ITM = 0.1 or 0.001 < an error of >= 1)
+    assert reference.learn_one([0.8], 3) and reference.predict_one([0.8]) == 3
+
+
+def test_classification_too_close_sample_takes_new_label():
+    net = AITM(1, 1, mode="classification", config=DEFAULT)
+    net.learn_one([0.0], 0)
+    net.learn_one([1.0], 1)
+    assert not net.learn_one([0.0004], 2)
+    assert net.n_nodes == 2 and net.predict_one([0.0]) == 2
+
+
+def test_k_neighbour_interpolation_mixes_three_nodes():
+    net = AITM(1, 1, config=replace(THESIS, neighbours=3))
+    for x, y in ((0.0, 0.0), (0.1, 1.0), (0.2, 2.0)):
+        net.learn_one([x], [y])
+    assert net.n_nodes == 3
+    # x = 0.05: squared distances 0.0025, 0.0025, 0.0225 -> weights e^-1, e^-1, e^-9
+    k = [math.exp(-1), math.exp(-1), math.exp(-9)]
+    expected = (k[1] * 1.0 + k[2] * 2.0) / sum(k)
+    assert net.predict_one([0.05])[0] == pytest.approx(expected, rel=1e-12)
+    two = AITM(1, 1, config=THESIS)
+    for x, y in ((0.0, 0.0), (0.1, 1.0), (0.2, 2.0)):
+        two.learn_one([x], [y])
+    assert two.predict_one([0.05])[0] == pytest.approx(0.5)
+
+
+def test_input_scale_changes_the_metric():
+    plain = AITM(2, 1, mode="classification", config=THESIS)
+    scaled = AITM(2, 1, mode="classification", config=replace(THESIS, input_scale=(1.0, 100.0)))
+    for net in (plain, scaled):
+        net.learn_one([0.0, 0.0], 0)
+        net.learn_one([0.1, 0.01], 1)
+    assert plain.predict_one([0.1, 0.0]) == 1   # 0.01 away from node 1, 0.1 from node 0
+    assert scaled.predict_one([0.1, 0.0]) == 0  # scaled: 1.0 from node 1, 0.1 from node 0
+    assert scaled.nodes()[0].tolist() == [[0.0, 0.0], [0.1, 0.01]]
+
+
+def test_far_query_does_not_underflow():
+    net = AITM(1, 1, config=THESIS)
+    net.learn_one([0.0], [1.0])
+    net.learn_one([0.5], [3.0])
+    # exp(-|x - w|^2 / sigma^2) underflows to 0 for both nodes at x = 100
+    assert net.predict_one([100.0])[0] == pytest.approx(3.0)
+
+
+def _linear_stream(rng, count):
+    xs = rng.uniform(-0.5, 0.5, size=(count, 2))
+    return xs, xs @ np.array([[2.0], [-1.0]])
+
+
+def test_linear_maps_learn_a_linear_function():
+    rng = np.random.default_rng(3)
+    xs, ys = _linear_stream(rng, 800)
+    learned = AITM(2, 1, config=replace(THESIS, lr_linear=0.5, linear_regularisation=0.05,
+                                        inherit_linear_map=True))
+    constant = AITM(2, 1, config=THESIS)
+    for x, y in zip(xs, ys, strict=True):
+        learned.learn_one(x, y)
+        constant.learn_one(x, y)
+    tests, truth = _linear_stream(np.random.default_rng(4), 200)
+    error_learned = np.mean([abs(learned.predict_one(x)[0] - t[0])
+                             for x, t in zip(tests, truth, strict=True)])
+    error_constant = np.mean([abs(constant.predict_one(x)[0] - t[0])
+                              for x, t in zip(tests, truth, strict=True)])
+    maps = learned.state_dict()["linear_maps"]
+    assert np.abs(maps).max() > 0.5          # A != 0: the maps learned the slope
+    assert error_learned < 0.5 * error_constant
+    assert learned.n_nodes < constant.n_nodes
+
+
+def test_regularised_linear_map_steps_stay_bounded():
+    config = replace(THESIS, lr_linear=1.0, linear_regularisation=0.05)
+    net = AITM(1, 1, config=config)
+    net.learn_one([0.0], [0.0])
+    net.learn_one([1.0], [0.0])
+    # a sample 1e-6 from the winner with an output error of 1: the printed eq. 4.12 would
+    # step A by 1 / 1e-6 = 1e6; the regularised step is 1e-6 / (1e-12 + 0.0025) = 4e-4
+    net.learn_one([1e-6], [1.0])
+    assert abs(net.state_dict()["linear_maps"][0, 0, 0]) == pytest.approx(4e-4, rel=1e-3)
+
+
+def test_cell_index_gives_the_same_network_as_brute_force():
+    rng = np.random.default_rng(7)
+    latent = rng.uniform(-1, 1, size=(1500, 3))
+    xs = latent @ rng.normal(size=(3, 6))
+    ys = np.sin(3 * latent)
+    brute = AITM(6, 3, config=replace(DEFAULT, index_min_nodes=10**9))
+    indexed = AITM(6, 3, config=replace(DEFAULT, index_min_nodes=50))
+    for x, y in zip(xs, ys, strict=True):
+        assert brute.learn_one(x, y) == indexed.learn_one(x, y)
+    assert indexed._index is not None and brute.n_nodes > 300
+    assert brute.n_nodes == indexed.n_nodes
+    for q in rng.uniform(-1.5, 1.5, size=(200, 3)) @ rng.normal(size=(3, 6)):
+        assert np.array_equal(brute.predict_one(q), indexed.predict_one(q))
+
+
+def test_same_stream_gives_same_model():
+    rng = np.random.default_rng(11)
+    xs, ys = rng.normal(size=(300, 4)) * 0.1, rng.normal(size=(300, 2))
+    nets = [AITM(4, 2, config=DEFAULT) for _ in range(2)]
+    for net in nets:
+        for x, y in zip(xs, ys, strict=True):
+            net.learn_one(x, y)
+    a, b = (net.state_dict() for net in nets)
+    for key in ("w_in", "w_out", "edges", "linear_maps"):
+        assert np.array_equal(a[key], b[key])
+    assert np.array_equal(nets[0].predict_one(xs[0]), nets[1].predict_one(xs[0]))
+
+
+@pytest.mark.parametrize("config", [THESIS, DEFAULT], ids=["thesis", "default"])
+@pytest.mark.parametrize("mode", ["regression", "classification"])
+def test_state_dict_round_trip_predicts_identically(config, mode):
+    rng = np.random.default_rng(5)
+    out_dim = 1 if mode == "classification" else 3
+    net = AITM(3, out_dim, mode=mode, config=config)
+    for x in rng.normal(size=(200, 3)) * 0.2:
+        y = int(x[0] > 0) + 2 * int(x[1] > 0) if mode == "classification" else np.sin(x * 5)
+        net.learn_one(x, y)
+    copy = AITM.from_state_dict(net.state_dict())
+    assert copy.n_nodes == net.n_nodes and copy.n_updates == net.n_updates
+    assert copy.edges() == net.edges()
+    for q in rng.normal(size=(50, 3)) * 0.2:
+        assert np.array_equal(np.asarray(copy.predict_one(q)), np.asarray(net.predict_one(q)))
+    x, y = np.full(3, 0.05), (1 if mode == "classification" else np.ones(3))
+    assert copy.learn_one(x, y) == net.learn_one(x, y)
+
+
+@pytest.mark.parametrize(("call", "message"), [
+    (lambda n: n.learn_one([1.0, 2.0], [0.0]), "shape"),
+    (lambda n: n.learn_one([1.0, np.nan, 0.0], [0.0]), "finite"),
+    (lambda n: n.learn_one([1.0, 2.0, 3.0], [0.0, 1.0]), "shape"),
+    (lambda n: n.learn_one([1.0, 2.0, 3.0], [np.inf]), "finite"),
+    (lambda n: n.predict_one([[1.0, 2.0, 3.0]]), "shape"),
+])
+def test_bad_samples_raise_clear_errors(call, message):
+    with pytest.raises(ValueError, match=message):
+        call(AITM(3, 1))
+
+
+@pytest.mark.parametrize("label", [-1, 1.5, True, "a"])
+def test_bad_labels_raise(label):
+    with pytest.raises(ValueError, match="labels"):
+        AITM(1, 1, mode="classification").learn_one([0.0], label)
+
+
+@pytest.mark.parametrize(("args", "kwargs", "message"), [
+    ((0, 1), {}, "input_dim"),
+    ((2, 0), {}, "output_dim"),
+    ((2, 1), {"mode": "ranking"}, "mode"),
+    ((2, 2), {"mode": "classification"}, "output_dim"),
+    ((2, 1), {"config": AITMConfig(input_scale=(1.0,))}, "input_scale"),
+])
+def test_bad_construction_raises(args, kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        AITM(*args, **kwargs)
+
+
+def test_bad_state_dict_raises():
+    state = AITM(2, 1).state_dict()
+    del state["w_in"]
+    with pytest.raises(ValueError, match="invalid AITM state"):
+        AITM.from_state_dict(state)
