@@ -43,8 +43,8 @@ def test_open_loop_replay_of_a_seen_push_reproduces_it():
     predicted = states[0]
     for _ in range(len(states) - 1):
         predicted = model.predict(predicted, PUSH)
-    actual = states[-1].get("blue_block")
-    got = predicted.get("blue_block")
+    actual = states[-1].get("blue")
+    got = predicted.get("blue")
     assert math.hypot(got.x - actual.x, got.y - actual.y) < 1e-9
     assert got.yaw == pytest.approx(actual.yaw)
     assert predicted.get("actuator").y == pytest.approx(0.055)
@@ -54,9 +54,9 @@ def test_nearest_situation_wins():
     model = NearestNeighbourModel()
     _train(model, _scripted_push())
     far = world(0, actuator(0.0, -1.0), block(0.0, 0.25))
-    assert model.predict(far, PUSH).get("blue_block").y == 0.25  # like the free frames
+    assert model.predict(far, PUSH).get("blue").y == 0.25  # like the free frames
     touching = world(0, actuator(0.0, 0.06), block(0.0, 0.25))
-    moved = model.predict(touching, PUSH).get("blue_block")
+    moved = model.predict(touching, PUSH).get("blue")
     assert moved.y == pytest.approx(0.255) and moved.yaw == pytest.approx(0.01)
 
 
@@ -70,7 +70,7 @@ def test_resets_are_not_learned():
 def test_act_pushes_with_the_stored_push_when_at_its_start():
     model = NearestNeighbourModel()
     _train(model, _scripted_push())
-    target = Target("blue_block", 0.0, 0.5, 0.0)
+    target = Target("blue", 0.0, 0.5, 0.0)
     at_start = world(0, actuator(0.0, 0.025), block(0.0, 0.25))  # a stored push start
     action = model.act(at_start, target)
     assert (action.vx, action.vy) == pytest.approx((0.0, 0.3))
@@ -79,7 +79,7 @@ def test_act_pushes_with_the_stored_push_when_at_its_start():
 def test_act_circles_around_the_block_instead_of_crossing_it():
     model = NearestNeighbourModel()
     _train(model, _scripted_push())
-    target = Target("blue_block", 0.0, 0.5, 0.0)
+    target = Target("blue", 0.0, 0.5, 0.0)
     behind = world(0, actuator(0.0, 0.55), block(0.0, 0.25))  # far side of the block
     action = model.act(behind, target)
     assert abs(action.vx) > abs(action.vy)  # sideways, not straight through the block

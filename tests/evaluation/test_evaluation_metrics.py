@@ -22,14 +22,14 @@ def test_prediction_errors_take_the_worst_object():
     predicted = world(1, actuator(0, 0), block(0, 0.25), block(-0.6, 0.45, 0.2, "red", 2))
     errors = m.prediction_errors(predicted, actual)
     assert errors.position == pytest.approx(0.1) and errors.orientation == pytest.approx(0.2)
-    assert errors.per_object["blue_block"] == (0.0, 0.0)
+    assert errors.per_object["blue"] == (0.0, 0.0)
 
 
 def test_moved_objects():
     start = world(0, actuator(0, 0), block(0, 0.25), block(-0.6, 0.35, name="red", oid=2))
     end = world(150, actuator(0, 0.75), block(0, 0.7, 0.3), block(-0.6, 0.3505, name="red",
                                                                   oid=2))
-    assert m.moved_objects(start, end) == ("blue_block",)
+    assert m.moved_objects(start, end) == ("blue",)
 
 
 def _outcome(offset, fold, position, orientation, interacting=True):
@@ -54,7 +54,7 @@ def test_summary_pools_folds_and_separates_interacting_positions():
 
 
 def test_target_run_reached_at_first_frame_within_tolerance():
-    target = Target("blue_block", 0.0, 0.3, 0.0)
+    target = Target("blue", 0.0, 0.3, 0.0)
     worlds = [world(i, actuator(0, 0), block(0.0, 0.25 + 0.01 * i)) for i in range(10)]
     out = m.score_target_run(target, worlds, 0, 0, tolerance=0.01, max_frames=3000)
     assert out.reached and out.frames == 5  # 0.3 - 0.25 - 0.01*5 = 0 < 0.01; frame 4: 0.01
@@ -62,7 +62,7 @@ def test_target_run_reached_at_first_frame_within_tolerance():
 
 
 def test_target_run_missed_records_residual_errors():
-    target = Target("blue_block", 0.6, 0.7, 3.1415)
+    target = Target("blue", 0.6, 0.7, 3.1415)
     worlds = [world(i, actuator(0, 0), block(0.0, 0.25, -3.1415)) for i in range(5)]
     out = m.score_target_run(target, worlds, 3, 1, tolerance=0.01, max_frames=4)
     assert not out.reached and out.frames == 4

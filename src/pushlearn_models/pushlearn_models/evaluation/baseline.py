@@ -50,6 +50,7 @@ PUSH_SPEED = 0.3  # m/s, pushing (as the thesis's reference implementation)
 MOVE_SPEED = 0.4  # m/s, approaching / circling
 CLOSE_ENOUGH = 0.01  # m: at the push start -> push (Table 5.3, eps_closeEnough)
 CLEARANCE = 0.02  # m kept between actuator and object outline while circling
+APPROACH = 0.05  # m behind the push start from where the actuator moves in straight
 STICKY_MARGIN = 0.1  # keep the current push while its score is within this of the best
 
 
@@ -161,14 +162,19 @@ class NearestNeighbourModel:
         if push is None:  # nothing learned about this object yet: move towards it
             return _towards(actuator, obj.x, obj.y, MOVE_SPEED, self._dt)
         start = to_global(obj.x, obj.y, obj.yaw, push[0], push[1])
+        vx, vy = vector_to_global(obj.yaw, push[2], push[3])
+        norm = math.hypot(vx, vy) or 1.0
+        ux, uy = vx / norm, vy / norm
         if math.hypot(start[0] - actuator.x, start[1] - actuator.y) < CLOSE_ENOUGH:
-            vx, vy = vector_to_global(obj.yaw, push[2], push[3])
-            norm = math.hypot(vx, vy)
-            if norm > 0.0:
-                return Action(PUSH_SPEED * vx / norm, PUSH_SPEED * vy / norm, CMD_MOVE)
-        if _path_blocked(obj, actuator, start):
-            return _circle(obj, actuator, start)
-        return _towards(actuator, start[0], start[1], MOVE_SPEED, self._dt)
+            return Action(PUSH_SPEED * ux, PUSH_SPEED * uy, CMD_MOVE)
+        # Reach the push start along the push direction, from a point APPROACH behind it
+        # (outside the object's clearance zone); get to that point around the object.
+        approach = (start[0] - APPROACH * ux, start[1] - APPROACH * uy)
+        if _distance_to_segment(actuator, approach, start) < CLOSE_ENOUGH:
+            return _towards(actuator, start[0], start[1], MOVE_SPEED, self._dt)
+        if _path_blocked(obj, actuator, approach):
+            return _circle(obj, actuator, approach)
+        return _towards(actuator, approach[0], approach[1], MOVE_SPEED, self._dt)
 
     # -- bookkeeping -------------------------------------------------------------------
     def reset_episode(self) -> None:
@@ -191,6 +197,14 @@ def _towards(actuator: ObjectState, x: float, y: float, speed: float, dt: float)
         return Action(0.0, 0.0, CMD_MOVE)
     v = min(speed, dist / dt)  # do not overshoot the point within one frame
     return Action(v * dx / dist, v * dy / dist, CMD_MOVE)
+
+
+def _distance_to_segment(actuator: ObjectState, a, b) -> float:
+    ex, ey = b[0] - a[0], b[1] - a[1]
+    length2 = ex * ex + ey * ey
+    t = 0.0 if length2 == 0.0 else ((actuator.x - a[0]) * ex + (actuator.y - a[1]) * ey) / length2
+    t = min(1.0, max(0.0, t))
+    return math.hypot(actuator.x - a[0] - t * ex, actuator.y - a[1] - t * ey)
 
 
 def _half_extents(obj: ObjectState, actuator: ObjectState) -> tuple[float, float]:

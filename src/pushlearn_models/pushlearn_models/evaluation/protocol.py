@@ -18,8 +18,8 @@ from dataclasses import asdict, dataclass, field
 
 # §5.1, Table 5.1 / §5.2.1: object names and resting poses of the thesis's world.
 ACTUATOR = "actuator"
-BLUE_BLOCK = "blue_block"
-RED_BLOCK = "red_block"
+BLUE_BLOCK = "blue"  # object names of pushlearn_sim's scenarios
+RED_BLOCK = "red"
 BLUE_BLOCK_POSE = (0.0, 0.25, 0.0)
 RED_BLOCK_POSE = (-0.6, 0.35, 0.0)  # §5.2.5: same gap from the start line to the near edge
 
@@ -101,7 +101,9 @@ class RunSpec:
     ``start`` is the actuator's start position (m); ``objects`` the start poses of the other
     objects (name -> (x, y, yaw)); ``action`` the constant velocity (m/s) of a push run;
     ``target`` the block target (x, y, yaw) of a move-to-target run (``action`` unused).
-    ``fold`` is the repetition the run belongs to, ``index`` its position in the plan."""
+    ``fold`` is the repetition the run belongs to, ``index`` its position in the plan;
+    ``variant`` tells variants of one experiment apart ("separating": the seventh training
+    run of Fig. 5.10; "jitter": move to target from jittered starts)."""
 
     experiment: str
     role: str
@@ -113,6 +115,7 @@ class RunSpec:
     objects: dict = field(default_factory=lambda: {BLUE_BLOCK: BLUE_BLOCK_POSE})
     target: tuple[float, float, float] | None = None
     target_index: int | None = None
+    variant: str = ""
 
     def __post_init__(self):
         if self.experiment not in EXPERIMENTS:
@@ -147,10 +150,10 @@ class RunSpec:
             raise ProtocolError(f"not a run description: {err}") from err
 
 
-def _push_run(experiment, role, index, fold, offset, objects=None) -> RunSpec:
+def _push_run(experiment, role, index, fold, offset, objects=None, variant="") -> RunSpec:
     return RunSpec(experiment=experiment, role=role, index=index, fold=fold,
                    start=(float(offset), 0.0),
-                   objects=dict(objects or {BLUE_BLOCK: BLUE_BLOCK_POSE}))
+                   objects=dict(objects or {BLUE_BLOCK: BLUE_BLOCK_POSE}), variant=variant)
 
 
 def learning_curve_plan(fold: int, seed: int | None = None,
@@ -166,7 +169,8 @@ def learning_curve_plan(fold: int, seed: int | None = None,
 
 def fixed_training_plan(fold: int) -> list[RunSpec]:
     """§5.2.4 "Generalization on selected training data": training at -0.18, 0, 0.18."""
-    offsets = [(TRAIN, o) for o in FIXED_TRAIN_OFFSETS] + [(TEST, o) for o in push_test_offsets()]
+    offsets = [(TRAIN, o) for o in FIXED_TRAIN_OFFSETS]
+    offsets += [(TEST, o) for o in push_test_offsets()]
     return [_push_run("fixed_training", role, i, fold, o) for i, (role, o) in enumerate(offsets)]
 
 
@@ -184,7 +188,8 @@ def two_object_plan(fold: int, separating_run: bool = False) -> list[RunSpec]:
     if separating_run:
         train.append(TWO_OBJECT_SEPARATING_OFFSET)
     offsets = [(TRAIN, o) for o in train] + [(TEST, o) for o in two_object_test_offsets()]
-    return [_push_run("two_objects", role, i, fold, o, objects)
+    variant = "separating" if separating_run else ""
+    return [_push_run("two_objects", role, i, fold, o, objects, variant)
             for i, (role, o) in enumerate(offsets)]
 
 
@@ -199,8 +204,10 @@ def move_to_target_plan(target_index: int, repetition: int, jitter: float = 0.0,
         raise ProtocolError(f"target index must be 0..{len(TARGETS) - 1}, got {target_index}")
     if jitter < 0:
         raise ProtocolError(f"jitter must be >= 0, got {jitter}")
+    variant = "jitter" if jitter > 0 else ""
     plan = [RunSpec(experiment="move_to_target", role=TRAIN, index=i, fold=repetition,
-                    start=start, action=action, frames=train_frames, target_index=target_index)
+                    start=start, action=action, frames=train_frames, target_index=target_index,
+                    variant=variant)
             for i, (start, action) in enumerate(TARGET_TRAINING_RUNS)]
     start = TARGET_START
     if jitter > 0:
@@ -209,7 +216,8 @@ def move_to_target_plan(target_index: int, repetition: int, jitter: float = 0.0,
                  round(start[1] + rng.uniform(-jitter, jitter), 6))
     plan.append(RunSpec(experiment="move_to_target", role=TARGET, index=len(plan),
                         fold=repetition, start=start, action=(0.0, 0.0), frames=max_frames,
-                        target=TARGETS[target_index], target_index=target_index))
+                        target=TARGETS[target_index], target_index=target_index,
+                        variant=variant))
     return plan
 
 

@@ -1,0 +1,200 @@
+"""``evaluate BAG... --out DIR``: offline evaluation of recorded experiments (no ROS graph).
+
+Replays every bag's runs into fresh core models (train runs -> learn, test runs -> open-loop
+prediction, §5.2.1), re-scores recorded predictions and move-to-target runs, evaluates the
+nearest-neighbour baseline beside the learners, and writes ``DIR/results.json``,
+``DIR/report.md`` and PNG figures. ``--simulate`` produces the runs in process from the
+physics core instead of (or in addition to) bags.
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from . import protocol
+from .offline import (
+    BASELINE,
+    LEARNERS,
+    RECORDED,
+    BagContentError,
+    ModelSpec,
+    evaluate_push_groups,
+    group_runs,
+    parse_model_specs,
+    recorded_push_outcomes,
+    recorded_target_outcome,
+    runs_from_bag,
+)
+
+DEFAULT_MODELS = ",".join(m.label for m in (*LEARNERS, BASELINE))
+
+
+def _int_list(text: str) -> tuple[int, ...]:
+    try:
+        values = tuple(int(v) for v in text.split(",") if v.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"not a comma-separated list of integers: {text!r}") from None
+    if not values or any(v < 0 for v in values):
+        raise argparse.ArgumentTypeError(f"need integers >= 0, got {text!r}")
+    return values
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="evaluate", description=__doc__.splitlines()[0])
+    parser.add_argument("bags", nargs="*", type=Path, help="rosbag2 MCAP bag directories")
+    parser.add_argument("--out", type=Path, required=True, help="output directory")
+    parser.add_argument("--models", default=DEFAULT_MODELS,
+                        help=f"comma-separated kind[/preset] list (default: {DEFAULT_MODELS})")
+    parser.add_argument("--n", type=_int_list, default=protocol.LEARNING_CURVE_RUNS,
+                        help="learning-curve training-run counts (default: 1,2,3,5,10,20,30)")
+    parser.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
+    parser.add_argument("--experiment", choices=protocol.EXPERIMENTS,
+                        help="for bags without a run_info topic: the experiment they hold "
+                             "(its plan is rebuilt for --folds folds)")
+    parser.add_argument("--simulate", default="",
+                        help="comma-separated experiments to run in process on the physics "
+                             f"core ({', '.join(protocol.EXPERIMENTS)}, move_to_target_jitter)")
+    parser.add_argument("--folds", type=int, default=20, help="folds per push experiment")
+    parser.add_argument("--train-runs", type=int, default=max(protocol.LEARNING_CURVE_RUNS),
+                        help="random training runs per learning-curve fold")
+    parser.add_argument("--repetitions", type=int, default=protocol.TARGET_REPETITIONS,
+                        help="move-to-target repetitions per target")
+    parser.add_argument("--jitter-repetitions", type=int, default=10,
+                        help="repetitions per target of move_to_target_jitter")
+    parser.add_argument("--max-frames", type=int, default=protocol.TARGET_MAX_FRAMES,
+                        help="move-to-target frame limit")
+    parser.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    return parser
+
+
+def _plan_for(experiment: str, folds: int, train_runs: int) -> list[protocol.RunSpec]:
+    plan = []
+    for fold in range(folds):
+        if experiment == "learning_curve":
+            plan += protocol.learning_curve_plan(fold, train_runs=train_runs)
+        elif experiment == "move_to_target":
+            for target in range(len(protocol.TARGETS)):
+                plan += protocol.move_to_target_plan(target, fold)
+        else:
+            plan += protocol.push_plan(experiment, fold)
+    return plan
+
+
+def _usable_models(specs) -> tuple[list[ModelSpec], dict]:
+    usable, skipped = [], {}
+    for spec in specs:
+        try:
+            spec.create()
+        except Exception as err:  # a model that cannot even be built is reported, not run
+            skipped[spec.label] = f"{type(err).__name__}: {err}"
+            print(f"[evaluate] skipping {spec.label}: {skipped[spec.label]}", file=sys.stderr)
+            continue
+        usable.append(spec)
+    return usable, skipped
+
+
+def _simulated_runs(names, args):
+    from .inprocess import simulate_plans
+
+    plans = []
+    for name in names:
+        for fold in range(args.folds):
+            if name == "learning_curve":
+                plans.append(protocol.learning_curve_plan(fold, train_runs=args.train_runs))
+            elif name == "two_objects":
+                plans.append(protocol.two_object_plan(fold))
+                plans.append(protocol.two_object_plan(fold, separating_run=True))
+            else:
+                plans.append(protocol.push_plan(name, fold))
+    return simulate_plans(plans, workers=args.workers) if plans else []
+
+
+def _git_commit() -> str | None:
+    try:
+        return subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
+                              check=True, cwd=Path(__file__).parent).stdout.strip() or None
+    except (OSError, subprocess.CalledProcessError):
+        return None
+
+
+def run(args) -> int:
+    from .report import write_figures, write_report, write_results
+    from .results import push_rows, target_rows
+
+    started = time.monotonic()
+    simulate = [s for s in args.simulate.split(",") if s.strip()]
+    unknown = [s for s in simulate if s not in (*protocol.EXPERIMENTS, "move_to_target_jitter")]
+    if unknown:
+        print(f"evaluate: unknown experiment(s) to simulate: {', '.join(unknown)}",
+              file=sys.stderr)
+        return 2
+    if not args.bags and not simulate:
+        print("evaluate: give bag directories or --simulate EXPERIMENTS", file=sys.stderr)
+        return 2
+    models, skipped = _usable_models(parse_model_specs(args.models.split(",")))
+    runs = []
+    plan = _plan_for(args.experiment, args.folds, args.train_runs) if args.experiment else None
+    for bag in args.bags:
+        try:
+            runs += runs_from_bag(bag, plan)
+        except (BagContentError, OSError) as err:
+            print(f"evaluate: {bag}: {err}", file=sys.stderr)
+            return 2
+    runs += _simulated_runs([s for s in simulate if s in protocol.PUSH_EXPERIMENTS], args)
+    groups = group_runs(runs)
+    push_results = evaluate_push_groups(groups, models, args.n, args.workers)
+    recorded = {}
+    target_results = []
+    for key, group in groups.items():
+        recorded.setdefault(key[:2], []).extend(recorded_push_outcomes(group))
+        for run_ in group:
+            if run_.spec.role == protocol.TARGET:
+                target_results.append((run_.spec.variant, ModelSpec(RECORDED),
+                                       recorded_target_outcome(run_)))
+    if {"move_to_target", "move_to_target_jitter"} & set(simulate):
+        from .inprocess import evaluate_move_to_target
+
+        for name, jitter, reps in (("move_to_target", 0.0, args.repetitions),
+                                   ("move_to_target_jitter", protocol.TARGET_JITTER,
+                                    args.jitter_repetitions)):
+            if name in simulate:
+                variant = "jitter" if jitter else ""
+                target_results += [(variant, spec, outcome) for spec, outcome in
+                                   evaluate_move_to_target(models, reps, jitter, args.workers,
+                                                           args.max_frames)]
+    rows, push_outcomes = push_rows(push_results, recorded)
+    t_rows, t_outcomes = target_rows(target_results, args.max_frames)
+    args.out.mkdir(parents=True, exist_ok=True)
+    meta = {"sources": [str(b) for b in args.bags] + [f"simulated: {s}" for s in simulate],
+            "models": [m.label for m in models], "skipped_models": skipped,
+            "n_list": list(args.n), "commit": _git_commit(),
+            "wall_time_s": None}
+    figures = [] if args.no_figures else write_figures(args.out, rows, push_outcomes,
+                                                       t_outcomes)
+    meta["wall_time_s"] = round(time.monotonic() - started, 2)
+    write_results(args.out, rows + t_rows, meta)
+    report = write_report(args.out, rows + t_rows, meta, figures)
+    print(f"[evaluate] {len(runs)} runs, {len(rows) + len(t_rows)} result rows, "
+          f"{len(figures)} figures in {meta['wall_time_s']} s -> {report}", file=sys.stderr)
+    return 0
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    if args.workers < 1 or args.folds < 1 or args.repetitions < 1:
+        print("evaluate: --workers, --folds and --repetitions must be >= 1", file=sys.stderr)
+        return 2
+    try:
+        return run(args)
+    except KeyboardInterrupt:
+        print("evaluate: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,305 @@
+"""Offline evaluation: recorded runs -> fresh core models -> scored outcomes.
+
+A ``RecordedRun`` is one run of a protocol (``RunSpec``) with the world states the
+simulator produced and the actions applied between them. Runs come from bags
+(``runs_from_bag``, episode boundaries from the ``run`` field of WorldState) or straight from
+the physics core (``evaluation.inprocess``); everything below treats both alike.
+
+Push task (§5.2.1, §5.2.4): a fresh model learns from the training runs, then predicts every
+test run open loop from the real initial state — each prediction is fed back as the next
+input, never corrected — and its last prediction is compared with the real end state. In
+the online variant the model learns from the real frames of each test run while it predicts
+it open loop. Recorded predictions (the graph's ``prediction`` topic) are re-scored as they
+are. Move to target (§5.3) is closed loop and is re-scored from its recorded world states.
+
+``evaluate_push_groups`` spreads (fold, model) tasks over worker processes (2 by default,
+one per core of the reference machine).
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing
+from collections import defaultdict
+from dataclasses import dataclass, field
+
+from pushlearn_models.conversions import InvalidMessageError, action_from_msg, world_from_msg
+from pushlearn_models.core.state import Action, Target, WorldState
+
+from . import protocol
+from .metrics import (
+    PushOutcome,
+    TargetOutcome,
+    moved_objects,
+    prediction_errors,
+    score_target_run,
+)
+from .progress import Progress
+
+WORLD_TOPIC = "world_state"
+COMMAND_TOPIC = "actuator_command"
+PREDICTION_TOPIC = "prediction"
+RUN_INFO_TOPIC = "run_info"  # std_msgs/String, JSON: RunSpec fields (+ optional "run" id)
+
+BASELINE_KIND = "nearest_neighbour"
+RECORDED = "recorded"  # model label of predictions re-scored from a bag
+
+
+class BagContentError(ValueError):
+    """A bag that does not hold the runs of a protocol."""
+
+
+@dataclass(frozen=True)
+class RecordedRun:
+    """One run: its protocol entry, world states frame 0..T and the T actions between them
+    (``actions[k]`` took ``worlds[k]`` to ``worlds[k + 1]``); recorded predictions by the
+    frame they predict."""
+
+    spec: protocol.RunSpec
+    worlds: tuple[WorldState, ...]
+    actions: tuple[Action, ...]
+    predictions: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        if len(self.worlds) < 1 or len(self.actions) != len(self.worlds) - 1:
+            raise BagContentError(f"run {self.spec.index} of {self.spec.experiment}: "
+                                  f"{len(self.worlds)} world states need "
+                                  f"{max(len(self.worlds) - 1, 0)} actions, "
+                                  f"got {len(self.actions)}")
+
+
+@dataclass(frozen=True)
+class ModelSpec:
+    """Which learner to evaluate: a model kind and, for the learners, a config preset."""
+
+    kind: str
+    preset: str | None = None
+
+    @property
+    def label(self) -> str:
+        return self.kind if self.preset is None else f"{self.kind}/{self.preset}"
+
+    def create(self):
+        if self.kind == BASELINE_KIND:
+            from .baseline import NearestNeighbourModel
+
+            return NearestNeighbourModel()
+        from pushlearn_models.core.config import preset
+        from pushlearn_models.core.model import create_model
+
+        if self.preset is None:
+            return create_model(self.kind)
+
+        return create_model(self.kind, preset(self.preset))
+
+
+BASELINE = ModelSpec(BASELINE_KIND)
+LEARNERS = tuple(ModelSpec(kind, name) for kind in ("gating", "interaction")
+                 for name in ("thesis", "default"))
+
+
+def parse_model_specs(labels) -> tuple[ModelSpec, ...]:
+    """"gating/default,interaction/thesis,nearest_neighbour" -> ModelSpecs."""
+    specs = []
+    for label in labels:
+        kind, _, preset_name = label.partition("/")
+        specs.append(ModelSpec(kind, preset_name or None))
+    return tuple(specs)
+
+
+# ---------------------------------------------------------------------- replay
+def train(model, run: RecordedRun) -> None:
+    """Feed every transition of a run to the model (§3.1: learn on every frame)."""
+    model.reset_episode()
+    for before, action, after in zip(run.worlds[:-1], run.actions, run.worlds[1:], strict=True):
+        model.learn(before, action, after)
+
+
+def predict_open_loop(model, run: RecordedRun, learn: bool = False) -> WorldState:
+    """§5.2.1: predict the run from its real initial state, each prediction the next input.
+    ``learn`` = the online variant (§5.2.4): the model also learns every real transition."""
+    model.reset_episode()
+    predicted = run.worlds[0]
+    for before, action, after in zip(run.worlds[:-1], run.actions, run.worlds[1:], strict=True):
+        predicted = model.predict(predicted, action)
+        if learn:
+            model.learn(before, action, after)
+    return predicted
+
+
+def push_outcome(run: RecordedRun, predicted_end: WorldState) -> PushOutcome:
+    actual_end = run.worlds[-1]
+    return PushOutcome(offset=run.spec.offset, fold=run.spec.fold,
+                       interacting=bool(moved_objects(run.worlds[0], actual_end)),
+                       errors=prediction_errors(predicted_end, actual_end),
+                       predicted_end=predicted_end, actual_end=actual_end)
+
+
+def evaluate_push_fold(runs: list[RecordedRun], model_spec: ModelSpec,
+                       n_list=protocol.LEARNING_CURVE_RUNS) -> list[dict]:
+    """One fold of one push experiment for one model: a list of points
+    ``{"n", "outcomes", "node_counts"}`` — one per N of ``n_list`` for the learning curve
+    (one model trained incrementally: the first N training runs of the fold), one for the
+    other experiments (all their training runs; 0 for the online variant)."""
+    experiment = runs[0].spec.experiment
+    train_runs = [r for r in runs if r.spec.role == protocol.TRAIN]
+    test_runs = [r for r in runs if r.spec.role == protocol.TEST]
+    if not test_runs:
+        raise BagContentError(f"{experiment} fold {runs[0].spec.fold} has no test runs")
+    model = model_spec.create()
+    if experiment == "online":
+        outcomes = [push_outcome(r, predict_open_loop(model, r, learn=True)) for r in test_runs]
+        return [{"n": 0, "outcomes": outcomes, "node_counts": model.node_counts()}]
+    if experiment == "learning_curve":
+        ns = sorted({n for n in n_list if n <= len(train_runs)})
+    else:
+        ns = [len(train_runs)]
+    points, trained = [], 0
+    for n in ns:
+        for run in train_runs[trained:n]:
+            train(model, run)
+        trained = n
+        outcomes = [push_outcome(r, predict_open_loop(model, r)) for r in test_runs]
+        points.append({"n": n, "outcomes": outcomes, "node_counts": model.node_counts()})
+    return points
+
+
+def recorded_push_outcomes(runs: list[RecordedRun]) -> list[PushOutcome]:
+    """Score the predictions the graph's model published for the test runs' last frames."""
+    outcomes = []
+    for run in runs:
+        if run.spec.role != protocol.TEST:
+            continue
+        predicted = run.predictions.get(run.worlds[-1].frame)
+        if predicted is not None:
+            outcomes.append(push_outcome(run, predicted))
+    return outcomes
+
+
+def recorded_target_outcome(run: RecordedRun) -> TargetOutcome:
+    """§5.3.2 from the recorded world states of one move-to-target run."""
+    spec = run.spec
+    target = Target(protocol.TARGET_OBJECT, *spec.target)
+    return score_target_run(target, list(run.worlds), spec.target_index, spec.fold,
+                            protocol.TARGET_TOLERANCE, spec.frames)
+
+
+def group_key(spec: protocol.RunSpec) -> tuple:
+    """Runs that belong to one fold of one experiment variant."""
+    return (spec.experiment, spec.variant, spec.fold, spec.target_index)
+
+
+def group_runs(runs: list[RecordedRun]) -> dict[tuple, list[RecordedRun]]:
+    groups = defaultdict(list)
+    for run in runs:
+        groups[group_key(run.spec)].append(run)
+    return {k: sorted(v, key=lambda r: r.spec.index) for k, v in sorted(groups.items(),
+                                                                       key=lambda kv: str(kv[0]))}
+
+
+def _push_task(args):
+    key, runs, model_spec, n_list = args
+    return key, model_spec, evaluate_push_fold(runs, model_spec, n_list)
+
+
+def run_tasks(function, tasks: list, label: str, workers: int = 2):
+    """Run ``function`` over ``tasks`` on ``workers`` processes (in order, with progress)."""
+    results = []
+    with Progress(len(tasks), label) as bar:
+        if workers <= 1 or len(tasks) <= 1:
+            for task in tasks:
+                results.append(function(task))
+                bar.advance()
+            return results
+        context = multiprocessing.get_context("spawn")
+        with context.Pool(min(workers, len(tasks))) as pool:
+            for result in pool.imap(function, tasks):
+                results.append(result)
+                bar.advance()
+    return results
+
+
+def evaluate_push_groups(groups: dict, models, n_list=protocol.LEARNING_CURVE_RUNS,
+                         workers: int = 2) -> list[tuple]:
+    """(group key, model spec, points) for every push-experiment fold and model."""
+    tasks = [(key, runs, model, tuple(n_list)) for key, runs in groups.items()
+             if key[0] in protocol.PUSH_EXPERIMENTS for model in models]
+    if not tasks:
+        return []
+    return run_tasks(_push_task, tasks, "push task", workers)
+
+
+# ---------------------------------------------------------------------- bags
+def _topic_is(topic: str, name: str) -> bool:
+    return topic == name or topic.endswith("/" + name)
+
+
+def runs_from_bag(bag_dir, plan: list[protocol.RunSpec] | None = None) -> list[RecordedRun]:
+    """The runs recorded in a bag. Episodes are split by the ``run`` field of WorldState;
+    a run counts when at least one actuator command answered one of its frames. Each run is
+    matched with its protocol entry from the ``run_info`` topic (by the "run" id it names,
+    else in order), or else with ``plan`` in order."""
+    from pushlearn_bag.reader import read_messages
+
+    worlds = defaultdict(dict)
+    commands = defaultdict(dict)
+    predictions = defaultdict(dict)
+    infos_by_run, infos_in_order = {}, []
+    current_run = None
+    rejected = 0
+    for item in read_messages(bag_dir):
+        topic, msg = item.topic, item.message
+        try:
+            if _topic_is(topic, WORLD_TOPIC):
+                world = world_from_msg(msg)
+                worlds[world.run][world.frame] = world
+                current_run = world.run
+            elif _topic_is(topic, COMMAND_TOPIC):
+                if current_run is not None:
+                    commands[current_run][int(msg.frame)] = action_from_msg(msg)
+            elif _topic_is(topic, PREDICTION_TOPIC):
+                world = world_from_msg(msg)
+                predictions[world.run][world.frame] = world
+            elif _topic_is(topic, RUN_INFO_TOPIC):
+                data = json.loads(msg.data)
+                run_id = data.pop("run", None)
+                spec = protocol.RunSpec.from_json(json.dumps(data))
+                if run_id is None:
+                    infos_in_order.append(spec)
+                else:
+                    infos_by_run[int(run_id)] = spec
+        except (InvalidMessageError, json.JSONDecodeError, protocol.ProtocolError):
+            rejected += 1
+    run_ids = [r for r in sorted(worlds) if commands.get(r)]
+    if not run_ids:
+        raise BagContentError(f"{bag_dir}: no run with world states and actuator commands")
+    specs = []
+    for position, run_id in enumerate(run_ids):
+        if run_id in infos_by_run:
+            specs.append(infos_by_run[run_id])
+        elif position < len(infos_in_order):
+            specs.append(infos_in_order[position])
+        elif plan is not None and position < len(plan):
+            specs.append(plan[position])
+        else:
+            raise BagContentError(
+                f"{bag_dir}: run {run_id} (the {position + 1}. with commands) has no "
+                f"{RUN_INFO_TOPIC} entry and no plan entry; name the experiment to rebuild "
+                "its plan")
+    runs = []
+    for run_id, spec in zip(run_ids, specs, strict=True):
+        frames = worlds[run_id]
+        states, actions = [frames[0]] if 0 in frames else [], []
+        while states and states[-1].frame + 1 in frames and \
+                states[-1].frame in commands[run_id]:
+            actions.append(commands[run_id][states[-1].frame])
+            states.append(frames[states[-1].frame + 1])
+        if len(states) < 2:
+            raise BagContentError(f"{bag_dir}: run {run_id} lacks frame 0 or its command")
+        runs.append(RecordedRun(spec=spec, worlds=tuple(states), actions=tuple(actions),
+                                predictions=dict(predictions.get(run_id, {}))))
+    if rejected:
+        import sys
+
+        print(f"[evaluate] {bag_dir}: skipped {rejected} invalid messages", file=sys.stderr)
+    return runs

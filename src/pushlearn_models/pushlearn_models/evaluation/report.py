@@ -1,0 +1,342 @@
+"""``results.json``, ``report.md`` and the figures of an evaluation.
+
+Every table puts the thesis's published numbers (§5.2.4, §5.3.3, Tables 5.6/5.7), the
+thesis's reference implementation measured on pushlearn's PyBullet world, and pushlearn's
+goals for the ``default`` preset beside the measured values; a missed goal is reported with
+the amount by which it is missed. Figures follow Fig. 5.3-5.7, 5.9-5.11 and 5.15.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+from . import protocol
+
+# §5.2.4 (Fig. 5.3/5.4): (position mean, std, orientation mean, std) over all 21 positions.
+THESIS_CURVE = {
+    ("gating", 1): (0.22, 0.15, 0.89, 0.68), ("gating", 10): (0.05, 0.04, 0.18, 0.12),
+    ("gating", 30): (0.04, 0.03, 0.10, 0.08),
+    ("interaction", 1): (0.24, 0.15, 0.8, 0.5), ("interaction", 10): (0.12, 0.08, 0.33, 0.16),
+    ("interaction", 30): (0.09, 0.05, 0.25, 0.09),
+}
+# The thesis's reference implementation on pushlearn's PyBullet world: (position, orientation).
+REFERENCE_CURVE = {("gating", 5): (0.100, 0.24), ("gating", 30): (0.029, 0.074),
+                   ("interaction", 5): (0.18, 0.39), ("interaction", 30): (0.075, 0.27)}
+# Goals of the default preset: (max position error, max orientation error or None).
+GOALS_CURVE = {("gating", 5): (0.05, None), ("gating", 30): (0.015, 0.035),
+               ("interaction", 30): (0.035, 0.12)}
+# Tables 5.6/5.7: per target (reached of 5, mean frames over all runs, over reached runs).
+THESIS_TARGETS = {
+    "gating": ((4, 2271.0, 2088.8), (5, 1695.0, 1695.0), (5, 1147.4, 1147.4),
+               (5, 1597.4, 1597.4)),
+    "interaction": ((3, 2689.2, 2482.0), (4, 2430.4, 2288.0), (5, 1377.6, 1377.6),
+                    (2, 2492.2, 1730.5)),
+}
+# Reference implementation on pushlearn's world: (reached, runs, mean frames or None).
+REFERENCE_TARGETS = {("gating", ""): (20, 20, 1120), ("interaction", ""): (20, 20, 1530),
+                     ("gating", "jitter"): (40, 40, None),
+                     ("interaction", "jitter"): (33, 40, None)}
+GOAL_TARGET_FRAMES = 800
+
+EXPERIMENT_TITLES = {
+    "learning_curve": "Push task, random training runs (§5.2.4, Fig. 5.3/5.4)",
+    "fixed_training": "Push task, fixed training at -0.18, 0, 0.18 (§5.2.4, Fig. 5.5/5.6)",
+    "online": "Push task with constant feedback (§5.2.4, online variant)",
+    "two_objects": "Push task with two objects (§5.2.5, Fig. 5.9-5.11)",
+    "move_to_target": "Move to target (§5.3, Tables 5.6/5.7)",
+}
+
+
+def _fmt(stat: dict, digits: int = 3) -> str:
+    if not stat or stat.get("n", 0) == 0 or not math.isfinite(stat["mean"]):
+        return "–"
+    return f"{stat['mean']:.{digits}f} ± {stat['std']:.{digits}f}"
+
+
+def _goal_text(value: float, goal: float, unit: str) -> str:
+    if value <= goal:
+        return f"met (≤ {goal:g} {unit})"
+    return f"**missed by {value - goal:.3f} {unit}** ({value:.3f} > {goal:g})"
+
+
+def _variant_title(experiment: str, variant: str) -> str:
+    title = EXPERIMENT_TITLES.get(experiment, experiment)
+    return f"{title} — variant `{variant}`" if variant else title
+
+
+def write_results(out_dir: Path, rows: list[dict], meta: dict) -> Path:
+    path = Path(out_dir) / "results.json"
+    path.write_text(json.dumps({**meta, "results": rows}, indent=1, allow_nan=True) + "\n")
+    return path
+
+
+def _push_section(rows: list[dict]) -> list[str]:
+    experiment, variant = rows[0]["experiment"], rows[0]["variant"]
+    lines = [f"## {_variant_title(experiment, variant)}", "",
+             "| model | N | folds | position all (m) | orientation all (rad) | "
+             "position interacting (m) | orientation interacting (rad) | actuator (m) | "
+             "thesis (m / rad) | reference impl. (m / rad) | goal |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for row in rows:
+        m = row["metrics"]
+        kind, n = row["kind"], row["n"]
+        thesis = reference = goal = ""
+        if experiment == "learning_curve":
+            if (kind, n) in THESIS_CURVE:
+                t = THESIS_CURVE[(kind, n)]
+                thesis = f"{t[0]} ± {t[1]} / {t[2]} ± {t[3]}"
+            if (kind, n) in REFERENCE_CURVE:
+                reference = "{} / {}".format(*REFERENCE_CURVE[(kind, n)])
+            if row["preset"] == "default" and (kind, n) in GOALS_CURVE:
+                pos_goal, ori_goal = GOALS_CURVE[(kind, n)]
+                parts = [_goal_text(m["all"]["position"]["mean"], pos_goal, "m")]
+                if ori_goal is not None:
+                    parts.append(_goal_text(m["all"]["orientation"]["mean"], ori_goal, "rad"))
+                goal = "; ".join(parts)
+        lines.append(
+            f"| {row['model']} | {'' if n is None else n} | {row['folds']} | "
+            f"{_fmt(m['all']['position'])} | {_fmt(m['all']['orientation'])} | "
+            f"{_fmt(m['interacting']['position'])} | {_fmt(m['interacting']['orientation'])} | "
+            f"{_fmt(m['all']['actuator'], 4)} | {thesis} | {reference} | {goal} |")
+    counted = [r for r in rows if r["node_counts"]]
+    if counted:
+        lines += ["", "Nodes per learner after training (mean ± std over folds; "
+                  "cf. Tables 5.4/5.5):", "", "| model | N | nodes |", "|---|---|---|"]
+        for row in counted:
+            nodes = ", ".join(f"{name}: {s['mean']:.1f} ± {s['std']:.1f}"
+                              for name, s in row["node_counts"].items())
+            lines.append(f"| {row['model']} | {'' if row['n'] is None else row['n']} "
+                         f"| {nodes} |")
+    return lines + [""]
+
+
+def _target_section(rows: list[dict]) -> list[str]:
+    variant = rows[0]["variant"]
+    lines = [f"## {_variant_title('move_to_target', variant)}", "",
+             "| model | target | reached | residual position (m) | residual orientation (rad)"
+             " | frames all (reached) | thesis reached / frames |", "|---|---|---|---|---|---|---|"]
+    for row in rows:
+        kind = row["kind"]
+        for t in row["metrics"]["targets"]:
+            thesis = ""
+            if kind in THESIS_TARGETS and variant == "":
+                r, f_all, f_reached = THESIS_TARGETS[kind][t["target"] - 1]
+                thesis = f"{r}/5, {f_all} ({f_reached})"
+            lines.append(
+                f"| {row['model']} | {t['target']} | {t['reached']}/{t['runs']} | "
+                f"{_fmt(t['residual_position'])} | {_fmt(t['residual_orientation'])} | "
+                f"{_fmt(t['frames_all'], 1)} ({_fmt(t['frames_reached'], 1)}) | {thesis} |")
+    lines += ["", "| model | reached | mean frames (reached runs) | reference impl. | goal |",
+              "|---|---|---|---|---|"]
+    for row in rows:
+        m = row["metrics"]
+        ref = REFERENCE_TARGETS.get((row["kind"], variant))
+        ref_text = "" if ref is None else f"{ref[0]}/{ref[1]}" + (
+            f", ≈{ref[2]} frames" if ref[2] else "")
+        goal = ""
+        if row["preset"] == "default":
+            parts = []
+            missing = m["runs"] - m["reached"]
+            parts.append("all reached" if missing == 0 else f"**{missing} runs short**")
+            frames = m["frames_reached"]["mean"]
+            if m["reached"]:
+                parts.append(_goal_text(frames, GOAL_TARGET_FRAMES, "frames"))
+            goal = "; ".join(parts)
+        lines.append(f"| {row['model']} | {m['reached']}/{m['runs']} | "
+                     f"{_fmt(m['frames_reached'], 1)} | {ref_text} | {goal} |")
+    return lines + [""]
+
+
+def write_report(out_dir: Path, rows: list[dict], meta: dict, figures: list[str]) -> Path:
+    lines = ["# pushlearn evaluation", "",
+             f"Sources: {', '.join(meta.get('sources', [])) or 'in-process simulation'}. "
+             f"Models: {', '.join(meta.get('models', []))}. Errors are mean ± std pooled over "
+             "all test runs of all folds (§5.2.2); *interacting* = the test positions where "
+             "the actuator moved a block (the thesis's 15 of 21).", ""]
+    sections = {}
+    for row in rows:
+        sections.setdefault((row["experiment"], row["variant"]), []).append(row)
+    for (experiment, _variant), items in sections.items():
+        if experiment == "move_to_target":
+            lines += _target_section(items)
+        else:
+            lines += _push_section(items)
+    if figures:
+        lines += ["## Figures", ""] + [f"![{name}]({name})" for name in figures] + [""]
+    path = Path(out_dir) / "report.md"
+    path.write_text("\n".join(lines))
+    return path
+
+
+# ---------------------------------------------------------------------- figures
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _slug(text: str) -> str:
+    return "".join(c if c.isalnum() else "_" for c in text).strip("_")
+
+
+def learning_curve_figure(out_dir: Path, rows: list[dict]) -> list[str]:
+    """Fig. 5.3/5.4: errors against the number of training runs, error bars = 1 std;
+    solid = all 21 positions, dashed = interacting positions."""
+    plt = _pyplot()
+    curve = [r for r in rows if r["experiment"] == "learning_curve" and r["n"] is not None]
+    names = []
+    for kind in sorted({r["kind"] for r in curve}):
+        fig, axes = plt.subplots(1, 3, figsize=(15, 4))
+        labels = sorted({r["model"] for r in curve if r["kind"] in (kind, "nearest_neighbour")})
+        for label in labels:
+            items = sorted((r for r in curve if r["model"] == label), key=lambda r: r["n"])
+            ns = [r["n"] for r in items]
+            for ax, quantity in zip(axes, ("position", "orientation", "actuator"), strict=True):
+                for group, style in (("all", "-"), ("interacting", "--")):
+                    means = [r["metrics"][group][quantity]["mean"] for r in items]
+                    stds = [r["metrics"][group][quantity]["std"] for r in items]
+                    ax.errorbar(ns, means, yerr=stds, linestyle=style, marker="o", capsize=3,
+                                label=f"{label} ({group})")
+        for ax, title in zip(axes, ("block position error (m)", "block orientation error (rad)",
+                                    "actuator position error (m)"), strict=True):
+            ax.set_xlabel("training runs N")
+            ax.set_title(title)
+            ax.grid(alpha=0.3)
+        axes[0].legend(fontsize=7)
+        fig.suptitle(f"Learning curve, {kind} model (cf. Fig. 5.3/5.4)")
+        name = f"learning_curve_{kind}.png"
+        fig.tight_layout()
+        fig.savefig(Path(out_dir) / name, dpi=90)
+        plt.close(fig)
+        names.append(name)
+    return names
+
+
+def per_position_figure(out_dir: Path, row: dict, train_offsets) -> str:
+    """Fig. 5.5/5.6/5.9/5.10: errors at each test position, training positions as lines."""
+    plt = _pyplot()
+    per = row["metrics"]["per_position"]
+    offsets = [p["offset"] for p in per]
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4))
+    width = 0.8 * (offsets[1] - offsets[0]) if len(offsets) > 1 else 0.03
+    for ax, quantity, unit in ((axes[0], "position", "m"), (axes[1], "orientation", "rad")):
+        ax.bar(offsets, [p[quantity]["mean"] for p in per], width=width,
+               yerr=[p[quantity]["std"] for p in per], capsize=2, color="tab:blue")
+        for offset in train_offsets:
+            ax.axvline(offset, color="black", linewidth=1.5)
+        ax.set_xlabel("actuator start x (m)")
+        ax.set_ylabel(f"{quantity} error ({unit})")
+        ax.grid(alpha=0.3)
+    fig.suptitle(f"{row['experiment']} {row['variant']}: {row['model']}, N = {row['n']}")
+    name = f"per_position_{_slug(row['experiment'] + '_' + row['variant'])}_" \
+           f"{_slug(row['model'])}.png"
+    fig.tight_layout()
+    fig.savefig(Path(out_dir) / name, dpi=90)
+    plt.close(fig)
+    return name
+
+
+def _draw_object(ax, obj, alpha: float, color):
+    from matplotlib.patches import Circle, Polygon
+
+    from pushlearn_models.core.features import outline
+
+    corners, radius = outline(obj)
+    if radius > 0:
+        ax.add_patch(Circle(corners[0], radius, color=color, alpha=alpha))
+    else:
+        ax.add_patch(Polygon(corners, closed=True, color=color, alpha=alpha))
+
+
+def end_configuration_figure(out_dir: Path, label: str, experiment: str, outcomes) -> str:
+    """Fig. 5.7/5.11: actual end states opaque, predicted ones translucent, every 2nd test
+    position of the first fold."""
+    plt = _pyplot()
+    first_fold = min(o.fold for o in outcomes)
+    shown = sorted((o for o in outcomes if o.fold == first_fold and o.actual_end is not None),
+                   key=lambda o: o.offset)[::2]
+    fig, axes = plt.subplots(1, len(shown), figsize=(1.6 * len(shown), 2.4), squeeze=False)
+    colors = {protocol.ACTUATOR: "black", protocol.BLUE_BLOCK: "tab:blue",
+              protocol.RED_BLOCK: "tab:red"}
+    for ax, outcome in zip(axes[0], shown, strict=True):
+        for world, alpha in ((outcome.actual_end, 1.0), (outcome.predicted_end, 0.35)):
+            for obj in world.objects:
+                _draw_object(ax, obj, alpha, colors.get(obj.name, "tab:gray"))
+        ax.set_title(f"{outcome.offset:+.3f}", fontsize=8)
+        ax.set_aspect("equal")
+        xs = [o.x for o in outcome.actual_end.objects]
+        ax.set_xlim(min(xs) - 0.4, max(xs) + 0.4)
+        ax.set_ylim(-0.1, 1.1)
+        ax.set_xticks([])
+        ax.set_yticks([])
+    fig.suptitle(f"End configurations, {experiment}: {label} (opaque actual, translucent "
+                 "predicted)", fontsize=9)
+    name = f"end_configurations_{_slug(experiment)}_{_slug(label)}.png"
+    fig.tight_layout()
+    fig.savefig(Path(out_dir) / name, dpi=90)
+    plt.close(fig)
+    return name
+
+
+def target_trace_figure(out_dir: Path, label: str, variant: str, outcomes,
+                        target_index: int = 0) -> str | None:
+    """Fig. 5.15: position, orientation and combined error over the frames of the runs
+    towards one target."""
+    runs = [o for o in outcomes if o.target_index == target_index and o.trace]
+    if not runs:
+        return None
+    plt = _pyplot()
+    fig, axes = plt.subplots(1, 3, figsize=(15, 3.6))
+    for outcome in runs:
+        pos = [p for p, _ in outcome.trace]
+        ori = [o for _, o in outcome.trace]
+        tag = f"rep {outcome.repetition} ({'reached' if outcome.reached else 'missed'})"
+        axes[0].plot(pos, label=tag)
+        axes[1].plot(ori)
+        axes[2].plot([math.hypot(p, o) for p, o in outcome.trace])
+    for ax, title in zip(axes, ("position error (m)", "orientation error (rad)",
+                                "combined error"), strict=True):
+        ax.set_title(title)
+        ax.set_xlabel("frame")
+        ax.grid(alpha=0.3)
+    axes[2].axhline(protocol.TARGET_TOLERANCE, color="black", linestyle=":")
+    axes[0].legend(fontsize=7)
+    fig.suptitle(f"Move to target {target_index + 1}: {label} {variant} (cf. Fig. 5.15)")
+    name = f"target_traces_{_slug(label)}{'_' + variant if variant else ''}.png"
+    fig.tight_layout()
+    fig.savefig(Path(out_dir) / name, dpi=90)
+    plt.close(fig)
+    return name
+
+
+def training_offsets(experiment: str, variant: str) -> tuple[float, ...]:
+    if experiment == "fixed_training":
+        return protocol.FIXED_TRAIN_OFFSETS
+    if experiment == "two_objects":
+        extra = (protocol.TWO_OBJECT_SEPARATING_OFFSET,) if variant == "separating" else ()
+        return protocol.TWO_OBJECT_TRAIN_OFFSETS + extra
+    return ()
+
+
+def write_figures(out_dir: Path, push_rows: list[dict], push_outcomes: dict,
+                  target_outcomes: dict) -> list[str]:
+    names = learning_curve_figure(out_dir, push_rows)
+    for row in push_rows:
+        if row["experiment"] in ("fixed_training", "two_objects", "online"):
+            names.append(per_position_figure(
+                out_dir, row, training_offsets(row["experiment"], row["variant"])))
+            key = (row["experiment"], row["variant"], row["model"], row["n"])
+            if row["experiment"] != "online":
+                names.append(end_configuration_figure(
+                    out_dir, row["model"], f"{row['experiment']} {row['variant']}".strip(),
+                    push_outcomes[key]))
+    for (variant, label), outcomes in target_outcomes.items():
+        name = target_trace_figure(out_dir, label, variant, outcomes)
+        if name:
+            names.append(name)
+    return names

@@ -1,0 +1,138 @@
+"""Offline replay: in-process runs from the physics core and the same runs through a bag."""
+
+import dataclasses
+import json
+import math
+
+import pytest
+from evaluation_helpers import actuator, block, world, write_bag
+from pushlearn_models.core.state import Action
+from pushlearn_models.evaluation import inprocess, offline, protocol
+from pushlearn_models.evaluation.cli import main as evaluate_main
+from pushlearn_models.evaluation.metrics import summarize_push
+
+SHORT = 60  # frames per run: contact from frame ~35, a short push after it
+
+
+@pytest.fixture(scope="module")
+def fixed_runs():
+    plan = [dataclasses.replace(s, frames=SHORT) for s in protocol.fixed_training_plan(0)]
+    return inprocess.simulate_plan(plan)
+
+
+def test_in_process_runs_follow_the_plan(fixed_runs):
+    assert len(fixed_runs) == 24
+    first = fixed_runs[0]
+    assert len(first.worlds) == SHORT and len(first.actions) == SHORT - 1
+    assert first.worlds[0].get("actuator").x == pytest.approx(-0.18)
+    assert first.actions[0] == Action(0.0, 0.5)
+    # kinematic actuator: 0.5 m/s for 59 frames of 0.01 s
+    assert first.worlds[-1].get("actuator").y == pytest.approx(0.295, abs=1e-6)
+    assert len({w.run for w in first.worlds}) == 1
+    assert fixed_runs[1].worlds[0].run == first.worlds[0].run + 1
+
+
+def test_baseline_replays_a_training_position_exactly(fixed_runs):
+    (point,) = offline.evaluate_push_fold(fixed_runs, offline.BASELINE)
+    assert point["n"] == 3
+    by_offset = {o.offset: o for o in point["outcomes"]}
+    assert len(by_offset) == 21
+    # the deterministic world repeats the training run at 0.0: nearest neighbour is exact
+    assert by_offset[0.0].errors.position < 1e-9
+    assert by_offset[0.0].interacting
+    assert not by_offset[0.35].interacting and not by_offset[-0.35].interacting
+    assert by_offset[0.0].actual_end.get("blue").y > 0.26  # it was really pushed
+    summary = summarize_push(point["outcomes"])
+    assert summary["all"]["position"]["n"] == 21
+
+
+def test_open_loop_feeds_predictions_back(fixed_runs):
+    """An untrained baseline predicts no change at all, so the open-loop end state is the
+    start state: the error equals how far the real run moved the block."""
+    run = fixed_runs[13]  # offset 0.0
+    model = offline.BASELINE.create()
+    predicted = offline.predict_open_loop(model, run)
+    assert predicted.frame == run.worlds[-1].frame
+    start, end = run.worlds[0].get("blue"), run.worlds[-1].get("blue")
+    err = offline.push_outcome(run, predicted).errors.position
+    assert err == pytest.approx(math.hypot(end.x - start.x, end.y - start.y))
+
+
+def test_online_variant_learns_while_predicting(fixed_runs):
+    tests = [r for r in fixed_runs if r.spec.role == protocol.TEST]
+    runs = [dataclasses.replace(r, spec=dataclasses.replace(r.spec, experiment="online"))
+            for r in tests]
+    (point,) = offline.evaluate_push_fold(runs, offline.BASELINE)
+    assert point["n"] == 0
+    assert point["node_counts"]["actuator transitions"] == 21 * (SHORT - 1)
+
+
+def test_bag_replay_gives_the_in_process_streams(tmp_path, fixed_runs):
+    bag = tmp_path / "fixed"
+    write_bag(bag, fixed_runs)
+    replayed = offline.runs_from_bag(bag)
+    assert [r.spec for r in replayed] == [r.spec for r in fixed_runs]
+    for a, b in zip(fixed_runs, replayed, strict=True):
+        assert b.actions == a.actions
+        assert len(b.worlds) == len(a.worlds)
+        end_a, end_b = a.worlds[-1].get("blue"), b.worlds[-1].get("blue")
+        assert (end_b.x, end_b.y, end_b.yaw) == pytest.approx((end_a.x, end_a.y, end_a.yaw))
+    direct = offline.evaluate_push_fold(fixed_runs, offline.BASELINE)[0]["outcomes"]
+    via_bag = offline.evaluate_push_fold(replayed, offline.BASELINE)[0]["outcomes"]
+    assert [o.errors.position for o in via_bag] == pytest.approx(
+        [o.errors.position for o in direct], abs=1e-9)
+
+
+def test_bag_without_run_info_needs_the_plan(tmp_path, fixed_runs):
+    bag = tmp_path / "bare"
+    write_bag(bag, fixed_runs[:4], run_info=False)
+    with pytest.raises(offline.BagContentError, match="no run_info entry"):
+        offline.runs_from_bag(bag)
+    plan = [r.spec for r in fixed_runs]
+    assert [r.spec for r in offline.runs_from_bag(bag, plan)] == plan[:4]
+
+
+def test_recorded_predictions_are_rescored(tmp_path, fixed_runs):
+    test_run = fixed_runs[13]
+    last = test_run.worlds[-1]
+    off = last.with_objects([o.moved(o.x + 0.03, o.y + 0.04, o.yaw) if o.name == "blue" else o
+                             for o in last.objects])
+    bag = tmp_path / "pred"
+    write_bag(bag, fixed_runs, predictions={(test_run.spec.index, last.frame): off})
+    (outcome,) = offline.recorded_push_outcomes(offline.runs_from_bag(bag))
+    assert outcome.offset == 0.0 and outcome.errors.position == pytest.approx(0.05)
+
+
+def test_recorded_move_to_target_run_is_scored_from_its_world_states():
+    spec = protocol.move_to_target_plan(2, 1)[-1]  # target (-0.6, -0.7, 0.0)
+    worlds = tuple(world(f, actuator(0, 0), block(-0.6 + 0.1 * max(0, 3 - f), -0.7))
+                   for f in range(6))
+    run = offline.RecordedRun(spec=spec, worlds=worlds, actions=(Action(),) * 5)
+    outcome = offline.recorded_target_outcome(run)
+    assert outcome.reached and outcome.frames == 3 and outcome.target_index == 2
+    assert outcome.repetition == 1
+
+
+def test_evaluate_cli_writes_results_report_and_figures(tmp_path, fixed_runs):
+    bag = tmp_path / "bag"
+    write_bag(bag, fixed_runs)
+    out = tmp_path / "out"
+    assert evaluate_main([str(bag), "--out", str(out), "--models", "nearest_neighbour",
+                          "--workers", "1"]) == 0
+    results = json.loads((out / "results.json").read_text())
+    (row,) = results["results"]
+    assert (row["experiment"], row["model"], row["n"], row["folds"]) == \
+        ("fixed_training", "nearest_neighbour", 3, 1)
+    assert row["metrics"]["interacting"]["position"]["n"] == 15
+    assert len(row["metrics"]["per_position"]) == 21
+    report = (out / "report.md").read_text()
+    assert "fixed training" in report and "nearest_neighbour" in report
+    assert (out / "per_position_fixed_training_nearest_neighbour.png").stat().st_size > 1000
+    assert (out / "end_configurations_fixed_training_nearest_neighbour.png").exists()
+
+
+def test_evaluate_cli_rejects_bad_input(tmp_path, capsys):
+    assert evaluate_main([str(tmp_path / "missing"), "--out", str(tmp_path / "o"),
+                          "--models", "nearest_neighbour"]) == 2
+    assert evaluate_main(["--out", str(tmp_path / "o"), "--simulate", "dance"]) == 2
+    assert "unknown experiment" in capsys.readouterr().err
