@@ -1,0 +1,76 @@
+"""The `ros2` entry point: `ros2 <command> <verb> ...` dispatched like ros2cli, with
+one-line errors (`ros2: error: ...`) and exit status 2 for usage errors."""
+
+import argparse
+import sys
+
+from rclpy.executors import ExternalShutdownException
+
+from pushlearn_cli.errors import USAGE_ERROR, CliError
+from pushlearn_cli.message_yaml import MessageYamlError
+from pushlearn_cli.verbs import action, bag, node, pkg, run, service, topic
+
+COMMANDS = {
+    "action": ("Various action related sub-commands", action.VERBS),
+    "bag": ("Various rosbag related sub-commands", bag.VERBS),
+    "node": ("Various node related sub-commands", node.VERBS),
+    "pkg": ("Various package related sub-commands", pkg.VERBS),
+    "run": ("Run a package specific executable", None),
+    "service": ("Various service related sub-commands", service.VERBS),
+    "topic": ("Various topic related sub-commands", topic.VERBS),
+}
+
+
+def build_parser():
+    """argparse tree of every command and verb (`run` is parsed by verbs.run itself)."""
+    parser = argparse.ArgumentParser(
+        prog="ros2", description="ros2 is an extensible command-line tool for ROS 2 "
+                                 "(pushlearn subset for installs without ros2cli).")
+    commands = parser.add_subparsers(
+        dest="command", metavar="Commands", title="Commands",
+        help="Call `ros2 <command> -h` for more detailed usage.")
+    for command, (help_text, verbs) in COMMANDS.items():
+        command_parser = commands.add_parser(command, help=help_text, description=help_text)
+        if verbs is None:
+            continue
+        verb_parsers = command_parser.add_subparsers(
+            dest="verb", metavar="Commands", title="Commands",
+            help=f"Call `ros2 {command} <command> -h` for more detailed usage.")
+        for verb_name, verb in verbs.items():
+            verb_parser = verb_parsers.add_parser(verb_name, help=verb.help,
+                                                  description=verb.help)
+            verb.add_arguments(verb_parser)
+            verb_parser.set_defaults(main=verb.main)
+        command_parser.set_defaults(command_parser=command_parser)
+    return parser
+
+
+def _dispatch(argv):
+    if argv and argv[0] == "run":
+        return run.main(argv[1:])
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 0
+    if getattr(args, "main", None) is None:
+        args.command_parser.print_help(sys.stderr)
+        return USAGE_ERROR
+    return args.main(args)
+
+
+def main(argv=None):
+    """Run `ros2 ARGV...`; returns the exit status."""
+    argv = sys.argv[1:] if argv is None else argv
+    try:
+        return _dispatch(argv) or 0
+    except CliError as error:
+        print(f"ros2: error: {error}", file=sys.stderr)
+        return error.status
+    except MessageYamlError as error:
+        print(f"ros2: error: {error}", file=sys.stderr)
+        return USAGE_ERROR
+    except (KeyboardInterrupt, ExternalShutdownException):
+        return 0
+    except BrokenPipeError:
+        return 0

@@ -1,0 +1,88 @@
+"""`ros2 action send_goal <action> <type> <yaml> [--feedback]`."""
+
+import time
+
+import rclpy
+from action_msgs.msg import GoalStatus
+from rclpy.action import ActionClient
+
+from pushlearn_cli.errors import CliError
+from pushlearn_cli.graph import CliNode, spin_until_done
+from pushlearn_cli.interface_types import import_interface
+from pushlearn_cli.message_yaml import message_to_yaml, yaml_to_message
+from pushlearn_cli.verbs import Verb
+
+GOAL_STATUS_NAMES = {
+    GoalStatus.STATUS_ACCEPTED: "ACCEPTED",
+    GoalStatus.STATUS_EXECUTING: "EXECUTING",
+    GoalStatus.STATUS_CANCELING: "CANCELING",
+    GoalStatus.STATUS_SUCCEEDED: "SUCCEEDED",
+    GoalStatus.STATUS_CANCELED: "CANCELED",
+    GoalStatus.STATUS_ABORTED: "ABORTED",
+}
+
+
+def goal_status_name(status):
+    """ros2cli's name of an action_msgs/GoalStatus status code."""
+    return GOAL_STATUS_NAMES.get(status, "UNKNOWN")
+
+
+def _add_send_goal_arguments(parser):
+    parser.add_argument("action_name", help="Name of the ROS action (e.g. '/fibonacci')")
+    parser.add_argument("action_type",
+                        help="Type of the ROS action "
+                             "(e.g. 'example_interfaces/action/Fibonacci')")
+    parser.add_argument("goal", help="Goal request values in YAML format (e.g. '{order: 10}')")
+    parser.add_argument("-f", "--feedback", action="store_true",
+                        help="Echo feedback messages for the goal")
+    parser.add_argument("--timeout", type=float, default=None, metavar="SECONDS",
+                        help="Give up (exit status 1, cancelling the goal) when there is no "
+                             "result within this time; default: wait forever")
+
+
+def _print_feedback(feedback):
+    print(f"Feedback:\n    {message_to_yaml(feedback.feedback)}", flush=True)
+
+
+def _cancel(node, goal_handle):
+    print("Canceling goal...", flush=True)
+    response = spin_until_done(node, goal_handle.cancel_goal_async(), None, "canceling goal")
+    if len(response.goals_canceling) != 1:
+        raise CliError("Failed to cancel goal")
+    print("Goal canceled.", flush=True)
+
+
+def _send_goal_main(args):
+    action_class = import_interface(args.action_type, "action")
+    goal, _ = yaml_to_message(args.goal, action_class.Goal)
+    deadline = None if args.timeout is None else time.monotonic() + args.timeout
+    package, name = args.action_type.split("/")[0], args.action_type.split("/")[-1]
+    with CliNode(f"send_goal_{package}_{name}") as node:
+        client = ActionClient(node, action_class, args.action_name)
+        print("Waiting for an action server to become available...", flush=True)
+        while not client.wait_for_server(timeout_sec=0.1):
+            if deadline is not None and time.monotonic() > deadline:
+                raise CliError(f"action server '{args.action_name}' not available within "
+                               f"{args.timeout:g} s")
+        print(f"Sending goal:\n     {message_to_yaml(goal)}", flush=True)
+        goal_handle = spin_until_done(
+            node, client.send_goal_async(goal, _print_feedback if args.feedback else None),
+            deadline, "sending goal")
+        if not goal_handle.accepted:
+            print("Goal was rejected.", flush=True)
+            return 0
+        print(f"Goal accepted with ID: {bytes(goal_handle.goal_id.uuid).hex()}\n", flush=True)
+        try:
+            result = spin_until_done(node, goal_handle.get_result_async(), deadline,
+                                      "getting result")
+        except BaseException:
+            active = (GoalStatus.STATUS_ACCEPTED, GoalStatus.STATUS_EXECUTING)
+            if goal_handle.status in active and rclpy.ok():
+                _cancel(node, goal_handle)
+            raise
+        print(f"Result:\n    {message_to_yaml(result.result)}", flush=True)
+        print(f"Goal finished with status: {goal_status_name(result.status)}", flush=True)
+    return 0
+
+
+VERBS = {"send_goal": Verb("Send an action goal", _add_send_goal_arguments, _send_goal_main)}

@@ -1,0 +1,78 @@
+"""`ros2 topic list|info|echo|hz|pub`."""
+
+from pushlearn_cli.errors import CliError
+from pushlearn_cli.graph import (
+    CliNode,
+    add_spin_time_argument,
+    expand_name,
+    topic_names_and_types,
+)
+from pushlearn_cli.verbs import Verb
+from pushlearn_cli.verbs.topic_echo import ECHO
+from pushlearn_cli.verbs.topic_hz import HZ
+from pushlearn_cli.verbs.topic_pub import PUB
+
+
+def _add_list_arguments(parser):
+    parser.add_argument("-t", "--show-types", action="store_true",
+                        help="Additionally show the topic type")
+    parser.add_argument("-c", "--count-topics", action="store_true",
+                        help="Only display the number of topics discovered")
+    parser.add_argument("--include-hidden-topics", action="store_true",
+                        help="Consider hidden topics as well")
+    add_spin_time_argument(parser)
+
+
+def format_topic_line(name, types, show_types):
+    """One line of `topic list`: '/name' or '/name [pkg/msg/A, pkg/msg/B]'."""
+    return f"{name} [{', '.join(types)}]" if show_types else name
+
+
+def _list_main(args):
+    with CliNode("topic_list", args.spin_time) as node:
+        topics = topic_names_and_types(node, include_hidden=args.include_hidden_topics)
+    if args.count_topics:
+        print(len(topics))
+        return 0
+    for name, types in topics:
+        print(format_topic_line(name, types, args.show_types))
+    return 0
+
+
+def _add_info_arguments(parser):
+    parser.add_argument("topic_name", help="Name of the ROS topic to get info (e.g. '/chatter')")
+    parser.add_argument("-v", "--verbose", action="store_true",
+                        help="Prints detailed information like the node name, node namespace, "
+                             "topic type, GUID and QoS Profile of the publishers and "
+                             "subscribers to this topic")
+    add_spin_time_argument(parser)
+
+
+def _info_main(args):
+    with CliNode("topic_info", args.spin_time) as node:
+        topic = expand_name(node, args.topic_name)
+        types = dict(topic_names_and_types(node, include_hidden=True)).get(topic)
+        if types is None:
+            raise CliError(f"Unknown topic '{topic}'")
+        publishers = node.get_publishers_info_by_topic(topic)
+        subscriptions = node.get_subscriptions_info_by_topic(topic)
+    end = "\n\n" if args.verbose else "\n"
+    print(f"Type: {types[0] if len(types) == 1 else types}", end=end)
+    print(f"Publisher count: {len(publishers)}", end=end)
+    if args.verbose:
+        for info in publishers:
+            print(info, end=end)
+    print(f"Subscription count: {len(subscriptions)}", end=end)
+    if args.verbose:
+        for info in subscriptions:
+            print(info, end=end)
+    return 0
+
+
+VERBS = {
+    "echo": ECHO,
+    "hz": HZ,
+    "info": Verb("Print information about a topic", _add_info_arguments, _info_main),
+    "list": Verb("Output a list of available topics", _add_list_arguments, _list_main),
+    "pub": PUB,
+}
