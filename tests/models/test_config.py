@@ -1,0 +1,98 @@
+"""Config tree: the Table 5.3 values of the thesis preset, presets, dict round trips,
+clear errors for unknown keys and wrong types."""
+
+import dataclasses
+import json
+
+import pytest
+from pushlearn_models.core.config import (
+    AITMConfig,
+    ConfigError,
+    ModelConfig,
+    preset,
+    preset_names,
+)
+
+
+def test_thesis_preset_holds_table_5_3_and_reference_thresholds():
+    config = preset("thesis")
+    assert config.name == "thesis"
+    aitm = config.aitm
+    assert (aitm.sigma, aitm.eps_max) == (0.05, 0.001)
+    assert (aitm.lr_in, aitm.lr_out, aitm.lr_linear) == (0.0, 0.0, 0.0)
+    assert aitm.zero_output_exponent == 3 and aitm.neighbours == 2
+    assert aitm.close_update == "half" and not aitm.label_insertion
+    assert aitm.input_scale == () and aitm.linear_regularisation == 0.0
+    aim = config.aim
+    assert (aim.change_threshold, aim.zero_threshold, aim.sticky_threshold) == \
+        (0.002, 0.001, 0.01)
+    assert aim.max_differing_dims == 1 and aim.alternative_ratio == 0.5
+    assert config.gating.change_threshold == 0.0
+    assert (config.interaction.noise_threshold, config.interaction.min_episodes) == (0.01, 1)
+    move = config.move_to_target
+    assert (move.circle_min_distance, move.circle_max_distance) == (0.04, 0.06)
+    assert (move.close_distance, move.close_enough) == (0.1, 0.01)
+    assert (move.push_speed, move.circling_speed) == (0.3, 0.4)
+    sim = config.simulation
+    assert (sim.step_size, sim.real_time_update_rate, sim.model_rate_hz, sim.decimals) == \
+        (0.001, 500.0, 100.0, 3)
+
+
+def test_default_preset_turns_improvements_on():
+    aitm = preset("default").aitm
+    assert aitm.neighbours > 2 and aitm.lr_linear > 0 and aitm.linear_regularisation > 0
+    assert aitm.label_insertion and aitm.close_update == "mean"
+    assert preset("default").name == "default"
+    assert set(preset_names()) == {"thesis", "default"}
+
+
+@pytest.mark.parametrize("name", ["thesis", "default"])
+def test_round_trip_through_plain_data(name):
+    config = preset(name)
+    data = json.loads(json.dumps(config.to_dict()))
+    assert ModelConfig.from_dict(data) == config
+
+
+def test_from_dict_partial_keeps_defaults_and_converts_types():
+    config = ModelConfig.from_dict({"aitm": {"sigma": 1, "input_scale": [1, 2.5]},
+                                    "aim": {"choice_dims": [0, 1]}})
+    assert config.aitm.sigma == 1.0 and isinstance(config.aitm.sigma, float)
+    assert config.aitm.input_scale == (1.0, 2.5)
+    assert config.aim.choice_dims == (0, 1)
+    assert config.aitm.eps_max == 0.001
+
+
+def test_configs_are_frozen():
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        preset("thesis").aitm.sigma = 1.0
+
+
+@pytest.mark.parametrize(("data", "key"), [
+    ({"aitm": {"sigmaa": 0.1}}, "aitm.sigmaa"),
+    ({"learner": {}}, "learner"),
+    ({"move_to_target": {"push_speed": "fast"}}, "move_to_target.push_speed"),
+    ({"aitm": {"neighbours": 2.0}}, "aitm.neighbours"),
+    ({"aitm": {"label_insertion": 1}}, "aitm.label_insertion"),
+    ({"aitm": {"sigma": True}}, "aitm.sigma"),
+    ({"aitm": {"input_scale": 2.0}}, "aitm.input_scale"),
+    ({"aitm": {"input_scale": [1.0, "x"]}}, r"aitm.input_scale\[1\]"),
+    ({"aim": 3}, "aim"),
+    ({"aitm": {"sigma": -1.0}}, "aitm.sigma"),
+    ({"aitm": {"close_update": "third"}}, "aitm.close_update"),
+    ({"move_to_target": {"circle_min_distance": 0.1}}, "move_to_target.circle_min_distance"),
+])
+def test_bad_dicts_name_the_key(data, key):
+    with pytest.raises(ConfigError, match=key):
+        ModelConfig.from_dict(data)
+
+
+def test_unknown_preset():
+    with pytest.raises(ConfigError, match="unknown preset 'fast'.*thesis"):
+        preset("fast")
+
+
+def test_invalid_values_on_construction():
+    with pytest.raises(ConfigError, match="aitm.lr_linear"):
+        AITMConfig(lr_linear=2.0)
+    with pytest.raises(ConfigError, match="aitm.input_scale"):
+        AITMConfig(input_scale=(1.0, 0.0))
