@@ -17,6 +17,8 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
+            "recorder = pushlearn_bag.recorder:main",
+            "player = pushlearn_bag.player:main",
         ],
     },
 )

@@ -163,7 +163,7 @@ class BagWriter:
         log time."""
         with self._lock:
             channel = self._channels.get(topic)
-            if channel is None:
+            if channel is None or self._closed:
                 self._check_open()
                 raise KeyError(f"topic {topic!r} not added; call add_topic() first")
             if publish_time_ns is None:

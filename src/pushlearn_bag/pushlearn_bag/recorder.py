@@ -1,0 +1,211 @@
+"""recorder: records ROS 2 topics into a rosbag2 MCAP bag (like `ros2 bag record`).
+
+    recorder [-a|--all] [TOPIC ...] [-e|--regex REGEX] [-x|--exclude-regex REGEX]
+             [-o|--output DIR] [-s|--storage mcap] [--compression zstd|lz4|none]
+             [--include-hidden-topics] [--ros-args ...]
+
+Subscriptions are raw (serialised bytes go straight into the bag) with QoS adapted to the
+publishers found on the graph; the graph is polled so that topics appearing later are picked
+up. Parameters: discovery_period_s (0.2), queue_depth (1000), flush_period_s (1.0),
+chunk_size (786432). SIGINT/SIGTERM close the bag cleanly; an unusable output directory or a
+full disk ends the recorder with a one-line error and exit status 1.
+"""
+
+import argparse
+import re
+import sys
+import time
+
+import rclpy
+import rclpy.logging
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.topic_or_service_is_hidden import topic_or_service_is_hidden
+from rclpy.utilities import remove_ros_args
+
+from pushlearn_bag.qos import profiles_to_yaml, subscription_profile
+from pushlearn_bag.reader import message_class
+from pushlearn_bag.writer import COMPRESSIONS, DEFAULT_CHUNK_SIZE, BagWriter
+
+STORAGE_IDS = ("mcap",)
+
+
+def default_bag_name(now=None):
+    """rosbag2's default output directory name, rosbag2_YYYY_MM_DD-HH_MM_SS (local time)."""
+    return time.strftime("rosbag2_%Y_%m_%d-%H_%M_%S", time.localtime(now))
+
+
+def parse_args(argv):
+    parser = argparse.ArgumentParser(
+        prog="recorder", description="Record ROS 2 topics into a rosbag2 MCAP bag.")
+    parser.add_argument("topics", nargs="*", metavar="TOPIC", help="topics to record")
+    parser.add_argument("-a", "--all", action="store_true", help="record all topics")
+    parser.add_argument("-e", "--regex", default="", help="record topics matching REGEX")
+    parser.add_argument("-x", "--exclude-regex", default="",
+                        help="do not record topics matching REGEX")
+    parser.add_argument("-o", "--output", default="", help="bag directory to create "
+                        "(default: rosbag2_YYYY_MM_DD-HH_MM_SS)")
+    parser.add_argument("-s", "--storage", default="mcap", choices=STORAGE_IDS,
+                        help="storage format (mcap)")
+    parser.add_argument("--compression", default="zstd", choices=sorted(COMPRESSIONS),
+                        help="chunk compression (default zstd)")
+    parser.add_argument("--include-hidden-topics", action="store_true",
+                        help="also record hidden topics (e.g. action feedback) with -a/-e")
+    args = parser.parse_args(argv)
+    if not (args.all or args.topics or args.regex):
+        parser.error("need to specify one of --all, --regex or topics")
+    for pattern in (args.regex, args.exclude_regex):
+        try:
+            re.compile(pattern)
+        except re.error as exc:
+            parser.error(f"invalid regular expression {pattern!r}: {exc}")
+    args.topics = [t if t.startswith("/") else "/" + t for t in args.topics]
+    return args
+
+
+class TopicSelection:
+    """Which graph topics to record: explicit names always; with --all or --regex every
+    (non-hidden unless asked) topic that matches and is not excluded."""
+
+    def __init__(self, topics=(), record_all=False, regex="", exclude_regex="",
+                 include_hidden=False):
+        self.topics = set(topics)
+        self.record_all = record_all
+        self.regex = re.compile(regex) if regex else None
+        self.exclude = re.compile(exclude_regex) if exclude_regex else None
+        self.include_hidden = include_hidden
+
+    def wants(self, topic):
+        if topic in self.topics:
+            return True
+        if self.exclude and self.exclude.search(topic):
+            return False
+        if topic_or_service_is_hidden(topic) and not self.include_hidden:
+            return False
+        return self.record_all or bool(self.regex and self.regex.search(topic))
+
+
+class Recorder(Node):
+    """Discovers topics and writes every message received on them into a BagWriter."""
+
+    def __init__(self, selection, writer_factory):
+        super().__init__("rosbag2_recorder")
+        self.declare_parameter("discovery_period_s", 0.2)
+        self.declare_parameter("queue_depth", 1000)
+        self.declare_parameter("flush_period_s", 1.0)
+        self.declare_parameter("chunk_size", DEFAULT_CHUNK_SIZE)
+        self._selection = selection
+        self._depth = int(self.get_parameter("queue_depth").value)
+        self.writer = writer_factory(
+            flush_period_s=float(self.get_parameter("flush_period_s").value),
+            chunk_size=int(self.get_parameter("chunk_size").value))
+        self._subscriptions_by_topic = {}
+        self._skipped = set()
+        self.get_logger().info(f"Recording to '{self.writer.bag_dir}'...")
+        self._discover()
+        period = float(self.get_parameter("discovery_period_s").value)
+        self.create_timer(period, self._discover)
+        self.create_timer(min(period, 0.25), self.writer.flush_if_due)
+
+    def _discover(self):
+        for topic, types in self.get_topic_names_and_types():
+            if topic in self._subscriptions_by_topic or topic in self._skipped:
+                continue
+            if not self._selection.wants(topic):
+                continue
+            publishers = self.get_publishers_info_by_topic(topic)
+            if not publishers:
+                continue  # nothing to record until someone publishes
+            self._subscribe(topic, types[0], publishers)
+
+    def _subscribe(self, topic, type_name, publishers):
+        try:
+            cls = message_class(type_name)
+        except (ImportError, AttributeError, ValueError) as exc:
+            self.get_logger().warning(f"Not recording '{topic}': type {type_name} is not "
+                                      f"available ({exc})")
+            self._skipped.add(topic)
+            return
+        offered = [p.qos_profile for p in publishers]
+        digest = str(publishers[0].topic_type_hash)
+        self.writer.add_topic(topic, type_name, profiles_to_yaml(offered),
+                              digest if digest.startswith("RIHS") else None)
+        record = self._record
+
+        def on_message(data, info, topic=topic):
+            record(topic, data, info)
+
+        self._subscriptions_by_topic[topic] = self.create_subscription(
+            cls, topic, on_message, subscription_profile(offered, self._depth), raw=True)
+        self.get_logger().info(f"Subscribed to topic '{topic}'")
+
+
+    def _record(self, topic, data, info):
+        """Write one message; its log time is the middleware's receive time."""
+        self.writer.write(topic, data, info["received_timestamp"] or time.time_ns())
+
+    def drain(self):
+        """Take and write every message already waiting on any subscription, without a round
+        through the executor per message (which costs far more than writing it)."""
+        record = self._record
+        for topic, subscription in self._subscriptions_by_topic.items():
+            handle, msg_type = subscription.handle, subscription.msg_type
+            with handle:
+                while (taken := handle.take_message(msg_type, True)) is not None:
+                    record(topic, *taken)
+
+
+def spin(node):
+    """Spin the executor (timers, graph, first message of a burst) and drain the
+    subscriptions after every wake-up."""
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    try:
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+            node.drain()
+    finally:
+        executor.remove_node(node)
+
+
+def _fail(message):
+    print(f"[recorder] error: {message}", file=sys.stderr, flush=True)
+    return 1
+
+
+def main(argv=None):
+    argv = sys.argv if argv is None else argv
+    args = parse_args(remove_ros_args(argv)[1:])
+    bag_dir = args.output or default_bag_name()
+    selection = TopicSelection(args.topics, args.all, args.regex, args.exclude_regex,
+                               args.include_hidden_topics)
+    rclpy.init(args=argv)
+    node = None
+    status = 0
+    try:
+        node = Recorder(selection, lambda **kw: BagWriter(
+            bag_dir, compression=args.compression, **kw))
+        spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except FileExistsError as exc:
+        status = _fail(str(exc))
+    except OSError as exc:
+        status = _fail(f"cannot write bag '{bag_dir}': {exc.strerror or exc}")
+    finally:
+        if node is not None:
+            try:
+                node.writer.close()
+                rclpy.logging.get_logger("rosbag2_recorder").info(
+                    f"Recording stopped: {node.writer.message_count} messages in "
+                    f"'{node.writer.bag_dir}'")
+            except OSError as exc:
+                if status == 0:
+                    status = _fail(f"cannot finish bag '{bag_dir}': {exc.strerror or exc}")
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return status
+
+
+if __name__ == "__main__":
+    sys.exit(main())
