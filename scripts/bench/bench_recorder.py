@@ -97,11 +97,11 @@ def publish_run(node, publishers, frames_per_s, seconds):
 
 def one_run(label, frames_per_s, seconds, workdir):
     import rclpy
+    from pushlearn_bag.reader import read_raw
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from rclpy.serialization import serialize_message
     from visualization_msgs.msg import MarkerArray
 
-    from pushlearn_bag.reader import read_raw
     from pushlearn_msgs.msg import ActuatorCommand, WorldState
 
     bag_dir = Path(workdir) / label
@@ -111,7 +111,8 @@ def one_run(label, frames_per_s, seconds, workdir):
     node = rclpy.create_node("bench_recorder_publisher")
     qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
     types = (WorldState, ActuatorCommand, WorldState, MarkerArray)
-    publishers = [node.create_publisher(t, name, qos) for t, name in zip(types, TOPICS)]
+    publishers = [node.create_publisher(t, name, qos)
+                  for t, name in zip(types, TOPICS, strict=True)]
     deadline = time.monotonic() + 30
     while any(p.get_subscription_count() == 0 for p in publishers):
         if time.monotonic() > deadline or recorder.poll() is not None:

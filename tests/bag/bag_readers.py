@@ -5,9 +5,8 @@ from pathlib import Path
 
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
-from rosbags.highlevel import AnyReader
-
 from pushlearn_bag.reader import read_messages
+from rosbags.highlevel import AnyReader
 
 
 def _row(topic, log_time_ns, msg):

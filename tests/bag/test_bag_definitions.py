@@ -5,8 +5,6 @@ import json
 from pathlib import Path
 
 import pytest
-
-from pushlearn_bag import definitions
 from pushlearn_bag.definitions import (
     SEPARATOR,
     DefinitionNotFoundError,
@@ -15,6 +13,8 @@ from pushlearn_bag.definitions import (
     split_type_name,
     type_hash,
 )
+
+from pushlearn_bag import definitions
 
 
 def _sections(text):

@@ -1,6 +1,13 @@
 """pushlearn_bag.qos: QoS profiles in rosbag2 v9 form and the recording subscription's QoS."""
 
 import pytest
+from pushlearn_bag.qos import (
+    dict_to_profile,
+    parse_profiles,
+    profile_to_dict,
+    profiles_to_yaml,
+    subscription_profile,
+)
 from rclpy.duration import Duration
 from rclpy.qos import (
     DurabilityPolicy,
@@ -8,14 +15,6 @@ from rclpy.qos import (
     LivelinessPolicy,
     QoSProfile,
     ReliabilityPolicy,
-)
-
-from pushlearn_bag.qos import (
-    dict_to_profile,
-    parse_profiles,
-    profile_to_dict,
-    profiles_to_yaml,
-    subscription_profile,
 )
 
 INFINITE_NS = 9223372036854775807

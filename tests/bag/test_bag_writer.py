@@ -8,9 +8,6 @@ import yaml
 from bag_readers import rows_mcap_ros2, rows_pushlearn, rows_rosbags, sorted_rows
 from bag_traffic import chatter, world_state
 from mcap.reader import make_reader
-from rclpy.qos import QoSProfile, ReliabilityPolicy
-from rclpy.serialization import serialize_message
-
 from pushlearn_bag.definitions import full_definition, type_hash
 from pushlearn_bag.qos import profiles_to_yaml
 from pushlearn_bag.reader import (
@@ -22,6 +19,8 @@ from pushlearn_bag.reader import (
     reindex,
 )
 from pushlearn_bag.writer import BagWriter, header_stamp_ns
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.serialization import serialize_message
 
 T0 = 1_700_000_000_000_000_000
 QOS = profiles_to_yaml([QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)])
