@@ -4,8 +4,8 @@ import math
 
 import numpy as np
 import pytest
+from pushlearn_models.core.config import MoveToTargetConfig
 from pushlearn_models.core.move_to_target import (
-    ApproachSettings,
     circling_action,
     plan_action,
     target_difference,
@@ -13,7 +13,7 @@ from pushlearn_models.core.move_to_target import (
 )
 from pushlearn_models.core.state import SHAPE_BOX, SHAPE_SPHERE, ObjectState, Target
 
-SETTINGS = ApproachSettings()
+SETTINGS = MoveToTargetConfig()
 
 
 def blue(x=0.0, y=0.25, yaw=0.0):
@@ -103,10 +103,3 @@ def test_target_difference_is_local_and_wrapped():
     turned = blue(yaw=math.pi / 2)
     assert target_difference(turned, Target("blue", 0.0, 0.35, math.pi / 2)) == \
         pytest.approx((0.1, 0.0, 0.0))
-
-
-def test_bad_settings_are_rejected():
-    with pytest.raises(ValueError, match="push_speed"):
-        ApproachSettings(push_speed=float("nan"))
-    with pytest.raises(ValueError, match="circle_min_distance"):
-        ApproachSettings(circle_min_distance=0.07)

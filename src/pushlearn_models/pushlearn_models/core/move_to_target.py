@@ -8,52 +8,28 @@ into an action every frame:
 
 1. no preconditions → a move towards the object with a random component (§4.2.3: "a random
    action primitive in the general direction of the object");
-2. actuator farther than ``close`` (0.1 m) from the goal point → circle around the object at
-   0.04–0.06 m (Appendix A.1, Alg. A.1) so that the object is not pushed on the way;
+2. actuator farther than ``close_distance`` (0.1 m) from the goal point → circle around the
+   object at 0.04–0.06 m (Appendix A.1, Alg. A.1) so that the object is not pushed on the way;
 3. closer than that but farther than ``close_enough`` (0.01 m) → straight to the goal point,
    unless ``contact_predicted`` says that this move would touch the object (gating model,
    §4.3.2) — then circle instead;
 4. at the goal point → the push itself, along the precondition's direction.
 
-Pushes and approaches run at ``push_speed`` (0.3 m/s, §4.1.2), circling at ``circle_speed``
-(0.4 m/s, the reference implementation).
+Pushes and approaches run at ``push_speed`` (0.3 m/s, §4.1.2), circling at
+``circling_speed`` (0.4 m/s, the reference implementation). The thresholds and speeds are the
+``move_to_target`` section of the config (``config.MoveToTargetConfig``).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
 
+from .config import MoveToTargetConfig
 from .features import closest_distance, local_change, to_global, to_local, vector_to_global
 from .state import Action, ObjectState, Target
-
-
-@dataclass(frozen=True)
-class ApproachSettings:
-    """Thresholds and speeds of the planner (Table 5.3 "Move To Target", Appendix A.1)."""
-
-    close: float = 0.1
-    close_enough: float = 0.01
-    push_speed: float = 0.3
-    circle_speed: float = 0.4
-    circle_min_distance: float = 0.04
-    circle_max_distance: float = 0.06
-    reached_tolerance: float = 0.01
-
-    def __post_init__(self):
-        for name in ("close", "close_enough", "push_speed", "circle_speed",
-                     "circle_min_distance", "circle_max_distance", "reached_tolerance"):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0.0):
-                raise ValueError(f"move-to-target setting '{name}' must be a positive number, "
-                                 f"got {value!r}")
-        if self.circle_min_distance >= self.circle_max_distance:
-            raise ValueError("circle_min_distance must be smaller than circle_max_distance")
-        if self.close_enough >= self.close:
-            raise ValueError("close_enough must be smaller than close")
 
 
 def target_difference(obj: ObjectState, target: Target) -> np.ndarray:
@@ -75,24 +51,24 @@ def _scaled(vx: float, vy: float, speed: float) -> Action:
 
 
 def circling_action(obj: ObjectState, actuator: ObjectState, goal_local,
-                    settings: ApproachSettings) -> Action:
+                    settings: MoveToTargetConfig) -> Action:
     """Alg. A.1: keep the actuator 0.04–0.06 m from the object and move along the tangent that
     turns it the shorter way round towards the goal point (angles in the object frame)."""
     distance, _ = closest_distance(obj, actuator)
     radial_x, radial_y = actuator.x - obj.x, actuator.y - obj.y   # object -> actuator
     if distance < settings.circle_min_distance:
-        return _scaled(radial_x, radial_y, settings.circle_speed)
+        return _scaled(radial_x, radial_y, settings.circling_speed)
     if distance > settings.circle_max_distance:
-        return _scaled(-radial_x, -radial_y, settings.circle_speed)
+        return _scaled(-radial_x, -radial_y, settings.circling_speed)
     act_x, act_y = to_local(obj.x, obj.y, obj.yaw, actuator.x, actuator.y)
     angle_difference = math.atan2(goal_local[1], goal_local[0]) - math.atan2(act_y, act_x)
     counter_clockwise = (angle_difference > 0.0) == (abs(angle_difference) < math.pi)
     sign = 1.0 if counter_clockwise else -1.0
-    return _scaled(-sign * radial_y, sign * radial_x, settings.circle_speed)
+    return _scaled(-sign * radial_y, sign * radial_x, settings.circling_speed)
 
 
 def plan_action(obj: ObjectState, actuator: ObjectState, preconditions,
-                settings: ApproachSettings,
+                settings: MoveToTargetConfig,
                 contact_predicted: Callable[[Action], bool] | None = None,
                 rng: np.random.Generator | None = None) -> Action:
     """The actuator action for one frame of move-to-target (§4.3.2, §4.2.3).
@@ -113,7 +89,7 @@ def plan_action(obj: ObjectState, actuator: ObjectState, preconditions,
                                float(goal_local[1]))
     to_goal_x, to_goal_y = goal_x - actuator.x, goal_y - actuator.y
     distance = math.hypot(to_goal_x, to_goal_y)
-    if distance > settings.close:
+    if distance > settings.close_distance:
         return circling_action(obj, actuator, goal_local, settings)
     if distance > settings.close_enough:
         direct = _scaled(to_goal_x, to_goal_y, settings.push_speed)
