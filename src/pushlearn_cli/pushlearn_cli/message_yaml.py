@@ -145,8 +145,52 @@ def _is_header(value):
     return type(value).__module__ == "std_msgs.msg._header"
 
 
+_INTEGER_RANGES = {
+    **{f"int{bits}": (-(1 << (bits - 1)), (1 << (bits - 1)) - 1) for bits in (8, 16, 32, 64)},
+    **{f"uint{bits}": (0, (1 << bits) - 1) for bits in (8, 16, 32, 64)},
+}
+_FLOATS = ("float", "double", "long double")
+
+
+def _scalar(new, slot_type, path):
+    """A YAML scalar converted to the Python type of a basic/string slot, range-checked."""
+    name = _type_name(slot_type)
+    if name in _INTEGER_RANGES:
+        if isinstance(new, float) and new.is_integer():
+            new = int(new)
+        if not isinstance(new, int) or isinstance(new, bool):
+            raise MessageYamlError(f"field '{path}' expects an integer ({name}), got {new!r}")
+        low, high = _INTEGER_RANGES[name]
+        if not low <= new <= high:
+            raise MessageYamlError(f"field '{path}' expects a {name} in [{low}, {high}], "
+                                   f"got {new}")
+        return new
+    if name in _FLOATS:
+        if not isinstance(new, int | float) or isinstance(new, bool):
+            raise MessageYamlError(f"field '{path}' expects a number ({name}), got {new!r}")
+        return float(new)
+    if name == "boolean":
+        if not isinstance(new, bool):
+            raise MessageYamlError(f"field '{path}' expects true or false, got {new!r}")
+        return new
+    if name in ("octet", "byte"):
+        return _octet(new, path)
+    if isinstance(new, dict | list | None):
+        raise MessageYamlError(f"field '{path}' expects a {name}, got {new!r}")
+    return str(new)
+
+
+def _octet(value, path):
+    if isinstance(value, bytes) and len(value) == 1:
+        return value
+    if isinstance(value, int) and not isinstance(value, bool) and 0 <= value <= 255:
+        return bytes([value])
+    raise MessageYamlError(f"field '{path}' expects a byte (0..255), got {value!r}")
+
+
 def _converted(current, new, slot_type, path, stamp_setters, expand_stamps):
-    """The value to assign to a field whose current value is `current`."""
+    """The value to assign to a field whose current value is `current`, and whether it is
+    a Time left to a stamp setter ('now')."""
     if is_message(current):
         if expand_stamps and _is_time(current) and new == "now":
             return current, True
@@ -156,44 +200,32 @@ def _converted(current, new, slot_type, path, stamp_setters, expand_stamps):
         submessage = type(current)()
         _fill(submessage, new, path, stamp_setters, expand_stamps)
         return submessage, False
+    if not isinstance(slot_type, definition.AbstractNestedType):
+        return _scalar(new, slot_type, path), False
+    element_type = slot_type.value_type
+    items = _as_list(new, path)
+    if isinstance(slot_type, definition.Array) and len(items) != slot_type.size:
+        raise MessageYamlError(f"field '{path}' expects exactly {slot_type.size} values, got "
+                               f"{len(items)}")
+    if isinstance(slot_type, definition.BoundedSequence) and \
+            len(items) > slot_type.maximum_size:
+        raise MessageYamlError(f"field '{path}' takes at most {slot_type.maximum_size} "
+                               f"values, got {len(items)}")
+    if isinstance(element_type, definition.NamespacedType):
+        element_class = _message_class(element_type)
+        elements = []
+        for index, item in enumerate(items):
+            element = element_class()
+            _fill(element, item, f"{path}[{index}]", stamp_setters, expand_stamps)
+            elements.append(element)
+        return elements, False
+    elements = [_scalar(item, element_type, f"{path}[{index}]")
+                for index, item in enumerate(items)]
     if isinstance(current, array.array):
-        return array.array(current.typecode, _as_list(new, path)), False
+        return array.array(current.typecode, elements), False
     if isinstance(current, numpy.ndarray):
-        return numpy.array(_as_list(new, path), dtype=current.dtype), False
-    if isinstance(current, list):
-        element_type = slot_type.value_type
-        if isinstance(element_type, definition.NamespacedType):
-            element_class = _message_class(element_type)
-            items = []
-            for index, item in enumerate(_as_list(new, path)):
-                element = element_class()
-                _fill(element, item, f"{path}[{index}]", stamp_setters, expand_stamps)
-                items.append(element)
-            return items, False
-        items = _as_list(new, path)
-        if _type_name(element_type) in ("octet", "byte"):
-            return [_octet(item, f"{path}[{index}]") for index, item in enumerate(items)], False
-        return list(items), False
-    if isinstance(current, bytes):
-        return _octet(new, path), False
-    if isinstance(current, bool):
-        if new not in (True, False) or isinstance(new, float):
-            raise MessageYamlError(f"field '{path}' expects true or false, got {new!r}")
-        return bool(new), False
-    if isinstance(current, int | float) and (
-            isinstance(new, str | list | dict | bool | None)
-            or (isinstance(current, int) and isinstance(new, float) and not new.is_integer())):
-        expected = "an integer" if isinstance(current, int) else "a number"
-        raise MessageYamlError(f"field '{path}' expects {expected}, got {new!r}")
-    return type(current)(new), False
-
-
-def _octet(value, path):
-    if isinstance(value, bytes) and len(value) == 1:
-        return value
-    if isinstance(value, int) and not isinstance(value, bool) and 0 <= value <= 255:
-        return bytes([value])
-    raise MessageYamlError(f"field '{path}' expects a byte (0..255), got {value!r}")
+        return numpy.array(elements, dtype=current.dtype), False
+    return elements, False
 
 
 def _as_list(value, path):

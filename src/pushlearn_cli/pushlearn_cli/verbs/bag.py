@@ -91,26 +91,39 @@ def _add_play_arguments(parser):
                         help="Rate at which to play back messages (default: 1.0)")
     parser.add_argument("-l", "--loop", action="store_true",
                         help="Enables loop playback when playing a bagfile")
-    parser.add_argument("--clock", action="store_true",
-                        help="Publish to /clock the time of the bag's messages")
+    parser.add_argument("--clock", nargs="?", type=float, const=40.0, default=0.0,
+                        metavar="HZ",
+                        help="Publish to /clock at a specific frequency in Hz (default when "
+                             "given without a value: 40), to act as a ROS Time Source")
     parser.add_argument("-m", "--remap", nargs="+", default=[], metavar="FROM:=TO",
                         help="List of topics to be remapped, in the form "
                              "'old_topic1:=new_topic1 old_topic2:=new_topic2'")
+    parser.add_argument("--topics", nargs="+", default=[], metavar="TOPIC",
+                        help="Topics to replay, separated by space (default: all)")
+    parser.add_argument("-d", "--delay", type=float, default=0.0, metavar="SECONDS",
+                        help="Sleep duration before play (each loop), in seconds")
 
 
 def player_arguments(args):
     """The `player` command line equivalent to parsed `ros2 bag play` options."""
     if not args.rate > 0:
         raise CliError(f"--rate must be positive, got {args.rate:g}", USAGE_ERROR)
+    if args.clock < 0 or args.delay < 0:
+        raise CliError("--clock and --delay must not be negative", USAGE_ERROR)
     argv = [args.bag_path, "--rate", repr(args.rate)]
     if args.loop:
         argv.append("--loop")
     if args.clock:
-        argv.append("--clock")
+        argv += ["--clock", repr(args.clock)]
+    if args.delay:
+        argv += ["--delay", repr(args.delay)]
     for remap in args.remap:
         if ":=" not in remap:
             raise CliError(f"invalid remap '{remap}': expected FROM:=TO", USAGE_ERROR)
-        argv += ["--remap", remap]
+    if args.remap:
+        argv += ["--remap", *args.remap]
+    if args.topics:
+        argv += ["--topics", *args.topics]
     return argv
 
 
