@@ -1,0 +1,219 @@
+#!/usr/bin/env python3
+"""Offline accuracy and cost of the push models on the simulator's physics core.
+
+Push Task Simulation (thesis §5.2): N training runs from actuator offsets ~ U(-0.25, 0.25)
+(the model learns every frame), then the 21 test runs at offsets -0.35 ... 0.35 step 0.035,
+150 frames of the action (0, 0.5) m/s, predicted open loop from the real initial state with
+every prediction fed back as the next input (§5.2.1). Prints, per preset and N, the mean/std
+final position and orientation error of the block over all 21 and over the 15 interacting
+positions, the node counts, and the per-frame learn + predict cost (median, p99) measured on
+one further training run after the largest N. ``--move-to-target`` adds the §5.3 task (8
+training runs, 4 targets, at most 3000 frames).
+
+    source scripts/env.sh && python scripts/bench/bench_models.py [--folds 3] [--model gating]
+
+Runs are recorded once per fold and replayed into every preset, so both presets see the
+same frames.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+import sys
+import time
+from itertools import pairwise
+
+import numpy as np
+from pushlearn_models.core.config import preset
+from pushlearn_models.core.model import create_model
+from pushlearn_models.core.state import (
+    ACTUATOR_NAME,
+    SHAPE_BOX,
+    SHAPE_SPHERE,
+    Action,
+    ObjectState,
+    Target,
+    WorldState,
+    wrap_angle,
+)
+from pushlearn_sim.physics.scenario import load_scenario
+from pushlearn_sim.physics.world import World
+
+PUSH_ACTION = Action(0.0, 0.5)
+PUSH_FRAMES = 150
+TEST_OFFSETS = tuple(round(-0.35 + 0.035 * i, 6) for i in range(21))
+INTERACTING = tuple(i for i, o in enumerate(TEST_OFFSETS) if abs(o) < 0.26)  # the 15 central
+TARGET_TRAINING = (  # §5.3.1, Fig. 5.12: actuator start -> action
+    ((0.24, 0.0), (0.0, 0.5)), ((0.3, 0.25), (-0.5, 0.0)), ((0.24, 0.5), (0.0, -0.5)),
+    ((0.0, 0.5), (0.0, -0.5)), ((-0.24, 0.5), (0.0, -0.5)), ((-0.3, 0.25), (0.5, 0.0)),
+    ((-0.24, 0.0), (0.0, 0.5)), ((0.0, 0.0), (0.0, 0.5)),
+)
+TARGETS = ((0.6, 0.7, -2.1), (-0.6, 0.7, 0.75), (-0.6, -0.7, 0.0), (0.6, -0.7, 3.1415))
+
+
+def to_world_state(world: World) -> WorldState:
+    """The physics core's snapshot as a core WorldState (planar pose and velocities)."""
+    snap = world.snapshot()
+    objects = []
+    for i, spec in enumerate(snap.objects):
+        objects.append(ObjectState(
+            name=spec.name, id=spec.id,
+            shape=SHAPE_SPHERE if spec.shape == "sphere" else SHAPE_BOX,
+            scale=spec.scale, x=float(snap.positions[i][0]), y=float(snap.positions[i][1]),
+            yaw=snap.yaw(spec.name), vx=float(snap.linear_velocities[i][0]),
+            vy=float(snap.linear_velocities[i][1]), wz=float(snap.angular_velocities[i][2]),
+            is_static=spec.is_static))
+    return WorldState(frame=snap.frame, objects=tuple(objects), run=snap.run, time=snap.time)
+
+
+def start_run(world: World, start) -> WorldState:
+    world.reset()
+    world.set_pose(ACTUATOR_NAME, start[0], start[1])
+    return to_world_state(world)
+
+
+def record_push(world: World, offset: float, action=PUSH_ACTION) -> list[WorldState]:
+    states = [start_run(world, (offset, 0.0))]
+    for _ in range(PUSH_FRAMES):
+        world.step(action.vx, action.vy)
+        states.append(to_world_state(world))
+    return states
+
+
+def learn_run(model, states, action=PUSH_ACTION):
+    for before, after in pairwise(states):
+        model.learn(before, action, after)
+
+
+def predict_open_loop(model, states, action=PUSH_ACTION) -> WorldState:
+    predicted = states[0]
+    for _ in range(len(states) - 1):
+        predicted = model.predict(predicted, action)
+    return predicted
+
+
+def block_name(world: World) -> str:
+    return next(s.name for s in world.objects if s.name != ACTUATOR_NAME)
+
+
+def mean_std(values):
+    return statistics.fmean(values), statistics.pstdev(values)
+
+
+def push_task(args, world: World, block: str):
+    """{preset: {N: {"pos": [...], "ori": [...], "nodes": {...}}}} over all folds, and the
+    per-frame costs {preset: [seconds]}."""
+    runs = max(args.runs)
+    tests = [record_push(world, o) for o in TEST_OFFSETS]
+    results = {name: {n: {"pos": [], "ori": [], "nodes": []} for n in args.runs}
+               for name in args.presets}
+    costs = {name: [] for name in args.presets}
+    for fold in range(args.folds):
+        rng = np.random.default_rng(1000 + fold)
+        train = [record_push(world, float(o)) for o in rng.uniform(-0.25, 0.25, runs + 1)]
+        for name in args.presets:
+            model = create_model(args.model, config=preset(name))
+            done = 0
+            for n in sorted(args.runs):
+                for states in train[done:n]:
+                    learn_run(model, states)
+                done = n
+                for states in tests:
+                    final = predict_open_loop(model, states)
+                    actual, guess = states[-1].get(block), final.get(block)
+                    results[name][n]["pos"].append(math.hypot(actual.x - guess.x,
+                                                              actual.y - guess.y))
+                    results[name][n]["ori"].append(abs(wrap_angle(actual.yaw - guess.yaw)))
+                results[name][n]["nodes"].append(model.node_counts())
+            extra = train[runs]
+            for before, after in pairwise(extra):
+                t0 = time.perf_counter()
+                model.learn(before, PUSH_ACTION, after)
+                model.predict(after, PUSH_ACTION)
+                costs[name].append(time.perf_counter() - t0)
+    return results, costs
+
+
+def print_push(results, costs, folds):
+    print(f"Push Task Simulation, {folds} fold(s) x 21 test positions (block, final frame)")
+    print(f"{'preset':8} {'N':>3}  {'pos all [m]':>15} {'ori all [rad]':>15}"
+          f"  {'pos 15 [m]':>15} {'ori 15 [rad]':>15}  nodes (mean)")
+    for name, by_n in results.items():
+        for n, r in by_n.items():
+            pos, ori = np.array(r["pos"]).reshape(folds, 21), np.array(r["ori"]).reshape(folds, 21)
+            cells = []
+            for values in (pos.ravel(), ori.ravel(), pos[:, INTERACTING].ravel(),
+                           ori[:, INTERACTING].ravel()):
+                m, s = mean_std(values.tolist())
+                cells.append(f"{m:7.4f}±{s:6.4f}")
+            keys = r["nodes"][0].keys()
+            nodes = ", ".join(f"{k} {statistics.fmean(c[k] for c in r['nodes']):.0f}"
+                              for k in keys)
+            print(f"{name:8} {n:>3}  {cells[0]:>15} {cells[1]:>15}  {cells[2]:>15} "
+                  f"{cells[3]:>15}  {nodes}")
+    print("\nPer-frame learn + predict after the largest N (one more training run per fold)")
+    for name, values in costs.items():
+        ms = np.array(values) * 1e3
+        print(f"{name:8} median {np.median(ms):.3f} ms   p99 {np.percentile(ms, 99):.3f} ms"
+              f"   ({len(ms)} frames)")
+
+
+def move_to_target(args, world: World, block: str):
+    print("\nMove to Target (8 training runs, then at most 3000 frames per target)")
+    for name in args.presets:
+        frames_used, reached = [], 0
+        for t, (tx, ty, tyaw) in enumerate(TARGETS):
+            model = create_model(args.model, config=preset(name))
+            for (sx, sy), (ax, ay) in TARGET_TRAINING:
+                states = [start_run(world, (sx, sy))]
+                for _ in range(PUSH_FRAMES):
+                    world.step(ax, ay)
+                    states.append(to_world_state(world))
+                learn_run(model, states, Action(ax, ay))
+            target = Target(block, tx, ty, tyaw)
+            model.reset_episode()
+            state = start_run(world, (0.0, 0.0))
+            frames = 0
+            while frames < 3000:
+                pos_err, ori_err = target.errors(state)
+                if math.hypot(pos_err, ori_err) < 0.01:
+                    break
+                action = model.act(state, target)
+                world.step(action.vx, action.vy)
+                following = to_world_state(world)
+                model.learn(state, action, following)
+                state = following
+                frames += 1
+            pos_err, ori_err = target.errors(state)
+            ok = math.hypot(pos_err, ori_err) < 0.01
+            reached += ok
+            frames_used.append(frames)
+            print(f"{name:8} target {t + 1} ({tx:+.2f}, {ty:+.2f}, {tyaw:+.4f}): "
+                  f"{'reached' if ok else 'missed '} after {frames:4d} frames, "
+                  f"residual {pos_err:.3f} m / {ori_err:.3f} rad")
+        print(f"{name:8} reached {reached}/4, mean frames {statistics.fmean(frames_used):.0f}")
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--model", default="gating")
+    parser.add_argument("--presets", nargs="+", default=["thesis", "default"])
+    parser.add_argument("--runs", nargs="+", type=int, default=[1, 5, 10, 30])
+    parser.add_argument("--folds", type=int, default=3)
+    parser.add_argument("--scenario", default="thesis")
+    parser.add_argument("--move-to-target", action="store_true")
+    args = parser.parse_args(argv)
+    world = World(load_scenario(args.scenario))
+    block = block_name(world)
+    results, costs = push_task(args, world, block)
+    print_push(results, costs, args.folds)
+    if args.move_to_target:
+        move_to_target(args, world, block)
+    world.close()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,368 @@
+"""The gating (object-state) model, thesis §3.3 and §4.3 (Alg. 4.2, Fig. 3.5–3.7).
+
+Parts:
+
+* an actuator forward model: AITM from the action (vx, vy) to the actuator's per-frame
+  displacement (§4.3, "updateActuator");
+* the gate: AITM classifier on the relative interaction features of an object and the *new*
+  actuator state, answering "does this object change?" (§3.3, §4.3);
+* per object group (object id, §4.3) a predictor — AITM from the same features to the local
+  change [dx, dy, dyaw] in the object's frame — and an Averaging Inverse Model (§3.4, §4.4.1)
+  trained on the same pairs.
+
+Training pairs the OLD object state with the NEW actuator state (§4.3: prediction uses the
+predicted actuator, so training uses the actuator that resulted from the action). Prediction
+chains actuator → gate → predictor (§3.3.1, Fig. 3.6). Velocities in the features are
+per-frame displacements (§4.3.1): the actuator's from its two states, an object's from its
+velocity times the frame period (predicted states carry the velocity they imply, so an
+open-loop chain sees the same quantities as training).
+
+The ``thesis`` preset is Alg. 4.2 as the reference implementation runs it: every feature and
+change rounded to 3 decimals, the gate and the predictor on the full 8-vector of Table 4.4,
+unscaled. The ``default`` preset changes the representation (``GatingDesign``): see there.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .aim import AIM
+from .aitm import AITM
+from .config import ModelConfig, preset
+from .features import (
+    CLOSING,
+    DISTANCE,
+    N_FEATURES,
+    REL_VX,
+    REL_VY,
+    REL_X,
+    REL_Y,
+    apply_local_change,
+    local_change,
+    relative_features,
+)
+from .model import register
+from .move_to_target import plan_action, target_difference
+from .snapshot import load_snapshot, save_snapshot
+from .state import (
+    ACTUATOR_NAME,
+    Action,
+    ObjectState,
+    Target,
+    WorldState,
+    is_continuation,
+    wrap_angle,
+)
+
+# A target counts as reached when ‖[dx, dy, dyaw]‖ is below this (§5.3.1); act() then stops.
+TARGET_REACHED = 0.01
+
+
+class DistanceGate:
+    """A gate that generalises (improvement of §6.1.2, §6.1.4, §7.1): contact is predicted
+    from the distance feature alone — the gap between the object's outline and the actuator
+    *after* its move — by one learned boundary instead of memorised nodes.
+
+    The boundary is the midpoint between the largest distance at which the object was seen
+    to change and the smallest contact-free distance beyond it (a 1-D maximum-margin rule);
+    until a contact-free sample beyond the contacts is known, the largest contact distance
+    itself. A contact seen farther out than a remembered free sample makes that free sample
+    obsolete. One push teaches it where contact starts: a memory-based classifier only
+    stores the samples it got wrong and puts the boundary halfway between its first nodes.
+    """
+
+    def __init__(self, contact_max: float = -math.inf, free_min: float = math.inf):
+        self.contact_max = float(contact_max)
+        self.free_min = float(free_min)
+
+    n_nodes = 0
+
+    def learn_one(self, distance: float, changed: bool) -> None:
+        if changed:
+            if distance > self.contact_max:
+                self.contact_max = distance
+                if self.free_min <= distance:
+                    self.free_min = math.inf
+        elif self.contact_max < distance < self.free_min:
+            self.free_min = distance
+
+    @property
+    def boundary(self) -> float:
+        if math.isinf(self.free_min):
+            return self.contact_max
+        return 0.5 * (self.contact_max + self.free_min)
+
+    def predict_one(self, distance: float) -> int:
+        return int(distance <= self.boundary)
+
+    def state_dict(self) -> dict:
+        return {"contact_max": self.contact_max, "free_min": self.free_min}
+
+    @classmethod
+    def from_state_dict(cls, state: dict) -> DistanceGate:
+        return cls(float(state["contact_max"]), float(state["free_min"]))
+
+
+@dataclass(frozen=True)
+class GatingDesign:
+    """How the gating model represents its inputs (the switches of the ``default`` preset).
+
+    ``gate``: "aitm" (AITM classifier on ``gate_inputs``, thesis) or "distance"
+    (``DistanceGate``). ``gate_inputs`` / ``predictor_inputs``: indices into the Table 4.4
+    feature vector fed to the gate / predictor AITMs; ``*_scale``: per-input metric weights
+    (AITM ``input_scale``, empty = Euclidean); ``decimals``: rounding of features and
+    changes (reference: 3).
+    """
+
+    gate: str = "aitm"
+    gate_inputs: tuple[int, ...] = tuple(range(N_FEATURES))
+    gate_scale: tuple[float, ...] = ()
+    predictor_inputs: tuple[int, ...] = tuple(range(N_FEATURES))
+    predictor_scale: tuple[float, ...] = ()
+    decimals: int | None = 3
+
+    def __post_init__(self):
+        if self.gate not in ("aitm", "distance"):
+            raise ValueError(f"gate must be 'aitm' or 'distance', got {self.gate!r}")
+        for name in ("gate", "predictor"):
+            inputs, scale = getattr(self, f"{name}_inputs"), getattr(self, f"{name}_scale")
+            if not inputs or any(not 0 <= i < N_FEATURES for i in inputs):
+                raise ValueError(f"{name}_inputs must index the {N_FEATURES} features")
+            if scale and len(scale) != len(inputs):
+                raise ValueError(f"{name}_scale needs one weight per input")
+
+
+THESIS_DESIGN = GatingDesign()
+
+DEFAULT_DESIGN = GatingDesign(
+    # Improvement "a gate that generalises" (§6.1.2, §6.1.4): the DistanceGate learns the
+    # contact boundary on the distance feature from one push instead of memorising nodes.
+    gate="distance",
+    # Improvement "feature scaling / metric adaptation" (§6.1, §7.1): the predictor sees
+    # the contact geometry — closing speed, relative position and the push direction in the
+    # object frame — with the per-frame velocities (~0.005 m) weighted x 20 to the order of
+    # the positions, so that direction and closing take part in the metric; the constant
+    # ids and the distance (redundant with the relative position) are dropped.
+    predictor_inputs=(CLOSING, REL_X, REL_Y, REL_VX, REL_VY),
+    predictor_scale=(20.0, 1.0, 1.0, 20.0, 20.0),
+    # Full precision: rounding a 0.005 m change to 0.001 m is a 10 % error per frame.
+    decimals=None,
+)
+
+
+def design_for(config: ModelConfig) -> GatingDesign:
+    """The representation of a config tree: the thesis's for the ``thesis`` preset, the
+    improved one otherwise."""
+    return THESIS_DESIGN if config.name == "thesis" else DEFAULT_DESIGN
+
+
+@register("gating")
+class GatingModel:
+    """Gating model with the PushModel interface (``core.model.PushModel``)."""
+
+    kind = "gating"
+
+    def __init__(self, config: ModelConfig | None = None, actuator: str = ACTUATOR_NAME,
+                 seed: int = 0, frame_period: float = 0.01):
+        self.config = preset("default") if config is None else config
+        if not isinstance(self.config, ModelConfig):
+            raise TypeError(f"config must be a ModelConfig, got {type(self.config).__name__}")
+        if not (math.isfinite(frame_period) and frame_period > 0):
+            raise ValueError(f"frame_period must be a positive number, got {frame_period!r}")
+        self.design = design_for(self.config)
+        self.actuator = actuator
+        self.seed = int(seed)
+        self.frame_period = float(frame_period)
+        self._rng = np.random.default_rng(self.seed)
+        self._actuator_model = AITM(2, 2, config=self.config.aitm)
+        self._gate = self._new_gate()
+        self._predictors: dict[int, AITM] = {}
+        self._inverse: dict[int, AIM] = {}
+        self._group_names: dict[int, str] = {}
+
+    def _aitm_config(self, scale):
+        return dataclasses.replace(self.config.aitm, input_scale=tuple(scale))
+
+    def _new_gate(self):
+        if self.design.gate == "distance":
+            return DistanceGate()
+        return AITM(len(self.design.gate_inputs), 1, mode="classification",
+                    config=self._aitm_config(self.design.gate_scale))
+
+    # -- features -------------------------------------------------------------------------
+
+    def _displacement(self, obj: ObjectState):
+        return (obj.vx * self.frame_period, obj.vy * self.frame_period)
+
+    def _features(self, obj: ObjectState, actuator: ObjectState, actuator_step):
+        return relative_features(obj, actuator, other_velocity=actuator_step,
+                                 ref_velocity=self._displacement(obj),
+                                 decimals=self.design.decimals)
+
+    def _gate_input(self, features: np.ndarray):
+        if self.design.gate == "distance":
+            return float(features[DISTANCE])
+        return features[list(self.design.gate_inputs)]
+
+    def _gate_says_contact(self, features: np.ndarray) -> bool:
+        return self._gate.predict_one(self._gate_input(features)) == 1
+
+    # -- learning (Alg. 4.2) --------------------------------------------------------------
+
+    def learn(self, world: WorldState, action: Action, next_world: WorldState) -> None:
+        if not is_continuation(world, next_world):
+            return
+        if next_world.time > world.time:
+            self.frame_period = next_world.time - world.time
+        old_actuator = world.get(self.actuator)
+        new_actuator = next_world.get(self.actuator)
+        step = (new_actuator.x - old_actuator.x, new_actuator.y - old_actuator.y)
+        self._actuator_model.learn_one(action.vector, step)
+        for new in next_world.objects:
+            if new.name == self.actuator or new.is_static or new.name not in world:
+                continue
+            old = world.get(new.name)
+            features = self._features(old, new_actuator, step)
+            change = local_change(old, new)
+            if self.design.decimals is not None:
+                change = np.round(change, self.design.decimals)
+            changed = float(np.linalg.norm(change)) > self.config.gating.change_threshold
+            self._gate.learn_one(self._gate_input(features), int(changed))
+            if changed:
+                self._predictor(old).learn_one(features[list(self.design.predictor_inputs)],
+                                               change)
+                self._inverse[old.id].learn_one(features, change)
+
+    def _predictor(self, obj: ObjectState) -> AITM:
+        if obj.id not in self._predictors:
+            self._predictors[obj.id] = AITM(len(self.design.predictor_inputs), 3,
+                                            config=self._aitm_config(self.design.predictor_scale))
+            self._inverse[obj.id] = AIM(3, self.config.aim, n_preconditions=N_FEATURES)
+            self._group_names[obj.id] = obj.name
+        return self._predictors[obj.id]
+
+    # -- prediction (§3.3.1, Fig. 3.6) ----------------------------------------------------
+
+    def _predict_actuator(self, actuator: ObjectState, action: Action):
+        step = self._actuator_model.predict_one(action.vector)
+        if self.design.decimals is not None:
+            step = np.round(step, self.design.decimals)
+        dx, dy = float(step[0]), float(step[1])
+        moved = dataclasses.replace(actuator, x=actuator.x + dx, y=actuator.y + dy, yaw=0.0,
+                                    vx=dx / self.frame_period, vy=dy / self.frame_period,
+                                    wz=0.0)
+        return moved, (dx, dy)
+
+    def _predict_object(self, obj: ObjectState, actuator: ObjectState, step) -> ObjectState:
+        features = self._features(obj, actuator, step)
+        predictor = self._predictors.get(obj.id)
+        if predictor is None or not self._gate_says_contact(features):
+            return dataclasses.replace(obj, vx=0.0, vy=0.0, wz=0.0)
+        change = predictor.predict_one(features[list(self.design.predictor_inputs)])
+        x, y, yaw = apply_local_change(obj, change)
+        return dataclasses.replace(obj, x=x, y=y, yaw=yaw,
+                                   vx=(x - obj.x) / self.frame_period,
+                                   vy=(y - obj.y) / self.frame_period,
+                                   wz=wrap_angle(yaw - obj.yaw) / self.frame_period)
+
+    def predict(self, world: WorldState, action: Action) -> WorldState:
+        actuator, step = self._predict_actuator(world.get(self.actuator), action)
+        objects = []
+        for obj in world.objects:
+            if obj.name == self.actuator:
+                objects.append(actuator)
+            elif obj.is_static:
+                objects.append(obj)
+            else:
+                objects.append(self._predict_object(obj, actuator, step))
+        return WorldState(frame=world.frame + 1, objects=tuple(objects), run=world.run,
+                          time=world.time + self.frame_period)
+
+    # -- acting (§3.3.2, §4.3.2) ----------------------------------------------------------
+
+    def act(self, world: WorldState, target: Target) -> Action:
+        speed = self.config.move_to_target.push_speed
+        actuator = world.get(self.actuator)
+        obj = world.get(target.object)
+        if target.object == self.actuator:
+            dx, dy = target.x - actuator.x, target.y - actuator.y
+            norm = math.hypot(dx, dy)
+            return Action(0.0, 0.0) if norm < TARGET_REACHED else \
+                Action(speed * dx / norm, speed * dy / norm)
+        difference = target_difference(obj, target)
+        if float(np.linalg.norm(difference)) < TARGET_REACHED:
+            return Action(0.0, 0.0)
+        preconditions = None
+        if obj.id in self._inverse:
+            current = self._features(obj, actuator, self._displacement(actuator))
+            chosen = self._inverse[obj.id].query(difference, current=current)
+            if chosen is not None:
+                values = chosen.values
+                preconditions = (values[[REL_X, REL_Y]], values[[REL_VX, REL_VY]])
+
+        def contact_predicted(candidate: Action) -> bool:
+            moved, step = self._predict_actuator(actuator, candidate)
+            return self._gate_says_contact(self._features(obj, moved, step))
+
+        return plan_action(obj, actuator, preconditions, self.config.move_to_target,
+                           contact_predicted=contact_predicted, rng=self._rng)
+
+    def reset_episode(self) -> None:
+        for inverse in self._inverse.values():
+            inverse.reset_query()
+
+    # -- introspection and snapshots ------------------------------------------------------
+
+    def node_counts(self) -> dict[str, int]:
+        counts = {"actuator": self._actuator_model.n_nodes, "gate": self._gate.n_nodes}
+        for group, predictor in sorted(self._predictors.items()):
+            counts[f"predictor:{self._group_names[group]}"] = predictor.n_nodes
+        return counts
+
+    def state_dict(self) -> dict:
+        return {
+            "config": self.config.to_dict(),
+            "actuator": self.actuator,
+            "seed": self.seed,
+            "frame_period": self.frame_period,
+            "rng": self._rng.bit_generator.state,
+            "actuator_model": self._actuator_model.state_dict(),
+            "gate": self._gate.state_dict(),
+            "groups": [
+                {"id": group, "name": self._group_names[group],
+                 "predictor": self._predictors[group].state_dict(),
+                 "inverse": self._inverse[group].state_dict()}
+                for group in sorted(self._predictors)
+            ],
+        }
+
+    @classmethod
+    def from_state_dict(cls, state: dict) -> GatingModel:
+        try:
+            model = cls(config=ModelConfig.from_dict(state["config"]),
+                        actuator=str(state["actuator"]), seed=int(state["seed"]),
+                        frame_period=float(state["frame_period"]))
+            model._rng.bit_generator.state = state["rng"]
+            model._actuator_model = AITM.from_state_dict(state["actuator_model"])
+            gate_type = DistanceGate if model.design.gate == "distance" else AITM
+            model._gate = gate_type.from_state_dict(state["gate"])
+            for group in state["groups"]:
+                gid = int(group["id"])
+                model._group_names[gid] = str(group["name"])
+                model._predictors[gid] = AITM.from_state_dict(group["predictor"])
+                model._inverse[gid] = AIM.from_state_dict(group["inverse"], model.config.aim)
+        except (KeyError, TypeError, ValueError) as err:
+            raise ValueError(f"invalid gating model state: {err}") from err
+        return model
+
+    def save(self, path) -> None:
+        save_snapshot(path, self.kind, self.state_dict())
+
+    @classmethod
+    def load(cls, path) -> GatingModel:
+        return cls.from_state_dict(load_snapshot(path, cls.kind))
+

@@ -1,0 +1,255 @@
+"""Gating (object-state) model, thesis §3.3, §4.3, Alg. 4.2, on scripted streams (no physics).
+
+The scripted world: the actuator (radius 0.025 m) moves at a constant velocity; once its
+new position would overlap the blue block (0.5 x 0.1 m), the block is carried along by the
+same displacement — a pure translation, so every push from below moves the block straight
+up by 0.005 m per frame.
+"""
+
+import math
+from itertools import pairwise
+
+import numpy as np
+import pytest
+from pushlearn_models.core.config import preset
+from pushlearn_models.core.gating import GatingModel
+from pushlearn_models.core.model import create_model
+from pushlearn_models.core.snapshot import SnapshotError, save_snapshot
+from pushlearn_models.core.state import (
+    SHAPE_BOX,
+    SHAPE_SPHERE,
+    Action,
+    ObjectState,
+    Target,
+    WorldState,
+)
+
+DT = 0.01
+RADIUS = 0.025
+HALF_DEPTH = 0.05
+PUSH = Action(0.0, 0.5)
+PRESETS = ("thesis", "default")
+
+
+def make_world(frame, run, act_xy, block_xy, act_v=(0.0, 0.0), block_v=(0.0, 0.0), yaw=0.0):
+    actuator = ObjectState("actuator", 0, SHAPE_SPHERE, (RADIUS,) * 3, act_xy[0], act_xy[1],
+                           0.0, act_v[0], act_v[1])
+    block = ObjectState("blue", 1, SHAPE_BOX, (0.5, 0.1, 0.1), block_xy[0], block_xy[1], yaw,
+                        block_v[0], block_v[1])
+    return WorldState(frame=frame, objects=(actuator, block), run=run, time=frame * DT)
+
+
+def scripted_run(offset, frames=150, run=0, action=PUSH, block=(0.0, 0.25)):
+    """States of one push run: straight translation of the block once touched from below."""
+    ax, ay = offset, 0.0
+    bx, by = block
+    states = [make_world(0, run, (ax, ay), (bx, by))]
+    for frame in range(1, frames + 1):
+        ax, ay = ax + action.vx * DT, ay + action.vy * DT
+        inside_x = abs(ax - bx) < 0.25 + RADIUS * 0.5
+        gap = (by - HALF_DEPTH) - (ay + RADIUS)
+        block_v = (0.0, 0.0)
+        if inside_x and gap < -1e-9 and ay < by:
+            by += -gap
+            block_v = (0.0, -gap / DT)
+        states.append(make_world(frame, run, (ax, ay), (bx, by), (action.vx, action.vy),
+                                 block_v))
+    return states
+
+
+def learn_run(model, states, action=PUSH):
+    for before, after in pairwise(states):
+        model.learn(before, action, after)
+
+
+def rollout(model, start, frames, action=PUSH):
+    predicted = [start]
+    for _ in range(frames):
+        predicted.append(model.predict(predicted[-1], action))
+    return predicted
+
+
+@pytest.mark.parametrize("name, pushes", [("default", 1), ("thesis", 2)])
+def test_identical_push_is_predicted_within_a_centimetre(name, pushes):
+    # The thesis's gate (AITM classifier, §4.3) stores only the samples it got wrong: after
+    # one push its contact boundary lies halfway between the first approach samples and the
+    # contact, so it needs a second push; the default DistanceGate learns it from one.
+    model = GatingModel(preset(name))
+    for run in range(pushes):
+        learn_run(model, scripted_run(0.0, run=run))
+    truth = scripted_run(0.0, run=pushes)
+    final = rollout(model, truth[0], 150)[-1]
+    actual, guess = truth[-1].get("blue"), final.get("blue")
+    assert math.hypot(actual.x - guess.x, actual.y - guess.y) < 0.01
+    assert abs(guess.yaw) < 0.01
+    # The block really moved (this is not the trivial "nothing changes" prediction).
+    assert actual.y - 0.25 > 0.5
+    act_true, act_guess = truth[-1].get("actuator"), final.get("actuator")
+    assert math.hypot(act_true.x - act_guess.x, act_true.y - act_guess.y) < 0.005
+
+
+@pytest.mark.parametrize("name, pushes", [("default", 1), ("thesis", 2)])
+def test_contact_starts_in_the_predicted_run_when_it_started_in_training(name, pushes):
+    # Training pairs the old block with the new actuator (§4.3): the gate then fires on the
+    # frame whose action brings the actuator into contact, not one frame later.
+    model = GatingModel(preset(name))
+    for run in range(pushes):
+        learn_run(model, scripted_run(0.0, run=run))
+    truth = scripted_run(0.0, run=pushes)
+    first_true = next(i for i, s in enumerate(truth) if s.get("blue").y > 0.25)
+    predicted = rollout(model, truth[0], 60)
+    first_predicted = next(i for i, s in enumerate(predicted) if s.get("blue").y > 0.25 + 1e-9)
+    assert first_predicted == first_true
+
+
+@pytest.mark.parametrize("name", PRESETS)
+def test_actuator_passing_beside_the_block_leaves_it_in_place(name):
+    model = GatingModel(preset(name))
+    learn_run(model, scripted_run(0.0, run=0))
+    learn_run(model, scripted_run(0.4, run=1))        # passes to the right, never touches
+    final = rollout(model, scripted_run(0.4, run=2)[0], 150)[-1]
+    assert final.get("blue").y == pytest.approx(0.25)
+    assert final.get("actuator").y == pytest.approx(0.75, abs=0.005)
+
+
+def test_reset_pairs_are_not_learned():
+    model = GatingModel(preset("default"))
+    run0, run1 = scripted_run(0.0, run=0), scripted_run(0.1, run=1)
+    learn_run(model, run0)
+    before = model.node_counts()
+    state = model.state_dict()
+    # The jump from the end of run 0 to the start of run 1 is a reset, not a push.
+    model.learn(run0[-1], PUSH, run1[0])
+    # A repeated frame and a skipped frame are no interactions either.
+    model.learn(run1[3], PUSH, run1[3])
+    model.learn(run1[3], PUSH, run1[5])
+    assert model.node_counts() == before
+    after = model.state_dict()
+    assert after["gate"] == state["gate"]
+    for key in ("w_in", "w_out"):
+        np.testing.assert_equal(after["groups"][0]["predictor"][key],
+                                state["groups"][0]["predictor"][key])
+        np.testing.assert_equal(after["actuator_model"][key], state["actuator_model"][key])
+
+
+def test_a_stream_with_resets_trains_the_same_model_as_separate_runs():
+    runs = [scripted_run(o, run=i) for i, o in enumerate((0.0, -0.1, 0.15))]
+    separate = GatingModel(preset("default"))
+    for states in runs:
+        learn_run(separate, states)
+    stream = GatingModel(preset("default"))
+    flat = [s for states in runs for s in states]
+    learn_run(stream, flat)
+    probe = scripted_run(0.05, run=9)[0]
+    assert stream.node_counts() == separate.node_counts()
+    assert rollout(stream, probe, 100)[-1] == rollout(separate, probe, 100)[-1]
+
+
+def test_same_stream_same_model_same_predictions():
+    models = [GatingModel(preset("default")) for _ in range(2)]
+    for model in models:
+        learn_run(model, scripted_run(0.0))
+        learn_run(model, scripted_run(0.12, run=1))
+    probe = scripted_run(0.06, run=2)[0]
+    assert rollout(models[0], probe, 150)[-1] == rollout(models[1], probe, 150)[-1]
+    target = Target("blue", 0.3, 0.8, 0.0)
+    assert models[0].act(probe, target) == models[1].act(probe, target)
+
+
+def test_node_counts_name_every_aitm():
+    model = create_model("gating", config=preset("thesis"))
+    assert model.node_counts() == {"actuator": 0, "gate": 0}
+    learn_run(model, scripted_run(0.0))
+    counts = model.node_counts()
+    assert set(counts) == {"actuator", "gate", "predictor:blue"}
+    # A constant action needs the minimum of two actuator nodes (§6.1.1).
+    assert counts["actuator"] == 2
+    assert counts["gate"] >= 2 and counts["predictor:blue"] >= 1
+
+
+def test_predicted_state_carries_the_implied_velocities():
+    model = GatingModel(preset("default"))
+    learn_run(model, scripted_run(0.0))
+    start = scripted_run(0.0, run=1)[40]
+    following = model.predict(start, PUSH)
+    actuator = following.get("actuator")
+    assert following.frame == start.frame + 1
+    assert following.time == pytest.approx(start.time + DT)
+    assert actuator.vy == pytest.approx(0.5, rel=1e-6)
+    block_before, block_after = start.get("blue"), following.get("blue")
+    assert block_after.vy == pytest.approx((block_after.y - block_before.y) / DT)
+
+
+@pytest.mark.parametrize("name", PRESETS)
+def test_act_pushes_from_below_to_move_the_block_up(name):
+    model = GatingModel(preset(name))
+    for i, offset in enumerate((0.0, -0.05, 0.05)):
+        learn_run(model, scripted_run(offset, run=i))
+    # Actuator right below the block, touching distance: the push goes up at push speed.
+    world = make_world(0, 5, (0.0, 0.25 - HALF_DEPTH - RADIUS - 0.005), (0.0, 0.25))
+    action = model.act(world, Target("blue", 0.0, 0.6, 0.0))
+    assert action.vx == pytest.approx(0.0, abs=0.02)
+    assert action.vy == pytest.approx(0.3, abs=0.01)
+
+
+def test_act_circles_when_the_goal_point_is_far():
+    model = GatingModel(preset("default"))
+    learn_run(model, scripted_run(0.0))
+    # Actuator above the block; pushing up needs the actuator below: circle (0.4 m/s).
+    world = make_world(0, 1, (0.0, 0.25 + HALF_DEPTH + RADIUS + 0.05), (0.0, 0.25))
+    action = model.act(world, Target("blue", 0.0, 0.6, 0.0))
+    assert math.hypot(action.vx, action.vy) == pytest.approx(0.4)
+
+
+def test_target_across_pi_is_already_reached():
+    model = GatingModel(preset("default"))
+    learn_run(model, scripted_run(0.0))
+    world = make_world(0, 1, (0.0, 0.0), (0.0, 0.25), yaw=-math.pi + 0.005)
+    assert model.act(world, Target("blue", 0.0, 0.25, math.pi)) == Action(0.0, 0.0)
+
+
+def test_no_preconditions_falls_back_towards_the_object():
+    model = GatingModel(preset("default"))         # nothing learned yet
+    world = make_world(0, 0, (0.0, -1.0), (0.0, 0.25))
+    action = model.act(world, Target("blue", 0.5, 0.5, 0.0))
+    assert math.hypot(action.vx, action.vy) == pytest.approx(0.3)
+    assert action.vy > 0.0
+
+
+def test_world_without_the_actuator_is_a_clear_error():
+    model = GatingModel(preset("default"))
+    block_only = WorldState(frame=0, objects=(scripted_run(0.0)[0].get("blue"),))
+    with pytest.raises(KeyError, match="no object named 'actuator'"):
+        model.predict(block_only, PUSH)
+
+
+def test_state_dict_round_trip_gives_identical_predictions():
+    model = GatingModel(preset("default"))
+    learn_run(model, scripted_run(0.0))
+    learn_run(model, scripted_run(0.1, run=1))
+    restored = GatingModel.from_state_dict(model.state_dict())
+    probe = scripted_run(0.05, run=2)[0]
+    assert restored.node_counts() == model.node_counts()
+    assert rollout(restored, probe, 150)[-1] == rollout(model, probe, 150)[-1]
+
+
+def test_snapshot_round_trip(tmp_path):
+    model = GatingModel(preset("thesis"))
+    learn_run(model, scripted_run(0.0))
+    path = tmp_path / "gating.snapshot"
+    model.save(path)
+    restored = GatingModel.load(path)
+    probe = scripted_run(-0.05, run=3)[0]
+    assert restored.config == model.config
+    assert rollout(restored, probe, 150)[-1] == rollout(model, probe, 150)[-1]
+
+
+def test_corrupt_or_foreign_snapshot_is_a_clear_error(tmp_path):
+    path = tmp_path / "broken.snapshot"
+    path.write_bytes(b"not a snapshot")
+    with pytest.raises(SnapshotError, match="not a readable pushlearn snapshot"):
+        GatingModel.load(path)
+    other = tmp_path / "other.snapshot"
+    save_snapshot(other, "interaction", {"anything": 1})
+    with pytest.raises(SnapshotError, match="expected 'gating'"):
+        GatingModel.load(other)
