@@ -156,7 +156,9 @@ def write_report(out_dir: Path, rows: list[dict], meta: dict, figures: list[str]
              "all test runs of all folds (§5.2.2); *interacting* = the test positions where "
              "the actuator moved a block (the thesis's 15 of 21).", ""]
     sections = {}
-    for row in rows:
+    order = {name: i for i, name in enumerate(protocol.EXPERIMENTS)}
+    for row in sorted(rows, key=lambda r: (order.get(r["experiment"], len(order)),
+                                           r["variant"])):
         sections.setdefault((row["experiment"], row["variant"]), []).append(row)
     for (experiment, _variant), items in sections.items():
         if experiment == "move_to_target":
