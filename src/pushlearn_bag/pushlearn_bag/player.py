@@ -22,9 +22,9 @@ from rclpy.qos import (
     QoSProfile,
     ReliabilityPolicy,
 )
-from rclpy.utilities import remove_ros_args
 from rosgraph_msgs.msg import Clock
 
+from pushlearn_bag.cli_args import split_ros_args
 from pushlearn_bag.reader import bag_info, message_class, read_raw
 
 PUBLISHER_DEPTH = 1000
@@ -144,13 +144,14 @@ class Player(Node):
 
 def main(argv=None):
     argv = sys.argv if argv is None else argv
-    args = parse_args(remove_ros_args(argv)[1:])
+    own_args, ros_args = split_ros_args(argv[1:])
+    args = parse_args(own_args)
     try:
         bag_info(args.bag)
     except (OSError, ValueError, KeyError) as exc:
-        print(f"[player] error: cannot open bag '{args.bag}': {exc}", file=sys.stderr)
+        print(f"[player] error: cannot open bag: {exc}", file=sys.stderr)
         return 1
-    rclpy.init(args=argv)
+    rclpy.init(args=[argv[0], *ros_args])
     node = None
     try:
         node = Player(args)

@@ -90,7 +90,7 @@ def bag_files(bag_dir):
     """The MCAP files of a bag directory (from metadata.yaml, else every *.mcap in it)."""
     bag_dir = Path(bag_dir)
     if not bag_dir.is_dir():
-        raise FileNotFoundError(f"{bag_dir}: no such bag directory")
+        raise FileNotFoundError(f"no such bag directory: {bag_dir}")
     if (bag_dir / METADATA_FILENAME).is_file():
         names = load_metadata(bag_dir).get("relative_file_paths") or []
         files = [bag_dir / name for name in names]

@@ -21,8 +21,8 @@ import rclpy.logging
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.topic_or_service_is_hidden import topic_or_service_is_hidden
-from rclpy.utilities import remove_ros_args
 
+from pushlearn_bag.cli_args import split_ros_args
 from pushlearn_bag.qos import profiles_to_yaml, subscription_profile
 from pushlearn_bag.reader import message_class
 from pushlearn_bag.writer import COMPRESSIONS, DEFAULT_CHUNK_SIZE, BagWriter
@@ -175,11 +175,12 @@ def _fail(message):
 
 def main(argv=None):
     argv = sys.argv if argv is None else argv
-    args = parse_args(remove_ros_args(argv)[1:])
+    own_args, ros_args = split_ros_args(argv[1:])
+    args = parse_args(own_args)
     bag_dir = args.output or default_bag_name()
     selection = TopicSelection(args.topics, args.all, args.regex, args.exclude_regex,
                                args.include_hidden_topics)
-    rclpy.init(args=argv)
+    rclpy.init(args=[argv[0], *ros_args])
     node = None
     status = 0
     try:

@@ -1,0 +1,165 @@
+"""The recorder and player executables on a live (loopback) ROS graph: a publisher in another
+process, clean SIGTERM, SIGKILL + reindex, unusable output directories, timed replay with
+remapping."""
+
+import os
+import signal
+import sys
+import time
+from pathlib import Path
+
+import rclpy
+from bag_readers import rows_mcap_ros2, rows_pushlearn, rows_rosbags, sorted_rows
+from bag_traffic import chatter, world_state
+from conftest import installed_executable
+from pushlearn_bag.reader import bag_info, read_messages, reindex
+from pushlearn_bag.writer import BagWriter
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.serialization import serialize_message
+from std_msgs.msg import String
+
+TRAFFIC = str(Path(__file__).with_name("bag_traffic.py"))
+
+
+def _values(rows):
+    """Rows without log times (those are receive times, unknown in advance)."""
+    return sorted((topic, values) for topic, _, values in rows)
+
+
+def _expected_values(count):
+    rows = []
+    for i in range(count):
+        s, m = world_state(i), world_state(i).models[0]
+        rows.append(("/world_state", (s.frame, s.run, s.header.stamp.sec,
+                                      s.header.stamp.nanosec, s.header.frame_id, m.name, m.id,
+                                      m.shape, m.scale.x, m.scale.y, m.scale.z,
+                                      m.pose.position.x, m.pose.orientation.w)))
+        rows.append(("/chatter", (f"message {i}",)))
+    return sorted(rows)
+
+
+def _start_recorder(start_process, *args):
+    recorder = start_process([installed_executable("pushlearn_bag", "recorder"), *args],
+                             name="recorder")
+    assert recorder.wait_for_output("Recording to", timeout=20), recorder.output()
+    return recorder
+
+
+def test_recorded_bag_reads_identically_in_three_readers(start_process, tmp_path):
+    bag = tmp_path / "live"
+    recorder = _start_recorder(start_process, "-e", "^/(world_state|chatter)$", "-o", str(bag))
+    traffic = start_process([sys.executable, TRAFFIC, "40", "200"], name="traffic")
+    assert recorder.wait_for_output("Subscribed to topic '/chatter'", timeout=20)
+    assert traffic.wait_for_output("published 40", timeout=30), traffic.output()
+    time.sleep(0.5)
+    recorder.proc.send_signal(signal.SIGTERM)
+    assert recorder.proc.wait(timeout=15) == 0, recorder.output()
+    assert "Traceback" not in recorder.output()
+
+    ours = sorted_rows(rows_pushlearn(bag))
+    assert _values(ours) == _expected_values(40)
+    assert sorted_rows(rows_rosbags(bag)) == ours
+    assert sorted_rows(rows_mcap_ros2(bag)) == ours
+    info = bag_info(bag)
+    assert {t.name: t.message_count for t in info.topics} == {"/world_state": 40,
+                                                              "/chatter": 40}
+    assert all(t.type_description_hash.startswith("RIHS01_") for t in info.topics)
+    assert all(t.offered_qos_profiles[0]["reliability"] == "reliable" for t in info.topics)
+    states = [m for m in read_messages(bag, ["/world_state"])]
+    assert [m.publish_time_ns for m in states] == [
+        1000 * 10**9 + i * 10**6 for i in range(40)]
+    log_times = [m.log_time_ns for m in states]
+    assert log_times == sorted(log_times)
+    assert abs(log_times[0] - time.time_ns()) < 120 * 10**9  # receive time, epoch clock
+
+
+def test_sigkill_then_reindex_recovers_up_to_the_last_flush(start_process, tmp_path):
+    bag = tmp_path / "killed"
+    recorder = _start_recorder(start_process, "/world_state", "/chatter", "-o", str(bag),
+                               "--ros-args", "-p", "flush_period_s:=0.5")
+    traffic = start_process([sys.executable, TRAFFIC, "400", "100", "30", "2.0"],
+                            name="traffic")
+    assert traffic.wait_for_output("paused", timeout=30), traffic.output()
+    time.sleep(2.5)  # the pause (2.0 s) outlasts a flush period; then 0.5 s of new traffic
+    os.killpg(recorder.proc.pid, signal.SIGKILL)
+    recorder.proc.wait(timeout=10)
+
+    reindex(bag)
+    messages = list(read_messages(bag))
+    frames = [m.message.frame for m in messages if m.topic == "/world_state"]
+    texts = [m.message.data for m in messages if m.topic == "/chatter"]
+    assert frames == list(range(len(frames)))  # a gap-free prefix
+    assert texts == [f"message {i}" for i in range(len(texts))]
+    assert 30 <= len(frames) < 400 and 30 <= len(texts) < 400
+    assert bag_info(bag).message_count == len(messages)
+    assert len(rows_rosbags(bag)) == len(messages)
+
+
+def test_unusable_output_directory_is_a_clear_error(start_process, tmp_path):
+    (tmp_path / "plain_file").write_text("")
+    existing = tmp_path / "existing"
+    existing.mkdir()
+    for output in (tmp_path / "plain_file" / "bag", existing):
+        recorder = start_process([installed_executable("pushlearn_bag", "recorder"), "-a",
+                                  "-o", str(output)], name="recorder")
+        assert recorder.proc.wait(timeout=20) == 1
+        errors = [line for line in recorder.output().splitlines() if "error" in line]
+        assert len(errors) == 1 and str(output) in errors[0], recorder.output()
+        assert "Traceback" not in recorder.output()
+
+
+def test_recorder_needs_something_to_record(start_process):
+    recorder = start_process([installed_executable("pushlearn_bag", "recorder")],
+                             name="recorder")
+    assert recorder.proc.wait(timeout=20) == 2
+    assert "need to specify one of --all, --regex or topics" in recorder.output()
+
+
+def _write_chatter_bag(bag, count, spacing_ns):
+    t0 = 1_700_000_000_000_000_000
+    with BagWriter(bag) as writer:
+        writer.add_topic("/chatter", "std_msgs/msg/String", "")
+        for i in range(count):
+            writer.write("/chatter", serialize_message(chatter(i)), t0 + i * spacing_ns)
+    return t0
+
+
+def test_player_republishes_with_timing_remap_and_clock(start_process, tmp_path, ros_domain):
+    from rosgraph_msgs.msg import Clock
+
+    bag = tmp_path / "replay"
+    t0 = _write_chatter_bag(bag, 10, 100_000_000)  # 0.9 s of bag time
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        node = rclpy.create_node("bag_test_listener", context=context)
+        received, clocks = [], []
+        node.create_subscription(String, "/replayed",
+                                 lambda m: received.append((time.monotonic(), m.data)), 100)
+        node.create_subscription(Clock, "/clock", lambda m: clocks.append(
+            m.clock.sec * 10**9 + m.clock.nanosec), 100)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        player = start_process([installed_executable("pushlearn_bag", "player"), str(bag),
+                                "--remap", "/chatter:=/replayed", "--delay", "1.5",
+                                "--clock", "20"], name="player")
+        deadline = time.monotonic() + 30
+        while player.proc.poll() is None and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+        end = time.monotonic() + 0.5
+        while time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.05)
+        assert player.proc.returncode == 0, player.output()
+    finally:
+        rclpy.try_shutdown(context=context)
+    assert [data for _, data in received] == [f"message {i}" for i in range(10)]
+    assert received[-1][0] - received[0][0] >= 0.7  # played no faster than recorded
+    assert clocks and all(t0 <= c <= t0 + 10**9 for c in clocks)
+    assert clocks == sorted(clocks)
+
+
+def test_player_rejects_a_missing_bag(start_process, tmp_path):
+    player = start_process([installed_executable("pushlearn_bag", "player"),
+                            str(tmp_path / "none")], name="player")
+    assert player.proc.wait(timeout=20) == 1
+    assert "cannot open bag" in player.output()
