@@ -22,14 +22,16 @@ network never deletes below two nodes. Classification stores the label as a 1-D 
 answers the nearest node's label (no interpolation, §6.3) and, because a class label has
 no halfway point, overwrites the winner's label where eq. 4.15 would average.
 
-Node inputs live in a preallocated array that doubles when full; deleted rows become holes
-(input +inf, never a nearest node) that later insertions reuse, so row numbers are stable.
-Above ``index_min_nodes`` nodes the nearest-node search uses a cell hash (``_CellIndex``).
+Node inputs live in a preallocated array that doubles when full, next to their squared
+norms; deleted rows become holes (squared norm +inf, never a nearest node) that later
+insertions reuse, so row numbers are stable. Brute-force search ranks nodes by
+|w|^2 - 2 w.x (one matrix-vector product; the same order as |x - w|^2) and then measures the
+chosen few exactly. Above ``index_min_nodes`` nodes the search uses a cell hash
+(``_CellIndex``).
 """
 
 from __future__ import annotations
 
-import functools
 import math
 
 import numpy as np
@@ -94,7 +96,8 @@ class AITM:
     # -- storage --------------------------------------------------------------------------
 
     def _allocate(self, capacity: int) -> None:
-        self._w_in = np.full((capacity, self.input_dim), np.inf)
+        self._w_in = np.zeros((capacity, self.input_dim))
+        self._sq = np.full(capacity, np.inf)  # |w_in|^2; +inf marks a hole
         self._w_out = np.zeros((capacity, self.output_dim))
         self._a = np.zeros((capacity, self.output_dim, self.input_dim)) if self._linear else None
         self._absorbed = np.zeros(capacity)  # samples each node's output averages ("mean")
@@ -106,7 +109,8 @@ class AITM:
     def _grow(self) -> None:
         capacity = 2 * len(self._w_in)
         extra = capacity - len(self._w_in)
-        self._w_in = np.vstack([self._w_in, np.full((extra, self.input_dim), np.inf)])
+        self._w_in = np.vstack([self._w_in, np.zeros((extra, self.input_dim))])
+        self._sq = np.concatenate([self._sq, np.full(extra, np.inf)])
         self._w_out = np.vstack([self._w_out, np.zeros((extra, self.output_dim))])
         if self._a is not None:
             self._a = np.concatenate(
@@ -123,6 +127,7 @@ class AITM:
             row = self._top
             self._top += 1
         self._w_in[row] = xs
+        self._sq[row] = xs @ xs
         self._w_out[row] = y
         if self._a is not None:
             self._a[row] = 0.0 if a is None else a
@@ -138,7 +143,8 @@ class AITM:
         for other in self._edges[row]:
             self._edges[other].discard(row)
         self._edges[row].clear()
-        self._w_in[row] = np.inf
+        self._w_in[row] = 0.0
+        self._sq[row] = np.inf
         self._free.append(row)
         self._n_nodes -= 1
         if self._index is not None:
@@ -154,7 +160,7 @@ class AITM:
         xs = np.asarray(x, dtype=float)
         if xs.shape != (self.input_dim,):
             raise ValueError(f"input must have shape ({self.input_dim},), got {xs.shape}")
-        if not np.isfinite(xs).all():
+        if not math.isfinite(xs.sum()):
             raise ValueError(f"input must be finite, got {xs}")
         return xs * self._scale if self._scale is not None else xs
 
@@ -163,7 +169,22 @@ class AITM:
         squared distances to xs (eq. 4.11)."""
         if self._index is not None:
             return self._index.nearest(xs, k)
-        return _brute_force_nearest(self._w_in[: self._top], xs, k)
+        top = self._top
+        proxy = self._sq[:top] - 2.0 * (self._w_in[:top] @ xs)
+        if k == 1:
+            rows = np.array([proxy.argmin()])
+        elif k == 2:
+            first = proxy.argmin()
+            proxy[first] = np.inf
+            rows = np.array([first, proxy.argmin()])
+        else:
+            rows = np.argpartition(proxy, k - 1)[:k]
+        diff = self._w_in[rows] - xs
+        d2 = np.einsum("ij,ij->i", diff, diff)
+        if k == 2:
+            return (rows, d2) if d2[0] <= d2[1] else (rows[::-1], d2[::-1])
+        order = np.argsort(d2, kind="stable")
+        return rows[order], d2[order]
 
     def _node_outputs(self, rows: np.ndarray, xs: np.ndarray) -> np.ndarray:
         """y^i(x) = w_out^i + A^i (x - w_in^i) for the given rows (eq. 4.8)."""
@@ -204,7 +225,7 @@ class AITM:
         if yv.shape != (self.output_dim,):
             raise ValueError(f"output must have shape ({self.output_dim},), got "
                              f"{np.shape(y)}")
-        if not np.isfinite(yv).all():
+        if not math.isfinite(yv.sum()):
             raise ValueError(f"output must be finite, got {yv}")
         return yv
 
@@ -217,7 +238,7 @@ class AITM:
             row = self._insert(xs, yv)
             if self._n_nodes == 2:
                 self._connect(row, next(r for r in range(self._top)
-                                        if r != row and np.isfinite(self._w_in[r, 0])))
+                                        if r != row and self._sq[r] < np.inf))
             return True
         k = max(2, self._k)
         rows, d2 = self._nearest(xs, min(k, self._n_nodes))
@@ -227,8 +248,8 @@ class AITM:
             error = abs(self._w_out[n, 0] - yv[0])
         else:
             wrong = False
-            error = float(np.linalg.norm(self._network_output(rows[: self._k], d2[: self._k],
-                                                              xs) - yv))
+            miss = self._network_output(rows[: self._k], d2[: self._k], xs) - yv
+            error = math.sqrt(miss @ miss)
         gap2 = float(d2[0])
         if self._adapts:
             self._adapt_winner(n, xs, yv)
@@ -238,7 +259,7 @@ class AITM:
         self._prune_edges(n, s)
         inserted = False
         needs_node = (wrong if self._classify and self.config.label_insertion
-                      else error > insertion_threshold(float(np.linalg.norm(yv)),
+                      else error > insertion_threshold(math.sqrt(yv @ yv),
                                                        self.config.zero_output_exponent))
         if needs_node:
             if gap2 > self._eps_max2:  # eq. 4.14, after the adaptation
@@ -248,8 +269,8 @@ class AITM:
                 inserted = True
             else:
                 self._absorb(n, yv)
-        w_n, w_s = self._w_in[n], self._w_in[s]
-        if self._n_nodes > 2 and np.dot(w_n - w_s, w_n - w_s) < self._eps_max2:
+        apart = self._w_in[n] - self._w_in[s]
+        if self._n_nodes > 2 and apart @ apart < self._eps_max2:
             self._delete_second(n, s)
         return inserted
 
@@ -269,6 +290,7 @@ class AITM:
             self._w_out[n] += cfg.lr_out * error
         if cfg.lr_in > 0:
             self._w_in[n] += delta_in
+            self._sq[n] = self._w_in[n] @ self._w_in[n]
             if self._index is not None:
                 self._index.moved(n)
 
@@ -319,7 +341,7 @@ class AITM:
         return self._n_updates
 
     def _alive_rows(self) -> np.ndarray:
-        return np.flatnonzero(np.isfinite(self._w_in[: self._top, 0]))
+        return np.flatnonzero(self._sq[: self._top] < np.inf)
 
     def nodes(self) -> tuple[np.ndarray, np.ndarray]:
         """(inputs, outputs) of all nodes in row order, inputs in the caller's units."""
@@ -372,6 +394,8 @@ class AITM:
             absorbed = np.asarray(state["absorbed"], dtype=float).reshape(-1)
             edges = np.asarray(state["edges"], dtype=np.int64).reshape(-1, 2)
             count = len(w_in)
+            if not (np.isfinite(w_in).all() and np.isfinite(w_out).all()):
+                raise ValueError("node inputs and outputs must be finite")
             if len(w_out) != count or len(absorbed) != count:
                 raise ValueError("w_in, w_out and absorbed differ in length")
             if edges.size and (edges.min() < 0 or edges.max() >= count):
@@ -381,6 +405,7 @@ class AITM:
                 capacity *= 2
             model._allocate(capacity)
             model._w_in[:count] = w_in
+            model._sq[:count] = np.einsum("ij,ij->i", w_in, w_in)
             model._w_out[:count] = w_out
             model._absorbed[:count] = absorbed
             if model._a is not None:
@@ -398,11 +423,6 @@ class AITM:
         return model
 
 
-def _brute_force_nearest(w_in: np.ndarray, xs: np.ndarray, k: int):
-    diff = w_in - xs
-    return _brute_force_nearest_d2(np.einsum("ij,ij->i", diff, diff), k)
-
-
 def _brute_force_nearest_d2(d2: np.ndarray, k: int):
     """Positions of the k smallest squared distances, smallest first, and their values."""
     if k == 1:
@@ -415,31 +435,22 @@ def _brute_force_nearest_d2(d2: np.ndarray, k: int):
     return best, d2[best]
 
 
-_KEY_BASE = 1 << 21
-_KEY_OFFSET = 1 << 20
-
-
-@functools.cache
-def _ring_offsets(dims: int, radius: int) -> np.ndarray:
-    """Integer cell offsets at Chebyshev distance exactly ``radius`` (in ``dims`` dims)."""
-    axes = [np.arange(-radius, radius + 1)] * dims
-    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, dims)
-    return grid[np.abs(grid).max(axis=1) == radius]
-
-
 class _CellIndex:
     """Cell hash for the nearest-node search of large networks (issue 4/8: query cost
     sublinear in the number of nodes beyond ``index_min_nodes``).
 
     Nodes are hashed by their cell on the ``index_dims`` input dimensions of largest
-    spread, cells sized so that an occupied cell holds about eight nodes. A query scans
-    rings of cells around its own until the k-th best full distance is no larger than the
-    distance to the unscanned region (exact k nearest: a projection never increases a
-    distance). The hashed part is a key-sorted array built at once; rows inserted, moved or
-    reused since the last build are kept in a short list searched by brute force, and the
-    hash is rebuilt when that list exceeds 64 + 4 sqrt(n) rows (amortised O(log n) per
-    insertion).
+    spread; cells are sized so that about ``_NODES_PER_CELL`` nodes would share one if the
+    nodes filled the bounding box. For every occupied cell the build stores the rows of the
+    block of 3^m cells around it, so a query is one dict look-up plus exact distances to
+    those rows. The answer is exact: when the k-th best distance exceeds the distance from
+    the query to the block's border (a projection never increases a distance), or the query
+    lies outside every block, the search falls back to brute force. Rows inserted, moved
+    or reused since the build sit in a short list that every query also scans; the hash is
+    rebuilt when that list exceeds 64 + 4 sqrt(n) rows (amortised O(log n) per insertion).
     """
+
+    _NODES_PER_CELL = 4.0
 
     def __init__(self, net: AITM):
         self._net = net
@@ -449,21 +460,28 @@ class _CellIndex:
         net = self._net
         rows = net._alive_rows()
         points = net._w_in[rows]
-        dims = min(net.config.index_dims, net.input_dim, 3)
+        dims = min(net.config.index_dims, net.input_dim)
         spread = points.max(axis=0) - points.min(axis=0)
         self._dims = np.sort(np.argsort(-spread, kind="stable")[:dims])
-        cells_per_dim = max(1.0, (len(rows) / 8.0) ** (1.0 / dims))
+        cells_per_dim = max(1.0, (len(rows) / self._NODES_PER_CELL) ** (1.0 / dims))
         cell = spread[self._dims] / cells_per_dim
         self._cell = np.where(cell > 0, cell, 1.0)
         self._origin = points[:, self._dims].min(axis=0)
         coords = np.floor((points[:, self._dims] - self._origin) / self._cell).astype(np.int64)
-        self._cmin, self._cmax = coords.min(axis=0), coords.max(axis=0)
-        self._strides = _KEY_BASE ** np.arange(dims, dtype=np.int64)
-        keys = (coords + _KEY_OFFSET) @ self._strides
+        width = int(coords.max()) + 3  # keys of coords -1 .. max + 1 stay unique
+        self._strides = width ** np.arange(dims, dtype=np.int64)
+        keys = (coords + 1) @ self._strides
         order = np.argsort(keys, kind="stable")
-        self._rows = rows[order]
-        self._keys, self._starts, self._counts = np.unique(
-            keys[order], return_index=True, return_counts=True)
+        cell_keys, starts, counts = np.unique(keys[order], return_index=True,
+                                              return_counts=True)
+        members = {int(k): rows[order[a: a + c]]
+                   for k, a, c in zip(cell_keys, starts, counts, strict=True)}
+        block = np.stack(np.meshgrid(*[np.arange(-1, 2)] * dims, indexing="ij"),
+                         axis=-1).reshape(-1, dims) @ self._strides
+        self._blocks = {}
+        for key in members:
+            parts = [members[k] for k in (key + block).tolist() if k in members]
+            self._blocks[key] = np.concatenate(parts)
         self._valid = np.zeros(len(net._w_in), dtype=bool)
         self._valid[rows] = True
         self._recent: list[int] = []
@@ -483,42 +501,30 @@ class _CellIndex:
     def deleted(self, row: int) -> None:
         if row < len(self._valid):
             self._valid[row] = False
-
-    def _ring_rows(self, cell: np.ndarray, radius: int) -> np.ndarray:
-        """Valid hashed rows in the cells at Chebyshev distance ``radius`` from ``cell``."""
-        keys = (cell + _KEY_OFFSET + _ring_offsets(len(cell), radius)) @ self._strides
-        at = np.searchsorted(self._keys, keys)
-        inside = at < len(self._keys)
-        at = at[inside]
-        hits = at[self._keys[at] == keys[inside]]
-        if not len(hits):
-            return hits
-        counts = self._counts[hits]
-        firsts = np.repeat(self._starts[hits] - np.cumsum(counts) + counts, counts)
-        rows = self._rows[firsts + np.arange(counts.sum())]
-        return rows[self._valid[rows]]
+        if row in self._recent_set:
+            self._recent_set.discard(row)
+            self._recent.remove(row)
 
     def nearest(self, xs: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
-        w_in = self._net._w_in
+        net = self._net
         q = (xs[self._dims] - self._origin) / self._cell
-        cell = np.clip(np.floor(q).astype(np.int64), self._cmin - 1, self._cmax + 1)
-        rows = np.array(self._recent, dtype=np.int64)
-        diff = w_in[rows] - xs
-        d2 = np.einsum("ij,ij->i", diff, diff)
-        radius = 0
-        while True:
-            ring = self._ring_rows(cell, radius)
-            if len(ring):
-                diff = w_in[ring] - xs
-                rows = np.concatenate([rows, ring])
-                d2 = np.concatenate([d2, np.einsum("ij,ij->i", diff, diff)])
-            if np.all(cell - radius <= self._cmin) and np.all(cell + radius >= self._cmax):
-                break  # every hashed cell scanned
+        cell = np.floor(q)
+        block = self._blocks.get(int((cell + 1.0) @ self._strides)) \
+            if (cell >= 0).all() else None
+        if block is not None:
+            rows = block[self._valid[block]]
+            if self._recent:
+                rows = np.concatenate([rows, self._recent])
             if len(rows) >= k:
-                gap = np.minimum(q - (cell - radius), cell + radius + 1 - q) * self._cell
-                bound = max(0.0, float(gap.min()))
-                if np.partition(d2, k - 1)[k - 1] <= bound * bound:
-                    break
-            radius += 1
+                diff = net._w_in[rows] - xs
+                d2 = np.einsum("ij,ij->i", diff, diff)
+                best, best_d2 = _brute_force_nearest_d2(d2, k)
+                # distance from the query to the border of its block of cells
+                gap = float((np.minimum(q - cell + 1.0, cell + 2.0 - q) * self._cell).min())
+                if best_d2[-1] <= gap * gap:
+                    return rows[best], best_d2
+        top = net._top
+        diff = net._w_in[:top] - xs
+        d2 = np.where(net._sq[:top] < np.inf, np.einsum("ij,ij->i", diff, diff), np.inf)
         best, best_d2 = _brute_force_nearest_d2(d2, k)
-        return rows[best], best_d2
+        return best, best_d2

@@ -68,7 +68,7 @@ class AITMConfig:
     label_insertion: bool = False
     # Nearest-node search: below ``index_min_nodes`` nodes brute force, above it a cell hash
     # over the ``index_dims`` input dimensions of largest spread (sublinear query cost).
-    index_min_nodes: int = 1024
+    index_min_nodes: int = 8192
     index_dims: int = 3
 
     def __post_init__(self):
