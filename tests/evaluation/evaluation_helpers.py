@@ -15,12 +15,9 @@ def world(frame, *objects, run=0):
     return WorldState(frame=frame, objects=tuple(objects), run=run, time=0.01 * frame)
 
 
-def write_bag(bag_dir, runs, run_info=True, predictions=None):
+def write_bag(bag_dir, runs, run_info=True, predictions=None, run_ids=False):
     """Record runs the way the graph does: world_state per frame, the actuator_command that
     answers it, optional run_info (JSON RunSpec) and prediction messages."""
-    import json
-    from dataclasses import asdict
-
     from pushlearn_bag.writer import BagWriter
     from pushlearn_models.conversions import action_to_msg, world_to_msg
     from rclpy.serialization import serialize_message
@@ -39,7 +36,8 @@ def write_bag(bag_dir, runs, run_info=True, predictions=None):
         writer.add_topic("/run_info", "std_msgs/msg/String")
         for run in runs:
             if run_info:
-                put(writer, "/run_info", String(data=json.dumps(asdict(run.spec))))
+                run_id = run.worlds[0].run if run_ids else None
+                put(writer, "/run_info", String(data=run.spec.to_json(run=run_id)))
             for k, state in enumerate(run.worlds):
                 put(writer, "/world_state", world_to_msg(state))
                 if predictions and (run.spec.index, state.frame) in predictions:

@@ -83,6 +83,14 @@ def test_bag_replay_gives_the_in_process_streams(tmp_path, fixed_runs):
         [o.errors.position for o in direct], abs=1e-9)
 
 
+def test_run_info_with_run_ids_matches_runs_by_id(tmp_path, fixed_runs):
+    bag = tmp_path / "ids"
+    write_bag(bag, fixed_runs[:3], run_ids=True)
+    replayed = offline.runs_from_bag(bag)
+    assert [r.spec for r in replayed] == [r.spec for r in fixed_runs[:3]]
+    assert [r.worlds[0].run for r in replayed] == [r.worlds[0].run for r in fixed_runs[:3]]
+
+
 def test_bag_without_run_info_needs_the_plan(tmp_path, fixed_runs):
     bag = tmp_path / "bare"
     write_bag(bag, fixed_runs[:4], run_info=False)
@@ -136,3 +144,21 @@ def test_evaluate_cli_rejects_bad_input(tmp_path, capsys):
                           "--models", "nearest_neighbour"]) == 2
     assert evaluate_main(["--out", str(tmp_path / "o"), "--simulate", "dance"]) == 2
     assert "unknown experiment" in capsys.readouterr().err
+
+
+def test_identical_folds_are_evaluated_once_and_reported_per_fold(fixed_runs):
+    second = [dataclasses.replace(r, spec=dataclasses.replace(r.spec, fold=1))
+              for r in fixed_runs]
+    changed = list(second)
+    last = changed[-1]
+    moved = last.worlds[-1].with_objects(
+        [o.moved(o.x + 0.01, o.y, o.yaw) for o in last.worlds[-1].objects])
+    changed[-1] = dataclasses.replace(last, worlds=last.worlds[:-1] + (moved,))
+    assert offline.stream_signature(fixed_runs) == offline.stream_signature(second)
+    assert offline.stream_signature(fixed_runs) != offline.stream_signature(changed)
+    groups = offline.group_runs(fixed_runs + second)
+    results = offline.evaluate_push_groups(groups, [offline.BASELINE], workers=1)
+    assert sorted(key[2] for key, _, _ in results) == [0, 1]
+    by_fold = {key[2]: points[0]["outcomes"] for key, _, points in results}
+    assert {o.fold for o in by_fold[1]} == {1}
+    assert [o.errors for o in by_fold[1]] == [o.errors for o in by_fold[0]]

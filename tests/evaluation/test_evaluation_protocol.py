@@ -77,6 +77,8 @@ def test_jitter_moves_the_start_within_5_mm_reproducibly():
 def test_run_spec_json_round_trip_and_rejections():
     spec = p.move_to_target_plan(1, 0)[-1]
     assert p.RunSpec.from_json(spec.to_json()) == spec
+    assert p.parse_run_info(spec.to_json(run=12)) == (spec, 12)
+    assert p.parse_run_info(spec.to_json()) == (spec, None)
     with pytest.raises(p.ProtocolError, match="not a run description"):
         p.RunSpec.from_json("{broken")
     with pytest.raises(p.ProtocolError, match="unknown experiment"):

@@ -13,11 +13,13 @@ it open loop. Recorded predictions (the graph's ``prediction`` topic) are re-sco
 are. Move to target (§5.3) is closed loop and is re-scored from its recorded world states.
 
 ``evaluate_push_groups`` spreads (fold, model) tasks over worker processes (2 by default,
-one per core of the reference machine).
+one per core of the reference machine) and evaluates bit-identical folds only once.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import hashlib
 import json
 import multiprocessing
 from collections import defaultdict
@@ -39,7 +41,9 @@ from .progress import Progress
 WORLD_TOPIC = "world_state"
 COMMAND_TOPIC = "actuator_command"
 PREDICTION_TOPIC = "prediction"
-RUN_INFO_TOPIC = "run_info"  # std_msgs/String, JSON: RunSpec fields (+ optional "run" id)
+# std_msgs/String published by the experiment runner at the start of every run:
+# ``RunSpec.to_json(run=<simulator run id>)`` (see protocol.parse_run_info).
+RUN_INFO_TOPIC = "run_info"
 
 BASELINE_KIND = "nearest_neighbour"
 RECORDED = "recorded"  # model label of predictions re-scored from a bag
@@ -219,14 +223,50 @@ def run_tasks(function, tasks: list, label: str, workers: int = 2):
     return results
 
 
+def stream_signature(runs: list[RecordedRun]) -> str:
+    """Digest of everything a model sees of a fold (plans without the fold number, every
+    pose and action). Deterministic models give identical results for identical digests."""
+    digest = hashlib.sha1()
+    for run in runs:
+        spec = dataclasses.asdict(run.spec)
+        spec.pop("fold")
+        digest.update(json.dumps(spec, sort_keys=True).encode())
+        for world in run.worlds:
+            digest.update(repr([(o.name, o.x, o.y, o.yaw, o.vx, o.vy, o.wz)
+                                for o in world.objects]).encode())
+        digest.update(repr([(a.vx, a.vy, a.cmd) for a in run.actions]).encode())
+    return digest.hexdigest()
+
+
 def evaluate_push_groups(groups: dict, models, n_list=protocol.LEARNING_CURVE_RUNS,
                          workers: int = 2) -> list[tuple]:
-    """(group key, model spec, points) for every push-experiment fold and model."""
-    tasks = [(key, runs, model, tuple(n_list)) for key, runs in groups.items()
-             if key[0] in protocol.PUSH_EXPERIMENTS for model in models]
+    """(group key, model spec, points) for every push-experiment fold and model.
+
+    Folds whose recorded streams are identical (the deterministic simulator repeats a fixed
+    protocol exactly) are evaluated once; their duplicates get the same outcomes under
+    their own fold number."""
+    unique, duplicates = {}, defaultdict(list)
+    for key, runs in groups.items():
+        if key[0] not in protocol.PUSH_EXPERIMENTS:
+            continue
+        signature = (key[0], key[1], stream_signature(runs))
+        if signature in unique:
+            duplicates[unique[signature][0]].append(key)
+        else:
+            unique[signature] = (key, runs)
+    tasks = [(key, runs, model, tuple(n_list)) for key, runs in unique.values()
+             for model in models]
     if not tasks:
         return []
-    return run_tasks(_push_task, tasks, "push task", workers)
+    results = []
+    for key, model, points in run_tasks(_push_task, tasks, "push task", workers):
+        results.append((key, model, points))
+        for other in duplicates.get(key, []):
+            relabelled = [{**point, "outcomes": [dataclasses.replace(o, fold=other[2])
+                                                 for o in point["outcomes"]]}
+                          for point in points]
+            results.append((other, model, relabelled))
+    return results
 
 
 # ---------------------------------------------------------------------- bags
@@ -261,14 +301,12 @@ def runs_from_bag(bag_dir, plan: list[protocol.RunSpec] | None = None) -> list[R
                 world = world_from_msg(msg)
                 predictions[world.run][world.frame] = world
             elif _topic_is(topic, RUN_INFO_TOPIC):
-                data = json.loads(msg.data)
-                run_id = data.pop("run", None)
-                spec = protocol.RunSpec.from_json(json.dumps(data))
+                spec, run_id = protocol.parse_run_info(msg.data)
                 if run_id is None:
                     infos_in_order.append(spec)
                 else:
                     infos_by_run[int(run_id)] = spec
-        except (InvalidMessageError, json.JSONDecodeError, protocol.ProtocolError):
+        except (InvalidMessageError, protocol.ProtocolError):
             rejected += 1
     run_ids = [r for r in sorted(worlds) if commands.get(r)]
     if not run_ids:

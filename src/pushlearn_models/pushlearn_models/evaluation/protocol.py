@@ -133,21 +133,34 @@ class RunSpec:
         """The actuator's start x, the thesis's name for a push run's position."""
         return self.start[0]
 
-    def to_json(self) -> str:
-        return json.dumps(asdict(self), sort_keys=True)
+    def to_json(self, run: int | None = None) -> str:
+        """The ``run_info`` message text (std_msgs/String): the fields of this spec, plus
+        the simulator's run id when the publisher knows it."""
+        data = asdict(self)
+        if run is not None:
+            data["run"] = int(run)
+        return json.dumps(data, sort_keys=True)
 
     @classmethod
     def from_json(cls, text: str) -> RunSpec:
-        try:
-            data = json.loads(text)
-            data["start"] = tuple(data["start"])
-            data["action"] = tuple(data["action"])
-            data["objects"] = {k: tuple(v) for k, v in data["objects"].items()}
-            if data.get("target") is not None:
-                data["target"] = tuple(data["target"])
-            return cls(**data)
-        except (json.JSONDecodeError, KeyError, TypeError, AttributeError) as err:
-            raise ProtocolError(f"not a run description: {err}") from err
+        return parse_run_info(text)[0]
+
+
+def parse_run_info(text: str) -> tuple[RunSpec, int | None]:
+    """(spec, simulator run id or None) from a ``run_info`` message text."""
+    try:
+        data = json.loads(text)
+        run = data.pop("run", None)
+        data["start"] = tuple(data["start"])
+        data["action"] = tuple(data["action"])
+        data["objects"] = {k: tuple(v) for k, v in data["objects"].items()}
+        if data.get("target") is not None:
+            data["target"] = tuple(data["target"])
+        return RunSpec(**data), None if run is None else int(run)
+    except (json.JSONDecodeError, KeyError, TypeError, AttributeError, ValueError) as err:
+        if isinstance(err, ProtocolError):
+            raise
+        raise ProtocolError(f"not a run description: {err}") from err
 
 
 def _push_run(experiment, role, index, fold, offset, objects=None, variant="") -> RunSpec:
