@@ -132,3 +132,28 @@ def test_apply_local_change_inverts_local_change():
     x, y, yaw = apply_local_change(old, local_change(old, new))
     assert (x, y, yaw) == pytest.approx((0.13, 0.18, -3.0))
     assert np.all(np.isfinite(local_change(old, new)))
+
+
+def test_box_sphere_shortcut_matches_the_corner_edge_search():
+    from pushlearn_models.core import features
+
+    rng = np.random.default_rng(7)
+    for _ in range(500):
+        box = blue(*rng.uniform(-0.5, 0.5, 2), rng.uniform(-math.pi, math.pi))
+        ball = actuator(*rng.uniform(-0.6, 0.6, 2))
+        fast = features._box_to_sphere(box, ball)
+        corners, _ = features.outline(box)
+        d, corner, on_box = features._closest_corner_to_segment(
+            ((ball.x, ball.y),), features._segments(corners))
+        assert fast[0] == pytest.approx(d - 0.025, abs=1e-12)
+        if d > 1e-9:
+            n = ((corner[0] - on_box[0]) / d, (corner[1] - on_box[1]) / d)
+            assert fast[1] == pytest.approx(n, abs=1e-9)
+
+
+def test_actuator_inside_the_block_measures_to_the_nearest_edge():
+    # Centre 0.05 from the right end, 0.03 below the top face: the top face is nearest and
+    # the normal (centre - closest point) points inwards, as in the reference.
+    d, n = closest_distance(blue(), actuator(0.2, 0.52))
+    assert d == pytest.approx(0.03 - 0.025)
+    assert n == pytest.approx((0.0, -1.0))

@@ -112,6 +112,20 @@ def test_actuator_passing_beside_the_block_leaves_it_in_place(name):
     assert final.get("actuator").y == pytest.approx(0.75, abs=0.005)
 
 
+def test_resting_jitter_is_not_taken_for_contact():
+    # A resting simulated block moves by a few micrometres after a reset; the default gate
+    # must not learn "contact" at 0.17 m from that (ε_change floor, §4.3).
+    model = GatingModel(preset("default"))
+    truth = scripted_run(0.0)
+    jittered = [make_world(s.frame, s.run, (s.get("actuator").x, s.get("actuator").y),
+                           (s.get("blue").x, s.get("blue").y + (5e-6 if s.frame == 1 else 0.0)),
+                           (s.get("actuator").vx, s.get("actuator").vy))
+                if s.frame < 5 else s for s in truth]
+    learn_run(model, jittered)
+    predicted = rollout(model, scripted_run(0.0, run=1)[0], 30)
+    assert predicted[-1].get("blue").y == pytest.approx(0.25)
+
+
 def test_reset_pairs_are_not_learned():
     model = GatingModel(preset("default"))
     run0, run1 = scripted_run(0.0, run=0), scripted_run(0.1, run=1)

@@ -103,6 +103,25 @@ def _closest_corner_to_segment(corners, segments):
     return best
 
 
+def _box_to_sphere(box: ObjectState, sphere: ObjectState):
+    """closest_distance for a box reference and a sphere: the sphere centre against the
+    box edges, computed in the box frame (the case of every gating-model feature)."""
+    px, py = to_local(box.x, box.y, box.yaw, sphere.x, sphere.y)
+    hx, hy = 0.5 * box.scale[0], 0.5 * box.scale[1]
+    if abs(px) <= hx and abs(py) <= hy:
+        # Centre inside the outline: the nearest edge is still the closest corner-edge pair.
+        if hx - abs(px) < hy - abs(py):
+            qx, qy = math.copysign(hx, px), py
+        else:
+            qx, qy = px, math.copysign(hy, py)
+    else:
+        qx, qy = min(max(px, -hx), hx), min(max(py, -hy), hy)
+    nx, ny = px - qx, py - qy
+    d = math.hypot(nx, ny)
+    unit = vector_to_global(box.yaw, nx / d, ny / d) if d > 0.0 else (0.0, 0.0)
+    return d - float(sphere.scale[0]), unit
+
+
 def closest_distance(ref: ObjectState, other: ObjectState):
     """(distance, unit normal from ``ref`` towards ``other``) between two outlines (§4.3.1).
 
@@ -111,6 +130,8 @@ def closest_distance(ref: ObjectState, other: ObjectState):
     ``ref`` to the closest point on ``other`` (for a sphere: its centre); it is (0, 0) when
     the two points coincide.
     """
+    if ref.shape == SHAPE_BOX and other.shape == SHAPE_SPHERE:
+        return _box_to_sphere(ref, other)
     ref_corners, ref_radius = outline(ref)
     other_corners, other_radius = outline(other)
     d_other, corner, on_ref = _closest_corner_to_segment(other_corners, _segments(ref_corners))

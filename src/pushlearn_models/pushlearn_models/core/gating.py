@@ -115,7 +115,8 @@ class GatingDesign:
     (``DistanceGate``). ``gate_inputs`` / ``predictor_inputs``: indices into the Table 4.4
     feature vector fed to the gate / predictor AITMs; ``*_scale``: per-input metric weights
     (AITM ``input_scale``, empty = Euclidean); ``decimals``: rounding of features and
-    changes (reference: 3).
+    changes (reference: 3); ``change_noise``: a floor under ε_change
+    (``config.gating.change_threshold``) for worlds whose resting objects jitter.
     """
 
     gate: str = "aitm"
@@ -124,6 +125,7 @@ class GatingDesign:
     predictor_inputs: tuple[int, ...] = tuple(range(N_FEATURES))
     predictor_scale: tuple[float, ...] = ()
     decimals: int | None = 3
+    change_noise: float = 0.0
 
     def __post_init__(self):
         if self.gate not in ("aitm", "distance"):
@@ -149,8 +151,12 @@ DEFAULT_DESIGN = GatingDesign(
     # ids and the distance (redundant with the relative position) are dropped.
     predictor_inputs=(CLOSING, REL_X, REL_Y, REL_VX, REL_VY),
     predictor_scale=(20.0, 1.0, 1.0, 20.0, 20.0),
-    # Full precision: rounding a 0.005 m change to 0.001 m is a 10 % error per frame.
+    # Full precision: rounding a 0.005 m change to 0.001 m is a 10 % error per frame. The
+    # thesis's rounding also hid the simulator's settling jitter (a resting PyBullet block
+    # moves up to 7e-6 m per frame after a reset); ε_change "set according to the noise
+    # level" (§4.3) has to do that instead, or the gate learns contact from jitter.
     decimals=None,
+    change_noise=1e-4,
 )
 
 
@@ -158,6 +164,13 @@ def design_for(config: ModelConfig) -> GatingDesign:
     """The representation of a config tree: the thesis's for the ``thesis`` preset, the
     improved one otherwise."""
     return THESIS_DESIGN if config.name == "thesis" else DEFAULT_DESIGN
+
+
+def _moved(obj: ObjectState, x, y, yaw, vx, vy, wz) -> ObjectState:
+    """``obj`` at another pose and velocity (a direct constructor call: dataclasses.replace
+    costs several microseconds per frame and object)."""
+    return ObjectState(obj.name, obj.id, obj.shape, obj.scale, x, y, yaw, vx, vy, wz,
+                       obj.is_static)
 
 
 @register("gating")
@@ -174,6 +187,10 @@ class GatingModel:
         if not (math.isfinite(frame_period) and frame_period > 0):
             raise ValueError(f"frame_period must be a positive number, got {frame_period!r}")
         self.design = design_for(self.config)
+        self._gate_columns = list(self.design.gate_inputs)
+        self._predictor_columns = list(self.design.predictor_inputs)
+        self.change_threshold = max(self.config.gating.change_threshold,
+                                    self.design.change_noise)
         self.actuator = actuator
         self.seed = int(seed)
         self.frame_period = float(frame_period)
@@ -206,7 +223,7 @@ class GatingModel:
     def _gate_input(self, features: np.ndarray):
         if self.design.gate == "distance":
             return float(features[DISTANCE])
-        return features[list(self.design.gate_inputs)]
+        return features[self._gate_columns]
 
     def _gate_says_contact(self, features: np.ndarray) -> bool:
         return self._gate.predict_one(self._gate_input(features)) == 1
@@ -230,10 +247,10 @@ class GatingModel:
             change = local_change(old, new)
             if self.design.decimals is not None:
                 change = np.round(change, self.design.decimals)
-            changed = float(np.linalg.norm(change)) > self.config.gating.change_threshold
+            changed = float(np.linalg.norm(change)) > self.change_threshold
             self._gate.learn_one(self._gate_input(features), int(changed))
             if changed:
-                self._predictor(old).learn_one(features[list(self.design.predictor_inputs)],
+                self._predictor(old).learn_one(features[self._predictor_columns],
                                                change)
                 self._inverse[old.id].learn_one(features, change)
 
@@ -252,22 +269,20 @@ class GatingModel:
         if self.design.decimals is not None:
             step = np.round(step, self.design.decimals)
         dx, dy = float(step[0]), float(step[1])
-        moved = dataclasses.replace(actuator, x=actuator.x + dx, y=actuator.y + dy, yaw=0.0,
-                                    vx=dx / self.frame_period, vy=dy / self.frame_period,
-                                    wz=0.0)
+        moved = _moved(actuator, actuator.x + dx, actuator.y + dy, 0.0,
+                       dx / self.frame_period, dy / self.frame_period, 0.0)
         return moved, (dx, dy)
 
     def _predict_object(self, obj: ObjectState, actuator: ObjectState, step) -> ObjectState:
         features = self._features(obj, actuator, step)
         predictor = self._predictors.get(obj.id)
         if predictor is None or not self._gate_says_contact(features):
-            return dataclasses.replace(obj, vx=0.0, vy=0.0, wz=0.0)
-        change = predictor.predict_one(features[list(self.design.predictor_inputs)])
+            return _moved(obj, obj.x, obj.y, obj.yaw, 0.0, 0.0, 0.0)
+        change = predictor.predict_one(features[self._predictor_columns])
         x, y, yaw = apply_local_change(obj, change)
-        return dataclasses.replace(obj, x=x, y=y, yaw=yaw,
-                                   vx=(x - obj.x) / self.frame_period,
-                                   vy=(y - obj.y) / self.frame_period,
-                                   wz=wrap_angle(yaw - obj.yaw) / self.frame_period)
+        return _moved(obj, x, y, yaw, (x - obj.x) / self.frame_period,
+                      (y - obj.y) / self.frame_period,
+                      wrap_angle(yaw - obj.yaw) / self.frame_period)
 
     def predict(self, world: WorldState, action: Action) -> WorldState:
         actuator, step = self._predict_actuator(world.get(self.actuator), action)
