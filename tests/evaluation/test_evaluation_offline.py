@@ -162,3 +162,24 @@ def test_identical_folds_are_evaluated_once_and_reported_per_fold(fixed_runs):
     by_fold = {key[2]: points[0]["outcomes"] for key, _, points in results}
     assert {o.fold for o in by_fold[1]} == {1}
     assert [o.errors for o in by_fold[1]] == [o.errors for o in by_fold[0]]
+
+
+def test_a_run_starts_where_the_actuator_is_placed_not_at_the_stale_reset_frame(
+        tmp_path, fixed_runs):
+    """A runner whose simulator does not republish after set_pose answers the reset frame
+    with a stop command; the placed world appears one frame later."""
+    shifted = []
+    for run in fixed_runs[:3]:
+        first = run.worlds[0]
+        stale = first.with_objects([o.moved(0.0, 0.0, 0.0) if o.name == "actuator" else o
+                                    for o in first.objects], frame=0)
+        worlds = (stale,) + tuple(w.with_objects(w.objects, frame=w.frame + 1)
+                                  for w in run.worlds)
+        shifted.append(dataclasses.replace(run, worlds=worlds,
+                                           actions=(Action(0.0, 0.0, 0),) + run.actions))
+    bag = tmp_path / "stale"
+    write_bag(bag, shifted)
+    replayed = offline.runs_from_bag(bag)
+    assert [r.worlds[0].frame for r in replayed] == [1, 1, 1]
+    assert [r.worlds[0].get("actuator").x for r in replayed] == pytest.approx([-0.18, 0.0, 0.18])
+    assert [r.actions for r in replayed] == [r.actions for r in fixed_runs[:3]]

@@ -21,12 +21,13 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
+import math
 import multiprocessing
 from collections import defaultdict
 from dataclasses import dataclass, field
 
 from pushlearn_models.conversions import InvalidMessageError, action_from_msg, world_from_msg
-from pushlearn_models.core.state import Action, Target, WorldState
+from pushlearn_models.core.state import CMD_NOTHING, Action, Target, WorldState
 
 from . import protocol
 from .metrics import (
@@ -274,9 +275,31 @@ def _topic_is(topic: str, name: str) -> bool:
     return topic == name or topic.endswith("/" + name)
 
 
+START_TOLERANCE = 1e-3  # m: the actuator is at a run's start position
+
+
+def _first_frame(frames: dict, commands: dict, spec: protocol.RunSpec) -> int:
+    """The frame a run starts from: the first commanded frame that shows the actuator at
+    the run's start and is not answered by a plain stop. Frames before it show the world
+    before the runner placed the objects (the frame after the reset, answered with a stop
+    command while the objects are placed) — no part of the run."""
+    commanded = sorted(f for f in frames if f in commands)
+    for frame in commanded:
+        world, command = frames[frame], commands[frame]
+        if command.cmd == CMD_NOTHING and command.vx == 0.0 and command.vy == 0.0:
+            continue
+        if protocol.ACTUATOR in world:
+            actuator = world.get(protocol.ACTUATOR)
+            if math.hypot(actuator.x - spec.start[0], actuator.y - spec.start[1]) \
+                    < START_TOLERANCE:
+                return frame
+    return commanded[0]
+
+
 def runs_from_bag(bag_dir, plan: list[protocol.RunSpec] | None = None) -> list[RecordedRun]:
     """The runs recorded in a bag. Episodes are split by the ``run`` field of WorldState;
-    a run counts when at least one actuator command answered one of its frames. Each run is
+    a run counts when at least one actuator command answered one of its frames, and starts at
+    the first commanded frame that shows the actuator at the run's start. Each run is
     matched with its protocol entry from the ``run_info`` topic (by the "run" id it names,
     else in order), or else with ``plan`` in order."""
     from pushlearn_bag.reader import read_messages
@@ -327,13 +350,15 @@ def runs_from_bag(bag_dir, plan: list[protocol.RunSpec] | None = None) -> list[R
     runs = []
     for run_id, spec in zip(run_ids, specs, strict=True):
         frames = worlds[run_id]
-        states, actions = [frames[0]] if 0 in frames else [], []
+        first = _first_frame(frames, commands[run_id], spec)
+        states, actions = [frames[first]], []
         while states and states[-1].frame + 1 in frames and \
                 states[-1].frame in commands[run_id]:
             actions.append(commands[run_id][states[-1].frame])
             states.append(frames[states[-1].frame + 1])
         if len(states) < 2:
-            raise BagContentError(f"{bag_dir}: run {run_id} lacks frame 0 or its command")
+            raise BagContentError(f"{bag_dir}: run {run_id} has no commanded frame after its "
+                                  "start")
         runs.append(RecordedRun(spec=spec, worlds=tuple(states), actions=tuple(actions),
                                 predictions=dict(predictions.get(run_id, {}))))
     if rejected:
