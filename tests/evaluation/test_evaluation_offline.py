@@ -135,8 +135,8 @@ def test_evaluate_cli_writes_results_report_and_figures(tmp_path, fixed_runs):
     assert len(row["metrics"]["per_position"]) == 21
     report = (out / "report.md").read_text()
     assert "fixed training" in report and "nearest_neighbour" in report
-    assert (out / "per_position_fixed_training_nearest_neighbour.png").stat().st_size > 1000
-    assert (out / "end_configurations_fixed_training_nearest_neighbour.png").exists()
+    assert (out / "per_position_fixed_training_nearest_neighbour_n3.png").stat().st_size > 1000
+    assert (out / "end_configurations_fixed_training_N_3_nearest_neighbour.png").exists()
 
 
 def test_evaluate_cli_rejects_bad_input(tmp_path, capsys):

@@ -49,6 +49,9 @@ def test_report_puts_thesis_numbers_beside_ours_and_quantifies_misses(tmp_path):
     figures = report.write_figures(tmp_path, rows, outcomes, t_outcomes)
     assert "learning_curve_gating.png" in figures and "target_traces_gating_default.png" in \
         figures
+    assert "per_position_learning_curve_gating_default_n30.png" in figures  # largest N only
+    assert "per_position_learning_curve_gating_default_n5.png" not in figures
+    assert "end_configurations_learning_curve_N_30_gating_default.png" in figures
     text = report.write_report(tmp_path, rows + t_rows, meta, figures).read_text()
     assert "**missed by 0.010 m** (0.060 > 0.05)" in text  # N=5 goal: <= 0.05 m
     assert "met (≤ 0.015 m)" in text and "met (≤ 0.035 rad)" in text  # N=30

@@ -192,7 +192,7 @@ def learning_curve_figure(out_dir: Path, rows: list[dict]) -> list[str]:
     plt = _pyplot()
     curve = [r for r in rows if r["experiment"] == "learning_curve" and r["n"] is not None]
     names = []
-    for kind in sorted({r["kind"] for r in curve}):
+    for kind in sorted({r["kind"] for r in curve} - {"nearest_neighbour"}):
         fig, axes = plt.subplots(1, 3, figsize=(15, 4))
         labels = sorted({r["model"] for r in curve if r["kind"] in (kind, "nearest_neighbour")})
         for label in labels:
@@ -236,7 +236,7 @@ def per_position_figure(out_dir: Path, row: dict, train_offsets) -> str:
         ax.grid(alpha=0.3)
     fig.suptitle(f"{row['experiment']} {row['variant']}: {row['model']}, N = {row['n']}")
     name = f"per_position_{_slug(row['experiment'] + '_' + row['variant'])}_" \
-           f"{_slug(row['model'])}.png"
+           f"{_slug(row['model'])}_n{row['n']}.png"
     fig.tight_layout()
     fig.savefig(Path(out_dir) / name, dpi=90)
     plt.close(fig)
@@ -328,14 +328,21 @@ def training_offsets(experiment: str, variant: str) -> tuple[float, ...]:
 def write_figures(out_dir: Path, push_rows: list[dict], push_outcomes: dict,
                   target_outcomes: dict) -> list[str]:
     names = learning_curve_figure(out_dir, push_rows)
+    largest_n = {}
     for row in push_rows:
-        if row["experiment"] in ("fixed_training", "two_objects", "online"):
+        if row["experiment"] == "learning_curve" and row["n"] is not None:
+            largest_n[row["model"]] = max(largest_n.get(row["model"], 0), row["n"])
+    for row in push_rows:
+        detailed = row["experiment"] in ("fixed_training", "two_objects", "online") or (
+            row["experiment"] == "learning_curve" and row["n"] == largest_n.get(row["model"]))
+        if detailed:
             names.append(per_position_figure(
                 out_dir, row, training_offsets(row["experiment"], row["variant"])))
             key = (row["experiment"], row["variant"], row["model"], row["n"])
             if row["experiment"] != "online":
                 names.append(end_configuration_figure(
-                    out_dir, row["model"], f"{row['experiment']} {row['variant']}".strip(),
+                    out_dir, row["model"],
+                    f"{row['experiment']} {row['variant']} N={row['n']}".replace("  ", " "),
                     push_outcomes[key]))
     for (variant, label), outcomes in target_outcomes.items():
         name = target_trace_figure(out_dir, label, variant, outcomes)
