@@ -12,9 +12,12 @@ from rclpy.validate_full_topic_name import validate_full_topic_name
 from pushlearn_cli.errors import USAGE_ERROR, CliError
 
 DEFAULT_SPIN_TIME = 0.5
-# Daemon-less discovery on a loaded machine can take longer than DEFAULT_SPIN_TIME; while
-# no other node is known or the graph is still changing, keep spinning up to this long.
+# Daemon-less discovery of a process by a new one takes up to one participant announcement
+# period (3 s) on a loaded machine with Fast DDS shared memory; while no other node is known
+# or the graph is still changing, keep spinning up to MAX_DISCOVERY_TIME, and up to
+# NAMED_ENTITY_WAIT for a topic or service the user named.
 MAX_DISCOVERY_TIME = 1.5
+NAMED_ENTITY_WAIT = 3.0
 QUIET_PERIOD = 0.3
 HIDDEN_NODE_PREFIX = "_ros2cli"
 
@@ -103,20 +106,27 @@ def expand_name(node, name):
     return expanded
 
 
-def wait_for_topic_type(node, topic, timeout):
-    """The single type of `topic`, waiting up to `timeout` s for it to be discovered."""
+def wait_for_types(node, list_names_and_types, name, timeout):
+    """The types of `name` in list_names_and_types() (e.g. node.get_topic_names_and_types),
+    spinning up to `timeout` s for it to be discovered; None when it never appears."""
     deadline = time.monotonic() + timeout
     while True:
-        types = dict(node.get_topic_names_and_types()).get(topic)
-        if types:
-            if len(types) > 1:
-                raise CliError(f"topic '{topic}' has more than one type: [{', '.join(types)}]; "
-                               "pass the type explicitly", USAGE_ERROR)
-            return types[0]
-        if time.monotonic() >= deadline:
-            raise CliError(f"topic '{topic}' does not appear to be published yet: could not "
-                           "determine its type (pass the type, or start its publisher)")
+        types = dict(list_names_and_types()).get(name)
+        if types or time.monotonic() >= deadline:
+            return types or None
         rclpy.spin_once(node, timeout_sec=0.05)
+
+
+def wait_for_topic_type(node, topic, timeout):
+    """The single type of `topic`, waiting up to `timeout` s for it to be discovered."""
+    types = wait_for_types(node, node.get_topic_names_and_types, topic, timeout)
+    if types is None:
+        raise CliError(f"topic '{topic}' does not appear to be published yet: could not "
+                       "determine its type (pass the type, or start its publisher)")
+    if len(types) > 1:
+        raise CliError(f"topic '{topic}' has more than one type: [{', '.join(types)}]; "
+                       "pass the type explicitly", USAGE_ERROR)
+    return types[0]
 
 
 def spin_until_done(node, future, deadline, what):

@@ -2,10 +2,12 @@
 
 from pushlearn_cli.errors import CliError
 from pushlearn_cli.graph import (
+    NAMED_ENTITY_WAIT,
     CliNode,
     add_spin_time_argument,
     expand_name,
     topic_names_and_types,
+    wait_for_types,
 )
 from pushlearn_cli.verbs import Verb
 from pushlearn_cli.verbs.topic_echo import ECHO
@@ -51,7 +53,8 @@ def _add_info_arguments(parser):
 def _info_main(args):
     with CliNode("topic_info", args.spin_time) as node:
         topic = expand_name(node, args.topic_name)
-        types = dict(topic_names_and_types(node, include_hidden=True)).get(topic)
+        types = wait_for_types(node, node.get_topic_names_and_types, topic,
+                               NAMED_ENTITY_WAIT)
         if types is None:
             raise CliError(f"Unknown topic '{topic}'")
         publishers = node.get_publishers_info_by_topic(topic)
