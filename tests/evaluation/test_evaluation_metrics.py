@@ -33,8 +33,8 @@ def test_moved_objects():
 
 
 def _outcome(offset, fold, position, orientation, interacting=True):
-    return m.PushOutcome(offset, fold, interacting, m.PredictionErrors(position, orientation,
-                                                                        0.001))
+    return m.PushOutcome(offset, fold, interacting, m.PredictionErrors(
+        position, orientation, 0.001, {"blue": (position, orientation)}))
 
 
 def test_summary_pools_folds_and_separates_interacting_positions():
@@ -49,6 +49,7 @@ def test_summary_pools_folds_and_separates_interacting_positions():
     assert s["per_position"][1]["position"]["mean"] == pytest.approx(0.1)
     assert s["per_position"][1]["interacting"] is False
     assert s["folds"] == 2 and s["runs"] == 4
+    assert s["objects"]["blue"]["position"]["mean"] == pytest.approx(0.15)
     with pytest.raises(ValueError):
         m.summarize_push([])
 

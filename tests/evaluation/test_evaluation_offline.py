@@ -23,11 +23,11 @@ def fixed_runs():
 def test_in_process_runs_follow_the_plan(fixed_runs):
     assert len(fixed_runs) == 24
     first = fixed_runs[0]
-    assert len(first.worlds) == SHORT and len(first.actions) == SHORT - 1
+    assert len(first.worlds) == SHORT + 1 and len(first.actions) == SHORT
     assert first.worlds[0].get("actuator").x == pytest.approx(-0.18)
     assert first.actions[0] == Action(0.0, 0.5)
-    # kinematic actuator: 0.5 m/s for 59 frames of 0.01 s
-    assert first.worlds[-1].get("actuator").y == pytest.approx(0.295, abs=1e-6)
+    # kinematic actuator: 0.5 m/s for 60 frames of 0.01 s
+    assert first.worlds[-1].get("actuator").y == pytest.approx(0.3, abs=1e-6)
     assert len({w.run for w in first.worlds}) == 1
     assert fixed_runs[1].worlds[0].run == first.worlds[0].run + 1
 
@@ -64,7 +64,7 @@ def test_online_variant_learns_while_predicting(fixed_runs):
             for r in tests]
     (point,) = offline.evaluate_push_fold(runs, offline.BASELINE)
     assert point["n"] == 0
-    assert point["node_counts"]["actuator transitions"] == 21 * (SHORT - 1)
+    assert point["node_counts"]["actuator transitions"] == 21 * SHORT
 
 
 def test_bag_replay_gives_the_in_process_streams(tmp_path, fixed_runs):

@@ -56,7 +56,7 @@ def test_report_puts_thesis_numbers_beside_ours_and_quantifies_misses(tmp_path):
     assert "**missed by 0.010 m** (0.060 > 0.05)" in text  # N=5 goal: <= 0.05 m
     assert "met (≤ 0.015 m)" in text and "met (≤ 0.035 rad)" in text  # N=30
     assert "0.04 ± 0.03 / 0.1 ± 0.08" in text  # thesis §5.2.4, gating after 30 runs
-    assert "0.029 / 0.074" in text  # reference implementation after 30 runs
+    assert "0.029 / 0.074 (ours -0.019 / -0.044)" in text  # reference impl., 30 runs
     assert "| gating/default | 1 | 1/2 |" in text
     assert "4/5, 2271.0 (2088.8)" in text  # Table 5.7, target 1
     assert "**1 runs short**" in text and "**missed by 100.000 frames**" in text

@@ -65,12 +65,14 @@ def place(world, spec: protocol.RunSpec) -> None:
 
 def simulate_run(world, spec: protocol.RunSpec, model=None,
                  decimals: int | None = None) -> RecordedRun:
-    """One push run: ``spec.frames`` world states and the constant action between them.
-    With ``model`` the model learns every transition (the graph's online model)."""
+    """One push run: ``spec.frames`` frames of the constant action, i.e. ``spec.frames + 1``
+    world states — what the runner records when the model node answers ``spec.frames``
+    world states with the command. With ``model`` the model learns every transition (the
+    graph's online model)."""
     place(world, spec)
     action = Action(*spec.action)
     states = [world_state(world, decimals)]
-    for _ in range(spec.frames - 1):
+    for _ in range(spec.frames):
         world.step(action.vx, action.vy)
         states.append(world_state(world, decimals))
         if model is not None:

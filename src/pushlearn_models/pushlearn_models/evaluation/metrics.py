@@ -90,7 +90,7 @@ class PushOutcome:
 
 def summarize_push(outcomes: list[PushOutcome]) -> dict:
     """Pooled mean/std of position, orientation and actuator error over all test runs and
-    over the interacting ones, plus mean/std per test position across folds."""
+    over the interacting ones, mean/std per test position across folds, and per object."""
     if not outcomes:
         raise ValueError("no test outcomes to summarise")
     groups = {"all": outcomes, "interacting": [o for o in outcomes if o.interacting]}
@@ -112,6 +112,12 @@ def summarize_push(outcomes: list[PushOutcome]) -> dict:
             "actuator": mean_std(o.errors.actuator for o in items),
         })
     summary["per_position"] = per_position
+    names = sorted({name for o in outcomes for name in o.errors.per_object})
+    summary["objects"] = {name: {
+        "position": mean_std(o.errors.per_object[name][0] for o in outcomes
+                             if name in o.errors.per_object),
+        "orientation": mean_std(o.errors.per_object[name][1] for o in outcomes
+                                if name in o.errors.per_object)} for name in names}
     summary["folds"] = len({o.fold for o in outcomes})
     summary["runs"] = len(outcomes)
     return summary

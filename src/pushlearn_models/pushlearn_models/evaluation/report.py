@@ -88,7 +88,10 @@ def _push_section(rows: list[dict]) -> list[str]:
                 t = THESIS_CURVE[(kind, n)]
                 thesis = f"{t[0]} ± {t[1]} / {t[2]} ± {t[3]}"
             if (kind, n) in REFERENCE_CURVE:
-                reference = "{} / {}".format(*REFERENCE_CURVE[(kind, n)])
+                ref_pos, ref_ori = REFERENCE_CURVE[(kind, n)]
+                reference = (f"{ref_pos} / {ref_ori} (ours "
+                             f"{m['all']['position']['mean'] - ref_pos:+.3f} / "
+                             f"{m['all']['orientation']['mean'] - ref_ori:+.3f})")
             if row["preset"] == "default" and (kind, n) in GOALS_CURVE:
                 pos_goal, ori_goal = GOALS_CURVE[(kind, n)]
                 parts = [_goal_text(m["all"]["position"]["mean"], pos_goal, "m")]
@@ -100,6 +103,15 @@ def _push_section(rows: list[dict]) -> list[str]:
             f"{_fmt(m['all']['position'])} | {_fmt(m['all']['orientation'])} | "
             f"{_fmt(m['interacting']['position'])} | {_fmt(m['interacting']['orientation'])} | "
             f"{_fmt(m['all']['actuator'], 4)} | {thesis} | {reference} | {goal} |")
+    several = [r for r in rows if len(r["metrics"].get("objects", {})) > 1]
+    if several:
+        lines += ["", "Per object (all test positions; the row above takes the worse object "
+                  "of each run):", "", "| model | object | position (m) | orientation (rad) |",
+                  "|---|---|---|---|"]
+        for row in several:
+            for name, stats in row["metrics"]["objects"].items():
+                lines.append(f"| {row['model']} | {name} | {_fmt(stats['position'])} | "
+                             f"{_fmt(stats['orientation'])} |")
     counted = [r for r in rows if r["node_counts"]]
     if counted:
         lines += ["", "Nodes per learner after training (mean ± std over folds; "
