@@ -10,6 +10,7 @@ physics core instead of (or in addition to) bags.
 from __future__ import annotations
 
 import argparse
+import signal
 import subprocess
 import sys
 import time
@@ -189,11 +190,16 @@ def main(argv=None) -> int:
     if args.workers < 1 or args.folds < 1 or args.repetitions < 1:
         print("evaluate: --workers, --folds and --repetitions must be >= 1", file=sys.stderr)
         return 2
+    signal.signal(signal.SIGTERM, _interrupt)
     try:
         return run(args)
     except KeyboardInterrupt:
-        print("evaluate: interrupted", file=sys.stderr)
+        print("evaluate: interrupted, nothing written", file=sys.stderr)
         return 130
+
+
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt
 
 
 if __name__ == "__main__":

@@ -23,6 +23,7 @@ import hashlib
 import json
 import math
 import multiprocessing
+import signal
 from collections import defaultdict
 from dataclasses import dataclass, field
 
@@ -217,11 +218,20 @@ def run_tasks(function, tasks: list, label: str, workers: int = 2):
                 bar.advance()
             return results
         context = multiprocessing.get_context("spawn")
-        with context.Pool(min(workers, len(tasks))) as pool:
-            for result in pool.imap(function, tasks):
-                results.append(result)
+        with context.Pool(min(workers, len(tasks)), initializer=_ignore_interrupts) as pool:
+            pending = pool.imap(function, tasks)
+            while len(results) < len(tasks):
+                try:  # short waits keep the main process responsive to Ctrl-C / SIGTERM
+                    results.append(pending.next(timeout=0.2))
+                except multiprocessing.TimeoutError:
+                    continue
                 bar.advance()
     return results
+
+
+def _ignore_interrupts():
+    """Workers leave Ctrl-C to the main process, which terminates the pool."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def stream_signature(runs: list[RecordedRun]) -> str:
