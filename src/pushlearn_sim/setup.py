@@ -17,6 +17,7 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
+            "sim_node = pushlearn_sim.sim_node:main",
         ],
     },
 )

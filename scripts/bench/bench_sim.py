@@ -1,0 +1,237 @@
+#!/usr/bin/env python3
+"""Throughput of pushlearn_sim: control frames per second (medians of several repetitions).
+
+1. physics core: World.step + World.snapshot on a scenario, against bare PyBullet stepping of
+   the same bodies (resetBaseVelocity + steps_per_frame x stepSimulation, no snapshot);
+2. lock-step loop through DDS: sim_node in one process, a trivial controller (answers every
+   world_state with an ActuatorCommand for its frame) in another, against the raw DDS
+   round-trip of the same messages with no physics (this process publishes a WorldState of
+   the same size on each answer).
+
+Usage (after scripts/setup.sh; source scripts/env.sh):
+    python scripts/bench/bench_sim.py [--frames 2000] [--repeats 5] [--scenario thesis]
+                                      [--out FILE.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import fcntl
+import json
+import os
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+DOMAIN_LOCKS = Path("/tmp/pushlearn-test-domains")
+BENCH_DOMAINS = range(120, 200)
+
+
+# ---------------------------------------------------------------- physics core
+def bench_core(scenario_name: str, frames: int, repeats: int) -> dict:
+    import pybullet
+
+    from pushlearn_sim.physics import World, load_scenario
+
+    scenario = load_scenario(scenario_name)
+
+    def push_velocity(k):
+        return (0.0, 0.5 if (k // 150) % 2 == 0 else -0.5)
+
+    def core_rate():
+        with World(scenario) as world:
+            start = time.perf_counter()
+            for k in range(frames):
+                world.step(*push_velocity(k))
+                world.snapshot()
+            return frames / (time.perf_counter() - start)
+
+    def bare_rate():
+        with World(scenario) as world:
+            client, actuator = world.client_id, world.body_id("actuator")
+            start = time.perf_counter()
+            for k in range(frames):
+                pybullet.resetBaseVelocity(actuator, (*push_velocity(k), 0.0), (0.0, 0.0, 0.0),
+                                           physicsClientId=client)
+                for _ in range(world.steps_per_frame):
+                    pybullet.stepSimulation(physicsClientId=client)
+            return frames / (time.perf_counter() - start)
+
+    core = [core_rate() for _ in range(repeats)]
+    bare = [bare_rate() for _ in range(repeats)]
+    return {"scenario": scenario_name, "frames": frames, "repeats": repeats,
+            "core_frames_per_s": statistics.median(core),
+            "bare_pybullet_frames_per_s": statistics.median(bare),
+            "core_runs": core, "bare_runs": bare}
+
+
+# ---------------------------------------------------------------- DDS helpers
+def _qos():
+    from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                      reliability=ReliabilityPolicy.RELIABLE)
+
+
+def run_controller(frames: int, repeats: int) -> int:
+    """Trivial controller: answer each world_state; print per-window rates as JSON."""
+    import rclpy
+    import rclpy.executors
+    from rclpy.node import Node
+
+    from pushlearn_msgs.msg import ActuatorCommand, WorldState
+
+    rclpy.init()
+    node = Node("bench_controller")
+    publisher = node.create_publisher(ActuatorCommand, "actuator_command", _qos())
+    command = ActuatorCommand(cmd=ActuatorCommand.MOVE)
+    marks = []
+
+    def on_state(msg):
+        command.frame = msg.frame
+        command.direction.y = 0.5 if (msg.frame // 150) % 2 == 0 else -0.5
+        publisher.publish(command)
+        marks.append(time.perf_counter())
+
+    node.create_subscription(WorldState, "world_state", on_state, _qos())
+    needed = frames * repeats + 1
+    deadline = time.monotonic() + 120.0
+    executor = rclpy.executors.SingleThreadedExecutor()
+    executor.add_node(node)
+    while len(marks) < needed and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.5)
+    rates = [frames / (marks[(i + 1) * frames] - marks[i * frames])
+             for i in range(repeats) if len(marks) > (i + 1) * frames]
+    print(json.dumps({"rates": rates, "received": len(marks)}), flush=True)
+    node.destroy_node()
+    rclpy.try_shutdown()
+    return 0 if len(rates) == repeats else 1
+
+
+def _start_controller(frames: int, repeats: int, env: dict) -> subprocess.Popen:
+    return subprocess.Popen([sys.executable, __file__, "--controller", "--frames", str(frames),
+                             "--repeats", str(repeats)], env=env, stdout=subprocess.PIPE,
+                            text=True)
+
+
+def _controller_rates(proc: subprocess.Popen) -> list[float]:
+    out, _ = proc.communicate(timeout=180)
+    result = json.loads(out.strip().splitlines()[-1])
+    if not result["rates"]:
+        raise RuntimeError(f"controller got only {result['received']} frames")
+    return result["rates"]
+
+
+def _sim_executable() -> str:
+    """lib/pushlearn_sim/sim_node on AMENT_PREFIX_PATH, where `ros2 run` finds it."""
+    for prefix in filter(None, os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep)):
+        candidate = Path(prefix) / "lib" / "pushlearn_sim" / "sim_node"
+        if candidate.is_file():
+            return str(candidate)
+    raise FileNotFoundError("pushlearn_sim/sim_node not found: run scripts/setup.sh and "
+                            "source scripts/env.sh")
+
+
+def bench_lockstep(scenario_name: str, frames: int, repeats: int, env: dict) -> list[float]:
+    sim = subprocess.Popen(
+        [_sim_executable(), "--ros-args", "-p",
+         f"scenario:={scenario_name}", "-p", "command_timeout:=0.0", "--log-level", "warn"],
+        env=env, start_new_session=True)
+    try:
+        rates = _controller_rates(_start_controller(frames, repeats, env))
+    finally:
+        sim.send_signal(2)
+        sim.wait(timeout=10)
+    return rates
+
+
+def bench_raw_dds(scenario_name: str, frames: int, repeats: int, env: dict) -> list[float]:
+    """Round trips of a WorldState of the scenario's size, answered by the same controller."""
+    import rclpy
+    from rclpy.node import Node
+
+    from pushlearn_msgs.msg import ActuatorCommand, WorldState
+    from pushlearn_sim.conversions import snapshot_to_world_state
+    from pushlearn_sim.physics import World, load_scenario
+
+    with World(load_scenario(scenario_name)) as world:
+        for _ in range(40):  # the actuator touches the block: one contact, as in a push
+            world.step(0.0, 0.5)
+        state = snapshot_to_world_state(world.snapshot())
+    os.environ["ROS_DOMAIN_ID"] = env["ROS_DOMAIN_ID"]
+    rclpy.init()
+    node = Node("bench_pinger")
+    publisher = node.create_publisher(WorldState, "world_state", _qos())
+
+    def on_command(msg):
+        if msg.frame == state.frame:
+            state.frame += 1
+            publisher.publish(state)
+
+    node.create_subscription(ActuatorCommand, "actuator_command", on_command, _qos())
+    controller = _start_controller(frames, repeats, env)
+    state.frame = 0
+    while controller.poll() is None:
+        if publisher.get_subscription_count() and state.frame == 0:
+            publisher.publish(state)
+            rclpy.spin_once(node, timeout_sec=0.2)
+            continue
+        rclpy.spin_once(node, timeout_sec=0.2)
+    rates = _controller_rates(controller)
+    node.destroy_node()
+    rclpy.try_shutdown()
+    return rates
+
+
+def _lock_domain():
+    DOMAIN_LOCKS.mkdir(exist_ok=True)
+    for domain in BENCH_DOMAINS:
+        handle = open(DOMAIN_LOCKS / f"{domain}.lock", "w")
+        try:
+            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            return domain, handle
+        except BlockingIOError:
+            handle.close()
+    raise RuntimeError(f"no free ROS_DOMAIN_ID in {BENCH_DOMAINS}")
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--frames", type=int, default=2000, help="frames per repetition")
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--scenario", default="thesis")
+    parser.add_argument("--out", type=Path, help="also write the figures to this JSON file")
+    parser.add_argument("--controller", action="store_true", help=argparse.SUPPRESS)
+    args = parser.parse_args()
+    if args.frames < 1 or args.repeats < 1:
+        parser.error("--frames and --repeats must be >= 1")
+    if args.controller:
+        return run_controller(args.frames, args.repeats)
+
+    results = {"core": bench_core(args.scenario, args.frames, args.repeats)}
+    core = results["core"]
+    print(f"physics core ({args.scenario}): {core['core_frames_per_s']:.0f} frames/s "
+          f"(bare PyBullet stepping: {core['bare_pybullet_frames_per_s']:.0f} frames/s)",
+          flush=True)
+    domain, lock = _lock_domain()
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    lockstep = bench_lockstep(args.scenario, args.frames, args.repeats, env)
+    raw = bench_raw_dds(args.scenario, args.frames, args.repeats, env)
+    lock.close()
+    results["dds"] = {"frames": args.frames, "repeats": args.repeats,
+                      "lockstep_frames_per_s": statistics.median(lockstep),
+                      "raw_round_trips_per_s": statistics.median(raw),
+                      "lockstep_runs": lockstep, "raw_runs": raw}
+    dds = results["dds"]
+    print(f"lock-step through DDS: {dds['lockstep_frames_per_s']:.0f} frames/s "
+          f"(raw DDS round trips of the same messages: {dds['raw_round_trips_per_s']:.0f}/s)")
+    if args.out:
+        args.out.write_text(json.dumps(results, indent=2) + "\n")
+        print(f"written to {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,92 @@
+"""World snapshots (physics core) -> pushlearn_msgs/WorldState (thesis Appendix A.2, Table A.1).
+
+``WorldStateBuilder`` fills the static fields of every ModelState (name, id, shape, scale)
+once and only rewrites poses, velocities, contacts and the header per frame, which keeps the
+lock-step loop fast. ``snapshot_to_world_state`` is the one-off version returning a new
+message.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import Vector3
+
+from pushlearn_msgs.msg import Contact, ModelState, WorldState
+
+from .physics import ObjectSpec, WorldSnapshot
+
+WORLD_FRAME = "world"
+_SHAPES = {"sphere": ModelState.SHAPE_SPHERE, "box": ModelState.SHAPE_BOX}
+
+
+def stamp_from_seconds(seconds: float) -> Time:
+    """builtin_interfaces/Time of a simulated time in s (>= 0)."""
+    nanoseconds = int(round(seconds * 1e9))
+    return Time(sec=nanoseconds // 1_000_000_000, nanosec=nanoseconds % 1_000_000_000)
+
+
+def model_state(spec: ObjectSpec) -> ModelState:
+    """A ModelState with the static fields of one scenario object; pose at the origin."""
+    sx, sy, sz = spec.scale
+    return ModelState(name=spec.name, id=spec.id, is_static=spec.is_static,
+                      shape=_SHAPES[spec.shape], scale=Vector3(x=sx, y=sy, z=sz))
+
+
+class WorldStateBuilder:
+    """Fills one WorldState message in place from each snapshot of the same world.
+
+    ``pose_decimals`` rounds published positions and orientations (thesis §5.1.2 rounds to
+    3 decimals); None publishes them unrounded. The message returned by ``build`` is reused
+    by the next call: publish or copy it before building again.
+    """
+
+    def __init__(self, objects: tuple[ObjectSpec, ...], pose_decimals: int | None = None,
+                 frame_id: str = WORLD_FRAME):
+        if pose_decimals is not None and (isinstance(pose_decimals, bool)
+                                          or not isinstance(pose_decimals, int)
+                                          or pose_decimals < 0):
+            raise ValueError(f"pose_decimals must be an integer >= 0 or None, "
+                             f"got {pose_decimals!r}")
+        self.objects = objects
+        self.pose_decimals = pose_decimals
+        self.message = WorldState()
+        self.message.header.frame_id = frame_id
+        self.message.models = [model_state(spec) for spec in objects]
+
+    def build(self, snapshot: WorldSnapshot) -> WorldState:
+        if snapshot.objects is not self.objects and snapshot.objects != self.objects:
+            raise ValueError("snapshot comes from a world with other objects than this builder")
+        msg = self.message
+        msg.header.stamp = stamp_from_seconds(snapshot.time)
+        msg.frame = snapshot.frame
+        msg.run = snapshot.run
+        positions, orientations = snapshot.positions, snapshot.orientations
+        if self.pose_decimals is not None:
+            positions = np.round(positions, self.pose_decimals)
+            orientations = np.round(orientations, self.pose_decimals)
+        rows = zip(msg.models, positions.tolist(), orientations.tolist(),
+                   snapshot.linear_velocities.tolist(), snapshot.angular_velocities.tolist())
+        for model, (px, py, pz), (qx, qy, qz, qw), (vx, vy, vz), (wx, wy, wz) in rows:
+            position, orientation = model.pose.position, model.pose.orientation
+            position.x, position.y, position.z = px, py, pz
+            orientation.x, orientation.y, orientation.z, orientation.w = qx, qy, qz, qw
+            lin, ang = model.lin_vel, model.ang_vel
+            lin.x, lin.y, lin.z = vx, vy, vz
+            ang.x, ang.y, ang.z = wx, wy, wz
+        msg.contacts = [_contact(c) for c in snapshot.contacts]
+        return msg
+
+
+def _contact(point) -> Contact:
+    contact = Contact(object_a=point.object_a, object_b=point.object_b,
+                      normal_force=float(point.normal_force), distance=float(point.distance))
+    contact.position.x, contact.position.y, contact.position.z = map(float, point.position)
+    contact.normal.x, contact.normal.y, contact.normal.z = map(float, point.normal)
+    return contact
+
+
+def snapshot_to_world_state(snapshot: WorldSnapshot, pose_decimals: int | None = None,
+                            frame_id: str = WORLD_FRAME) -> WorldState:
+    """A new pushlearn_msgs/WorldState holding one snapshot."""
+    return WorldStateBuilder(snapshot.objects, pose_decimals, frame_id).build(snapshot)

@@ -1,0 +1,256 @@
+"""sim_node: the simulated world of thesis §5.1 as a ROS 2 node (replaces the Gazebo plug-in).
+
+Publishes ``world_state`` (pushlearn_msgs/WorldState, once per control frame), ``/clock``
+(simulated time) and ``scene_markers`` (visualization_msgs/MarkerArray); subscribes
+``actuator_command`` (pushlearn_msgs/ActuatorCommand); offers the commands of thesis
+Table 5.2 as services ``pause``, ``resume``, ``reset`` (std_srvs/Trigger) and ``set_pose``
+(pushlearn_msgs/SetPose).
+
+Modes (parameter ``mode``):
+
+- ``lockstep``: publish frame k, wait for the command with ``frame == k``, apply it, step,
+  publish frame k + 1. Commands for other frames are ignored. Nothing advances while no one
+  subscribes to ``world_state``; after ``command_timeout`` s without the awaited command the
+  world steps with zero velocity (one warning per run).
+- ``realtime``: step every ``physics_step * steps_per_frame / real_time_factor`` s of wall
+  time (``real_time_factor`` 0 = as fast as possible) with the latest command, like the
+  asynchronous interface of the thesis (§5.1.2, source 3).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+
+import rclpy
+from rclpy.exceptions import ParameterException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from std_srvs.srv import Trigger
+from visualization_msgs.msg import MarkerArray
+
+from pushlearn_msgs.msg import ActuatorCommand, WorldState
+from pushlearn_msgs.srv import SetPose
+
+from .conversions import WorldStateBuilder, stamp_from_seconds
+from .markers import SceneMarkers
+from .physics import CommandStatus, PoseError, ScenarioError, World, load_scenario
+
+MODES = ("lockstep", "realtime")
+WATCHDOG_PERIOD = 0.05  # s of wall time between lock-step timeout / subscriber checks
+REJECTED_WARNING_PERIOD = 1.0  # s of wall time between warnings about rejected commands
+
+STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                       reliability=ReliabilityPolicy.RELIABLE)
+MARKER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
+                        reliability=ReliabilityPolicy.RELIABLE,
+                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+class SimNode(Node):
+    """Thin adapter between the physics core (pushlearn_sim.physics.World) and ROS 2."""
+
+    def __init__(self):
+        super().__init__("sim")
+        scenario_name = self.declare_parameter("scenario", "thesis").value
+        self.mode = self.declare_parameter("mode", "lockstep").value
+        physics_step = self.declare_parameter("physics_step", 0.001).value
+        steps_per_frame = self.declare_parameter("steps_per_frame", 10).value
+        max_speed = self.declare_parameter("max_speed", 0.5).value
+        self.command_timeout = self.declare_parameter("command_timeout", 1.0).value
+        self.real_time_factor = self.declare_parameter("real_time_factor", 1.0).value
+        pose_decimals = self.declare_parameter("pose_decimals", -1).value
+        jitter = self.declare_parameter("command_jitter_steps", 0).value
+        seed = self.declare_parameter("seed", 0).value
+        marker_rate = self.declare_parameter("marker_rate", 10.0).value
+
+        if self.mode not in MODES:
+            raise ValueError(f"parameter mode must be one of {', '.join(MODES)}, "
+                             f"got {self.mode!r}")
+        for name, value in (("command_timeout", self.command_timeout),
+                            ("real_time_factor", self.real_time_factor),
+                            ("marker_rate", marker_rate)):
+            if not math.isfinite(value) or value < 0:
+                raise ValueError(f"parameter {name} must be a finite number >= 0, got {value}")
+        scenario = load_scenario(scenario_name)
+        self.world = World(scenario, physics_step=physics_step, steps_per_frame=steps_per_frame,
+                           max_speed=max_speed, command_jitter_steps=jitter, seed=seed)
+        self.state_builder = WorldStateBuilder(
+            scenario.objects, None if pose_decimals < 0 else pose_decimals)
+        self.scene_markers = SceneMarkers(scenario.objects)
+        self.marker_period = 1.0 / marker_rate if marker_rate > 0 else math.inf
+
+        self.state_pub = self.create_publisher(WorldState, "world_state", STATE_QOS)
+        self.clock_pub = self.create_publisher(Clock, "/clock", STATE_QOS)
+        self.marker_pub = self.create_publisher(MarkerArray, "scene_markers", MARKER_QOS)
+        self.create_subscription(ActuatorCommand, "actuator_command", self.on_command,
+                                 STATE_QOS)
+        self.create_service(Trigger, "pause", self.on_pause)
+        self.create_service(Trigger, "resume", self.on_resume)
+        self.create_service(Trigger, "reset", self.on_reset)
+        self.create_service(SetPose, "set_pose", self.on_set_pose)
+
+        self.paused = False
+        self.velocity = (0.0, 0.0)  # realtime: latest command
+        self.held_command = None  # lockstep: the awaited command, received while paused
+        self.published_at = time.monotonic()
+        self.markers_at = -math.inf
+        self.timeout_warned_run = None
+        self.rejected_warned_at = -math.inf
+        self.unsupported_warned = set()
+        self.had_subscribers = False
+        self.clock = Clock()
+
+        if self.mode == "lockstep":
+            self.create_timer(WATCHDOG_PERIOD, self.lockstep_watchdog)
+        else:
+            period = (self.world.frame_period / self.real_time_factor
+                      if self.real_time_factor > 0 else 0.0)
+            self.create_timer(period, self.realtime_tick)
+        self.publish_frame()
+        self.get_logger().info(
+            f"scenario {scenario.name!r} ({', '.join(scenario.names)}) from {scenario.source}; "
+            f"mode {self.mode}, {self.world.steps_per_frame} x {self.world.physics_step:g} s "
+            f"per frame, max speed {self.world.max_speed:g} m/s")
+
+    # ------------------------------------------------------------------ publishing
+    def publish_frame(self):
+        snapshot = self.world.snapshot()
+        self.state_pub.publish(self.state_builder.build(snapshot))
+        self.clock.clock = stamp_from_seconds(snapshot.time)
+        self.clock_pub.publish(self.clock)
+        now = time.monotonic()
+        self.published_at = now
+        if now - self.markers_at >= self.marker_period:
+            self.marker_pub.publish(self.scene_markers.build(snapshot))
+            self.markers_at = now
+
+    def step(self, velocity):
+        status = self.world.step(*velocity)
+        if status is CommandStatus.REJECTED:
+            now = time.monotonic()
+            if now - self.rejected_warned_at >= REJECTED_WARNING_PERIOD:
+                self.get_logger().warning(
+                    f"rejected non-finite actuator velocity {velocity}; actuator stopped")
+                self.rejected_warned_at = now
+        self.publish_frame()
+
+    # ------------------------------------------------------------------ commands
+    def command_velocity(self, msg: ActuatorCommand):
+        """Planar velocity a command asks for; anything but MOVE stops the actuator."""
+        if msg.cmd == ActuatorCommand.MOVE:
+            return (msg.direction.x, msg.direction.y)
+        if msg.cmd != ActuatorCommand.NOTHING and msg.cmd not in self.unsupported_warned:
+            self.unsupported_warned.add(msg.cmd)
+            self.get_logger().warning(
+                f"actuator command {msg.cmd} is not supported (only NOTHING=0 and MOVE=1); "
+                "actuator stopped")
+        return (0.0, 0.0)
+
+    def on_command(self, msg: ActuatorCommand):
+        velocity = self.command_velocity(msg)
+        if self.mode == "realtime":
+            self.velocity = velocity
+            return
+        if msg.frame != self.world.frame:
+            return  # answers a frame that has passed (or not come yet): ignored
+        if self.paused:
+            self.held_command = velocity
+            return
+        self.step(velocity)
+
+    def lockstep_watchdog(self):
+        if self.paused:
+            return
+        if self.state_pub.get_subscription_count() == 0:
+            self.had_subscribers = False
+            self.published_at = time.monotonic()
+            return
+        if not self.had_subscribers:
+            self.had_subscribers = True
+            self.publish_frame()  # a subscriber appeared: it has not seen the awaited frame
+            return
+        if self.command_timeout > 0 and time.monotonic() - self.published_at > self.command_timeout:
+            if self.timeout_warned_run != self.world.run:
+                self.timeout_warned_run = self.world.run
+                self.get_logger().warning(
+                    f"no command for frame {self.world.frame} within {self.command_timeout:g} s; "
+                    "stepping with zero velocity (warned once per run)")
+            self.step((0.0, 0.0))
+
+    def realtime_tick(self):
+        if not self.paused:
+            self.step(self.velocity)
+
+    # ------------------------------------------------------------------ services
+    def on_pause(self, request, response):
+        self.paused = True
+        response.success = True
+        response.message = f"paused at frame {self.world.frame} of run {self.world.run}"
+        return response
+
+    def on_resume(self, request, response):
+        self.paused = False
+        self.published_at = time.monotonic()
+        response.success = True
+        response.message = f"resumed at frame {self.world.frame} of run {self.world.run}"
+        if self.held_command is not None:
+            velocity, self.held_command = self.held_command, None
+            self.step(velocity)
+        return response
+
+    def on_reset(self, request, response):
+        self.world.reset()
+        self.velocity = (0.0, 0.0)
+        self.held_command = None
+        self.markers_at = -math.inf
+        self.publish_frame()
+        response.success = True
+        response.message = f"run {self.world.run} started"
+        self.get_logger().info(response.message)
+        return response
+
+    def on_set_pose(self, request, response):
+        p, q = request.pose.position, request.pose.orientation
+        try:
+            applied = self.world.set_pose(request.name, p.x, p.y, None if p.z == 0.0 else p.z,
+                                          (q.x, q.y, q.z, q.w))
+        except PoseError as err:
+            response.success = False
+            response.message = str(err)
+            self.get_logger().warning(f"set_pose refused: {err}")
+            return response
+        self.markers_at = -math.inf
+        response.success = True
+        response.message = (f"{request.name} placed at ({p.x:g}, {p.y:g}) with orientation "
+                            f"({', '.join(f'{v:.6g}' for v in applied)})")
+        return response
+
+
+def main(args=None):
+    rclpy.init(args=args)
+    node = None
+    try:
+        try:
+            node = SimNode()
+        except (ScenarioError, ValueError, ParameterException) as err:
+            rclpy.logging.get_logger("sim").fatal(f"cannot start: {type(err).__name__}: {err}")
+            return 1
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+            node.world.close()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
