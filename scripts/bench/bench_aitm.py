@@ -44,6 +44,7 @@ def _network(config, size: int, embedding: np.ndarray) -> dict:
                  edges=np.stack([np.arange(size - 1), np.arange(1, size)], axis=1))
     if "linear_maps" in state:
         state["linear_maps"] = np.zeros((size, OUTPUT_DIM, INPUT_DIM))
+        state["linear_offsets"] = w_out
     return state
 
 

@@ -286,17 +286,22 @@ def test_regularised_linear_map_steps_stay_bounded():
     assert abs(net.state_dict()["linear_maps"][0, 0, 0]) == pytest.approx(4e-4, rel=1e-3)
 
 
-def test_cell_index_gives_the_same_network_as_brute_force():
+@pytest.mark.parametrize("config", [
+    DEFAULT,
+    replace(THESIS, lr_in=0.2, eps_max=0.05),  # moving winners and deletions
+], ids=["default", "moving"])
+def test_cell_index_gives_the_same_network_as_brute_force(config):
     rng = np.random.default_rng(7)
-    latent = rng.uniform(-1, 1, size=(1500, 3))
+    latent = rng.uniform(-1, 1, size=(800, 3))
     xs = latent @ rng.normal(size=(3, 6))
     ys = np.sin(3 * latent)
-    brute = AITM(6, 3, config=replace(DEFAULT, index_min_nodes=10**9))
-    indexed = AITM(6, 3, config=replace(DEFAULT, index_min_nodes=50))
+    brute = AITM(6, 3, config=replace(config, index_min_nodes=10**9))
+    indexed = AITM(6, 3, config=replace(config, index_min_nodes=50))
     for x, y in zip(xs, ys, strict=True):
         assert brute.learn_one(x, y) == indexed.learn_one(x, y)
-    assert indexed._index is not None and brute.n_nodes > 300
+    assert indexed._index is not None and brute.n_nodes > 150
     assert brute.n_nodes == indexed.n_nodes
+    assert np.array_equal(brute.nodes()[0], indexed.nodes()[0])
     for q in rng.uniform(-1.5, 1.5, size=(200, 3)) @ rng.normal(size=(3, 6)):
         assert np.array_equal(brute.predict_one(q), indexed.predict_one(q))
 

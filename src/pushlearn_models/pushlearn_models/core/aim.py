@@ -80,21 +80,26 @@ class _Prototype:
 
     def merged(self, config: AIMConfig) -> list[_Merged]:
         """Alg. 4.3: drop combinations seen less often than the mean, then merge, starting
-        from the combination with the most zeros, every combination equivalent to it (no
-        opposing signs, at most ``max_differing_dims`` differing dimensions)."""
+        from the combination with the most zeros, every remaining combination equivalent to
+        it (no opposing signs, at most ``max_differing_dims`` differing dimensions)."""
         mean_count = sum(self.counts.values()) / len(self.counts)
         useful = [key for key in self.weights if self.counts[key] >= mean_count]
         pending = sorted(useful, key=lambda key: -key.count(0))  # stable: ties keep order
+        signs = np.array(pending, dtype=np.int8)
+        open_rows = np.ones(len(pending), dtype=bool)
         result: dict[tuple[int, ...], _Merged] = {}
-        while pending:
-            current = np.array(pending[0])
-            members = [key for key in pending
-                       if _equivalent(current, np.array(key), config.max_differing_dims)]
-            pending = [key for key in pending if key not in members]
+        for first in range(len(pending)):
+            if not open_rows[first]:
+                continue
+            current = signs[first]
+            equivalent = (open_rows & ~(signs * current < 0).any(axis=1)
+                          & ((signs != current).sum(axis=1) <= config.max_differing_dims))
+            open_rows &= ~equivalent
+            members = [pending[i] for i in np.flatnonzero(equivalent)]
             weight = sum(self.weights[key] for key in members)
-            total = sum((self.totals[key] for key in members), np.zeros(self.n_preconditions))
+            total = np.sum([self.totals[key] for key in members], axis=0)
             count = sum(self.counts[key] for key in members)
-            pinned = np.logical_and.reduce([np.array(key) == current for key in members])
+            pinned = (signs[equivalent] == current).all(axis=0)
             key = _sign_key(total / weight, config.zero_threshold)
             if key in result:  # recomputed keys may coincide: pool them
                 old = result[key]
@@ -126,11 +131,6 @@ class _Prototype:
         return [{"key": list(key), "weight": self.weights[key],
                  "total": self.totals[key].tolist(), "count": self.counts[key]}
                 for key in self.weights]
-
-
-def _equivalent(a: np.ndarray, b: np.ndarray, max_differing: int) -> bool:
-    """No opposing signs, and at most ``max_differing`` dimensions differ (Alg. 4.3)."""
-    return not np.any(a * b < 0) and int(np.count_nonzero(a != b)) <= max_differing
 
 
 def _sign_key(values: np.ndarray, zero_threshold: float) -> tuple[int, ...]:

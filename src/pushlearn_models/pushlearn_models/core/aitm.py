@@ -100,6 +100,8 @@ class AITM:
         self._sq = np.full(capacity, np.inf)  # |w_in|^2; +inf marks a hole
         self._w_out = np.zeros((capacity, self.output_dim))
         self._a = np.zeros((capacity, self.output_dim, self.input_dim)) if self._linear else None
+        # w_out - A w_in, so that y^i(x) = bias^i + A^i x costs one product (eq. 4.8)
+        self._bias = np.zeros((capacity, self.output_dim)) if self._linear else None
         self._absorbed = np.zeros(capacity)  # samples each node's output averages ("mean")
         self._edges: list[set[int]] = [set() for _ in range(capacity)]
         self._free: list[int] = []
@@ -115,6 +117,7 @@ class AITM:
         if self._a is not None:
             self._a = np.concatenate(
                 [self._a, np.zeros((extra, self.output_dim, self.input_dim))])
+            self._bias = np.vstack([self._bias, np.zeros((extra, self.output_dim))])
         self._absorbed = np.concatenate([self._absorbed, np.zeros(extra)])
         self._edges.extend(set() for _ in range(extra))
 
@@ -131,6 +134,7 @@ class AITM:
         self._w_out[row] = y
         if self._a is not None:
             self._a[row] = 0.0 if a is None else a
+            self._refresh_bias(row)
         self._absorbed[row] = 1.0
         self._n_nodes += 1
         if self._index is not None:
@@ -138,6 +142,9 @@ class AITM:
         elif self._n_nodes >= self.config.index_min_nodes:
             self._index = _CellIndex(self)
         return row
+
+    def _refresh_bias(self, row: int) -> None:
+        self._bias[row] = self._w_out[row] - self._a[row] @ self._w_in[row]
 
     def _delete(self, row: int) -> None:
         for other in self._edges[row]:
@@ -171,16 +178,20 @@ class AITM:
             return self._index.nearest(xs, k)
         top = self._top
         proxy = self._sq[:top] - 2.0 * (self._w_in[:top] @ xs)
-        if k == 1:
-            rows = np.array([proxy.argmin()])
-        elif k == 2:
-            first = proxy.argmin()
-            proxy[first] = np.inf
-            rows = np.array([first, proxy.argmin()])
+        if k <= 4:  # k arg-minima are cheaper than a partition for the usual small k
+            picked = []
+            for _ in range(k - 1):
+                best = proxy.argmin()
+                picked.append(best)
+                proxy[best] = np.inf
+            picked.append(proxy.argmin())
+            rows = np.array(picked)
         else:
-            rows = np.argpartition(proxy, k - 1)[:k]
+            rows = proxy.argpartition(k - 1)[:k]
         diff = self._w_in[rows] - xs
         d2 = np.einsum("ij,ij->i", diff, diff)
+        if k == 1:
+            return rows, d2
         if k == 2:
             return (rows, d2) if d2[0] <= d2[1] else (rows[::-1], d2[::-1])
         order = np.argsort(d2, kind="stable")
@@ -188,10 +199,9 @@ class AITM:
 
     def _node_outputs(self, rows: np.ndarray, xs: np.ndarray) -> np.ndarray:
         """y^i(x) = w_out^i + A^i (x - w_in^i) for the given rows (eq. 4.8)."""
-        outputs = self._w_out[rows]
-        if self._a is not None:
-            outputs = outputs + np.einsum("koi,ki->ko", self._a[rows], xs - self._w_in[rows])
-        return outputs
+        if self._a is None:
+            return self._w_out[rows]
+        return self._bias[rows] + self._a[rows] @ xs
 
     def _network_output(self, rows: np.ndarray, d2: np.ndarray, xs: np.ndarray) -> np.ndarray:
         """eq. 4.9 over the given nearest rows, weights exp(-|x - w_in|^2 / sigma^2) (4.10),
@@ -293,6 +303,8 @@ class AITM:
             self._sq[n] = self._w_in[n] @ self._w_in[n]
             if self._index is not None:
                 self._index.moved(n)
+        if self._a is not None:
+            self._refresh_bias(n)
 
     def _absorb(self, n: int, yv: np.ndarray) -> None:
         """The sample is too close to the winner for a new node (eq. 4.14): eq. 4.15 moves
@@ -305,6 +317,8 @@ class AITM:
             self._w_out[n] += (yv - self._w_out[n]) / self._absorbed[n]
         else:
             self._w_out[n] += 0.5 * (yv - self._w_out[n])
+        if self._a is not None:
+            self._refresh_bias(n)
 
     def _prune_edges(self, n: int, s: int) -> None:
         """eq. 4.18: drop edge (n, c) when (w_n - w_s) . (w_c - w_s) < 0, i.e. s lies inside
@@ -378,6 +392,7 @@ class AITM:
         }
         if self._a is not None:
             state["linear_maps"] = self._a[rows].copy()
+            state["linear_offsets"] = self._bias[rows].copy()  # saved: bit-identical reloads
         return state
 
     @classmethod
@@ -411,6 +426,8 @@ class AITM:
             if model._a is not None:
                 model._a[:count] = np.asarray(state["linear_maps"], dtype=float).reshape(
                     count, model.output_dim, model.input_dim)
+                model._bias[:count] = np.asarray(state["linear_offsets"], dtype=float).reshape(
+                    count, model.output_dim)
             for a, b in edges:
                 model._connect(int(a), int(b))
             model._top = count
