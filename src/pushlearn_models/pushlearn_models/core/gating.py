@@ -116,7 +116,13 @@ class GatingDesign:
     feature vector fed to the gate / predictor AITMs; ``*_scale``: per-input metric weights
     (AITM ``input_scale``, empty = Euclidean); ``decimals``: rounding of features and
     changes (reference: 3); ``change_noise``: a floor under ε_change
-    (``config.gating.change_threshold``) for worlds whose resting objects jitter.
+    (``config.gating.change_threshold``) for worlds whose resting objects jitter;
+    ``predictor_aitm``: (field, value) pairs that override the shared ``aitm`` section for
+    the predictors; ``nearest_alternative``: pursue the AIM alternative nearest to the
+    actuator (``GatingModel._alternative``); ``direct_push_rule``: when a direct approach
+    that the gate says touches the object is still taken — "target": the predicted push
+    reduces ‖difference‖ (reference implementation), "dimension": it reduces the difference
+    in the dimension the AIM is working on.
     """
 
     gate: str = "aitm"
@@ -126,8 +132,13 @@ class GatingDesign:
     predictor_scale: tuple[float, ...] = ()
     decimals: int | None = 3
     change_noise: float = 0.0
-
+    predictor_aitm: tuple[tuple[str, float], ...] = ()
+    nearest_alternative: bool = False
+    direct_push_rule: str = "target"
     def __post_init__(self):
+        if self.direct_push_rule not in ("target", "dimension"):
+            raise ValueError(f"direct_push_rule must be 'target' or 'dimension', got "
+                             f"{self.direct_push_rule!r}")
         if self.gate not in ("aitm", "distance"):
             raise ValueError(f"gate must be 'aitm' or 'distance', got {self.gate!r}")
         for name in ("gate", "predictor"):
@@ -157,6 +168,21 @@ DEFAULT_DESIGN = GatingDesign(
     # level" (§4.3) has to do that instead, or the gate learns contact from jitter.
     decimals=None,
     change_noise=1e-4,
+    # Improvement "local linear maps that actually learn, made stable" (§6.3): a lighter
+    # regularisation of the A update (0.02 in the scaled input space) lets the maps follow
+    # the contact geometry, and with linear maps carrying the interpolation inside a cell,
+    # mixing the two nearest nodes (eq. 4.9) beats mixing four.
+    predictor_aitm=(("linear_regularisation", 0.02), ("neighbours", 2)),
+    # Move-to-target (§6.2, problem 2: the network "might choose a bad precondition"): of
+    # the two alternatives, pursue the one the actuator is nearer to. The thesis's choice
+    # (closeness to the next dimension's alternatives) flips whenever two differences swap
+    # their order, and an actuator circling towards the side chosen a moment ago never
+    # arrives; the nearest alternative stays the nearest while the actuator approaches it.
+    nearest_alternative=True,
+    # Same section: the AIM picked the preconditions to reduce one dimension; a push towards
+    # them is wanted when it reduces that dimension, even if it costs another one for a
+    # while (the whole-norm rule deadlocks: circling backs off, the approach is refused).
+    direct_push_rule="dimension",
 )
 
 
@@ -201,8 +227,9 @@ class GatingModel:
         self._inverse: dict[int, AIM] = {}
         self._group_names: dict[int, str] = {}
 
-    def _aitm_config(self, scale):
-        return dataclasses.replace(self.config.aitm, input_scale=tuple(scale))
+    def _aitm_config(self, scale, overrides=()):
+        return dataclasses.replace(self.config.aitm, input_scale=tuple(scale),
+                                   **dict(overrides))
 
     def _new_gate(self):
         if self.design.gate == "distance":
@@ -256,8 +283,8 @@ class GatingModel:
 
     def _predictor(self, obj: ObjectState) -> AITM:
         if obj.id not in self._predictors:
-            self._predictors[obj.id] = AITM(len(self.design.predictor_inputs), 3,
-                                            config=self._aitm_config(self.design.predictor_scale))
+            config = self._aitm_config(self.design.predictor_scale, self.design.predictor_aitm)
+            self._predictors[obj.id] = AITM(len(self.design.predictor_inputs), 3, config=config)
             self._inverse[obj.id] = AIM(3, self.config.aim, n_preconditions=N_FEATURES)
             self._group_names[obj.id] = obj.name
         return self._predictors[obj.id]
@@ -311,20 +338,40 @@ class GatingModel:
         difference = target_difference(obj, target)
         if float(np.linalg.norm(difference)) < TARGET_REACHED:
             return Action(0.0, 0.0)
-        preconditions = None
+        preconditions, dimension = None, None
         if obj.id in self._inverse:
             current = self._features(obj, actuator, self._displacement(actuator))
-            chosen = self._inverse[obj.id].query(difference, current=current)
-            if chosen is not None:
-                values = chosen.values
+            answer = self._inverse[obj.id].query(difference, current=current)
+            if answer is not None:
+                values = self._alternative(answer, current)
                 preconditions = (values[[REL_X, REL_Y]], values[[REL_VX, REL_VY]])
+                dimension = answer.dimension
 
         def contact_predicted(candidate: Action) -> bool:
+            # §4.3.2: a direct move is only taken when the gate predicts no contact — or, as
+            # the reference implementation also allows, when the predicted push helps
+            # (otherwise a goal point on the object's outline could never be reached: every
+            # approach to it touches the object).
             moved, step = self._predict_actuator(actuator, candidate)
-            return self._gate_says_contact(self._features(obj, moved, step))
+            if not self._gate_says_contact(self._features(obj, moved, step)):
+                return False
+            after = target_difference(self._predict_object(obj, moved, step), target)
+            if self.design.direct_push_rule == "dimension":
+                return abs(after[dimension]) >= abs(difference[dimension])
+            return float(np.linalg.norm(after)) >= float(np.linalg.norm(difference))
 
         return plan_action(obj, actuator, preconditions, self.config.move_to_target,
                            contact_predicted=contact_predicted, rng=self._rng)
+
+    def _alternative(self, answer, current: np.ndarray) -> np.ndarray:
+        """The AIM alternative to pursue: the AIM's choice (closeness to the next
+        dimension's preconditions, §4.4.1), or with ``nearest_alternative`` the one whose
+        actuator position is nearest to the actuator now."""
+        if not self.design.nearest_alternative or len(answer.alternatives) == 1:
+            return answer.values
+        columns = [REL_X, REL_Y]
+        return min(answer.alternatives,
+                   key=lambda a: float(np.linalg.norm(a[columns] - current[columns])))
 
     def reset_episode(self) -> None:
         for inverse in self._inverse.values():
