@@ -13,6 +13,7 @@ import time
 
 import rclpy
 from geometry_msgs.msg import Vector3
+from rclpy.executors import ExternalShutdownException
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
 
@@ -44,6 +45,16 @@ def main():
     pause_s = float(sys.argv[4]) if len(sys.argv) > 4 else 0.0
     rclpy.init()
     node = rclpy.create_node("bag_test_traffic")
+    try:
+        return publish(node, count, rate, pause_after, pause_s)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        return 0
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+def publish(node, count, rate, pause_after, pause_s):
     qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
     pub_state = node.create_publisher(WorldState, "/world_state", qos)
     pub_chatter = node.create_publisher(String, "/chatter", qos)
@@ -64,8 +75,6 @@ def main():
         time.sleep(1.0 / rate)
     print(f"published {count}", flush=True)
     time.sleep(1.0)
-    node.destroy_node()
-    rclpy.try_shutdown()
     return 0
 
 

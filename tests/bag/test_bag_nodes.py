@@ -103,9 +103,28 @@ def test_unusable_output_directory_is_a_clear_error(start_process, tmp_path):
         recorder = start_process([installed_executable("pushlearn_bag", "recorder"), "-a",
                                   "-o", str(output)], name="recorder")
         assert recorder.proc.wait(timeout=20) == 1
-        errors = [line for line in recorder.output().splitlines() if "error" in line]
+        errors = [line for line in recorder.output().splitlines()
+                  if line.startswith("[recorder] error:")]
         assert len(errors) == 1 and str(output) in errors[0], recorder.output()
         assert "Traceback" not in recorder.output()
+
+
+def test_full_disk_is_a_clear_error_and_the_bag_stays_recoverable(start_process, tmp_path):
+    bag = tmp_path / "full"
+    limited = ["bash", "-c", 'ulimit -f 64; exec "$0" "$@"',  # files end at 64 KiB: EFBIG
+               installed_executable("pushlearn_bag", "recorder"), "/world_state", "/chatter",
+               "-o", str(bag), "--compression", "none", "--ros-args", "-p",
+               "flush_period_s:=0.2"]
+    recorder = start_process(limited, name="recorder")
+    start_process([sys.executable, TRAFFIC, "3000", "500"], name="traffic")
+    assert recorder.proc.wait(timeout=60) == 1, recorder.output()
+    errors = [line for line in recorder.output().splitlines()
+              if line.startswith("[recorder] error:")]
+    assert errors == [f"[recorder] error: cannot write bag '{bag}': File too large"]
+    assert "Traceback" not in recorder.output()
+    reindex(bag)
+    frames = [m.message.frame for m in read_messages(bag, ["/world_state"])]
+    assert frames == list(range(len(frames))) and frames
 
 
 def test_recorder_needs_something_to_record(start_process):
@@ -141,7 +160,7 @@ def test_player_republishes_with_timing_remap_and_clock(start_process, tmp_path,
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(node)
         player = start_process([installed_executable("pushlearn_bag", "player"), str(bag),
-                                "--remap", "/chatter:=/replayed", "--delay", "1.5",
+                                "--remap", "/chatter:=/replayed", "--wait-for-subscribers",
                                 "--clock", "20"], name="player")
         deadline = time.monotonic() + 30
         while player.proc.poll() is None and time.monotonic() < deadline:

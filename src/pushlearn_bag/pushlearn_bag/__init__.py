@@ -25,6 +25,7 @@ pushlearn_bag.recorder.main(argv=None)   executable `recorder`
              [-s|--storage mcap] [--compression zstd|lz4|none] [--ros-args ...]
 pushlearn_bag.player.main(argv=None)     executable `player`
     player BAG [--rate R] [--clock [HZ]] [--loop] [--remap FROM:=TO ...] [--topics T ...]
+           [--delay S] [--wait-for-subscribers [TIMEOUT]]
 """
 
 __version__ = "0.1.0"

@@ -2,11 +2,13 @@
 (like `ros2 bag play`).
 
     player BAG [-r|--rate R] [--clock [HZ]] [-l|--loop] [-m|--remap FROM:=TO ...]
-           [--topics T ...] [-d|--delay S] [--ros-args ...]
+           [--topics T ...] [-d|--delay S] [--wait-for-subscribers [TIMEOUT]] [--ros-args ...]
 
 Message i is published at wall time  start + (log_time_i - log_time_0) / R.  With --clock,
 /clock (rosgraph_msgs/Clock) carries the bag time at HZ (default 40) while playing.
 Publishers use the reliability and durability the original publishers offered.
+--wait-for-subscribers (a pushlearn addition) holds playback until every played topic has a
+subscriber, or TIMEOUT (default 10 s) has passed, so that no message goes out unheard.
 """
 
 import argparse
@@ -14,6 +16,7 @@ import sys
 import time
 
 import rclpy
+from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import (
@@ -29,6 +32,8 @@ from pushlearn_bag.reader import bag_info, message_class, read_raw
 
 PUBLISHER_DEPTH = 1000
 MAX_SLEEP_S = 0.05
+SETTLE_S = 0.3
+ACK_TIMEOUT_S = 2.0
 
 
 def parse_remaps(pairs):
@@ -59,11 +64,14 @@ def parse_args(argv):
                         help="play only these topics")
     parser.add_argument("-d", "--delay", type=float, default=0.0,
                         help="seconds to wait before playing (lets subscribers connect)")
+    parser.add_argument("--wait-for-subscribers", nargs="?", type=float, const=10.0,
+                        default=0.0, metavar="TIMEOUT",
+                        help="wait up to TIMEOUT s (default 10) for a subscriber on every topic")
     args = parser.parse_args(argv)
     if args.rate <= 0:
         parser.error("--rate must be positive")
-    if args.clock < 0 or args.delay < 0:
-        parser.error("--clock and --delay must not be negative")
+    if min(args.clock, args.delay, args.wait_for_subscribers) < 0:
+        parser.error("--clock, --delay and --wait-for-subscribers must not be negative")
     try:
         args.remap = parse_remaps(args.remap)
     except ValueError as exc:
@@ -97,14 +105,34 @@ class Player(Node):
             if args.topics is not None and topic.name not in args.topics:
                 continue
             target = args.remap.get(topic.name, topic.name)
+            try:
+                cls = message_class(topic.type_name)
+            except (ImportError, AttributeError, ValueError) as exc:
+                self.get_logger().warning(f"Not playing '{topic.name}': type "
+                                          f"{topic.type_name} is not available ({exc})")
+                continue
             self._publishers_by_topic[topic.name] = self.create_publisher(
-                message_class(topic.type_name), target,
-                playback_qos(topic.offered_qos_profiles))
+                cls, target, playback_qos(topic.offered_qos_profiles))
             self.get_logger().info(f"Playing '{topic.name}' on '{target}' "
                                    f"({topic.type_name}, {topic.message_count} messages)")
         self._clock = self.create_publisher(Clock, "/clock", 10) if args.clock else None
         self._last_clock = float("-inf")
         self.published = 0
+
+    def wait_for_subscribers(self, timeout_s):
+        """Block until every publisher has a subscriber (True) or `timeout_s` passed (False)."""
+        deadline = time.monotonic() + timeout_s
+        while rclpy.ok() and time.monotonic() < deadline:
+            if all(p.get_subscription_count() > 0 for p in self._publishers_by_topic.values()):
+                time.sleep(SETTLE_S)  # let the subscribers' side of the match complete too
+                return True
+            time.sleep(MAX_SLEEP_S)
+        return False
+
+    def wait_for_acks(self, timeout_s=ACK_TIMEOUT_S):
+        """Give reliable subscribers the chance to receive the last messages before exit."""
+        for publisher in self._publishers_by_topic.values():
+            publisher.wait_for_all_acked(Duration(seconds=timeout_s))
 
     def play_once(self):
         """Play the bag from start to end; returns False if ROS was shut down meanwhile."""
@@ -155,11 +183,16 @@ def main(argv=None):
     node = None
     try:
         node = Player(args)
+        if args.wait_for_subscribers and not node.wait_for_subscribers(
+                args.wait_for_subscribers):
+            node.get_logger().warning("Not every topic has a subscriber; playing anyway")
         if args.delay:
             time.sleep(args.delay)
         while node.play_once() and args.loop:
             pass
-        node.get_logger().info(f"Playback finished: {node.published} messages published")
+        if rclpy.ok():
+            node.wait_for_acks()
+            node.get_logger().info(f"Playback finished: {node.published} messages published")
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
