@@ -11,7 +11,8 @@ answers with the change of the single nearest stored one (k = 1), found by a lin
 
 ``tau`` turns velocities into metres so one Euclidean metric covers both. ``act`` is the
 matching inverse: it picks the stored push whose change points most nearly where the target
-lies, steers the actuator around the object to that push's start and repeats the push.
+lies, steers the actuator around the object (via the corners of its outline grown by a
+clearance) to that push's start and repeats the push.
 It implements the same ``PushModel`` protocol as the gating and interaction models, so
 every table of the evaluation carries a baseline row.
 """
@@ -51,6 +52,8 @@ MOVE_SPEED = 0.4  # m/s, approaching / circling
 CLOSE_ENOUGH = 0.01  # m: at the push start -> push (Table 5.3, eps_closeEnough)
 CLEARANCE = 0.02  # m kept between actuator and object outline while circling
 APPROACH = 0.05  # m behind the push start from where the actuator moves in straight
+STRONG_PUSH = 0.25  # only pushes that changed the object by >= this share of the largest
+CORNER_MARGIN = 0.005  # m the detour corners lie outside the clearance zone
 STICKY_MARGIN = 0.1  # keep the current push while its score is within this of the best
 
 
@@ -143,7 +146,7 @@ class NearestNeighbourModel:
             return None
         changes = memory.outputs[: memory.size] * (1.0, 1.0, ROTATION_RADIUS)
         norms = np.linalg.norm(changes, axis=1)
-        pushes = norms > MOVED
+        pushes = norms > max(MOVED, STRONG_PUSH * float(norms.max()))
         if not np.any(pushes):
             return None
         scores = np.full(memory.size, -np.inf)
@@ -169,12 +172,11 @@ class NearestNeighbourModel:
             return Action(PUSH_SPEED * ux, PUSH_SPEED * uy, CMD_MOVE)
         # Reach the push start along the push direction, from a point APPROACH behind it
         # (outside the object's clearance zone); get to that point around the object.
-        approach = (start[0] - APPROACH * ux, start[1] - APPROACH * uy)
+        approach = _approach_point(obj, actuator, start, (ux, uy))
         if _distance_to_segment(actuator, approach, start) < CLOSE_ENOUGH:
             return _towards(actuator, start[0], start[1], MOVE_SPEED, self._dt)
-        if _path_blocked(obj, actuator, approach):
-            return _circle(obj, actuator, approach)
-        return _towards(actuator, approach[0], approach[1], MOVE_SPEED, self._dt)
+        waypoint = _detour(obj, actuator, approach) or approach
+        return _towards(actuator, waypoint[0], waypoint[1], MOVE_SPEED, self._dt)
 
     # -- bookkeeping -------------------------------------------------------------------
     def reset_episode(self) -> None:
@@ -199,6 +201,18 @@ def _towards(actuator: ObjectState, x: float, y: float, speed: float, dt: float)
     return Action(v * dx / dist, v * dy / dist, CMD_MOVE)
 
 
+def _approach_point(obj: ObjectState, actuator: ObjectState, start, direction):
+    """A point behind the push start, against the push direction, outside the clearance
+    zone around the object (APPROACH, 2 APPROACH, ... back)."""
+    hx, hy = _half_extents(obj, actuator)
+    for k in range(1, 8):
+        point = (start[0] - k * APPROACH * direction[0], start[1] - k * APPROACH * direction[1])
+        px, py = to_local(obj.x, obj.y, obj.yaw, *point)
+        if abs(px) >= hx or abs(py) >= hy:
+            return point
+    return point
+
+
 def _distance_to_segment(actuator: ObjectState, a, b) -> float:
     ex, ey = b[0] - a[0], b[1] - a[1]
     length2 = ex * ex + ey * ey
@@ -214,14 +228,10 @@ def _half_extents(obj: ObjectState, actuator: ObjectState) -> tuple[float, float
     return obj.scale[0] + margin, obj.scale[0] + margin
 
 
-def _path_blocked(obj: ObjectState, actuator: ObjectState, goal) -> bool:
-    """Does the straight path actuator -> goal cross the object's outline grown by the
-    actuator radius and the clearance? (slab test in the object's frame)"""
-    hx, hy = _half_extents(obj, actuator)
-    ax, ay = to_local(obj.x, obj.y, obj.yaw, actuator.x, actuator.y)
-    gx, gy = to_local(obj.x, obj.y, obj.yaw, goal[0], goal[1])
+def _segment_blocked(hx: float, hy: float, a, b) -> bool:
+    """Does segment a-b (object frame) cross the box |x| < hx, |y| < hy? (slab test)"""
     t0, t1 = 0.0, 1.0
-    for start, delta, half in ((ax, gx - ax, hx), (ay, gy - ay, hy)):
+    for start, delta, half in ((a[0], b[0] - a[0], hx), (a[1], b[1] - a[1], hy)):
         if abs(delta) < 1e-12:
             if abs(start) >= half:
                 return False
@@ -233,18 +243,32 @@ def _path_blocked(obj: ObjectState, actuator: ObjectState, goal) -> bool:
     return True
 
 
-def _circle(obj: ObjectState, actuator: ObjectState, goal) -> Action:
-    """Move around the object (the shorter way towards ``goal``) on a circle that clears
-    its outline, correcting the radius on the way."""
+def _detour(obj: ObjectState, actuator: ObjectState, goal) -> tuple[float, float] | None:
+    """The next waypoint (world frame) on the shortest path to ``goal`` that keeps the
+    actuator clear of the object: None when the straight path is free, else a corner of the
+    object's outline grown by the clearance, walking round the object the shorter way."""
     hx, hy = _half_extents(obj, actuator)
-    radius = math.hypot(hx, hy)
-    rx, ry = actuator.x - obj.x, actuator.y - obj.y
-    dist = math.hypot(rx, ry) or 1e-9
-    ux, uy = rx / dist, ry / dist
-    turn = wrap_angle(math.atan2(goal[1] - obj.y, goal[0] - obj.x) - math.atan2(ry, rx))
-    sign = 1.0 if turn >= 0.0 else -1.0
-    tx, ty = -sign * uy, sign * ux
-    radial = max(-1.0, min(1.0, (radius - dist) / 0.02))
-    vx, vy = tx + radial * ux, ty + radial * uy
-    norm = math.hypot(vx, vy)
-    return Action(MOVE_SPEED * vx / norm, MOVE_SPEED * vy / norm, CMD_MOVE)
+    a = to_local(obj.x, obj.y, obj.yaw, actuator.x, actuator.y)
+    g = to_local(obj.x, obj.y, obj.yaw, goal[0], goal[1])
+    if not _segment_blocked(hx, hy, a, g):
+        return None
+    cx, cy = hx + CORNER_MARGIN, hy + CORNER_MARGIN
+    corners = ((cx, cy), (-cx, cy), (-cx, -cy), (cx, -cy))  # counter-clockwise
+    best = (math.inf, None)
+    for first, corner in enumerate(corners):
+        if _segment_blocked(hx, hy, a, corner):
+            continue
+        for step in (1, -1):
+            length, index, point = math.dist(a, corner), first, corner
+            for _ in range(len(corners)):
+                if not _segment_blocked(hx, hy, point, g):
+                    length += math.dist(point, g)
+                    if length < best[0]:
+                        best = (length, corner)
+                    break
+                index = (index + step) % len(corners)
+                length += math.dist(point, corners[index])
+                point = corners[index]
+    if best[1] is None:  # inside the clearance zone: back off radially first
+        return to_global(obj.x, obj.y, obj.yaw, a[0] * 2.0, a[1] * 2.0)
+    return to_global(obj.x, obj.y, obj.yaw, *best[1])
