@@ -117,6 +117,30 @@ def test_publish_time_comes_from_the_header(tmp_path):
     assert header_stamp_ns(b"\x00\x01") is None
 
 
+def test_action_feedback_topics_read_back_in_rosbags_and_pushlearn(tmp_path):
+    from pushlearn_msgs.action import MoveToTarget
+
+    bag = tmp_path / "feedback"
+    with BagWriter(bag) as writer:
+        writer.add_topic("/move_to_target/_action/feedback",
+                         "pushlearn_msgs/action/MoveToTarget_FeedbackMessage", QOS)
+        for i in range(3):
+            message = MoveToTarget.Impl.FeedbackMessage()
+            message.goal_id.uuid[0] = i
+            message.feedback.frame, message.feedback.position_error = i, 0.5 * i
+            writer.write("/move_to_target/_action/feedback", serialize_message(message),
+                         T0 + i)
+    ours = [(m.message.goal_id.uuid[0], m.message.feedback.frame,
+             m.message.feedback.position_error) for m in read_messages(bag)]
+    assert ours == [(0, 0, 0.0), (1, 1, 0.5), (2, 2, 1.0)]
+    from rosbags.highlevel import AnyReader
+
+    with AnyReader([bag]) as reader:
+        theirs = [reader.deserialize(raw, c.msgtype) for c, _, raw in reader.messages()]
+    assert [(int(m.goal_id.uuid[0]), m.feedback.frame, m.feedback.position_error)
+            for m in theirs] == ours
+
+
 def test_read_messages_filters_topics_and_deserialises(tmp_path):
     bag = tmp_path / "filter"
     _write_bag(bag, 5).close()

@@ -1,7 +1,9 @@
 """rosbag2-compatible MCAP recorder, player and offline bag reader.
 
 Bags are directories laid out exactly as rosbag2 (ROS 2 Jazzy, MCAP storage) writes them, so
-the real `ros2 bag`, rosbags and mcap-ros2-support read them too.
+the real `ros2 bag`, rosbags and mcap-ros2-support read them too (mcap-ros2-support cannot
+decode service/action-derived types such as `pkg/action/X_FeedbackMessage`: its parser
+rejects underscores in type names; rosbags and pushlearn_bag.reader can).
 
 Public API
 ----------
@@ -21,8 +23,9 @@ pushlearn_bag.reader
     message_class(type_name) -> rclpy message class
 
 pushlearn_bag.recorder.main(argv=None)   executable `recorder`
-    recorder [-a|--all] [TOPIC ...] [-e|--regex REGEX] [-o|--output DIR]
-             [-s|--storage mcap] [--compression zstd|lz4|none] [--ros-args ...]
+    recorder [-a|--all] [TOPIC ...] [-e|--regex REGEX] [-x|--exclude-regex REGEX]
+             [-o|--output DIR] [-s|--storage mcap] [--compression zstd|lz4|none]
+             [--include-hidden-topics] [--ros-args ...]
 pushlearn_bag.player.main(argv=None)     executable `player`
     player BAG [--rate R] [--clock [HZ]] [--loop] [--remap FROM:=TO ...] [--topics T ...]
            [--delay S] [--wait-for-subscribers [TIMEOUT]]
