@@ -70,21 +70,23 @@ _OBJECT_GROUPS = ((2, 3, 4), (5, 6, 7))
 class InteractionDesign:
     """How the interaction model represents its inputs (the switches of ``default``).
 
-    ``forward_inputs`` / ``selector_inputs``: indices into the situation vector
-    (``SITUATION_NAMES``) fed to the AC forward AITMs / the ACS; ``*_scale``: per-input
-    metric weights (AITM ``input_scale``, empty = Euclidean); ``other_inputs``: when given,
-    an AC predicts the second object's features of S with a separate AITM on these inputs
-    (local feature selection in the ACs, §3.2.1, §7.1), and ``forward_inputs`` serve the
-    reference object's features only; ``forward_neighbours``: nodes the AC outputs mix;
-    ``forward_lr_out``: the winner's output learning rate η_out (eq. 4.12) of the AITMs on
-    ``forward_inputs`` (None = the AITM config's, for both); ``object_changes``: S is
-    closed over
-    the features of an object (if one of its pose features changed, all of them count);
-    ``contact_check``: the direct approach of move-to-target is replaced by circling when
-    the ACS expects it to move the object (as the gate does in §4.3.2); ``decimals``:
-    rounding of observed poses (reference: 3, §5.1.2); ``replay_switches``: when the AC of
-    a pair changes from one frame to the next, the ACS also learns the frame before the
-    switch again, so that both sides of a contact onset or loss become nodes.
+    * ``forward_inputs`` / ``selector_inputs``: indices into the situation vector
+      (``SITUATION_NAMES``) fed to the AC forward AITMs / the ACS; ``*_scale``: per-input
+      metric weights (AITM ``input_scale``, empty = Euclidean).
+    * ``other_inputs``: when given, an AC predicts the second object's features of S with a
+      separate AITM on these inputs (local feature selection in the ACs, §3.2.1, §7.1) and
+      ``forward_inputs`` serve the reference object's features only.
+    * ``forward_neighbours``: nodes the AC outputs mix (None = the AITM config's);
+      ``forward_lr_out``: η_out (eq. 4.12) of the AITMs on ``forward_inputs`` (None = the
+      AITM config's).
+    * ``object_changes``: S is closed over the features of an object (if one of its pose
+      features changed, all of them count).
+    * ``contact_check``: the direct approach of move-to-target is replaced by circling when
+      the ACS expects it to move the object (as the gate does in §4.3.2).
+    * ``replay_switches``: when the AC of a pair changes from one frame to the next, the
+      ACS learns the frame before the switch once more, so that both sides of a contact
+      onset or loss become nodes.
+    * ``decimals``: rounding of observed poses (reference: 3, §5.1.2).
     """
 
     forward_inputs: tuple[int, ...] = tuple(range(N_PRECONDITIONS))
