@@ -485,7 +485,8 @@ class _CellIndex:
         self._cell = np.where(cell > 0, cell, 1.0)
         self._origin = points[:, self._dims].min(axis=0)
         coords = np.floor((points[:, self._dims] - self._origin) / self._cell).astype(np.int64)
-        width = int(coords.max()) + 3  # keys of coords -1 .. max + 1 stay unique
+        self._cmax = coords.max(axis=0)
+        width = int(self._cmax.max()) + 3  # keys of coords -1 .. max + 1 stay unique
         self._strides = width ** np.arange(dims, dtype=np.int64)
         keys = (coords + 1) @ self._strides
         order = np.argsort(keys, kind="stable")
@@ -526,8 +527,8 @@ class _CellIndex:
         net = self._net
         q = (xs[self._dims] - self._origin) / self._cell
         cell = np.floor(q)
-        block = self._blocks.get(int((cell + 1.0) @ self._strides)) \
-            if (cell >= 0).all() else None
+        inside = (cell >= 0).all() and (cell <= self._cmax).all()  # else keys could alias
+        block = self._blocks.get(int((cell + 1.0) @ self._strides)) if inside else None
         if block is not None:
             rows = block[self._valid[block]]
             if self._recent:

@@ -84,7 +84,7 @@ class AITMConfig:
         _check(self.close_update in ("half", "mean"), "aitm.close_update",
                f"must be 'half' or 'mean', got {self.close_update!r}")
         _check(self.index_min_nodes >= 2, "aitm.index_min_nodes", "must be >= 2")
-        _check(self.index_dims >= 1, "aitm.index_dims", "must be >= 1")
+        _check(1 <= self.index_dims <= 4, "aitm.index_dims", "must lie in 1..4")
 
 
 @dataclass(frozen=True)
