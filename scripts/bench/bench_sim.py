@@ -20,6 +20,7 @@ import fcntl
 import json
 import os
 import statistics
+import struct
 import subprocess
 import sys
 import time
@@ -32,7 +33,6 @@ BENCH_DOMAINS = range(120, 200)
 # ---------------------------------------------------------------- physics core
 def bench_core(scenario_name: str, frames: int, repeats: int) -> dict:
     import pybullet
-
     from pushlearn_sim.physics import World, load_scenario
 
     scenario = load_scenario(scenario_name)
@@ -75,6 +75,13 @@ def _qos():
                       reliability=ReliabilityPolicy.RELIABLE)
 
 
+def _frame_offset() -> int:
+    """Offset of WorldState.frame in the serialized message (after stamp and frame_id)."""
+    from pushlearn_sim.cdr import WorldStateEncoder
+
+    return WorldStateEncoder(()).frame_offset
+
+
 def run_controller(frames: int, repeats: int) -> int:
     """Trivial controller: answer each world_state; print per-window rates as JSON."""
     import rclpy
@@ -89,13 +96,16 @@ def run_controller(frames: int, repeats: int) -> int:
     command = ActuatorCommand(cmd=ActuatorCommand.MOVE)
     marks = []
 
-    def on_state(msg):
-        command.frame = msg.frame
-        command.direction.y = 0.5 if (msg.frame // 150) % 2 == 0 else -0.5
+    frame_at = _frame_offset()
+
+    def on_state(data):
+        (frame,) = struct.unpack_from("<Q", data, frame_at)
+        command.frame = frame
+        command.direction.y = 0.5 if (frame // 150) % 2 == 0 else -0.5
         publisher.publish(command)
         marks.append(time.perf_counter())
 
-    node.create_subscription(WorldState, "world_state", on_state, _qos())
+    node.create_subscription(WorldState, "world_state", on_state, _qos(), raw=True)
     needed = frames * repeats + 1
     deadline = time.monotonic() + 120.0
     executor = rclpy.executors.SingleThreadedExecutor()
@@ -148,36 +158,40 @@ def bench_lockstep(scenario_name: str, frames: int, repeats: int, env: dict) -> 
 
 
 def bench_raw_dds(scenario_name: str, frames: int, repeats: int, env: dict) -> list[float]:
-    """Round trips of a WorldState of the scenario's size, answered by the same controller."""
+    """Round trips of the serialized WorldState of a push frame, answered by the same
+    controller; this process publishes frame k + 1 on the answer to frame k."""
     import rclpy
+    from pushlearn_sim.cdr import WorldStateEncoder
+    from pushlearn_sim.physics import World, load_scenario
     from rclpy.node import Node
 
     from pushlearn_msgs.msg import ActuatorCommand, WorldState
-    from pushlearn_sim.conversions import snapshot_to_world_state
-    from pushlearn_sim.physics import World, load_scenario
 
     with World(load_scenario(scenario_name)) as world:
         for _ in range(40):  # the actuator touches the block: one contact, as in a push
             world.step(0.0, 0.5)
-        state = snapshot_to_world_state(world.snapshot())
+        encoder = WorldStateEncoder(world.objects)
+        state = bytearray(encoder.encode(world.snapshot()))
     os.environ["ROS_DOMAIN_ID"] = env["ROS_DOMAIN_ID"]
     rclpy.init()
     node = Node("bench_pinger")
     publisher = node.create_publisher(WorldState, "world_state", _qos())
+    sent = [0]
+
+    def publish(frame):
+        struct.pack_into("<Q", state, encoder.frame_offset, frame)
+        publisher.publish(bytes(state))
+        sent[0] = frame
 
     def on_command(msg):
-        if msg.frame == state.frame:
-            state.frame += 1
-            publisher.publish(state)
+        if msg.frame == sent[0]:
+            publish(sent[0] + 1)
 
     node.create_subscription(ActuatorCommand, "actuator_command", on_command, _qos())
     controller = _start_controller(frames, repeats, env)
-    state.frame = 0
     while controller.poll() is None:
-        if publisher.get_subscription_count() and state.frame == 0:
-            publisher.publish(state)
-            rclpy.spin_once(node, timeout_sec=0.2)
-            continue
+        if sent[0] == 0 and publisher.get_subscription_count():
+            publish(0)  # until the controller answers the first frame
         rclpy.spin_once(node, timeout_sec=0.2)
     rates = _controller_rates(controller)
     node.destroy_node()

@@ -61,19 +61,15 @@ class WorldStateBuilder:
         msg.header.stamp = stamp_from_seconds(snapshot.time)
         msg.frame = snapshot.frame
         msg.run = snapshot.run
-        positions, orientations = snapshot.positions, snapshot.orientations
+        state = snapshot.state
         if self.pose_decimals is not None:
-            positions = np.round(positions, self.pose_decimals)
-            orientations = np.round(orientations, self.pose_decimals)
-        rows = zip(msg.models, positions.tolist(), orientations.tolist(),
-                   snapshot.linear_velocities.tolist(), snapshot.angular_velocities.tolist())
-        for model, (px, py, pz), (qx, qy, qz, qw), (vx, vy, vz), (wx, wy, wz) in rows:
+            state = state.copy()
+            state[:, :7] = np.round(state[:, :7], self.pose_decimals)
+        for model, row in zip(msg.models, state.tolist(), strict=True):
             position, orientation = model.pose.position, model.pose.orientation
-            position.x, position.y, position.z = px, py, pz
-            orientation.x, orientation.y, orientation.z, orientation.w = qx, qy, qz, qw
             lin, ang = model.lin_vel, model.ang_vel
-            lin.x, lin.y, lin.z = vx, vy, vz
-            ang.x, ang.y, ang.z = wx, wy, wz
+            (position.x, position.y, position.z, orientation.x, orientation.y, orientation.z,
+             orientation.w, lin.x, lin.y, lin.z, ang.x, ang.y, ang.z) = row
         msg.contacts = [_contact(c) for c in snapshot.contacts]
         return msg
 

@@ -32,11 +32,10 @@ class SceneMarkers:
 
     def build(self, snapshot: WorldSnapshot) -> MarkerArray:
         stamp = stamp_from_seconds(snapshot.time)
-        rows = zip(self.message.markers, snapshot.positions.tolist(),
-                   snapshot.orientations.tolist())
-        for marker, (px, py, pz), (qx, qy, qz, qw) in rows:
+        for marker, row in zip(self.message.markers, snapshot.state[:, :7].tolist(),
+                               strict=True):
             marker.header.stamp = stamp
             position, orientation = marker.pose.position, marker.pose.orientation
-            position.x, position.y, position.z = px, py, pz
-            orientation.x, orientation.y, orientation.z, orientation.w = qx, qy, qz, qw
+            (position.x, position.y, position.z,
+             orientation.x, orientation.y, orientation.z, orientation.w) = row
         return self.message

@@ -28,6 +28,7 @@ from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
@@ -35,7 +36,7 @@ from visualization_msgs.msg import MarkerArray
 from pushlearn_msgs.msg import ActuatorCommand, WorldState
 from pushlearn_msgs.srv import SetPose
 
-from .conversions import WorldStateBuilder, stamp_from_seconds
+from .cdr import WorldStateEncoder, decode_actuator_command, encode_clock
 from .markers import SceneMarkers
 from .physics import CommandStatus, PoseError, ScenarioError, World, load_scenario
 
@@ -78,7 +79,7 @@ class SimNode(Node):
         scenario = load_scenario(scenario_name)
         self.world = World(scenario, physics_step=physics_step, steps_per_frame=steps_per_frame,
                            max_speed=max_speed, command_jitter_steps=jitter, seed=seed)
-        self.state_builder = WorldStateBuilder(
+        self.state_encoder = WorldStateEncoder(
             scenario.objects, None if pose_decimals < 0 else pose_decimals)
         self.scene_markers = SceneMarkers(scenario.objects)
         self.marker_period = 1.0 / marker_rate if marker_rate > 0 else math.inf
@@ -87,7 +88,7 @@ class SimNode(Node):
         self.clock_pub = self.create_publisher(Clock, "/clock", STATE_QOS)
         self.marker_pub = self.create_publisher(MarkerArray, "scene_markers", MARKER_QOS)
         self.create_subscription(ActuatorCommand, "actuator_command", self.on_command,
-                                 STATE_QOS)
+                                 STATE_QOS, raw=True)
         self.create_service(Trigger, "pause", self.on_pause)
         self.create_service(Trigger, "resume", self.on_resume)
         self.create_service(Trigger, "reset", self.on_reset)
@@ -102,7 +103,6 @@ class SimNode(Node):
         self.rejected_warned_at = -math.inf
         self.unsupported_warned = set()
         self.had_subscribers = False
-        self.clock = Clock()
 
         if self.mode == "lockstep":
             self.create_timer(WATCHDOG_PERIOD, self.lockstep_watchdog)
@@ -119,9 +119,8 @@ class SimNode(Node):
     # ------------------------------------------------------------------ publishing
     def publish_frame(self):
         snapshot = self.world.snapshot()
-        self.state_pub.publish(self.state_builder.build(snapshot))
-        self.clock.clock = stamp_from_seconds(snapshot.time)
-        self.clock_pub.publish(self.clock)
+        self.state_pub.publish(self.state_encoder.encode(snapshot))
+        self.clock_pub.publish(encode_clock(snapshot.time))
         now = time.monotonic()
         self.published_at = now
         if now - self.markers_at >= self.marker_period:
@@ -139,23 +138,29 @@ class SimNode(Node):
         self.publish_frame()
 
     # ------------------------------------------------------------------ commands
-    def command_velocity(self, msg: ActuatorCommand):
+    def command_velocity(self, cmd: int, vx: float, vy: float):
         """Planar velocity a command asks for; anything but MOVE stops the actuator."""
-        if msg.cmd == ActuatorCommand.MOVE:
-            return (msg.direction.x, msg.direction.y)
-        if msg.cmd != ActuatorCommand.NOTHING and msg.cmd not in self.unsupported_warned:
-            self.unsupported_warned.add(msg.cmd)
+        if cmd == ActuatorCommand.MOVE:
+            return (vx, vy)
+        if cmd != ActuatorCommand.NOTHING and cmd not in self.unsupported_warned:
+            self.unsupported_warned.add(cmd)
             self.get_logger().warning(
-                f"actuator command {msg.cmd} is not supported (only NOTHING=0 and MOVE=1); "
+                f"actuator command {cmd} is not supported (only NOTHING=0 and MOVE=1); "
                 "actuator stopped")
         return (0.0, 0.0)
 
-    def on_command(self, msg: ActuatorCommand):
-        velocity = self.command_velocity(msg)
+    def on_command(self, data: bytes):
+        """A serialized ActuatorCommand (decoded without building a message object)."""
+        try:
+            cmd, vx, vy, frame = decode_actuator_command(data)
+        except ValueError:
+            msg = deserialize_message(data, ActuatorCommand)
+            cmd, vx, vy, frame = msg.cmd, msg.direction.x, msg.direction.y, msg.frame
+        velocity = self.command_velocity(cmd, vx, vy)
         if self.mode == "realtime":
             self.velocity = velocity
             return
-        if msg.frame != self.world.frame:
+        if frame != self.world.frame:
             return  # answers a frame that has passed (or not come yet): ignored
         if self.paused:
             self.held_command = velocity
@@ -224,6 +229,8 @@ class SimNode(Node):
             self.get_logger().warning(f"set_pose refused: {err}")
             return response
         self.markers_at = -math.inf
+        if self.mode == "lockstep":
+            self.publish_frame()  # the awaited frame again, showing the new pose
         response.success = True
         response.message = (f"{request.name} placed at ({p.x:g}, {p.y:g}) with orientation "
                             f"({', '.join(f'{v:.6g}' for v in applied)})")

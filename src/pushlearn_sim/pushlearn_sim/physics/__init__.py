@@ -9,10 +9,10 @@ from .scenario import (
     parse_scenario,
     shipped_scenarios,
 )
-from .world import CommandStatus, ContactPoint, PoseError, World, WorldSnapshot
+from .world import STATE_COLUMNS, CommandStatus, ContactPoint, PoseError, World, WorldSnapshot
 
 __all__ = [
     "ACTUATOR_NAME", "CommandStatus", "ContactPoint", "ObjectSpec", "PoseError", "Scenario",
-    "ScenarioError", "World", "WorldSnapshot", "load_scenario", "parse_scenario",
+    "STATE_COLUMNS", "ScenarioError", "World", "WorldSnapshot", "load_scenario", "parse_scenario",
     "shipped_scenarios",
 ]

@@ -34,6 +34,7 @@ from .scenario import ACTUATOR_NAME, ObjectSpec, Scenario
 _PARK_OFFSET = 1000.0
 _PARK_SPACING = 10.0
 _MIN_QUAT_NORM = 1e-9
+STATE_COLUMNS = ("x", "y", "z", "qx", "qy", "qz", "qw", "vx", "vy", "vz", "wx", "wy", "wz")
 
 
 class CommandStatus(enum.Enum):
@@ -63,9 +64,10 @@ class ContactPoint:
 
 @dataclass(frozen=True, eq=False)
 class WorldSnapshot:
-    """The world at one control frame: row i of each array belongs to ``objects[i]``.
+    """The world at one control frame: row i of ``state`` belongs to ``objects[i]``.
 
-    Orientations are quaternions (x, y, z, w); velocities are in the world frame.
+    ``state`` columns: position (x, y, z), orientation quaternion (x, y, z, w), linear
+    velocity, angular velocity, all in the world frame (``STATE_COLUMNS``).
     ``time`` is the simulated time in s, monotonic across resets; ``frame`` restarts at 0
     with every reset and ``run`` counts the resets.
     """
@@ -74,11 +76,24 @@ class WorldSnapshot:
     run: int
     time: float
     objects: tuple[ObjectSpec, ...]
-    positions: np.ndarray
-    orientations: np.ndarray
-    linear_velocities: np.ndarray
-    angular_velocities: np.ndarray
+    state: np.ndarray
     contacts: tuple[ContactPoint, ...]
+
+    @property
+    def positions(self) -> np.ndarray:
+        return self.state[:, 0:3]
+
+    @property
+    def orientations(self) -> np.ndarray:
+        return self.state[:, 3:7]
+
+    @property
+    def linear_velocities(self) -> np.ndarray:
+        return self.state[:, 7:10]
+
+    @property
+    def angular_velocities(self) -> np.ndarray:
+        return self.state[:, 10:13]
 
     def index(self, name: str) -> int:
         for i, spec in enumerate(self.objects):
@@ -144,7 +159,8 @@ class World:
         pybullet.changeDynamics(self._ground, -1, lateralFriction=self.scenario.ground_friction,
                                 physicsClientId=c)
         self._bodies = [self._create_body(spec) for spec in self.objects]
-        self._body_names = {body: spec.name for body, spec in zip(self._bodies, self.objects)}
+        self._body_names = {body: spec.name
+                            for body, spec in zip(self._bodies, self.objects, strict=True)}
         self._place_at_start()
 
     def _create_body(self, spec: ObjectSpec) -> int:
@@ -171,7 +187,7 @@ class World:
 
     def _place_at_start(self):
         c = self._client
-        for body, spec in zip(self._bodies, self.objects):
+        for body, spec in zip(self._bodies, self.objects, strict=True):
             pybullet.resetBasePositionAndOrientation(
                 body, self._start_position(spec), _yaw_quaternion(spec.start_yaw),
                 physicsClientId=c)
@@ -303,22 +319,20 @@ class World:
     def snapshot(self) -> WorldSnapshot:
         """Poses, velocities and contacts (normal force > 0, ground excluded) of all objects."""
         c = self._client
-        poses = [pybullet.getBasePositionAndOrientation(b, physicsClientId=c)
-                 for b in self._bodies]
-        velocities = [pybullet.getBaseVelocity(b, physicsClientId=c) for b in self._bodies]
+        rows = []
+        for body in self._bodies:
+            position, orientation = pybullet.getBasePositionAndOrientation(body,
+                                                                           physicsClientId=c)
+            linear, angular = pybullet.getBaseVelocity(body, physicsClientId=c)
+            rows.append(position + orientation + linear + angular)
         names = self._body_names
         contacts = tuple(
             ContactPoint(object_a=names[p[1]], object_b=names[p[2]], position=p[6],
                          normal=p[7], normal_force=p[9], distance=p[8])
             for p in pybullet.getContactPoints(physicsClientId=c)
             if p[9] > 0.0 and p[1] in names and p[2] in names)
-        return WorldSnapshot(
-            frame=self._frame, run=self._run, time=self.time, objects=self.objects,
-            positions=np.array([p[0] for p in poses]),
-            orientations=np.array([p[1] for p in poses]),
-            linear_velocities=np.array([v[0] for v in velocities]),
-            angular_velocities=np.array([v[1] for v in velocities]),
-            contacts=contacts)
+        return WorldSnapshot(frame=self._frame, run=self._run, time=self.time,
+                             objects=self.objects, state=np.array(rows), contacts=contacts)
 
     # ------------------------------------------------------------------ lifetime
     def close(self):
