@@ -84,3 +84,17 @@ def test_act_circles_around_the_block_instead_of_crossing_it():
     action = model.act(behind, target)
     assert abs(action.vx) > abs(action.vy)  # sideways, not straight through the block
     assert math.hypot(action.vx, action.vy) == pytest.approx(0.4)
+
+
+def test_equally_near_transitions_are_averaged():
+    """Every frame of a constant action is equally near: the actuator's predicted step is
+    their mean, not the first one (a late first command must not bias every prediction)."""
+    model = NearestNeighbourModel()
+    steps = (0.0025, 0.005, 0.005, 0.005)
+    y = 0.0
+    for f, step in enumerate(steps):
+        model.learn(world(f, actuator(0.0, y), block(0.0, 2.0)), PUSH,
+                    world(f + 1, actuator(0.0, y + step), block(0.0, 2.0)))
+        y += step
+    nxt = model.predict(world(0, actuator(0.0, 0.0), block(0.0, 2.0)), PUSH)
+    assert nxt.get("actuator").y == pytest.approx(sum(steps) / len(steps))

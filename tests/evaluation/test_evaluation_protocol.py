@@ -13,12 +13,6 @@ def test_push_test_offsets_are_the_21_positions_of_5_2_4():
     assert steps == pytest.approx([0.035] * 20)
 
 
-def test_fifteen_test_positions_touch_the_blue_block():
-    touching = [o for o in p.push_test_offsets() if p.interacting(o)]
-    assert len(touching) == 15
-    assert min(touching) == pytest.approx(-0.245) and max(touching) == pytest.approx(0.245)
-
-
 def test_two_object_offsets_run_from_minus_0_8_to_0_4_in_0_06_steps():
     offsets = p.two_object_test_offsets()
     assert len(offsets) == 21

@@ -44,6 +44,7 @@ from pushlearn_models.core.state import (
     wrap_angle,
 )
 
+TIE = 1e-12  # squared distances this close count as equally near
 VELOCITY_SCALE = 0.1  # tau (s): 0.5 m/s counts like 0.05 m of position difference
 MOVED = 1e-4  # a stored change counts as a push when its norm exceeds this (m, rad)
 ROTATION_RADIUS = 0.25  # m of arc per rad when comparing changes of position and yaw
@@ -58,7 +59,8 @@ STICKY_MARGIN = 0.1  # keep the current push while its score is within this of t
 
 
 class _Memory:
-    """Growable array of (input, output) rows searched by brute force."""
+    """Growable array of (input, output) rows searched by brute force; rows at the same
+    smallest distance (e.g. every frame of one constant action) answer with their mean."""
 
     def __init__(self, n_in: int, n_out: int):
         self.inputs = np.empty((64, n_in))
@@ -77,7 +79,11 @@ class _Memory:
         if self.size == 0:
             return None
         d = self.inputs[: self.size] - np.asarray(x, dtype=float)
-        return self.outputs[int(np.argmin(np.einsum("ij,ij->i", d, d)))]
+        d2 = np.einsum("ij,ij->i", d, d)
+        nearest = np.flatnonzero(d2 <= d2.min() + TIE)
+        if len(nearest) == 1:
+            return self.outputs[nearest[0]]
+        return self.outputs[nearest].mean(axis=0)  # equally near rows (same action): average
 
     def state(self) -> dict:
         return {"inputs": self.inputs[: self.size].copy(),

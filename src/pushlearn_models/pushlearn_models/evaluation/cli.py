@@ -69,6 +69,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help="repetitions per target of move_to_target_jitter")
     parser.add_argument("--max-frames", type=int, default=protocol.TARGET_MAX_FRAMES,
                         help="move-to-target frame limit")
+    parser.add_argument("--command-jitter-steps", type=int, default=0,
+                        help="simulated runs only: a new command takes effect up to this many "
+                             "physics steps late (thesis §5.1.2, noise source 3; 0 = exact)")
     parser.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     return parser
 
@@ -112,7 +115,7 @@ def _simulated_runs(names, args):
                 plans.append(protocol.two_object_plan(fold, separating_run=True))
             else:
                 plans.append(protocol.push_plan(name, fold))
-    return simulate_plans(plans, workers=args.workers) if plans else []
+    return simulate_plans(plans, args.command_jitter_steps, args.workers) if plans else []
 
 
 def _git_commit() -> str | None:
@@ -167,7 +170,8 @@ def run(args) -> int:
                 variant = "jitter" if jitter else ""
                 target_results += [(variant, spec, outcome) for spec, outcome in
                                    evaluate_move_to_target(models, reps, jitter, args.workers,
-                                                           args.max_frames)]
+                                                           args.max_frames,
+                                                           args.command_jitter_steps)]
     rows, push_outcomes = push_rows(push_results, recorded)
     t_rows, t_outcomes = target_rows(target_results, args.max_frames)
     args.out.mkdir(parents=True, exist_ok=True)
@@ -187,8 +191,13 @@ def run(args) -> int:
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
-    if args.workers < 1 or args.folds < 1 or args.repetitions < 1:
-        print("evaluate: --workers, --folds and --repetitions must be >= 1", file=sys.stderr)
+    if args.workers < 1 or args.folds < 1 or args.repetitions < 1 or args.max_frames < 1:
+        print("evaluate: --workers, --folds, --repetitions and --max-frames must be >= 1",
+              file=sys.stderr)
+        return 2
+    if not 0 <= args.command_jitter_steps <= 10:
+        print("evaluate: --command-jitter-steps must lie in 0..10 (physics steps per frame)",
+              file=sys.stderr)
         return 2
     signal.signal(signal.SIGTERM, _interrupt)
     try:

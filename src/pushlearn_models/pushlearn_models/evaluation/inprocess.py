@@ -132,10 +132,11 @@ def _target_task(args):
 
 def evaluate_move_to_target(models, repetitions: int = protocol.TARGET_REPETITIONS,
                             jitter: float = 0.0, workers: int = 2,
-                            max_frames: int = protocol.TARGET_MAX_FRAMES) -> list[tuple]:
+                            max_frames: int = protocol.TARGET_MAX_FRAMES,
+                            command_jitter_steps: int = 0) -> list[tuple]:
     """(model spec, TargetOutcome) for every model x target x repetition."""
     tasks = [(model, protocol.move_to_target_plan(t, rep, jitter=jitter,
-                                                  max_frames=max_frames), 0)
+                                                  max_frames=max_frames), command_jitter_steps)
              for model in models for t in range(len(protocol.TARGETS))
              for rep in range(repetitions)]
     return run_tasks(_target_task, tasks, "move to target", workers)

@@ -244,10 +244,3 @@ def push_plan(experiment: str, fold: int, **options) -> list[RunSpec]:
         raise ProtocolError(f"unknown push experiment '{experiment}' "
                             f"(known: {', '.join(builders)})") from None
     return builder(fold, **options)
-
-
-def interacting(offset: float, block_x: float = BLUE_BLOCK_POSE[0],
-                block_half_width: float = 0.25, actuator_radius: float = 0.025) -> bool:
-    """True when a push from ``offset`` touches the (unrotated) block: the actuator's path
-    overlaps the block's width (§5.2.4: the 15 central of the 21 test positions)."""
-    return abs(offset - block_x) < block_half_width + actuator_radius
