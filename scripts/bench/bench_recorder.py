@@ -5,7 +5,8 @@ This process publishes, per frame, a world_state (pushlearn_msgs/WorldState of a
 an actuator_command, a prediction (WorldState) and scene_markers (MarkerArray), at a fixed
 frame rate (default 1 kHz) and then as fast as it can, to a `recorder` running in its own
 process. Afterwards it compares the publisher's counts with the bag's and prints messages/s,
-MB/s written (bag file size) and the number of dropped messages per run.
+MB/s of message payload recorded, MB/s written (compressed bag file size) and the number of
+dropped messages per run.
 
 Usage (after scripts/setup.sh; source scripts/env.sh):
     python scripts/bench/bench_recorder.py [--seconds 5] [--rate 1000] [--out FILE.json]
@@ -128,8 +129,10 @@ def one_run(label, frames_per_s, seconds, workdir):
     recorder.wait(timeout=30)
     node.destroy_node()
     counts = dict.fromkeys(TOPICS, 0)
+    payload = 0
     for raw in read_raw(bag_dir):
         counts[raw.topic] += 1
+        payload += len(raw.data)
     published = 4 * frames
     recorded = sum(counts.values())
     size = sum(f.stat().st_size for f in bag_dir.glob("*.mcap"))
@@ -140,6 +143,7 @@ def one_run(label, frames_per_s, seconds, workdir):
         "published": published, "recorded": recorded, "dropped": published - recorded,
         "recorded_per_topic": counts, "messages_per_s": round(recorded / elapsed, 1),
         "bag_mb": round(size / 1e6, 3), "mb_per_s": round(size / 1e6 / elapsed, 3),
+        "payload_mb_per_s": round(payload / 1e6 / elapsed, 3),
         "world_state_bytes": state_bytes, "recorder_exit": recorder.returncode,
     }
 
@@ -166,6 +170,7 @@ def main():
                 print(f"{label:10s} target {result['target_frames_per_s']!s:>6} frames/s: "
                       f"{result['frames_per_s']:8.1f} frames/s, "
                       f"{result['messages_per_s']:8.1f} msgs/s recorded, "
+                      f"{result['payload_mb_per_s']:6.2f} MB/s of messages, "
                       f"{result['mb_per_s']:6.2f} MB/s written, "
                       f"dropped {result['dropped']} of {result['published']}", flush=True)
     finally:
