@@ -3,6 +3,8 @@
 import math
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from pushlearn_models.conversions import (
     InvalidMessageError,
     action_from_msg,
@@ -96,3 +98,32 @@ def test_empty_world_state_is_rejected():
         world_from_msg(WorldStateMsg())
     assert isinstance(InvalidMessageError("x"), ValueError)
     assert ModelState.SHAPE_BOX == SHAPE_BOX
+
+
+FIELDS = ("pose.position.x", "pose.position.y", "pose.orientation.z", "pose.orientation.w",
+          "lin_vel.x", "ang_vel.z", "scale.x", "scale.y")
+
+
+@settings(max_examples=200, deadline=None)
+@given(index=st.integers(0, 1), field=st.sampled_from(FIELDS),
+       value=st.floats(allow_nan=True, allow_infinity=True), shape=st.integers(0, 255),
+       oid=st.integers(0, 3))
+def test_any_corrupted_field_gives_a_clean_world_or_a_reason(index, field, value, shape, oid):
+    msg = world_to_msg(_world())
+    model = msg.models[index]
+    target = model
+    *parts, last = field.split(".")
+    for part in parts:
+        target = getattr(target, part)
+    setattr(target, last, value)
+    model.shape = shape
+    model.id = oid
+    try:
+        world = world_from_msg(msg)
+    except InvalidMessageError as err:
+        assert str(err)
+        return
+    values = [v for o in world.objects for v in (o.x, o.y, o.yaw, o.vx, o.vy, o.wz, *o.scale)]
+    assert all(math.isfinite(v) and abs(v) <= 1000.0 for v in values)
+    assert len({o.id for o in world.objects}) == 2
+    assert all(o.shape in (SHAPE_SPHERE, SHAPE_BOX) for o in world.objects)
