@@ -258,12 +258,3 @@ def test_actuator_target_moves_straight():
     action = model.act(world(0, (0.0, 0.0), (0.0, 0.25, 0.0)),
                        Target("actuator", 0.3, -0.4, 0.0))
     assert (action.vx, action.vy) == pytest.approx((0.18, -0.24))
-
-
-def test_selector_predicts_contact_for_the_approach_check():
-    model = InteractionModel(config("default"))
-    learn(model, push_run())
-    touching = world(0, (0.0, 0.3), (0.0, 0.375, 0.0))
-    far = world(0, (0.0, 0.0), (0.0, 0.375, 0.0))
-    assert model.expects_contact(touching, "blue", PUSH)
-    assert not model.expects_contact(far, "blue", PUSH)

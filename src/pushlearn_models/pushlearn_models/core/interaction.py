@@ -81,8 +81,6 @@ class InteractionDesign:
       AITM config's).
     * ``object_changes``: S is closed over the features of an object (if one of its pose
       features changed, all of them count).
-    * ``contact_check``: the direct approach of move-to-target is replaced by circling when
-      the ACS expects it to move the object (as the gate does in §4.3.2).
     * ``replay_switches``: when the AC of a pair changes from one frame to the next, the
       ACS learns the frame before the switch once more, so that both sides of a contact
       onset or loss become nodes.
@@ -98,7 +96,6 @@ class InteractionDesign:
     selector_inputs: tuple[int, ...] = tuple(range(N_PRECONDITIONS))
     selector_scale: tuple[float, ...] = ()
     object_changes: bool = False
-    contact_check: bool = False
     replay_switches: bool = False
     decimals: int | None = 3
 
@@ -154,10 +151,6 @@ DEFAULT_DESIGN = InteractionDesign(
     # stays below ε_ITM (eq. 4.13): 0.025 m after one centre push. The actuator's part
     # keeps η_out = 0: its linear map alone is exact there.
     forward_lr_out=0.1,
-    # Improvement of move-to-target (§6.2: "the interaction state model does not have such
-    # a feature"): the direct approach is replaced by circling when the ACS expects it to
-    # move the block.
-    contact_check=True,
     # Improvement "a selector that generalises" (§6.1.3, §6.3: the classifier inserts only
     # on errors, so after the first contact sample its boundary lies midway between that
     # node and the last free-motion node, tens of frames too early): the sample before a
@@ -205,9 +198,6 @@ class AbstractCollection:
 
     def n_nodes(self) -> int:
         return sum(forward.n_nodes for _, _, forward in self.parts)
-
-    def changes_reference(self) -> bool:
-        return any(i in REFERENCE_POSE_FEATURES for i in self.features)
 
 
 @register("interaction")
@@ -378,20 +368,8 @@ class InteractionModel:
         preconditions = None if chosen is None else \
             (chosen.values[OTHER_POSITION], chosen.values[LOCAL_ACTION])
 
-        contact_predicted = None
-        if self.design.contact_check:
-            def contact_predicted(candidate: Action) -> bool:
-                return self.expects_contact(world, target.object, candidate)
-
         return plan_action(obj, actuator, preconditions, self.config.move_to_target,
-                           contact_predicted=contact_predicted, rng=self._rng)
-
-    def expects_contact(self, world: WorldState, name: str, action: Action) -> bool:
-        """True when the ACS assigns (object ``name``, actuator, ``action``) to an AC in
-        which the object moves, i.e. the action is expected to push it."""
-        state = InteractionState.from_objects(world.get(name), world.get(self.actuator))
-        collection = self._select(self._situation(state, world, action.vector))
-        return collection is not None and collection.changes_reference()
+                           rng=self._rng)
 
     def reset_episode(self) -> None:
         self._inverse.reset_query()
