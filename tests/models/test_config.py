@@ -40,8 +40,10 @@ def test_thesis_preset_holds_table_5_3_and_reference_thresholds():
 
 def test_default_preset_turns_improvements_on():
     aitm = preset("default").aitm
-    assert aitm.neighbours > 2 and aitm.lr_linear > 0 and aitm.linear_regularisation > 0
+    assert aitm.lr_linear > 0 and aitm.linear_regularisation > 0 and aitm.inherit_linear_map
     assert aitm.label_insertion and aitm.close_update == "mean"
+    assert aitm.eps_max > preset("thesis").aitm.eps_max
+    assert preset("default").aim.prefer_nearest_alternative
     assert preset("default").name == "default"
     assert set(preset_names()) == {"thesis", "default"}
 

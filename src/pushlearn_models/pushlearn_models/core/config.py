@@ -264,13 +264,22 @@ def thesis_config() -> ModelConfig:
 
 
 def default_config() -> ModelConfig:
-    """pushlearn's improved learners (issue 4 "Better learners")."""
+    """pushlearn's improved learners (issue 4 "Better learners").
+
+    AITM switches chosen on the gating model's push task (scripts/bench/bench_models.py
+    protocol, default gating design; mean final block error over the 21 test positions
+    after 30 training runs, 3 folds unless noted): linear maps on 0.017 m, off 0.028 m;
+    "mean" absorption 0.013 m, eq. 4.15's halving 0.016 m; eps_max 0.005 needs 96 predictor
+    nodes where 0.001 needs 150, at 0.017 vs 0.019 m; with linear maps on, mixing 2 nodes
+    beat mixing 4 or 6 (0.016 / 0.017 / 0.020 m), so ``neighbours`` stays 2. The chosen set,
+    6 folds: 0.037 m after 5 runs, 0.014 m / 0.039 rad after 30, 58 predictor nodes.
+    """
     return ModelConfig(
         name="default",
         aitm=AITMConfig(
-            neighbours=4,
-            lr_linear=0.3,
-            linear_regularisation=0.05,
+            neighbours=2,
+            lr_linear=0.5,
+            linear_regularisation=0.02,
             inherit_linear_map=True,
             close_update="mean",
             eps_max=0.005,
