@@ -111,7 +111,7 @@ def push_task(args, world: World, block: str):
                for name in args.presets}
     costs = {name: [] for name in args.presets}
     for fold in range(args.folds):
-        rng = np.random.default_rng(1000 + fold)
+        rng = np.random.default_rng(args.seed + fold)
         train = [record_push(world, float(o)) for o in rng.uniform(-0.25, 0.25, runs + 1)]
         for name in args.presets:
             model = create_model(args.model, config=preset(name))
@@ -202,6 +202,8 @@ def main(argv=None):
     parser.add_argument("--presets", nargs="+", default=["thesis", "default"])
     parser.add_argument("--runs", nargs="+", type=int, default=[1, 5, 10, 30])
     parser.add_argument("--folds", type=int, default=3)
+    parser.add_argument("--seed", type=int, default=1000,
+                        help="training offsets of fold k are drawn with seed SEED + k")
     parser.add_argument("--scenario", default="thesis")
     parser.add_argument("--move-to-target", action="store_true")
     args = parser.parse_args(argv)

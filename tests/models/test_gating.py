@@ -267,3 +267,28 @@ def test_corrupt_or_foreign_snapshot_is_a_clear_error(tmp_path):
     save_snapshot(other, "interaction", {"anything": 1})
     with pytest.raises(SnapshotError, match="expected 'gating'"):
         GatingModel.load(other)
+
+
+@pytest.mark.parametrize("name", PRESETS)
+def test_a_touching_approach_is_taken_when_the_predicted_push_helps(name):
+    model = GatingModel(preset(name))
+    for i, offset in enumerate((0.0, -0.02, 0.02)):
+        learn_run(model, scripted_run(offset, run=i))
+    # 2 mm below the lower face, 14 mm beside the goal point: the direct move touches the
+    # block, and the gate + predictor say that push moves it up, towards the target.
+    world = make_world(0, 5, (0.012, 0.25 - HALF_DEPTH - RADIUS - 0.002), (0.0, 0.25))
+    action = model.act(world, Target("blue", 0.0, 0.6, 0.0))
+    assert math.hypot(action.vx, action.vy) == pytest.approx(0.3)
+    assert action.vx < 0.0 < action.vy
+
+
+def test_default_pursues_the_alternative_nearest_to_the_actuator():
+    from pushlearn_models.core.aim import Preconditions
+
+    left = np.array([1, 0, 0.0, -0.005, -0.23, 0.07, 0.0, -0.005])
+    right = np.array([1, 0, 0.0, -0.005, 0.23, -0.07, 0.0, 0.005])
+    answer = Preconditions(values=left, mask=np.ones(8, bool), signs=np.sign(left),
+                           dimension=2, direction=1, alternatives=(left, right), chosen=0)
+    current = np.array([1, 0, 0.1, -0.005, 0.3, -0.1, 0.0, 0.005])   # near "right"
+    assert GatingModel(preset("default"))._alternative(answer, current) is right
+    assert GatingModel(preset("thesis"))._alternative(answer, current) is left

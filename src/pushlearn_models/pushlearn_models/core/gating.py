@@ -4,8 +4,9 @@ Parts:
 
 * an actuator forward model: AITM from the action (vx, vy) to the actuator's per-frame
   displacement (§4.3, "updateActuator");
-* the gate: AITM classifier on the relative interaction features of an object and the *new*
-  actuator state, answering "does this object change?" (§3.3, §4.3);
+* the gate, answering "does this object change?" from the relative interaction features of
+  the object and the *new* actuator state (§3.3, §4.3): an AITM classifier (thesis) or the
+  ``DistanceGate`` (default);
 * per object group (object id, §4.3) a predictor — AITM from the same features to the local
   change [dx, dy, dyaw] in the object's frame — and an Averaging Inverse Model (§3.4, §4.4.1)
   trained on the same pairs.
@@ -19,7 +20,11 @@ open-loop chain sees the same quantities as training).
 
 The ``thesis`` preset is Alg. 4.2 as the reference implementation runs it: every feature and
 change rounded to 3 decimals, the gate and the predictor on the full 8-vector of Table 4.4,
-unscaled. The ``default`` preset changes the representation (``GatingDesign``): see there.
+unscaled, and its move-to-target rules. The ``default`` preset (``DEFAULT_DESIGN``) learns a
+contact boundary instead of memorising the gate, feeds the predictor scaled contact geometry
+with stronger local linear maps, and chooses and approaches preconditions so that it does
+not deadlock; each switch there names the idea it implements and the measurement behind it
+is ``scripts/bench/bench_models.py``.
 """
 
 from __future__ import annotations
@@ -135,6 +140,7 @@ class GatingDesign:
     predictor_aitm: tuple[tuple[str, float], ...] = ()
     nearest_alternative: bool = False
     direct_push_rule: str = "target"
+
     def __post_init__(self):
         if self.direct_push_rule not in ("target", "dimension"):
             raise ValueError(f"direct_push_rule must be 'target' or 'dimension', got "
