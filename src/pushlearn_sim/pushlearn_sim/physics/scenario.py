@@ -100,7 +100,7 @@ class _Checker:
         self.source = source
 
     def fail(self, field: str, problem: str):
-        raise ScenarioError(f"{self.source}: {field} {problem}")
+        raise ScenarioError(f"{self.source}: {field or 'the top level'} {problem}")
 
     def mapping(self, value, field: str, required, optional) -> dict:
         if not isinstance(value, dict):

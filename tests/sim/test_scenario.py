@@ -1,0 +1,119 @@
+"""Scenario files: the shipped worlds hold Table 5.1's objects; bad files name file and field."""
+
+import copy
+
+import pytest
+import yaml
+from pushlearn_sim.physics import ScenarioError, load_scenario, parse_scenario, shipped_scenarios
+
+THESIS = {
+    "ground": {"friction": 1.0},
+    "objects": [
+        {"name": "actuator", "id": 0, "shape": "sphere", "size": [0.025], "mass": 10.0,
+         "friction": 0.01, "start": {"x": 0.0, "y": 0.0}},
+        {"name": "blue", "id": 1, "shape": "box", "size": [0.5, 0.1, 0.1], "mass": 1.0,
+         "friction": 0.9, "spinning_friction": 0.045, "start": {"x": 0.0, "y": 0.25}},
+    ],
+}
+
+
+def _error(data, source="thesis.yaml"):
+    with pytest.raises(ScenarioError) as err:
+        parse_scenario(data, source)
+    return str(err.value)
+
+
+def _with(path, value=None, delete=False):
+    data = copy.deepcopy(THESIS)
+    *parents, last = path
+    target = data
+    for key in parents:
+        target = target[key]
+    if delete:
+        del target[last]
+    else:
+        target[last] = value
+    return data
+
+
+def test_shipped_thesis_world_is_table_5_1():
+    scenario = load_scenario("thesis")
+    assert scenario.names == ("actuator", "blue")
+    actuator, blue = scenario.objects
+    assert (actuator.shape, actuator.size, actuator.mass, actuator.friction) == (
+        "sphere", (0.025,), 10.0, 0.01)
+    assert (actuator.start_x, actuator.start_y, actuator.half_height) == (0.0, 0.0, 0.025)
+    assert (blue.shape, blue.size, blue.mass, blue.friction) == ("box", (0.5, 0.1, 0.1), 1.0, 0.9)
+    assert (blue.start_x, blue.start_y, blue.start_yaw, blue.half_height) == (0.0, 0.25, 0.0, 0.05)
+    assert blue.scale == (0.5, 0.1, 0.1) and actuator.scale == (0.025, 0.025, 0.025)
+    assert scenario.ground_friction == 1.0 and scenario.gravity == -9.81
+    assert load_scenario("thesis.yaml") == scenario
+
+
+def test_two_blocks_adds_the_red_block_of_section_5_2_5():
+    scenario = load_scenario("two_blocks")
+    red = scenario.objects[scenario.names.index("red")]
+    assert (red.size, red.mass, red.friction, red.start_x, red.start_y) == (
+        (0.3, 0.3, 0.1), 1.0, 0.9, -0.6, 0.35)
+    assert scenario.names[:2] == ("actuator", "blue")
+
+
+def test_shipped_scenarios_are_listed_and_load():
+    names = shipped_scenarios()
+    assert {"thesis", "two_blocks", "many_objects"} <= set(names)
+    many = load_scenario("many_objects")
+    assert len(many.objects) == 25 and len(set(many.names)) == 25
+
+
+def test_scenario_from_a_file_path(tmp_path):
+    path = tmp_path / "mine.yaml"
+    path.write_text(yaml.safe_dump(THESIS))
+    scenario = load_scenario(str(path))
+    assert scenario.name == "mine" and scenario.source == "mine.yaml"
+
+
+@pytest.mark.parametrize("data, message", [
+    (_with(["objects", 1, "size", 0], -0.5), "thesis.yaml: objects[1].size[0] must be > 0"),
+    (_with(["objects", 1, "size", 2], 0), "thesis.yaml: objects[1].size[2] must be > 0"),
+    (_with(["objects", 1, "mass"], delete=True), "thesis.yaml: objects[1].mass is missing"),
+    (_with(["objects", 0, "start", "y"], delete=True),
+     "thesis.yaml: objects[0].start.y is missing"),
+    (_with(["objects", 1, "friction"], -0.1), "thesis.yaml: objects[1].friction must be >= 0"),
+    (_with(["objects", 1, "mass"], 0.0), "thesis.yaml: objects[1].mass must be > 0"),
+    (_with(["objects", 1, "mass"], True), "thesis.yaml: objects[1].mass must be a number"),
+    (_with(["objects", 1, "mass"], float("nan")), "thesis.yaml: objects[1].mass must be finite"),
+    (_with(["objects", 1, "shape"], "cone"), "thesis.yaml: objects[1].shape must be one of"),
+    (_with(["objects", 1, "size"], [0.5, 0.1]),
+     "thesis.yaml: objects[1].size must be a list of 3 numbers"),
+    (_with(["objects", 1, "id"], -1), "thesis.yaml: objects[1].id must be an integer >= 0"),
+    (_with(["objects", 1, "id"], 0), "thesis.yaml: objects[1].id 0 repeats objects[0]"),
+    (_with(["objects", 1, "name"], "actuator"),
+     "thesis.yaml: objects[1].name 'actuator' repeats objects[0]"),
+    (_with(["objects", 0, "name"], "ball"),
+     "thesis.yaml: objects must contain an object named 'actuator'"),
+    (_with(["objects", 1, "colour"], [1, 0, 0, 1]),
+     "thesis.yaml: objects[1].colour is not a known field"),
+    (_with(["objects", 1, "color"], [2, 0, 0, 1]),
+     "thesis.yaml: objects[1].color components must be in [0, 1]"),
+    (_with(["objects"], []), "thesis.yaml: objects must be a non-empty list"),
+    (_with(["objects"], delete=True), "thesis.yaml: objects is missing"),
+    (_with(["ground", "friction"], -1.0), "thesis.yaml: ground.friction must be >= 0"),
+    (["not", "a", "mapping"], "thesis.yaml: the top level must be a mapping"),
+])
+def test_bad_scenarios_name_the_file_and_the_field(data, message):
+    assert _error(data).startswith(message)
+
+
+def test_the_actuator_must_be_a_moving_sphere():
+    data = _with(["objects", 0, "shape"], "box")
+    data["objects"][0]["size"] = [0.1, 0.1, 0.1]
+    assert "objects[0] (the actuator) must be a non-static sphere" in _error(data)
+
+
+def test_unreadable_and_unknown_files(tmp_path):
+    broken = tmp_path / "broken.yaml"
+    broken.write_text("objects: [unclosed\n")
+    with pytest.raises(ScenarioError, match=r"^broken.yaml: is not valid YAML"):
+        load_scenario(str(broken))
+    with pytest.raises(ScenarioError, match=r"no such scenario file \(shipped scenarios: .*thesis"):
+        load_scenario("no_such_world")

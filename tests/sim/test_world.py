@@ -1,0 +1,224 @@
+"""The PyBullet world: thesis calibration (§5.2.1), determinism, reset identity, command
+sanitising (§4.1.2) and bad input."""
+
+import math
+
+import numpy as np
+import pytest
+from pushlearn_sim.physics import CommandStatus, PoseError, World, load_scenario
+
+THESIS = load_scenario("thesis")
+PUSH = (0.0, 0.5)  # the Push Task's action primitive: 0.5 m/s straight ahead (§5.2.1)
+FRAMES = 150  # one Push Task run
+
+
+@pytest.fixture
+def world():
+    with World(THESIS) as w:
+        yield w
+
+
+def push_run(world, offset, frames=FRAMES):
+    """One Push Task run from actuator start x = offset: (last snapshot, first contact frame)."""
+    world.reset()
+    world.set_pose("actuator", offset, 0.0)
+    first_contact = None
+    for _ in range(frames):
+        world.step(*PUSH)
+        snapshot = world.snapshot()
+        if first_contact is None and snapshot.contacts:
+            first_contact = snapshot.frame
+    return snapshot, first_contact
+
+
+def test_centre_push_moves_the_block_0_575_m_and_contact_starts_at_frame_36(world):
+    snapshot, first_contact = push_run(world, 0.0)
+    x, y, z = snapshot.positions[snapshot.index("blue")]
+    # actuator travels 0.75 m and touches the block's face at y = 0.175 after 0.175 m
+    assert y - 0.25 == pytest.approx(0.575, abs=0.005)
+    assert abs(x) < 0.005 and abs(snapshot.yaw("blue")) < 0.01
+    assert z == pytest.approx(0.05, abs=1e-3)
+    assert first_contact == 36  # thesis: "about 35 update steps"
+
+
+def test_peak_rotation_near_1_04_rad_at_offsets_around_plus_minus_0_105(world):
+    offsets = np.round(np.arange(0.06, 0.1501, 0.015), 3)
+    yaws = [push_run(world, off)[0].yaw("blue") for off in offsets]
+    peak = int(np.argmax(yaws))
+    assert 0.09 <= offsets[peak] <= 0.12
+    assert 0.98 <= yaws[peak] <= 1.08  # thesis: 1.02 rad at 0.105 m
+    mirrored = push_run(world, -offsets[peak])[0].yaw("blue")
+    assert mirrored == pytest.approx(-yaws[peak], abs=0.02)  # pushing left turns it clockwise
+    assert all(0.2 < yaw <= yaws[peak] for yaw in yaws)
+
+
+@pytest.mark.parametrize("offset", [0.28, -0.28, 0.4])
+def test_offsets_beyond_0_275_miss_the_block(world, offset):
+    snapshot, first_contact = push_run(world, offset)
+    assert first_contact is None
+    x, y, _ = snapshot.positions[snapshot.index("blue")]
+    assert abs(x) < 1e-3 and abs(y - 0.25) < 1e-3 and abs(snapshot.yaw("blue")) < 1e-3
+
+
+def test_the_kinematic_actuator_follows_the_command_exactly_even_while_pushing(world):
+    for frame in range(1, 101):
+        world.step(*PUSH)
+        position = world.snapshot().positions[0]
+        assert position == pytest.approx([0.0, 0.5 * 0.01 * frame, 0.025], abs=1e-9)
+    snapshot = world.snapshot()
+    assert snapshot.orientations[0].tolist() == [0.0, 0.0, 0.0, 1.0]
+    assert snapshot.linear_velocities[0] == pytest.approx([0.0, 0.5, 0.0])
+
+
+def test_contacts_carry_names_normal_and_force(world):
+    for _ in range(40):
+        world.step(*PUSH)
+    (contact,) = world.snapshot().contacts  # ground contacts are not reported
+    assert (contact.object_a, contact.object_b) == ("actuator", "blue")
+    assert contact.normal == pytest.approx((0.0, -1.0, 0.0), abs=0.03)  # blue -> actuator
+    assert contact.position[1] == pytest.approx(0.2, abs=0.05)
+    assert contact.normal_force > 0 and contact.distance < 1e-3
+
+
+def _drive(world, frames=120):
+    """A fixed command sequence that pushes, turns and backs off; the stacked states."""
+    states = []
+    for k in range(frames):
+        angle = 0.03 * k
+        world.step(0.5 * math.sin(angle), 0.5 * math.cos(angle))
+        states.append(world.snapshot().state)
+    return np.stack(states)
+
+
+def test_same_commands_give_bit_identical_states():
+    with World(THESIS) as a, World(THESIS) as b:  # two worlds coexist in one process
+        assert np.array_equal(_drive(a), _drive(b))
+
+
+def test_reset_is_bit_identical_to_a_fresh_world():
+    with World(THESIS) as used, World(THESIS) as fresh:
+        _drive(used, 80)
+        used.set_pose("blue", 0.2, 0.4, quaternion=(0, 0, 0.3, 1))
+        used.reset()
+        assert (used.frame, used.run) == (0, 1)
+        assert np.array_equal(used.snapshot().state, fresh.snapshot().state)
+        assert np.array_equal(_drive(used), _drive(fresh))
+
+
+def test_time_is_monotonic_across_resets(world):
+    for _ in range(5):
+        world.step(*PUSH)
+    assert world.time == pytest.approx(0.05)
+    world.reset()
+    assert world.frame == 0 and world.time == pytest.approx(0.05)
+    world.step(*PUSH)
+    assert world.snapshot().time == pytest.approx(0.06)
+
+
+@pytest.mark.parametrize("command, expected", [
+    ((3.0, 4.0), (0.3, 0.4)),
+    ((0.0, -2.0), (0.0, -0.5)),
+    ((0.3, 0.4), (0.3, 0.4)),
+])
+def test_speed_is_capped_at_max_speed(world, command, expected):
+    status = world.step(*command)
+    assert status is (CommandStatus.CAPPED if math.hypot(*command) > 0.5 else
+                      CommandStatus.ACCEPTED)
+    assert world.velocity == pytest.approx(expected)
+    assert world.snapshot().positions[0][:2] == pytest.approx(np.multiply(expected, 0.01))
+
+
+@pytest.mark.parametrize("command", [(math.nan, 0.1), (0.1, math.inf), (-math.inf, 0.0),
+                                     ("fast", 0.0), (None, 0.2)])
+def test_non_finite_or_non_numeric_commands_stop_the_actuator(world, command):
+    world.step(*PUSH)
+    assert world.step(*command) is CommandStatus.REJECTED
+    assert world.velocity == (0.0, 0.0)
+    assert world.snapshot().positions[0] == pytest.approx([0.0, 0.005, 0.025])
+
+
+def test_set_pose_normalises_quaternions_and_zeroes_velocities(world):
+    world.step(*PUSH)
+    applied = world.set_pose("blue", 0.3, 0.6, quaternion=(0.0, 0.0, 2.0, 2.0))
+    assert applied == pytest.approx((0.0, 0.0, math.sqrt(0.5), math.sqrt(0.5)))
+    snapshot = world.snapshot()
+    i = snapshot.index("blue")
+    assert snapshot.positions[i] == pytest.approx([0.3, 0.6, 0.05])
+    assert snapshot.yaw("blue") == pytest.approx(math.pi / 2)
+    assert not snapshot.linear_velocities[i].any()
+
+
+def test_the_actuator_keeps_orientation_zero(world):
+    applied = world.set_pose("actuator", 0.1, -0.1, quaternion=(0.0, 0.0, 1.0, 0.0))
+    assert applied == (0.0, 0.0, 0.0, 1.0)
+    assert world.snapshot().orientations[0].tolist() == [0.0, 0.0, 0.0, 1.0]
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"name": "green", "x": 0, "y": 0}, "unknown object 'green'; known objects: actuator, blue"),
+    ({"name": "blue", "x": 0, "y": 0, "quaternion": (0, 0, 0, 0)}, "zero quaternion"),
+    ({"name": "blue", "x": math.nan, "y": 0}, "must be finite"),
+    ({"name": "blue", "x": 0, "y": 0, "quaternion": (0, 0, math.inf, 1)}, "4 finite numbers"),
+    ({"name": "blue", "x": 0, "y": 0, "quaternion": (0, 1)}, "4 finite numbers"),
+    ({"name": "blue", "x": "left", "y": 0}, "not numeric"),
+])
+def test_bad_poses_are_refused_and_leave_the_world_unchanged(world, kwargs, message):
+    before = world.snapshot().state
+    with pytest.raises(PoseError, match=message.replace("(", r"\(")):
+        world.set_pose(**kwargs)
+    assert np.array_equal(world.snapshot().state, before)
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"physics_step": 0.0}, "physics_step must be a finite number > 0"),
+    ({"physics_step": math.nan}, "physics_step must be a finite number > 0"),
+    ({"steps_per_frame": 0}, "steps_per_frame must be an integer >= 1"),
+    ({"steps_per_frame": 2.5}, "steps_per_frame must be an integer >= 1"),
+    ({"max_speed": -1.0}, "max_speed must be a finite number > 0"),
+    ({"command_jitter_steps": 11}, "command_jitter_steps must be an integer in"),
+    ({"seed": -3}, "seed must be an integer >= 0"),
+])
+def test_bad_world_settings_are_clear_errors(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        World(THESIS, **kwargs)
+
+
+def test_physics_step_and_steps_per_frame_set_the_frame_period():
+    with World(THESIS, physics_step=0.002, steps_per_frame=5) as world:
+        world.step(*PUSH)
+        assert world.frame_period == pytest.approx(0.01) and world.time == pytest.approx(0.01)
+        assert world.snapshot().positions[0][1] == pytest.approx(0.005)
+
+
+def test_command_jitter_delays_new_commands_reproducibly_per_seed():
+    def first_frame_travel(seed):
+        with World(THESIS, command_jitter_steps=10, seed=seed) as world:
+            travels = []
+            for _ in range(6):
+                world.reset()
+                world.step(*PUSH)
+                travels.append(world.snapshot().positions[0][1])
+            return travels
+
+    travels = first_frame_travel(1)
+    assert travels == first_frame_travel(1)
+    assert travels != first_frame_travel(2)
+    # a command delayed by d of 10 physics steps moves the actuator 0.5 m/s * (10 - d) ms
+    steps = [round(t / 0.0005) for t in travels]
+    assert all(0 <= s <= 10 for s in steps) and len(set(steps)) > 1
+    assert travels == pytest.approx([0.0005 * s for s in steps], abs=1e-9)
+
+
+def test_many_objects_world_reports_contacts_between_objects():
+    with World(load_scenario("many_objects")) as world:
+        world.set_pose("actuator", 0.15, 0.0)  # behind cube_04 of the first row
+        touching = set()
+        for _ in range(150):
+            world.step(*PUSH)
+            touching |= {(c.object_a, c.object_b) for c in world.snapshot().contacts}
+        snapshot = world.snapshot()
+        assert snapshot.state.shape == (25, 13)
+        assert ("actuator", "cube_04") in touching
+        assert {"cube_04", "cube_10"} in [set(pair) for pair in touching]  # pushed onto row 2
+        assert snapshot.positions[snapshot.index("cube_01")] == pytest.approx(
+            [-0.75, 0.25, 0.05], abs=1e-3)
