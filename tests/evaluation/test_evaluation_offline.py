@@ -183,3 +183,30 @@ def test_a_run_starts_where_the_actuator_is_placed_not_at_the_stale_reset_frame(
     assert [r.worlds[0].frame for r in replayed] == [1, 1, 1]
     assert [r.worlds[0].get("actuator").x for r in replayed] == pytest.approx([-0.18, 0.0, 0.18])
     assert [r.actions for r in replayed] == [r.actions for r in fixed_runs[:3]]
+
+
+def test_folds_recorded_without_test_runs_share_the_first_folds_tests(fixed_runs):
+    plan = protocol.learning_curve_plan(1, train_runs=3)
+    trained_only = [dataclasses.replace(r, spec=s) for r, s in zip(fixed_runs[:3], plan[:3],
+                                                                   strict=True)]
+    tested = [dataclasses.replace(r, spec=dataclasses.replace(r.spec, experiment="learning_curve"))
+              for r in fixed_runs]
+    groups = offline.share_test_runs(offline.group_runs(tested + trained_only))
+    fold1 = groups[("learning_curve", "", 1, None)]
+    assert [r.spec.role for r in fold1] == [protocol.TRAIN] * 3 + [protocol.TEST] * 21
+    assert {r.spec.fold for r in fold1} == {1}
+    assert [r.spec.index for r in fold1] == list(range(24))
+    assert fold1[3].worlds == tested[3].worlds
+
+
+def test_recorded_results_are_labelled_by_model_or_bag(tmp_path, fixed_runs):
+    bag = tmp_path / "graph_a" / "fixed" / "bag"
+    bag.parent.mkdir(parents=True)
+    write_bag(bag, fixed_runs[:2])
+    (run, _) = offline.runs_from_bag(bag)
+    assert run.source == "graph_a/fixed"
+    assert offline.recorded_model(run).label == "recorded (graph_a/fixed)"
+    named = dataclasses.replace(run, spec=dataclasses.replace(run.spec, model="gating/default"))
+    spec = offline.recorded_model(named)
+    assert (spec.kind, spec.preset, spec.label) == ("gating", "default",
+                                                    "gating/default (recorded)")

@@ -20,15 +20,16 @@ from . import protocol
 from .offline import (
     BASELINE,
     LEARNERS,
-    RECORDED,
     BagContentError,
     ModelSpec,
     evaluate_push_groups,
     group_runs,
     parse_model_specs,
+    recorded_model,
     recorded_push_outcomes,
     recorded_target_outcome,
     runs_from_bag,
+    share_test_runs,
 )
 
 DEFAULT_MODELS = ",".join(m.label for m in (*LEARNERS, BASELINE))
@@ -151,15 +152,19 @@ def run(args) -> int:
             return 2
     runs += _simulated_runs([s for s in simulate if s in protocol.PUSH_EXPERIMENTS], args)
     groups = group_runs(runs)
-    push_results = evaluate_push_groups(groups, models, args.n, args.workers)
-    recorded = {}
+    recorded = []
     target_results = []
     for key, group in groups.items():
-        recorded.setdefault(key[:2], []).extend(recorded_push_outcomes(group))
+        by_model = {}
         for run_ in group:
             if run_.spec.role == protocol.TARGET:
-                target_results.append((run_.spec.variant, ModelSpec(RECORDED),
+                target_results.append((run_.spec.variant, recorded_model(run_),
                                        recorded_target_outcome(run_)))
+            else:
+                by_model.setdefault(recorded_model(run_), []).append(run_)
+        recorded += [(key[0], key[1], model, recorded_push_outcomes(items))
+                     for model, items in by_model.items()]
+    push_results = evaluate_push_groups(share_test_runs(groups), models, args.n, args.workers)
     if {"move_to_target", "move_to_target_jitter"} & set(simulate):
         from .inprocess import evaluate_move_to_target
 

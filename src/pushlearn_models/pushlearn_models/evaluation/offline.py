@@ -26,6 +26,7 @@ import multiprocessing
 import signal
 from collections import defaultdict
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from pushlearn_models.conversions import InvalidMessageError, action_from_msg, world_from_msg
 from pushlearn_models.core.state import CMD_NOTHING, Action, Target, WorldState
@@ -59,12 +60,13 @@ class BagContentError(ValueError):
 class RecordedRun:
     """One run: its protocol entry, world states frame 0..T and the T actions between them
     (``actions[k]`` took ``worlds[k]`` to ``worlds[k + 1]``); recorded predictions by the
-    frame they predict."""
+    frame they predict; ``source`` names the bag it came from."""
 
     spec: protocol.RunSpec
     worlds: tuple[WorldState, ...]
     actions: tuple[Action, ...]
     predictions: dict = field(default_factory=dict)
+    source: str = ""  # where it was recorded (a bag), for labelling recorded results
 
     def __post_init__(self):
         if len(self.worlds) < 1 or len(self.actions) != len(self.worlds) - 1:
@@ -80,10 +82,12 @@ class ModelSpec:
 
     kind: str
     preset: str | None = None
+    source: str = ""  # set for results recorded by a graph: "recorded" or the bag's name
 
     @property
     def label(self) -> str:
-        return self.kind if self.preset is None else f"{self.kind}/{self.preset}"
+        base = self.kind if self.preset is None else f"{self.kind}/{self.preset}"
+        return f"{base} ({self.source})" if self.source else base
 
     def create(self):
         if self.kind == BASELINE_KIND:
@@ -180,6 +184,36 @@ def recorded_push_outcomes(runs: list[RecordedRun]) -> list[PushOutcome]:
         if predicted is not None:
             outcomes.append(push_outcome(run, predicted))
     return outcomes
+
+
+def recorded_model(run: RecordedRun) -> ModelSpec:
+    """Who produced a recorded run's predictions or actions: the model its ``run_info``
+    names, else the bag it came from."""
+    if run.spec.model:
+        kind, _, preset_name = run.spec.model.partition("/")
+        return ModelSpec(kind, preset_name or None, source=RECORDED)
+    return ModelSpec(RECORDED, source=run.source or "bag")
+
+
+def share_test_runs(groups: dict) -> dict:
+    """Give push-experiment folds recorded without test runs the test runs of the first fold
+    of the same experiment variant that has them (relabelled with the fold): the runner
+    records the test runs once, since the deterministic lock-step world repeats them
+    exactly in every fold."""
+    tests = {}
+    for key, runs in groups.items():
+        found = [r for r in runs if r.spec.role == protocol.TEST]
+        if found and key[:2] not in tests:
+            tests[key[:2]] = found
+    shared = {}
+    for key, runs in groups.items():
+        if key[0] in protocol.PUSH_EXPERIMENTS and key[:2] in tests and \
+                not any(r.spec.role == protocol.TEST for r in runs):
+            index = max(r.spec.index for r in runs) + 1
+            runs = runs + [dataclasses.replace(t, spec=dataclasses.replace(
+                t.spec, fold=key[2], index=index + i)) for i, t in enumerate(tests[key[:2]])]
+        shared[key] = runs
+    return shared
 
 
 def recorded_target_outcome(run: RecordedRun) -> TargetOutcome:
@@ -285,6 +319,13 @@ def _topic_is(topic: str, name: str) -> bool:
     return topic == name or topic.endswith("/" + name)
 
 
+def bag_label(bag_dir) -> str:
+    """A short name for a bag: its directory, with its parent's names when it is just "bag"
+    (.../graph_a/move_to_target/bag -> graph_a/move_to_target)."""
+    parts = Path(bag_dir).resolve().parts
+    return "/".join(parts[-3:-1]) if parts[-1] == "bag" and len(parts) > 2 else parts[-1]
+
+
 START_TOLERANCE = 1e-3  # m: the actuator is at a run's start position
 
 
@@ -370,7 +411,8 @@ def runs_from_bag(bag_dir, plan: list[protocol.RunSpec] | None = None) -> list[R
             raise BagContentError(f"{bag_dir}: run {run_id} has no commanded frame after its "
                                   "start")
         runs.append(RecordedRun(spec=spec, worlds=tuple(states), actions=tuple(actions),
-                                predictions=dict(predictions.get(run_id, {}))))
+                                predictions=dict(predictions.get(run_id, {})),
+                                source=bag_label(bag_dir)))
     if rejected:
         import sys
 

@@ -103,7 +103,8 @@ class RunSpec:
     ``target`` the block target (x, y, yaw) of a move-to-target run (``action`` unused).
     ``fold`` is the repetition the run belongs to, ``index`` its position in the plan;
     ``variant`` tells variants of one experiment apart ("separating": the seventh training
-    run of Fig. 5.10; "jitter": move to target from jittered starts)."""
+    run of Fig. 5.10; "jitter": move to target from jittered starts); ``model`` names the
+    graph's model ("gating/default") when the runner knows it, for recorded results."""
 
     experiment: str
     role: str
@@ -116,6 +117,7 @@ class RunSpec:
     target: tuple[float, float, float] | None = None
     target_index: int | None = None
     variant: str = ""
+    model: str = ""
 
     def __post_init__(self):
         if self.experiment not in EXPERIMENTS:

@@ -7,7 +7,6 @@ from __future__ import annotations
 from collections import defaultdict
 
 from .metrics import mean_std, summarize_push, summarize_targets
-from .offline import RECORDED, ModelSpec
 
 
 def _node_count_stats(counts: list[dict]) -> dict:
@@ -18,7 +17,7 @@ def _node_count_stats(counts: list[dict]) -> dict:
 def push_rows(push_results, recorded=None) -> tuple[list[dict], dict]:
     """Rows per (experiment, variant, model, N) from ``evaluate_push_groups`` results, plus
     the outcomes behind each row (key -> list of PushOutcome) for the figures.
-    ``recorded``: {(experiment, variant): [PushOutcome]} re-scored from bags."""
+    ``recorded``: (experiment, variant, ModelSpec, [PushOutcome]) re-scored from bags."""
     outcomes, counts, folds, models = (defaultdict(list), defaultdict(list),
                                        defaultdict(set), {})
     for key, model_spec, points in push_results:
@@ -29,12 +28,12 @@ def push_rows(push_results, recorded=None) -> tuple[list[dict], dict]:
             counts[row_key].append(point["node_counts"])
             folds[row_key].add(fold)
             models[row_key] = model_spec
-    for (experiment, variant), items in (recorded or {}).items():
+    for experiment, variant, model_spec, items in recorded or ():
         if items:
-            row_key = (experiment, variant, RECORDED, None)
+            row_key = (experiment, variant, model_spec.label, None)
             outcomes[row_key].extend(items)
             folds[row_key].update(o.fold for o in items)
-            models[row_key] = ModelSpec(RECORDED)
+            models[row_key] = model_spec
     rows = []
     for row_key in sorted(outcomes, key=lambda k: (k[0], k[1], k[2], k[3] or 0)):
         experiment, variant, label, n = row_key
