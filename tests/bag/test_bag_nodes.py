@@ -127,6 +127,17 @@ def test_full_disk_is_a_clear_error_and_the_bag_stays_recoverable(start_process,
     assert frames == list(range(len(frames))) and frames
 
 
+def test_bad_parameters_are_a_clear_error(start_process, tmp_path):
+    for parameter in ("queue_depth:=0", "flush_period_s:=-1", "queue_depth:=0.5"):
+        recorder = start_process([installed_executable("pushlearn_bag", "recorder"), "-a",
+                                  "-o", str(tmp_path / "bag"), "--ros-args", "-p", parameter],
+                                 name="recorder")
+        assert recorder.proc.wait(timeout=20) == 1
+        errors = [line for line in recorder.output().splitlines()
+                  if line.startswith("[recorder] error:")]
+        assert len(errors) == 1 and parameter.split(":=")[0] in errors[0], recorder.output()
+
+
 def test_recorder_needs_something_to_record(start_process):
     recorder = start_process([installed_executable("pushlearn_bag", "recorder")],
                              name="recorder")

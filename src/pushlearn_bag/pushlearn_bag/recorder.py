@@ -18,6 +18,8 @@ import time
 
 import rclpy
 import rclpy.logging
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.exceptions import InvalidParameterTypeException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.topic_or_service_is_hidden import topic_or_service_is_hidden
@@ -90,12 +92,16 @@ class Recorder(Node):
 
     def __init__(self, selection, writer_factory):
         super().__init__("rosbag2_recorder")
-        self.declare_parameter("discovery_period_s", 0.2)
+        number = ParameterDescriptor(dynamic_typing=True)  # `:=1` and `:=1.0` both work
+        self.declare_parameter("discovery_period_s", 0.2, number)
         self.declare_parameter("queue_depth", 1000)
-        self.declare_parameter("flush_period_s", 1.0)
+        self.declare_parameter("flush_period_s", 1.0, number)
         self.declare_parameter("chunk_size", DEFAULT_CHUNK_SIZE)
         self._selection = selection
         self._depth = int(self.get_parameter("queue_depth").value)
+        period = float(self.get_parameter("discovery_period_s").value)
+        if self._depth <= 0 or period <= 0:
+            raise ValueError("parameters queue_depth and discovery_period_s must be positive")
         self.writer = writer_factory(
             flush_period_s=float(self.get_parameter("flush_period_s").value),
             chunk_size=int(self.get_parameter("chunk_size").value))
@@ -103,7 +109,6 @@ class Recorder(Node):
         self._skipped = set()
         self.get_logger().info(f"Recording to '{self.writer.bag_dir}'...")
         self._discover()
-        period = float(self.get_parameter("discovery_period_s").value)
         self.create_timer(period, self._discover)
         self.create_timer(min(period, 0.25), self.writer.flush_if_due)
 
@@ -139,7 +144,6 @@ class Recorder(Node):
             cls, topic, on_message, subscription_profile(offered, self._depth), raw=True)
         self.get_logger().info(f"Subscribed to topic '{topic}'")
 
-
     def _record(self, topic, data, info):
         """Write one message; its log time is the middleware's receive time."""
         self.writer.write(topic, data, info["received_timestamp"] or time.time_ns())
@@ -173,6 +177,20 @@ def _fail(message):
     return 1
 
 
+def _close(node, bag_dir, status):
+    """Close the bag and the node; returns the exit status (1 if closing failed)."""
+    try:
+        node.writer.close()
+    except (OSError, ValueError) as exc:
+        if status == 0:
+            status = _fail(f"cannot finish bag '{bag_dir}': {exc.strerror or exc}")
+    node.destroy_node()
+    # Logged after destroy_node: the node's /rosout publisher may already be unusable.
+    rclpy.logging.get_logger("rosbag2_recorder").info(
+        f"Recording stopped: {node.writer.message_count} messages in '{node.writer.bag_dir}'")
+    return status
+
+
 def main(argv=None):
     argv = sys.argv if argv is None else argv
     own_args, ros_args = split_ros_args(argv[1:])
@@ -189,21 +207,13 @@ def main(argv=None):
         spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except FileExistsError as exc:
+    except (FileExistsError, ValueError, InvalidParameterTypeException) as exc:
         status = _fail(str(exc))
     except OSError as exc:
         status = _fail(f"cannot write bag '{bag_dir}': {exc.strerror or exc}")
     finally:
         if node is not None:
-            try:
-                node.writer.close()
-                rclpy.logging.get_logger("rosbag2_recorder").info(
-                    f"Recording stopped: {node.writer.message_count} messages in "
-                    f"'{node.writer.bag_dir}'")
-            except OSError as exc:
-                if status == 0:
-                    status = _fail(f"cannot finish bag '{bag_dir}': {exc.strerror or exc}")
-            node.destroy_node()
+            status = _close(node, bag_dir, status)
         rclpy.try_shutdown()
     return status
 
