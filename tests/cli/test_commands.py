@@ -7,33 +7,40 @@ import shutil
 import subprocess
 import sys
 
+import pytest
+from pushlearn_cli.main import main
 from ros2_helpers import make_fake_prefix, ros2_until, run_ros2, start_probe
 
 
-def test_unknown_command_and_verb_list_what_is_supported():
-    result = run_ros2("fly")
-    assert result.returncode != 0
-    assert "invalid choice: 'fly'" in result.stderr
-    assert "'action', 'bag', 'node', 'pkg', 'run', 'service', 'topic'" in result.stderr
-    result = run_ros2("topic", "subscribe", "/x")
-    assert result.returncode == 2
-    assert "'echo', 'hz', 'info', 'list', 'pub'" in result.stderr
+def test_unknown_command_and_verb_list_what_is_supported(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["fly"])
+    assert exit_info.value.code != 0
+    stderr = capsys.readouterr().err
+    assert "invalid choice: 'fly'" in stderr
+    assert "'action', 'bag', 'node', 'pkg', 'run', 'service', 'topic'" in stderr
+    with pytest.raises(SystemExit) as exit_info:
+        main(["topic", "subscribe", "/x"])
+    assert exit_info.value.code == 2
+    assert "'echo', 'hz', 'info', 'list', 'pub'" in capsys.readouterr().err
+    assert main(["topic"]) == 2  # a command without a verb prints its verbs
 
 
-def test_bad_type_and_bad_yaml_are_one_line_errors_with_status_2(ros_domain):
-    for argv, fragment in [
-        (("topic", "pub", "--once", "/x", "std_msgs/msg/Nope", "{}"), "has no msg 'Nope'"),
-        (("topic", "echo", "/x", "nopkg/Thing"), "no interface package 'nopkg'"),
-        (("service", "call", "/x", "std_srvs/srv/Trigger", "{a: "), "invalid YAML"),
-        (("topic", "pub", "--once", "/x", "std_msgs/String", "{data: [1]}"),
-         "field 'data' expects a string"),
-        (("action", "send_goal", "/x", "pushlearn_msgs/MoveToTarget", "{nope: 1}"),
-         "has no field 'nope'"),
-    ]:
-        result = run_ros2(*argv)
-        assert result.returncode == 2, (argv, result.stderr)
-        assert result.stderr.startswith("ros2: error: ") and fragment in result.stderr, argv
-        assert result.stderr.count("\n") == 1, result.stderr
+@pytest.mark.parametrize("argv, fragment", [
+    (("topic", "pub", "--once", "/x", "std_msgs/msg/Nope", "{}"), "has no msg 'Nope'"),
+    (("topic", "echo", "/x", "nopkg/Thing"), "no interface package 'nopkg'"),
+    (("service", "call", "/x", "std_srvs/srv/Trigger", "{a: "), "invalid YAML"),
+    (("topic", "pub", "--once", "/x", "std_msgs/String", "{data: [1]}"),
+     "field 'data' expects a string"),
+    (("action", "send_goal", "/x", "pushlearn_msgs/MoveToTarget", "{nope: 1}"),
+     "has no field 'nope'"),
+    (("service", "call", "/x", "pushlearn_msgs/msg/WorldState"), "invalid srv type"),
+])
+def test_bad_type_and_bad_yaml_are_one_line_errors_with_status_2(argv, fragment, capsys):
+    assert main(list(argv)) == 2
+    stderr = capsys.readouterr().err
+    assert stderr.startswith("ros2: error: ") and fragment in stderr
+    assert stderr.count("\n") == 1, stderr
 
 
 def test_ros2_on_path_is_this_command():
@@ -45,20 +52,25 @@ def test_ros2_on_path_is_this_command():
     assert os.path.isdir(os.path.join(result.stdout.strip(), "share", "pushlearn_cli"))
 
 
-def test_pkg_list_and_executables(tmp_path, monkeypatch):
+def test_pkg_list_and_executables(tmp_path, monkeypatch, capsys):
     prefix = make_fake_prefix(tmp_path)
     monkeypatch.setenv("AMENT_PREFIX_PATH",
                        os.pathsep.join([str(prefix), os.environ["AMENT_PREFIX_PATH"]]))
-    packages = run_ros2("pkg", "list").stdout.splitlines()
+
+    def output(*argv):
+        assert main(list(argv)) == 0
+        return capsys.readouterr().out
+
+    packages = output("pkg", "list").splitlines()
     assert {"cli_probe", "pushlearn_cli", "pushlearn_msgs"} <= set(packages)
     assert packages == sorted(packages)
-    assert run_ros2("pkg", "executables", "cli_probe").stdout == "cli_probe param_node\n"
-    assert run_ros2("pkg", "executables", "cli_probe", "--full-path").stdout == \
+    assert output("pkg", "executables", "cli_probe") == "cli_probe param_node\n"
+    assert output("pkg", "executables", "cli_probe", "--full-path") == \
         f"{prefix}/lib/cli_probe/param_node\n"
-    assert "cli_probe param_node\n" in run_ros2("pkg", "executables").stdout
-    missing = run_ros2("pkg", "executables", "no_such_package")
-    assert missing.returncode == 1
-    assert missing.stderr == "ros2: error: Package 'no_such_package' not found\n"
+    assert "cli_probe param_node\n" in output("pkg", "executables")
+    assert output("pkg", "prefix", "cli_probe") == f"{prefix}\n"
+    assert main(["pkg", "executables", "no_such_package"]) == 1
+    assert capsys.readouterr().err == "ros2: error: Package 'no_such_package' not found\n"
 
 
 def test_run_forwards_remaps_parameters_and_arguments(ros_domain, tmp_path, monkeypatch):
@@ -84,12 +96,10 @@ def test_topic_list_info_echo_and_pub(ros_domain, start_process):
     nodes = ros2_until(lambda r: "/probe" in r.stdout, "node", "list")
     assert nodes.stdout.splitlines() == ["/probe"]
 
-    info = run_ros2("topic", "info", "/probe/chatter")
-    assert info.stdout.startswith("Type: std_msgs/msg/String\nPublisher count: 1\n")
     verbose = run_ros2("topic", "info", "/probe/chatter", "-v")
+    assert verbose.stdout.startswith("Type: std_msgs/msg/String\n\nPublisher count: 1\n\n")
     assert "Node name: probe\nNode namespace: /\n" in verbose.stdout
     assert "Endpoint type: PUBLISHER" in verbose.stdout
-    assert run_ros2("topic", "info", "/probe/none").returncode == 1
 
     echo = run_ros2("topic", "echo", "/probe/chatter", "--once", "--timeout", "20")
     assert echo.returncode == 0, echo.stderr

@@ -1,11 +1,14 @@
 """`ros2 topic list|info|echo|hz|pub`."""
 
+import time
+
 from pushlearn_cli.errors import CliError
 from pushlearn_cli.graph import (
     NAMED_ENTITY_WAIT,
     CliNode,
     add_spin_time_argument,
     expand_name,
+    spin_for,
     topic_names_and_types,
     wait_for_types,
 )
@@ -50,6 +53,22 @@ def _add_info_arguments(parser):
     add_spin_time_argument(parser)
 
 
+UNKNOWN_NODE_NAME = "_NODE_NAME_UNKNOWN_"
+
+
+def _endpoints_with_node_names(node, topic):
+    """Publishers and subscriptions of `topic`, waiting (up to NAMED_ENTITY_WAIT) until the
+    node names of all of them have been discovered too (they arrive after the endpoints)."""
+    deadline = time.monotonic() + NAMED_ENTITY_WAIT
+    while True:
+        publishers = node.get_publishers_info_by_topic(topic)
+        subscriptions = node.get_subscriptions_info_by_topic(topic)
+        named = all(info.node_name != UNKNOWN_NODE_NAME for info in publishers + subscriptions)
+        if named or time.monotonic() >= deadline:
+            return publishers, subscriptions
+        spin_for(node, 0.05)
+
+
 def _info_main(args):
     with CliNode("topic_info", args.spin_time) as node:
         topic = expand_name(node, args.topic_name)
@@ -57,8 +76,7 @@ def _info_main(args):
                                NAMED_ENTITY_WAIT)
         if types is None:
             raise CliError(f"Unknown topic '{topic}'")
-        publishers = node.get_publishers_info_by_topic(topic)
-        subscriptions = node.get_subscriptions_info_by_topic(topic)
+        publishers, subscriptions = _endpoints_with_node_names(node, topic)
     end = "\n\n" if args.verbose else "\n"
     print(f"Type: {types[0] if len(types) == 1 else types}", end=end)
     print(f"Publisher count: {len(publishers)}", end=end)
