@@ -40,7 +40,9 @@ def _network(config, size: int, embedding: np.ndarray) -> dict:
     w_in, w_out = _manifold(rng, size, embedding)
     net = AITM(INPUT_DIM, OUTPUT_DIM, config=config)
     state = net.state_dict()
-    state.update(w_in=w_in, w_out=w_out, absorbed=np.ones(size),
+    state.update(alive=np.ones(size, dtype=bool), free_rows=np.zeros(0, dtype=np.int64),
+                 w_in=w_in, squared_norms=np.einsum("ij,ij->i", w_in, w_in), w_out=w_out,
+                 absorbed=np.ones(size),
                  edges=np.stack([np.arange(size - 1), np.arange(1, size)], axis=1))
     if "linear_maps" in state:
         state["linear_maps"] = np.zeros((size, OUTPUT_DIM, INPUT_DIM))

@@ -367,8 +367,34 @@ def test_bad_construction_raises(args, kwargs, message):
         AITM(*args, **kwargs)
 
 
-def test_bad_state_dict_raises():
-    state = AITM(2, 1).state_dict()
-    del state["w_in"]
-    with pytest.raises(ValueError, match="invalid AITM state"):
+def test_reloaded_network_continues_identically_after_deletions():
+    rng = np.random.default_rng(9)
+    xs, ys = rng.uniform(-1, 1, size=(600, 2)), rng.normal(size=(600, 1))
+    net = AITM(2, 1, config=replace(THESIS, lr_in=0.5, eps_max=0.1))
+    for x, y in zip(xs[:300], ys[:300], strict=True):
+        net.learn_one(x, y)
+    state = net.state_dict()
+    assert len(state["free_rows"]) > 0  # holes left by deletions
+    copy = AITM.from_state_dict(state)
+    for x, y in zip(xs[300:], ys[300:], strict=True):
+        assert net.learn_one(x, y) == copy.learn_one(x, y)
+    after, after_copy = net.state_dict(), copy.state_dict()
+    for key in ("alive", "free_rows", "w_in", "w_out", "edges"):
+        assert np.array_equal(after[key], after_copy[key])
+
+
+@pytest.mark.parametrize(("change", "message"), [
+    (lambda s: s.pop("w_in"), "w_in"),
+    (lambda s: s.update(free_rows=np.array([0])), "free_rows"),
+    (lambda s: s.update(edges=np.array([[0, 5]])), "missing node"),
+    (lambda s: s["w_out"].__setitem__((0, 0), np.nan), "finite"),
+    (lambda s: s.update(config={"sigma": -1.0}), "aitm.sigma"),
+])
+def test_bad_state_dict_raises(change, message):
+    net = AITM(2, 1)
+    net.learn_one([0.0, 0.0], [0.0])
+    net.learn_one([1.0, 0.0], [1.0])
+    state = net.state_dict()
+    change(state)
+    with pytest.raises(ValueError, match=f"invalid AITM state.*{message}"):
         AITM.from_state_dict(state)

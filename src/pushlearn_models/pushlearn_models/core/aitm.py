@@ -36,7 +36,7 @@ import math
 
 import numpy as np
 
-from .config import AITMConfig
+from .config import AITMConfig, from_plain, to_plain
 
 MODES = ("regression", "classification")
 _INITIAL_CAPACITY = 64
@@ -372,70 +372,77 @@ class AITM:
                       if position[a] < position[b])
 
     def state_dict(self) -> dict:
-        """Everything learned, as plain numpy arrays / numbers (rows compacted)."""
-        from .config import _to_plain
-
-        rows = self._alive_rows()
-        position = {int(r): i for i, r in enumerate(rows)}
-        edges = np.array([(position[a], position[b]) for a in rows for b in sorted(self._edges[a])
-                          if position[a] < position[b]], dtype=np.int64).reshape(-1, 2)
+        """Everything learned, as plain numpy arrays / numbers. Rows keep their numbers
+        (holes included, ``alive`` marks nodes) so that a reloaded network continues
+        bit-identically."""
+        top = self._top
+        edges = np.array([(a, b) for a in range(top) for b in sorted(self._edges[a]) if a < b],
+                         dtype=np.int64).reshape(-1, 2)
         state = {
             "input_dim": self.input_dim,
             "output_dim": self.output_dim,
             "mode": self.mode,
-            "config": _to_plain(self.config),
+            "config": to_plain(self.config),
             "n_updates": self._n_updates,
-            "w_in": self._w_in[rows].copy(),
-            "w_out": self._w_out[rows].copy(),
-            "absorbed": self._absorbed[rows].copy(),
+            "alive": self._sq[:top] < np.inf,
+            "free_rows": np.array(self._free, dtype=np.int64),
+            "w_in": self._w_in[:top].copy(),
+            "squared_norms": np.where(self._sq[:top] < np.inf, self._sq[:top], 0.0),
+            "w_out": self._w_out[:top].copy(),
+            "absorbed": self._absorbed[:top].copy(),
             "edges": edges,
         }
         if self._a is not None:
-            state["linear_maps"] = self._a[rows].copy()
-            state["linear_offsets"] = self._bias[rows].copy()  # saved: bit-identical reloads
+            state["linear_maps"] = self._a[:top].copy()
+            state["linear_offsets"] = self._bias[:top].copy()
         return state
 
     @classmethod
     def from_state_dict(cls, state: dict) -> AITM:
         """The AITM that ``state_dict`` described."""
-        from .config import _from_plain
-
         try:
             model = cls(int(state["input_dim"]), int(state["output_dim"]),
                         mode=str(state["mode"]),
-                        config=_from_plain(AITMConfig, dict(state["config"]), "aitm."))
-            w_in = np.asarray(state["w_in"], dtype=float).reshape(-1, model.input_dim)
-            w_out = np.asarray(state["w_out"], dtype=float).reshape(-1, model.output_dim)
-            absorbed = np.asarray(state["absorbed"], dtype=float).reshape(-1)
+                        config=from_plain(AITMConfig, dict(state["config"]), "aitm."))
+            top = len(state["alive"])
+            alive = np.asarray(state["alive"], dtype=bool).reshape(top)
+            rows = {"w_in": model.input_dim, "squared_norms": None, "w_out": model.output_dim,
+                    "absorbed": None}
+            arrays = {}
+            for key, width in rows.items():
+                shape = (top,) if width is None else (top, width)
+                arrays[key] = np.asarray(state[key], dtype=float).reshape(shape)
+                if not np.isfinite(arrays[key]).all():
+                    raise ValueError(f"{key} must be finite")
+            free = np.asarray(state["free_rows"], dtype=np.int64).reshape(-1)
             edges = np.asarray(state["edges"], dtype=np.int64).reshape(-1, 2)
-            count = len(w_in)
-            if not (np.isfinite(w_in).all() and np.isfinite(w_out).all()):
-                raise ValueError("node inputs and outputs must be finite")
-            if len(w_out) != count or len(absorbed) != count:
-                raise ValueError("w_in, w_out and absorbed differ in length")
-            if edges.size and (edges.min() < 0 or edges.max() >= count):
+            if sorted(free.tolist()) != np.flatnonzero(~alive).tolist():
+                raise ValueError("free_rows must list exactly the rows that are not alive")
+            if edges.size and (edges.min() < 0 or edges.max() >= top
+                               or not alive[edges].all()):
                 raise ValueError("an edge refers to a missing node")
             capacity = _INITIAL_CAPACITY
-            while capacity < count:
+            while capacity < top:
                 capacity *= 2
             model._allocate(capacity)
-            model._w_in[:count] = w_in
-            model._sq[:count] = np.einsum("ij,ij->i", w_in, w_in)
-            model._w_out[:count] = w_out
-            model._absorbed[:count] = absorbed
+            model._w_in[:top] = arrays["w_in"]
+            model._sq[:top] = np.where(alive, arrays["squared_norms"], np.inf)
+            model._w_out[:top] = arrays["w_out"]
+            model._absorbed[:top] = arrays["absorbed"]
             if model._a is not None:
-                model._a[:count] = np.asarray(state["linear_maps"], dtype=float).reshape(
-                    count, model.output_dim, model.input_dim)
-                model._bias[:count] = np.asarray(state["linear_offsets"], dtype=float).reshape(
-                    count, model.output_dim)
+                model._a[:top] = np.asarray(state["linear_maps"], dtype=float).reshape(
+                    top, model.output_dim, model.input_dim)
+                model._bias[:top] = np.asarray(state["linear_offsets"], dtype=float).reshape(
+                    top, model.output_dim)
             for a, b in edges:
                 model._connect(int(a), int(b))
-            model._top = count
-            model._n_nodes = count
+            model._free = free.tolist()
+            model._top = top
+            model._n_nodes = int(alive.sum())
             model._n_updates = int(state["n_updates"])
         except (KeyError, TypeError, ValueError) as err:
             raise ValueError(f"invalid AITM state: {err}") from err
-        if count >= model.config.index_min_nodes:
+        if model._n_nodes >= model.config.index_min_nodes:
             model._index = _CellIndex(model)
         return model
 

@@ -200,26 +200,29 @@ class ModelConfig:
 
     def to_dict(self) -> dict:
         """Plain nested dict (tuples as lists), the inverse of ``from_dict``."""
-        return _to_plain(self)
+        return to_plain(self)
 
     @classmethod
     def from_dict(cls, data: dict) -> ModelConfig:
         """Build from a (possibly partial) nested dict; missing keys keep their defaults.
         Unknown keys and values of the wrong type raise ``ConfigError`` naming the key."""
-        return _from_plain(cls, data, "")
+        return from_plain(cls, data)
 
 
-def _to_plain(value):
+def to_plain(value):
+    """A config dataclass (any section) as nested dicts and lists."""
     if dataclasses.is_dataclass(value):
-        return {f.name: _to_plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
+        return {f.name: to_plain(getattr(value, f.name)) for f in dataclasses.fields(value)}
     if isinstance(value, tuple):
-        return [_to_plain(v) for v in value]
+        return [to_plain(v) for v in value]
     return value
 
 
-def _from_plain(cls, data, prefix: str):
+def from_plain(cls, data, prefix: str = ""):
+    """The config dataclass ``cls`` (any section) from a partial nested dict; errors name
+    the key, prefixed by ``prefix`` (e.g. "aitm.")."""
     if not isinstance(data, dict):
-        raise ConfigError(f"{prefix or 'config'}: expected a mapping, got "
+        raise ConfigError(f"{prefix.rstrip('.') or 'config'}: expected a mapping, got "
                           f"{type(data).__name__}")
     hints = typing.get_type_hints(cls)
     known = {f.name for f in dataclasses.fields(cls)}
@@ -234,7 +237,7 @@ def _from_plain(cls, data, prefix: str):
 
 def _convert(hint, value, key: str):
     if dataclasses.is_dataclass(hint):
-        return _from_plain(hint, value, key + ".")
+        return from_plain(hint, value, key + ".")
     origin = typing.get_origin(hint)
     if origin is tuple:
         item_type = typing.get_args(hint)[0]
