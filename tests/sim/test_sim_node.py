@@ -1,0 +1,256 @@
+"""sim_node in its own process: lock-step exchange, services (thesis Table 5.2), markers,
+realtime mode, command timeout, bad input and refusing bad scenarios."""
+
+import math
+import time
+
+import pytest
+import rclpy
+from conftest import installed_executable
+from geometry_msgs.msg import Pose
+from pushlearn_sim.physics import World, load_scenario
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from std_srvs.srv import Trigger
+from visualization_msgs.msg import Marker, MarkerArray
+
+from pushlearn_msgs.msg import ActuatorCommand, WorldState
+from pushlearn_msgs.srv import SetPose
+
+QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+STARTED = "scenario 'thesis'"
+
+
+class Client:
+    """A node in the test process (own context) with helpers to wait and call services."""
+
+    def __init__(self, domain):
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=domain)
+        self.node = rclpy.create_node("sim_test_client", context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.states = []
+        self.commands = self.node.create_publisher(ActuatorCommand, "actuator_command", QOS)
+
+    def follow_states(self, on_state=None):
+        def callback(msg):
+            self.states.append(msg)
+            if on_state:
+                on_state(msg)
+        self.node.create_subscription(WorldState, "world_state", callback, QOS)
+
+    def spin_until(self, predicate, timeout=20.0):
+        deadline = time.monotonic() + timeout
+        while not predicate() and time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=0.05)
+        return predicate()
+
+    def spin_for(self, seconds):
+        self.spin_until(lambda: False, seconds)
+
+    def call(self, srv_type, name, request, timeout=20.0):
+        client = self.node.create_client(srv_type, name)
+        assert client.wait_for_service(timeout_sec=timeout), f"service {name} not available"
+        future = client.call_async(request)
+        assert self.spin_until(future.done, timeout), f"no answer from {name}"
+        return future.result()
+
+    def command(self, frame, vx=0.0, vy=0.5, cmd=ActuatorCommand.MOVE):
+        msg = ActuatorCommand(cmd=cmd, frame=frame)
+        msg.direction.x, msg.direction.y = float(vx), float(vy)
+        self.commands.publish(msg)
+
+    def close(self):
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+
+@pytest.fixture
+def client(ros_domain):
+    c = Client(ros_domain)
+    yield c
+    c.close()
+
+
+def start_sim(start_process, *params):
+    args = [installed_executable("pushlearn_sim", "sim_node"), "--ros-args"]
+    for param in params:
+        args += ["-p", param]
+    sim = start_process(args, name="sim_node")
+    assert sim.wait_for_output(STARTED, timeout=30), sim.output()
+    return sim
+
+
+def stop_cleanly(sim):
+    assert sim.stop() == 0, sim.output()
+    assert "Traceback" not in sim.output(), sim.output()
+
+
+def pose(x, y, qz=0.0, qw=1.0):
+    p = Pose()
+    p.position.x, p.position.y = x, y
+    p.orientation.z, p.orientation.w = qz, qw
+    return p
+
+
+def model(state, name):
+    return next(m for m in state.models if m.name == name)
+
+
+def test_lockstep_exchange_of_150_frames_equals_the_physics_core(start_process, client):
+    sim = start_sim(start_process, "command_timeout:=0.0")
+
+    def answer(msg):
+        if msg.frame < 150:
+            client.command(msg.frame)
+
+    client.follow_states(answer)
+    assert client.spin_until(lambda: client.states and client.states[-1].frame >= 150, 60)
+    frames = [s.frame for s in client.states]
+    assert sorted(set(frames)) == list(range(151))
+    assert all(b - a in (0, 1) for a, b in zip(frames, frames[1:], strict=False))
+    last = client.states[-1]
+    assert last.header.frame_id == "world" and last.run == 0
+    assert (last.header.stamp.sec, last.header.stamp.nanosec) == (1, 500_000_000)
+    with World(load_scenario("thesis")) as world:
+        for _ in range(150):
+            world.step(0.0, 0.5)
+        expected = world.snapshot()
+    for i, spec in enumerate(expected.objects):
+        p = model(last, spec.name).pose.position
+        assert [p.x, p.y, p.z] == expected.positions[i].tolist()  # bit-identical
+    assert model(last, "blue").pose.position.y == pytest.approx(0.825, abs=0.005)
+    stop_cleanly(sim)
+
+
+def test_bad_and_stale_commands_do_not_crash_or_corrupt_the_world(start_process, client):
+    sim = start_sim(start_process, "command_timeout:=0.0")
+    client.follow_states()
+    assert client.spin_until(lambda: client.states)
+
+    def next_state(frame, **command):
+        client.command(frame, **command)
+        assert client.spin_until(lambda: client.states[-1].frame == frame + 1), sim.output()
+        return model(client.states[-1], "actuator").pose.position
+
+    client.command(7)  # not the awaited frame: ignored
+    client.spin_for(0.5)
+    assert client.states[-1].frame == 0
+    start = next_state(0)  # moves 5 mm
+    assert start.y == pytest.approx(0.005)
+    stopped = next_state(1, vx=math.nan)
+    assert (stopped.x, stopped.y) == (start.x, start.y)
+    assert sim.wait_for_output("rejected non-finite actuator velocity")
+    inf = next_state(2, vy=math.inf)
+    assert inf.y == start.y
+    grab = next_state(3, cmd=ActuatorCommand.GRAB)
+    assert grab.y == start.y
+    assert sim.wait_for_output("actuator command 2 is not supported")
+    capped = next_state(4, vx=3.0, vy=4.0)  # capped at 0.5 m/s: 3 mm, 4 mm
+    assert (capped.x, capped.y - start.y) == pytest.approx((0.003, 0.004))
+    stop_cleanly(sim)
+
+
+def test_services_and_markers(start_process, client):
+    sim = start_sim(start_process, "command_timeout:=0.0")
+    markers = []
+    client.node.create_subscription(MarkerArray, "scene_markers", markers.append, LATCHED)
+    client.follow_states()
+    assert client.spin_until(lambda: markers and client.states)
+    kinds = {m.text: (m.type, m.scale.x, m.scale.y) for m in markers[-1].markers}
+    assert kinds == {"actuator": (Marker.SPHERE, 0.05, 0.05), "blue": (Marker.CUBE, 0.5, 0.1)}
+
+    reply = client.call(SetPose, "set_pose", SetPose.Request(name="green", pose=pose(0, 0)))
+    assert not reply.success and "known objects: actuator, blue" in reply.message
+    reply = client.call(SetPose, "set_pose", SetPose.Request(name="blue",
+                                                             pose=pose(0, 0, 0.0, 0.0)))
+    assert not reply.success and "zero quaternion" in reply.message
+    seen = len(client.states)
+    reply = client.call(SetPose, "set_pose", SetPose.Request(name="blue",
+                                                             pose=pose(0.3, 0.5, 2.0, 2.0)))
+    assert reply.success, reply.message
+    assert client.spin_until(lambda: len(client.states) > seen)  # the awaited frame again
+    replaced = client.states[-1]
+    blue = model(replaced, "blue").pose
+    assert replaced.frame == 0 and (blue.position.x, blue.position.y) == (0.3, 0.5)
+    assert blue.position.z == pytest.approx(0.05)
+    assert (blue.orientation.z, blue.orientation.w) == pytest.approx((0.5**0.5, 0.5**0.5))
+
+    assert client.call(Trigger, "pause", Trigger.Request()).success
+    client.command(0)
+    client.spin_for(0.5)
+    assert client.states[-1].frame == 0  # paused: the command is held
+    assert client.call(Trigger, "resume", Trigger.Request()).success
+    assert client.spin_until(lambda: client.states[-1].frame == 1)
+
+    reply = client.call(Trigger, "reset", Trigger.Request())
+    assert reply.success and "run 1" in reply.message
+    assert client.spin_until(lambda: client.states[-1].run == 1)
+    first = client.states[-1]
+    blue = model(first, "blue").pose
+    assert first.frame == 0 and (blue.position.x, blue.position.y) == (0.0, 0.25)
+    assert (blue.orientation.z, blue.orientation.w) == (0.0, 1.0)
+    stop_cleanly(sim)
+
+
+def test_realtime_mode_advances_without_commands(start_process, client):
+    sim = start_sim(start_process, "mode:=realtime", "pose_decimals:=3")
+    clocks = []
+    client.node.create_subscription(Clock, "/clock", clocks.append, QOS)
+    client.follow_states()
+    assert client.spin_until(lambda: len(client.states) >= 20)
+    frames = [s.frame for s in client.states]
+    assert frames == sorted(frames) and frames[-1] > frames[0]
+    assert clocks and clocks[-1].clock.nanosec + 1e9 * clocks[-1].clock.sec > 0
+    client.command(0, vy=0.5)  # any frame number: realtime applies the latest command
+    assert client.spin_until(lambda: model(client.states[-1], "actuator").pose.position.y > 0.02)
+    y = model(client.states[-1], "actuator").pose.position.y
+    assert y == round(y, 3)  # pose_decimals
+
+    assert client.call(Trigger, "pause", Trigger.Request()).success
+    client.spin_for(0.3)
+    paused_at = client.states[-1].frame
+    client.spin_for(0.5)
+    assert client.states[-1].frame == paused_at
+    assert client.call(Trigger, "resume", Trigger.Request()).success
+    assert client.spin_until(lambda: client.states[-1].frame > paused_at + 5)
+    stop_cleanly(sim)
+
+
+def test_command_timeout_steps_with_zero_velocity_and_warns_once_per_run(start_process, client):
+    sim = start_sim(start_process, "command_timeout:=0.2")
+    client.follow_states()  # never answers
+    assert client.spin_until(lambda: client.states and client.states[-1].frame >= 3)
+    actuator = model(client.states[-1], "actuator").pose.position
+    assert (actuator.x, actuator.y) == (0.0, 0.0)
+    assert client.call(Trigger, "reset", Trigger.Request()).success
+    assert client.spin_until(lambda: client.states[-1].run == 1 and client.states[-1].frame >= 3)
+    assert sim.output().count("no command for frame") == 2, sim.output()
+    stop_cleanly(sim)
+
+
+@pytest.mark.parametrize("params, message", [
+    (["scenario:={bad}"], "bad.yaml: objects[1].size[0] must be > 0"),
+    (["scenario:=no_such_world"], "no_such_world: no such scenario file"),
+    (["mode:=fast"], "parameter mode must be one of lockstep, realtime"),
+    (["steps_per_frame:=0"], "steps_per_frame must be an integer >= 1"),
+])
+def test_bad_configuration_refuses_to_start(start_process, tmp_path, params, message):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(
+        "objects:\n"
+        "  - {name: actuator, id: 0, shape: sphere, size: [0.025], mass: 10, friction: 0.01,\n"
+        "     start: {x: 0, y: 0}}\n"
+        "  - {name: blue, id: 1, shape: box, size: [-0.5, 0.1, 0.1], mass: 1, friction: 0.9,\n"
+        "     start: {x: 0, y: 0.25}}\n")
+    args = [installed_executable("pushlearn_sim", "sim_node"), "--ros-args"]
+    for param in params:
+        args += ["-p", param.format(bad=bad)]
+    sim = start_process(args, name="sim_node")
+    assert sim.proc.wait(timeout=30) == 1
+    assert message in sim.output() and "Traceback" not in sim.output(), sim.output()
