@@ -210,3 +210,15 @@ def test_recorded_results_are_labelled_by_model_or_bag(tmp_path, fixed_runs):
     spec = offline.recorded_model(named)
     assert (spec.kind, spec.preset, spec.label) == ("gating", "default",
                                                     "gating/default (recorded)")
+
+
+@pytest.mark.parametrize("model", ["gating/thesis", "gating/default", "nearest_neighbour"])
+def test_incremental_learning_curve_equals_fresh_models(fixed_runs, model):
+    """The learning curve trains one model incrementally and tests it at every N; this is
+    only right when predicting leaves the learned state alone: compare with a fresh model."""
+    (spec,) = offline.parse_model_specs([model])
+    runs = [dataclasses.replace(r, spec=dataclasses.replace(r.spec, experiment="learning_curve"))
+            for r in fixed_runs]
+    incremental = offline.evaluate_push_fold(runs, spec, (1, 2, 3))[-1]["outcomes"]
+    fresh = offline.evaluate_push_fold(runs, spec, (3,))[-1]["outcomes"]
+    assert [o.errors for o in incremental] == [o.errors for o in fresh]

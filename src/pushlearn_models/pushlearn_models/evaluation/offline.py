@@ -233,8 +233,11 @@ def group_runs(runs: list[RecordedRun]) -> dict[tuple, list[RecordedRun]]:
     groups = defaultdict(list)
     for run in runs:
         groups[group_key(run.spec)].append(run)
-    return {k: sorted(v, key=lambda r: r.spec.index) for k, v in sorted(groups.items(),
-                                                                       key=lambda kv: str(kv[0]))}
+    def order(key):
+        experiment, variant, fold, target_index = key
+        return experiment, variant, fold, -1 if target_index is None else target_index
+
+    return {k: sorted(groups[k], key=lambda r: r.spec.index) for k in sorted(groups, key=order)}
 
 
 def _push_task(args):
