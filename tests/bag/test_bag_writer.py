@@ -11,6 +11,7 @@ from mcap.reader import make_reader
 from pushlearn_bag.definitions import full_definition, type_hash
 from pushlearn_bag.qos import profiles_to_yaml
 from pushlearn_bag.reader import (
+    UnfinishedBagError,
     bag_info,
     format_bag_info,
     format_file_size,
@@ -158,6 +159,8 @@ def test_reindex_recovers_everything_up_to_the_last_flush(tmp_path):
     killed = tmp_path / "killed"
     shutil.copytree(bag, killed)  # the files as a SIGKILL would leave them
     writer.close()
+    with pytest.raises(UnfinishedBagError, match="reindex"):
+        list(read_raw(killed))
     for name in ("metadata.yaml",):
         assert (killed / name).is_file()
     result = reindex(killed)

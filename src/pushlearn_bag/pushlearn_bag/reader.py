@@ -33,6 +33,8 @@ from pushlearn_bag.metadata import (
 )
 from pushlearn_bag.writer import COMPRESSIONS, DEFAULT_CHUNK_SIZE, LIBRARY, PROFILE
 
+MCAP_MAGIC = b"\x89MCAP0\r\n"
+
 
 @dataclass(frozen=True)
 class RawMessage:
@@ -120,11 +122,25 @@ def message_class(type_name):
 
 
 # ---------------------------------------------------------------------- messages
+class UnfinishedBagError(ValueError):
+    """An MCAP file has no footer: its writer died before closing it (reindex repairs it)."""
+
+
+def _check_finished(stream, path):
+    stream.seek(-len(MCAP_MAGIC), os.SEEK_END)
+    if stream.read(len(MCAP_MAGIC)) != MCAP_MAGIC:
+        raise UnfinishedBagError(f"{path} was not closed cleanly (no MCAP footer); "
+                                 "run reindex on the bag first")
+    stream.seek(0)
+
+
 def read_raw(bag_dir, topics=None):
-    """Iterate the serialised messages of a bag (optionally only `topics`) in log-time order."""
+    """Iterate the serialised messages of a bag (optionally only `topics`) in log-time order.
+    Raises UnfinishedBagError for a file whose writer was killed (see reindex)."""
     wanted = None if topics is None else list(topics)
     for path in bag_files(bag_dir):
         with open(path, "rb") as stream:
+            _check_finished(stream, path)
             reader = make_reader(stream)
             for schema, channel, message in reader.iter_messages(topics=wanted,
                                                                   log_time_order=True):
