@@ -1,0 +1,95 @@
+# Shared process helpers for pushlearn's experiment scripts (source it; bash).
+#   graph_domain            choose a free private ROS_DOMAIN_ID (held until the script exits)
+#   graph_start NAME CMD..  start CMD in its own process group, output in $GRAPH_LOGS/NAME.log
+#   graph_wait_log NAME TEXT [SECONDS]   wait until NAME's log contains TEXT
+#   graph_stop NAME         SIGTERM NAME's process group, SIGKILL after $GRAPH_STOP_TIMEOUT s
+#   graph_stop_all          stop everything started, newest first (installed as an EXIT trap)
+# Every process is started with setsid, so stopping a group also stops its children and
+# nothing outlives the script, also on Ctrl-C or SIGTERM. Background processes of a
+# non-interactive shell ignore SIGINT, so they are stopped with SIGTERM, which rclpy nodes and
+# the recorder handle like Ctrl-C (clean shutdown, bag closed).
+
+GRAPH_LOGS="${GRAPH_LOGS:-${TMPDIR:-/tmp}/pushlearn-graph-$$}"
+GRAPH_STOP_TIMEOUT="${GRAPH_STOP_TIMEOUT:-10}"
+GRAPH_NAMES=()
+declare -A GRAPH_PIDS=()
+
+graph_say() { echo "[${GRAPH_TAG:-graph}] $*" >&2; }
+
+graph_domain() {
+  # A domain id in 150..229 that no other pushlearn script holds (flock on a lock file).
+  local dir="${TMPDIR:-/tmp}/pushlearn-script-domains" id fd
+  mkdir -p "$dir"
+  for id in $(seq 150 229); do
+    exec {fd}>"$dir/$id.lock"
+    if flock -n "$fd"; then
+      export ROS_DOMAIN_ID="$id"
+      export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
+      return 0
+    fi
+    exec {fd}>&-
+  done
+  graph_say "error: no free ROS_DOMAIN_ID in 150..229"
+  return 1
+}
+
+graph_start() {
+  local name="$1"; shift
+  mkdir -p "$GRAPH_LOGS"
+  setsid "$@" > "$GRAPH_LOGS/$name.log" 2>&1 < /dev/null &
+  GRAPH_PIDS[$name]=$!
+  GRAPH_NAMES+=("$name")
+}
+
+graph_alive() { kill -0 "${GRAPH_PIDS[$1]}" 2>/dev/null; }
+
+graph_wait_log() {
+  local name="$1" text="$2" seconds="${3:-30}" i
+  for ((i = 0; i < seconds * 10; i++)); do
+    grep -qF -- "$text" "$GRAPH_LOGS/$name.log" 2>/dev/null && return 0
+    graph_alive "$name" || break
+    sleep 0.1
+  done
+  graph_say "error: $name did not report '$text' (log: $GRAPH_LOGS/$name.log)"
+  tail -n 20 "$GRAPH_LOGS/$name.log" >&2 2>/dev/null || true
+  return 1
+}
+
+graph_wait() {
+  # Wait for NAME to exit and return its exit status.
+  local name="$1" status=0
+  wait "${GRAPH_PIDS[$name]}" || status=$?
+  unset "GRAPH_PIDS[$name]"
+  return "$status"
+}
+
+graph_stop() {
+  local name="$1" pid i
+  pid="${GRAPH_PIDS[$name]:-}"
+  [ -n "$pid" ] || return 0
+  kill -TERM -- "-$pid" 2>/dev/null || true
+  for ((i = 0; i < GRAPH_STOP_TIMEOUT * 10; i++)); do
+    kill -0 -- "-$pid" 2>/dev/null || break
+    sleep 0.1
+  done
+  if kill -0 -- "-$pid" 2>/dev/null; then
+    graph_say "$name did not stop within ${GRAPH_STOP_TIMEOUT} s: killing it"
+    kill -KILL -- "-$pid" 2>/dev/null || true
+  fi
+  wait "$pid" 2>/dev/null || true
+  unset "GRAPH_PIDS[$name]"
+}
+
+graph_stop_all() {
+  local i
+  for ((i = ${#GRAPH_NAMES[@]} - 1; i >= 0; i--)); do
+    graph_stop "${GRAPH_NAMES[$i]}"
+  done
+  GRAPH_NAMES=()
+}
+
+graph_install_traps() {
+  trap 'graph_stop_all' EXIT
+  trap 'graph_say "interrupted: stopping the graph"; exit 130' INT
+  trap 'graph_say "terminated: stopping the graph"; exit 143' TERM
+}

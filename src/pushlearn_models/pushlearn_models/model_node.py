@@ -1,0 +1,474 @@
+"""model_node: a pushlearn model learning online in the ROS graph (thesis §3.1, Fig. 3.1, §5.1.1).
+
+On every world state it is updated with the transition it has just observed, predicts the
+next state and, when it drives the actuator, answers the state with a command. In lock-step
+the simulator waits for that command, so the model is always in the loop: no frame can pass
+before the model has learned from it.
+
+Topics: subscribes ``world_state`` (pushlearn_msgs/WorldState) and ``actuator_command``
+(pushlearn_msgs/ActuatorCommand, the command applied for a frame — its own or another
+controller's); publishes ``prediction`` (WorldState, ``frame`` = the frame predicted),
+``prediction_markers`` (visualization_msgs/MarkerArray, translucent), ``actuator_command``
+(while it drives) and ``model_status`` (std_msgs/String, JSON counters, 2 Hz).
+
+Services: ``start_run`` (pushlearn_msgs/StartRun: a constant action primitive for N frames
+and the learning mode, §5.2.1/§5.2.4), ``reset_model`` (std_srvs/Trigger: a fresh model),
+``save_model`` / ``load_model`` (pushlearn_msgs/Snapshot). Action: ``move_to_target``
+(pushlearn_msgs/MoveToTarget, §5.3).
+
+Parameters: ``model`` (gating | interaction), ``preset`` (default | thesis),
+``snapshot_path`` (loaded on start when it exists), ``snapshot_every_frames`` (0 = never),
+``frame_budget`` (s, 0.01 = 100 Hz), ``marker_rate`` (Hz of wall time, 0 = every frame),
+``marker_alpha``, ``max_jump`` / ``max_turn`` (per-frame teleport limits, m / rad).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+import rclpy
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.task import Future
+from std_msgs.msg import String
+from std_srvs.srv import Trigger
+from visualization_msgs.msg import MarkerArray
+
+from pushlearn_models.action_source import (
+    MODES,
+    LearningMode,
+    ScriptedRun,
+    TargetPursuit,
+    validate_goal,
+)
+from pushlearn_models.conversions import (
+    InvalidMessageError,
+    action_from_msg,
+    action_to_msg,
+    world_from_msg,
+    world_to_msg,
+)
+from pushlearn_models.core.config import ConfigError, preset
+from pushlearn_models.core.model import create_model, model_kinds
+from pushlearn_models.core.snapshot import SnapshotError
+from pushlearn_models.core.state import CMD_MOVE, CMD_NOTHING, Action, Target
+from pushlearn_models.frame_stream import FrameStream, JumpLimits, Verdict
+from pushlearn_models.markers import prediction_markers
+from pushlearn_msgs.action import MoveToTarget
+from pushlearn_msgs.msg import ActuatorCommand, WorldState
+from pushlearn_msgs.srv import Snapshot, StartRun
+
+STREAM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+                        reliability=ReliabilityPolicy.RELIABLE)
+WARN_PERIOD = 2.0  # s of wall time between repeated warnings of one kind
+STATUS_PERIOD = 0.5  # s of wall time between model_status messages
+STOP = Action(0.0, 0.0, CMD_NOTHING)
+WATCHDOG_PERIOD = 0.05  # s of wall time between checks for cancels and lost commands
+RESEND_AFTER = 0.25  # s without the next frame after which the last command is sent again
+
+
+class ModelNode(Node):
+    """Thin adapter between a core PushModel and the ROS graph."""
+
+    def __init__(self):
+        super().__init__("model")
+        self.kind = self.declare_parameter("model", "gating").value
+        self.preset_name = self.declare_parameter("preset", "default").value
+        self.snapshot_path = self.declare_parameter("snapshot_path", "").value
+        self.snapshot_every = int(self.declare_parameter("snapshot_every_frames", 0).value)
+        self.frame_budget = float(self.declare_parameter("frame_budget", 0.01).value)
+        marker_rate = float(self.declare_parameter("marker_rate", 30.0).value)
+        self.marker_alpha = float(self.declare_parameter("marker_alpha", 0.4).value)
+        max_jump = float(self.declare_parameter("max_jump", 0.05).value)
+        max_turn = float(self.declare_parameter("max_turn", 0.5).value)
+        if self.kind not in model_kinds():
+            raise ValueError(f"parameter model must be one of {', '.join(model_kinds())}, "
+                             f"got {self.kind!r}")
+        for name, value in (("frame_budget", self.frame_budget), ("marker_rate", marker_rate),
+                            ("snapshot_every_frames", self.snapshot_every)):
+            if not math.isfinite(value) or value < 0:
+                raise ValueError(f"parameter {name} must be a finite number >= 0, got {value}")
+        self.config = preset(self.preset_name)
+        self.model = create_model(self.kind, self.config)
+        self.stream = FrameStream(JumpLimits(max_jump, max_turn))
+        self.marker_period = 1.0 / marker_rate if marker_rate > 0 else 0.0
+
+        self.mode = LearningMode.from_code(0)
+        self.world = None  # newest accepted world state (core)
+        self.answered = False  # a command for self.world is known (sent or received)
+        self.commands: dict[int, Action] = {}  # frame -> action applied, current run only
+        self.open_loop_state = None  # last prediction, the next open-loop input
+        self.open_loop_origin = None  # frame whose real state began the open-loop chain
+        self.run: ScriptedRun | None = None
+        self.pursuit: TargetPursuit | None = None
+        self.goal_handle = None
+        self.goal_done: Future | None = None
+        self.goal_result = None
+        self.counts = {"frames": 0, "learned": 0, "predicted": 0, "rejected": 0,
+                       "overruns": 0, "episodes": 0, "snapshots": 0}
+        self.warned_at: dict[str, float] = {}
+        self.markers_at = -math.inf
+        self.learned_at_snapshot = 0
+        self.last_command = None  # the newest command this node sent, while unanswered
+        self.command_sent_at = -math.inf
+
+        self.command_pub = self.create_publisher(ActuatorCommand, "actuator_command",
+                                                 STREAM_QOS)
+        self.prediction_pub = self.create_publisher(WorldState, "prediction", STREAM_QOS)
+        self.marker_pub = self.create_publisher(MarkerArray, "prediction_markers", 10)
+        self.status_pub = self.create_publisher(String, "model_status", 10)
+        self.create_subscription(WorldState, "world_state", self.on_world, STREAM_QOS)
+        self.create_subscription(ActuatorCommand, "actuator_command", self.on_command,
+                                 STREAM_QOS)
+        self.create_service(StartRun, "start_run", self.on_start_run)
+        self.create_service(Trigger, "reset_model", self.on_reset_model)
+        self.create_service(Snapshot, "save_model", self.on_save)
+        self.create_service(Snapshot, "load_model", self.on_load)
+        self.action_server = ActionServer(
+            self, MoveToTarget, "move_to_target", execute_callback=self.execute_goal,
+            goal_callback=lambda goal: GoalResponse.ACCEPT,
+            cancel_callback=lambda goal: CancelResponse.ACCEPT)
+        self.create_timer(STATUS_PERIOD, self.publish_status)
+        self.create_timer(WATCHDOG_PERIOD, self.watchdog)
+
+        if self.snapshot_path and Path(self.snapshot_path).is_file():
+            self.model = type(self.model).load(self.snapshot_path)
+            self.get_logger().info(f"resumed from snapshot {self.snapshot_path}: "
+                                   f"{self.model.node_counts()}")
+        self.get_logger().info(
+            f"{self.kind} model, preset {self.preset_name!r}; frame budget "
+            f"{self.frame_budget * 1e3:g} ms; snapshots "
+            + (f"every {self.snapshot_every} learned frames to {self.snapshot_path}"
+               if self.snapshot_every and self.snapshot_path else "on request"))
+
+    # ------------------------------------------------------------------ helpers
+    def warn(self, kind: str, text: str):
+        """A warning at most every WARN_PERIOD s per kind (bad frames can come at 1 kHz)."""
+        now = time.monotonic()
+        if now - self.warned_at.get(kind, -math.inf) >= WARN_PERIOD:
+            self.warned_at[kind] = now
+            self.get_logger().warning(text)
+
+    def start_episode(self, reason: str):
+        self.model.reset_episode()
+        self.commands.clear()
+        self.open_loop_state = None
+        self.counts["episodes"] += 1
+        self.get_logger().debug(f"new episode: {reason}")
+
+    # ------------------------------------------------------------------ the stream
+    def on_world(self, msg: WorldState):
+        started = time.perf_counter()
+        self.counts["frames"] += 1
+        try:
+            world = world_from_msg(msg)
+        except InvalidMessageError as err:
+            self.reject(f"frame {msg.frame} of run {msg.run}: {err}")
+            return
+        decision = self.stream.classify(world)
+        if decision.verdict is Verdict.REJECT:
+            self.reject(decision.reason)
+            return
+        if decision.verdict is Verdict.REPLACE:
+            self.replace(world)
+            return
+        if decision.verdict is Verdict.NEW_EPISODE:
+            self.start_episode(decision.reason)
+        previous = self.world if decision.verdict is Verdict.CONTINUE else None
+        self.stream.accept(world)
+        self.world = world
+        self.answered = False
+        self.last_command = None
+        # A scripted command does not depend on what this frame teaches: send it first so
+        # the simulator steps while the model learns (the model is still in the loop — the
+        # next frame waits for the next command). A goal's action needs the updated model.
+        scripted = self.pursuit is None
+        action = self.issue_command(world) if scripted else None
+        if previous is not None and self.mode.learn:
+            applied = self.commands.get(previous.frame)
+            if applied is not None:
+                self.model.learn(previous, applied, world)
+                self.counts["learned"] += 1
+        if not scripted:
+            action = self.issue_command(world)
+        if action is not None and action.cmd == CMD_MOVE:
+            self.predict(world, action)
+        self.maybe_snapshot()
+        elapsed = time.perf_counter() - started
+        if self.frame_budget > 0 and elapsed > self.frame_budget:
+            self.counts["overruns"] += 1
+            self.warn("overrun", f"frame {world.frame} took {elapsed * 1e3:.1f} ms > budget "
+                      f"{self.frame_budget * 1e3:g} ms ({self.counts['overruns']} overruns)")
+
+    def replace(self, world):
+        """The simulator republished the frame it waits for (objects placed by set_pose).
+        Its command, if already sent, acts on the new poses: predict again from them, unless
+        an open-loop chain is already past its first frame (it does not read real states)."""
+        self.stream.accept(world)
+        self.world = world
+        action = self.commands.get(world.frame)
+        if action is None:
+            self.drive()
+            return
+        if action.cmd != CMD_MOVE:
+            return
+        if self.mode.open_loop and self.open_loop_origin != world.frame:
+            return
+        self.open_loop_state = None
+        self.predict(world, action)
+
+    def reject(self, reason: str):
+        self.counts["rejected"] += 1
+        self.warn("reject", f"rejected a world state, learned nothing: {reason} "
+                  f"({self.counts['rejected']} rejected)")
+
+    def on_command(self, msg: ActuatorCommand):
+        """A command applied for a frame; when another controller sent it, the model learns
+        the transition on the next frame and predicts the next frame now."""
+        world = self.world
+        if world is None or msg.frame != world.frame or self.answered:
+            return  # our own command echoed, or one for a frame we did not see
+        try:
+            action = action_from_msg(msg)
+        except InvalidMessageError as err:
+            self.warn("command", f"ignored actuator command for frame {msg.frame}: {err}")
+            return
+        self.commands[world.frame] = action
+        self.answered = True
+        self.predict(world, action)
+
+    def drive(self):
+        """Answer the newest world state now (a run or goal has just started, or a goal is
+        being canceled) and predict the frame the command leads to."""
+        world = self.world
+        if world is None:
+            return
+        action = self.issue_command(world)
+        if action is not None and action.cmd == CMD_MOVE:
+            self.predict(world, action)
+
+    def issue_command(self, world) -> Action | None:
+        """Publish the command of the active goal or run for ``world`` (None if nothing
+        drives the actuator or the frame is answered already)."""
+        if self.answered:
+            return None
+        action = None
+        if self.pursuit is not None:
+            action = self.pursue(world)
+        elif self.run is not None:
+            action = self.run.next_action(world)
+            if self.run.done:
+                self.run = None
+        if action is None:
+            return None
+        self.commands[world.frame] = action
+        self.answered = True
+        self.last_command = action_to_msg(action, world.frame, world.time)
+        self.command_sent_at = time.monotonic()
+        self.command_pub.publish(self.last_command)
+        return action
+
+    def predict(self, world, action: Action):
+        source = world
+        if self.mode.open_loop and self.open_loop_state is not None:
+            source = self.open_loop_state.with_objects(self.open_loop_state.objects,
+                                                       frame=world.frame)
+        else:
+            self.open_loop_origin = world.frame
+        predicted = self.model.predict(source, action)
+        if self.mode.open_loop:
+            self.open_loop_state = predicted
+        self.counts["predicted"] += 1
+        self.prediction_pub.publish(world_to_msg(predicted))
+        now = time.monotonic()
+        if now - self.markers_at >= self.marker_period:
+            self.markers_at = now
+            self.marker_pub.publish(prediction_markers(predicted, self.marker_alpha))
+
+    # ------------------------------------------------------------------ runs and goals
+    def on_start_run(self, request, response):
+        try:
+            mode = LearningMode.from_code(request.mode)
+            action = action_from_msg(request)
+            run = ScriptedRun(action, request.frames)
+        except (ValueError, InvalidMessageError) as err:
+            response.success, response.message = False, f"run refused: {err}"
+            return response
+        if self.pursuit is not None:
+            response.success, response.message = False, "run refused: a goal is active"
+            return response
+        self.mode, self.run = mode, run
+        self.open_loop_state = None
+        response.success = True
+        response.message = (f"{MODES[request.mode]} run of {request.frames} frames with "
+                            f"action ({action.vx:g}, {action.vy:g})")
+        self.drive()
+        return response
+
+    async def execute_goal(self, goal_handle):
+        goal = goal_handle.request
+        target = Target(goal.object, goal.x, goal.y, goal.yaw)
+        reason = validate_goal(target, goal.tolerance, goal.max_frames, self.world)
+        if not reason and (self.pursuit is not None or self.run is not None):
+            reason = "another run or goal is active"
+        if reason:
+            goal_handle.abort()
+            return MoveToTarget.Result(reached=False, message=f"goal rejected: {reason}")
+        self.get_logger().info(f"move_to_target: {goal.object} -> ({goal.x:g}, {goal.y:g}, "
+                               f"{goal.yaw:g}), tolerance {goal.tolerance:g}, "
+                               f"at most {goal.max_frames} frames")
+        self.mode = LearningMode.from_code(0)
+        self.pursuit = TargetPursuit(target, goal.tolerance, goal.max_frames)
+        self.goal_handle = goal_handle
+        self.goal_done = Future()
+        self.drive()
+        result = await self.goal_done
+        return result
+
+    def pursue(self, world):
+        step = self.pursuit.step(world, self.model.act)
+        feedback = MoveToTarget.Feedback(frame=self.pursuit.frames,
+                                         position_error=step.position_error,
+                                         orientation_error=step.orientation_error)
+        self.goal_handle.publish_feedback(feedback)
+        if self.goal_handle.is_cancel_requested:
+            self.finish_goal("canceled", step, "canceled")
+            return STOP
+        if step.finished:
+            self.finish_goal("succeed" if step.reached else "abort", step,
+                             "" if step.reached else
+                             f"not reached within {self.pursuit.max_frames} frames")
+            return STOP
+        return step.action
+
+    def finish_goal(self, outcome: str, step, message: str):
+        result = MoveToTarget.Result(reached=step.reached, frames=self.pursuit.frames,
+                                     position_error=step.position_error,
+                                     orientation_error=step.orientation_error, message=message)
+        getattr(self.goal_handle, outcome)()
+        self.get_logger().info(
+            f"move_to_target {outcome}: reached={step.reached} after {self.pursuit.frames} "
+            f"frames, errors {step.position_error:.4f} m / {step.orientation_error:.4f} rad")
+        self.pursuit, self.goal_handle = None, None
+        done, self.goal_done = self.goal_done, None
+        done.set_result(result)
+
+    def watchdog(self):
+        """Send the last command again when its frame gets no successor (a command published
+        before DDS matched the simulator is lost; the simulator ignores a second copy once it
+        has stepped), and handle a goal canceled while no world state arrives."""
+        now = time.monotonic()
+        if self.last_command is not None and now - self.command_sent_at > RESEND_AFTER:
+            self.command_sent_at = now
+            self.command_pub.publish(self.last_command)
+        if self.goal_handle is not None and self.goal_handle.is_cancel_requested:
+            self.cancel_now()
+
+    def cancel_now(self):
+        """Stop the actuator (the frame the simulator waits for, or the next one) and end the
+        canceled goal now, without waiting for the next world state."""
+        world = self.world
+        if not self.answered:
+            self.drive()  # answers the waiting frame with STOP and ends the goal
+            return
+        self.command_pub.publish(action_to_msg(STOP, world.frame + 1, world.time))
+        self.finish_goal("canceled", self.pursuit.judge(world), "canceled")
+
+    # ------------------------------------------------------------------ model services
+    def on_reset_model(self, request, response):
+        if self.pursuit is not None:
+            response.success, response.message = False, "a goal is active"
+            return response
+        self.model = create_model(self.kind, self.config)
+        self.start_episode("model reset")
+        self.learned_at_snapshot = self.counts["learned"]
+        response.success, response.message = True, f"fresh {self.kind} model"
+        return response
+
+    def _snapshot_file(self, request) -> str:
+        path = request.path or self.snapshot_path
+        if not path:
+            raise SnapshotError("no path given and parameter snapshot_path is empty")
+        return path
+
+    def on_save(self, request, response):
+        try:
+            path = self._snapshot_file(request)
+            self.model.save(path)
+        except (SnapshotError, OSError) as err:
+            response.success, response.message = False, f"save failed: {err}"
+        else:
+            self.learned_at_snapshot = self.counts["learned"]
+            self.counts["snapshots"] += 1
+            response.success, response.message = True, f"saved to {path}"
+        response.node_counts = json.dumps(self.model.node_counts(), sort_keys=True)
+        return response
+
+    def on_load(self, request, response):
+        try:
+            path = self._snapshot_file(request)
+            self.model = type(self.model).load(path)
+        except (SnapshotError, OSError, ValueError) as err:
+            response.success, response.message = False, f"load failed: {err}"
+        else:
+            self.start_episode("snapshot loaded")
+            response.success, response.message = True, f"loaded {path}"
+            self.get_logger().info(f"loaded snapshot {path}: {self.model.node_counts()}")
+        response.node_counts = json.dumps(self.model.node_counts(), sort_keys=True)
+        return response
+
+    def maybe_snapshot(self):
+        if not (self.snapshot_every and self.snapshot_path):
+            return
+        if self.counts["learned"] - self.learned_at_snapshot < self.snapshot_every:
+            return
+        try:
+            self.model.save(self.snapshot_path)
+        except (SnapshotError, OSError) as err:
+            self.warn("snapshot", f"periodic snapshot failed: {err}")
+            return
+        self.learned_at_snapshot = self.counts["learned"]
+        self.counts["snapshots"] += 1
+
+    def publish_status(self):
+        status = dict(self.counts, model=self.kind, preset=self.preset_name,
+                      node_counts=self.model.node_counts(),
+                      learned_since_snapshot=self.counts["learned"] - self.learned_at_snapshot,
+                      driving="goal" if self.pursuit else "run" if self.run else "")
+        self.status_pub.publish(String(data=json.dumps(status, sort_keys=True)))
+
+
+def main(args=None):
+    rclpy.init(args=args)
+    node = None
+    try:
+        try:
+            node = ModelNode()
+        except (ConfigError, SnapshotError, ValueError) as err:
+            rclpy.logging.get_logger("model").fatal(f"cannot start: {err}")
+            return 1
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            if node.snapshot_path and node.snapshot_every:
+                try:
+                    node.model.save(node.snapshot_path)
+                except (SnapshotError, OSError) as err:
+                    node.get_logger().warning(f"final snapshot failed: {err}")
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

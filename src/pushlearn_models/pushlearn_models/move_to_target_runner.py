@@ -1,0 +1,136 @@
+"""move_to_target_runner: the Move to Target task of thesis §5.3 through the ROS graph.
+
+For every target and repetition: a fresh model, the eight training runs of Fig. 5.12 (block
+reset to (0, 0.25, 0) before each), then the actuator at the origin (optionally jittered)
+and a ``move_to_target`` goal to the model node, which answers every frame with its
+inverse model's action until the block is within tolerance or the frame limit is spent.
+Every run is announced on ``run_info``; the outcomes go to ``<out>/results.json``
+(Tables 5.6/5.7).
+
+Parameters: ``targets`` (indices 0-3 of Fig. 5.14), ``repetitions`` (thesis: 5), ``jitter``
+(m, start jitter in x and y), ``seed``, ``max_frames`` (thesis: 3000), ``tolerance``
+(thesis: 0.01), ``out``, ``timeout``, ``model_namespace``.
+"""
+
+from __future__ import annotations
+
+import sys
+import threading
+import time
+
+from rclpy.action import ActionClient
+
+from pushlearn_models.action_source import TRAIN
+from pushlearn_models.evaluation import protocol
+from pushlearn_models.evaluation.metrics import TargetOutcome, summarize_targets
+from pushlearn_models.runner_common import (
+    RunnerError,
+    RunnerNode,
+    resolve_name,
+    run_experiment,
+)
+from pushlearn_msgs.action import MoveToTarget
+
+GOAL_SLACK = 30.0  # s of wall time a goal may take beyond its frame budget at 100 frames/s
+
+
+class MoveToTargetRunner(RunnerNode):
+    def __init__(self):
+        super().__init__("move_to_target_runner")
+        self.targets = list(self.declare_parameter("targets", [0, 1, 2, 3]).value)
+        self.repetitions = int(self.declare_parameter(
+            "repetitions", protocol.TARGET_REPETITIONS).value)
+        self.jitter = float(self.declare_parameter("jitter", 0.0).value)
+        self.seed = int(self.declare_parameter("seed", 0).value)
+        self.max_frames = int(self.declare_parameter(
+            "max_frames", protocol.TARGET_MAX_FRAMES).value)
+        self.tolerance = float(self.declare_parameter(
+            "tolerance", protocol.TARGET_TOLERANCE).value)
+        if self.repetitions < 1 or self.max_frames < 1 or not self.tolerance > 0:
+            raise ValueError("parameters repetitions and max_frames must be >= 1 and "
+                             "tolerance > 0")
+        bad = [t for t in self.targets if not 0 <= t < len(protocol.TARGETS)]
+        if bad or not self.targets:
+            raise ValueError(f"parameter targets must list indices 0..{len(protocol.TARGETS) - 1}"
+                             f", got {self.targets}")
+        prefix = f"{self.model_ns}/" if self.model_ns else ""
+        self.goal_client = ActionClient(self, MoveToTarget, prefix + "move_to_target")
+
+    def wait_future(self, future, what: str, timeout: float):
+        done = threading.Event()
+        future.add_done_callback(lambda _: done.set())
+        if not done.wait(timeout):
+            raise RunnerError(f"timed out after {timeout:g} s waiting for {what}")
+        return future.result()
+
+    def pursue(self, spec) -> TargetOutcome:
+        start = self.prepare_run(spec)
+        x, y, yaw = spec.target
+        goal = MoveToTarget.Goal(object=resolve_name(protocol.TARGET_OBJECT, start.names),
+                                 x=float(x), y=float(y), yaw=float(yaw),
+                                 tolerance=self.tolerance, max_frames=self.max_frames)
+        if not self.goal_client.wait_for_server(timeout_sec=self.timeout):
+            raise RunnerError("action server move_to_target not available")
+        handle = self.wait_future(self.goal_client.send_goal_async(goal), "goal acceptance",
+                                  self.timeout)
+        if not handle.accepted:
+            raise RunnerError("the model node refused the move_to_target goal")
+        driving = time.monotonic()
+        wrapped = self.wait_future(handle.get_result_async(), "the move_to_target result",
+                                   self.max_frames / 100.0 + GOAL_SLACK)
+        result = wrapped.result
+        if result.message.startswith("goal rejected"):
+            raise RunnerError(f"move_to_target: {result.message}")
+        self.count_frames(result.frames, time.monotonic() - driving)
+        return TargetOutcome(spec.target_index, spec.fold, bool(result.reached),
+                             int(result.frames), float(result.position_error),
+                             float(result.orientation_error))
+
+    def execute(self):
+        self.wait_for_graph()
+        started = time.monotonic()
+        outcomes = []
+        for target in self.targets:
+            for repetition in range(self.repetitions):
+                self.reset_model()
+                plan = protocol.move_to_target_plan(target, repetition, jitter=self.jitter,
+                                                    seed=self.seed, max_frames=self.max_frames)
+                for spec in plan:
+                    if spec.role == protocol.TRAIN:
+                        start = self.prepare_run(spec)
+                        driving = time.monotonic()
+                        self.start_run(TRAIN, spec.action, spec.frames)
+                        self.wait_frame(start.run, start.frame + spec.frames)
+                        self.count_frames(spec.frames, time.monotonic() - driving)
+                    else:
+                        outcome = self.pursue(spec)
+                        outcomes.append(outcome)
+                        self.get_logger().info(
+                            f"target {target + 1}, repetition {repetition + 1}: "
+                            f"reached={outcome.reached} in {outcome.frames} frames "
+                            f"(errors {outcome.position_error:.4f} m / "
+                            f"{outcome.orientation_error:.4f} rad)")
+        elapsed = time.monotonic() - started
+        results = {
+            "experiment": "move_to_target", "variant": "jitter" if self.jitter > 0 else "",
+            "targets": self.targets, "repetitions": self.repetitions, "jitter": self.jitter,
+            "max_frames": self.max_frames, "tolerance": self.tolerance,
+            "summary": summarize_targets(outcomes, self.max_frames),
+            "runs": [{"target": o.target_index + 1, "repetition": o.repetition,
+                      "reached": o.reached, "frames": o.frames,
+                      "position_error": o.position_error,
+                      "orientation_error": o.orientation_error} for o in outcomes],
+            **self.frame_rates(elapsed),
+        }
+        path = self.write_results(results)
+        summary = results["summary"]
+        self.get_logger().info(f"move_to_target: reached {summary['reached']}/{summary['runs']} "
+                               f"in {elapsed:.1f} s; results in {path}")
+
+
+def main(args=None):
+    return run_experiment(MoveToTargetRunner, lambda node: node.execute())
+
+
+if __name__ == "__main__":
+    sys.exit(main())

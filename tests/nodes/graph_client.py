@@ -1,0 +1,133 @@
+"""Fixtures of the node tests (a pytest plugin: test modules name it in ``pytest_plugins``):
+the simulator and a model node as separate processes, and a GraphClient — an rclpy node in
+the test process on the test's private ROS domain that records the graph's topics and calls
+the model node's services and action."""
+
+import json
+import threading
+import time
+
+import pytest
+import rclpy
+from conftest import installed_executable
+from rclpy.action import ActionClient
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import String
+from std_srvs.srv import Trigger
+
+from pushlearn_msgs.action import MoveToTarget
+from pushlearn_msgs.msg import ActuatorCommand, WorldState
+from pushlearn_msgs.srv import Snapshot, StartRun
+
+QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
+                 reliability=ReliabilityPolicy.RELIABLE)
+
+
+class GraphClient:
+    """Records world states, commands, predictions and status; calls the model's services."""
+
+    def __init__(self):
+        self.context = Context()
+        rclpy.init(context=self.context)
+        self.node = Node("test_client", context=self.context)
+        self.worlds, self.commands, self.predictions, self.status = [], [], [], []
+        self.node.create_subscription(WorldState, "world_state", self.worlds.append, QOS)
+        self.node.create_subscription(ActuatorCommand, "actuator_command",
+                                      self.commands.append, QOS)
+        self.node.create_subscription(WorldState, "prediction", self.predictions.append, QOS)
+        self.node.create_subscription(String, "model_status",
+                                      lambda m: self.status.append(json.loads(m.data)), 10)
+        self.clients = {
+            "start_run": self.node.create_client(StartRun, "start_run"),
+            "reset_model": self.node.create_client(Trigger, "reset_model"),
+            "reset": self.node.create_client(Trigger, "reset"),
+            "save_model": self.node.create_client(Snapshot, "save_model"),
+            "load_model": self.node.create_client(Snapshot, "load_model"),
+        }
+        self.goals = ActionClient(self.node, MoveToTarget, "move_to_target")
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
+        self.thread.start()
+
+    def wait(self, predicate, timeout=20.0, what="condition"):
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if predicate():
+                return
+            time.sleep(0.02)
+        raise AssertionError(f"timed out waiting for {what}")
+
+    def result(self, future, timeout=20.0):
+        self.wait(future.done, timeout, "a service or action answer")
+        return future.result()
+
+    def call(self, name, request, timeout=20.0):
+        client = self.clients[name]
+        assert client.wait_for_service(timeout_sec=timeout), f"service {name} missing"
+        return self.result(client.call_async(request), timeout)
+
+    def start_run(self, frames, mode=StartRun.Request.MODE_TRAIN, velocity=(0.0, 0.5)):
+        request = StartRun.Request(mode=mode, cmd=ActuatorCommand.MOVE, frames=frames)
+        request.direction.x, request.direction.y = velocity
+        return self.call("start_run", request)
+
+    def wait_model_ready(self):
+        """The model node has seen a world state (the simulator republishes the frame it
+        waits for when the model subscribes; this client may only see the next one)."""
+        self.wait(lambda: self.status and self.status[-1]["frames"] > 0, 30,
+                  "the model's first world state")
+
+    def drive(self, frames, mode=StartRun.Request.MODE_TRAIN, velocity=(0.0, 0.5)):
+        """A scripted run of ``frames`` frames; returns the frame its first command answered
+        once the world state after its last command has arrived."""
+        sent = len(self.commands)
+        answer = self.start_run(frames, mode, velocity)
+        assert answer.success, answer.message
+        self.wait(lambda: len(self.commands) >= sent + frames, what=f"{frames} commands")
+        first = self.commands[sent].frame
+        self.wait(lambda: self.world_frame() == first + frames, what=f"frame {first + frames}")
+        return first
+
+    def fresh_status(self, timeout=10.0):
+        count = len(self.status)
+        self.wait(lambda: len(self.status) > count, timeout, "a model_status message")
+        return self.status[-1]
+
+    def world_frame(self):
+        return self.worlds[-1].frame if self.worlds else None
+
+    def close(self):
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+
+@pytest.fixture
+def client(ros_domain):
+    graph_client = GraphClient()
+    yield graph_client
+    graph_client.close()
+
+
+@pytest.fixture
+def sim(start_process):
+    proc = start_process([installed_executable("pushlearn_sim", "sim_node")], name="sim")
+    assert proc.wait_for_output("scenario", 30), proc.output()
+    return proc
+
+
+@pytest.fixture
+def start_model(start_process):
+    def _start(*params, name="model"):
+        args = [installed_executable("pushlearn_models", "model_node"), "--ros-args"]
+        for param in params:
+            args += ["-p", param]
+        proc = start_process(args, name=name)
+        assert proc.wait_for_output("frame budget", 30), proc.output()
+        return proc
+
+    return _start

@@ -1,0 +1,133 @@
+"""The model node in its own process, learning from the simulator node over DDS (§3.1,
+Fig. 3.1): lock-step runs it drives, predictions, move_to_target goals, snapshots."""
+
+import json
+import math
+import os
+import signal
+
+from pushlearn_msgs.action import MoveToTarget
+from pushlearn_msgs.msg import ActuatorCommand
+from pushlearn_msgs.srv import Snapshot, StartRun
+
+pytest_plugins = ("graph_client",)
+
+
+def total_nodes(status):
+    return sum(status["node_counts"].values())
+
+
+def test_model_learns_from_the_simulator_and_predicts_the_next_frame(client, sim, start_model):
+    start_model("model:=gating")
+    client.wait_model_ready()
+    before = client.fresh_status()
+    first = client.drive(60)
+    client.wait(lambda: client.predictions and client.predictions[-1].frame == first + 60,
+                what="the prediction of the last frame")
+    after = client.fresh_status()
+    assert after["learned"] >= 59 and after["rejected"] == 0
+    assert total_nodes(after) > total_nodes(before)
+    # Every command answers the frame it was sent for; every prediction is of the next one.
+    # (The first world state this client saw may be the second frame.)
+    assert [c.frame for c in client.commands] == list(range(first, first + 60))
+    assert [p.frame for p in client.predictions] == list(range(first + 1, first + 61))
+    # One-step predictions of the actuator: 0.5 m/s for 0.01 s per frame.
+    last_real = {m.name: m for m in client.worlds[-1].models}["actuator"]
+    last_pred = {m.name: m for m in client.predictions[-1].models}["actuator"]
+    assert abs(last_pred.pose.position.y - last_real.pose.position.y) < 0.002
+
+
+def test_open_loop_test_run_feeds_predictions_back_and_learns_nothing(client, sim, start_model):
+    start_model("model:=gating")
+    client.wait_model_ready()
+    client.drive(20)
+    learned = client.fresh_status()["learned"]
+    first = client.drive(10, mode=StartRun.Request.MODE_TEST)
+    client.wait(lambda: client.predictions and client.predictions[-1].frame == first + 10,
+                what="the open-loop prediction of the tenth frame")
+    assert client.fresh_status()["learned"] == learned
+    bad = client.start_run(0)
+    assert not bad.success and "at least one frame" in bad.message
+
+
+def goal(obj="blue", x=0.6, y=0.7, yaw=0.0, tolerance=0.01, max_frames=3000):
+    return MoveToTarget.Goal(object=obj, x=x, y=y, yaw=yaw, tolerance=tolerance,
+                             max_frames=max_frames)
+
+
+def send(client, request, feedback=None):
+    assert client.goals.wait_for_server(timeout_sec=20)
+    handle = client.result(client.goals.send_goal_async(request, feedback_callback=feedback))
+    assert handle.accepted
+    return handle
+
+
+def test_move_to_target_rejects_bad_goals_with_a_reason(client, sim, start_model):
+    start_model("model:=gating")
+    client.wait_model_ready()
+    cases = {"unknown object 'green'": goal(obj="green"),
+             "x not finite": goal(x=math.nan),
+             "tolerance must be > 0": goal(tolerance=0.0),
+             "max_frames must be > 0": goal(max_frames=0)}
+    for reason, request in cases.items():
+        result = client.result(send(client, request).get_result_async()).result
+        assert not result.reached and reason in result.message, result.message
+
+
+def test_move_to_target_runs_to_max_frames_and_cancel_stops_the_actuator(client, sim,
+                                                                          start_model):
+    start_model("model:=gating")
+    client.wait_model_ready()
+    feedback = []
+    handle = send(client, goal(max_frames=15), feedback.append)
+    result = client.result(handle.get_result_async()).result
+    assert not result.reached and result.frames == 15 and "within 15 frames" in result.message
+    client.wait(lambda: max(f.feedback.frame for f in feedback) == 15, what="last feedback")
+    assert result.position_error > 0.4
+
+    feedback.clear()
+    handle = send(client, goal(max_frames=3000), feedback.append)
+    client.wait(lambda: len(feedback) >= 5, what="feedback of a running goal")
+    client.result(handle.cancel_goal_async())
+    outcome = client.result(handle.get_result_async())
+    assert outcome.result.message == "canceled"
+    stop = client.commands[-1]
+    assert stop.cmd == ActuatorCommand.NOTHING and stop.direction.x == stop.direction.y == 0.0
+    client.wait(lambda: client.world_frame() > stop.frame, what="the frame after the stop")
+    after = next(w for w in client.worlds if w.frame == stop.frame + 1)
+    actuator = {m.name: m for m in after.models}["actuator"]
+    assert math.hypot(actuator.lin_vel.x, actuator.lin_vel.y) < 1e-6
+
+
+def test_snapshot_round_trip_over_services(client, sim, start_model, tmp_path):
+    start_model("model:=gating")
+    client.wait_model_ready()
+    client.drive(60)
+    path = str(tmp_path / "gating.npz")
+    saved = client.call("save_model", Snapshot.Request(path=path))
+    assert saved.success, saved.message
+    counts = json.loads(saved.node_counts)
+    assert sum(counts.values()) > 0
+    assert client.call("reset_model", __import__("std_srvs.srv").srv.Trigger.Request()).success
+    assert total_nodes(client.fresh_status()) < sum(counts.values())
+    loaded = client.call("load_model", Snapshot.Request(path=path))
+    assert loaded.success and json.loads(loaded.node_counts) == counts
+    missing = client.call("load_model", Snapshot.Request(path=str(tmp_path / "none.npz")))
+    assert not missing.success and "does not exist" in missing.message
+    assert json.loads(missing.node_counts) == counts  # the running model is untouched
+
+
+def test_sigkill_and_restart_from_the_periodic_snapshot(client, sim, start_model, tmp_path):
+    path = str(tmp_path / "periodic.npz")
+    params = ("model:=gating", f"snapshot_path:={path}", "snapshot_every_frames:=1")
+    model = start_model(*params)
+    client.wait_model_ready()
+    client.drive(60)
+    status = client.fresh_status()
+    assert status["learned_since_snapshot"] == 0 and status["snapshots"] >= 59
+    os.killpg(model.proc.pid, signal.SIGKILL)
+    model.proc.wait(10)
+    restarted = start_model(*params, name="restarted")
+    assert restarted.wait_for_output("resumed from snapshot", 10)
+    client.status.clear()
+    assert client.fresh_status()["node_counts"] == status["node_counts"]
