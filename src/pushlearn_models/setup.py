@@ -18,6 +18,9 @@ setup(
     entry_points={
         "console_scripts": [
             "evaluate = pushlearn_models.evaluation.cli:main",
+            "model_node = pushlearn_models.model_node:main",
+            "push_task_runner = pushlearn_models.push_task_runner:main",
+            "move_to_target_runner = pushlearn_models.move_to_target_runner:main",
         ],
     },
 )

@@ -13,6 +13,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/WorldState.msg"
   "msg/ActuatorCommand.msg"
   "srv/SetPose.srv"
+  "srv/StartRun.srv"
+  "srv/Snapshot.srv"
   "action/MoveToTarget.action"
   DEPENDENCIES builtin_interfaces geometry_msgs std_msgs
 )
