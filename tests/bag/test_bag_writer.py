@@ -19,7 +19,7 @@ from pushlearn_bag.reader import (
     read_raw,
     reindex,
 )
-from pushlearn_bag.writer import BagWriter, header_stamp_ns
+from pushlearn_bag.writer import BagWriter, header_stamp_ns, starts_with_header
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 
@@ -116,6 +116,16 @@ def test_publish_time_comes_from_the_header(tmp_path):
     strings = [r for r in raws if r.topic == "/chatter"]
     assert [r.publish_time_ns for r in strings] == [r.log_time_ns for r in strings]
     assert header_stamp_ns(b"\x00\x01") is None
+    big_endian = b"\x00\x00\x00\x00" + (3).to_bytes(4, "big") + (7).to_bytes(4, "big")
+    assert header_stamp_ns(big_endian) == 3_000_000_007
+
+
+def test_only_types_starting_with_a_header_take_its_stamp():
+    assert starts_with_header(full_definition("geometry_msgs/msg/PoseStamped"))
+    assert starts_with_header(full_definition(STATE))
+    assert not starts_with_header(full_definition(STRING))
+    assert not starts_with_header(full_definition("visualization_msgs/msg/MarkerArray"))
+    assert not starts_with_header("uint8 A=1\nint32 x\n")
 
 
 def test_action_feedback_topics_read_back_in_rosbags_and_pushlearn(tmp_path):

@@ -16,7 +16,7 @@ pushlearn_bag.writer.BagWriter(bag_dir, compression="zstd"|"lz4"|"none",
 pushlearn_bag.reader
     read_messages(bag_dir, topics=None) -> Iterator[BagMessage]
         BagMessage(topic, type_name, log_time_ns, publish_time_ns, message)
-    read_raw(bag_dir, topics=None) -> Iterator[RawMessage]
+    read_raw(bag_dir, topics=None) -> Iterator[RawMessage]   (UnfinishedBagError: reindex first)
         RawMessage(topic, type_name, log_time_ns, publish_time_ns, data)
     bag_info(bag_dir) -> BagInfo;  format_bag_info(info) -> str   (`ros2 bag info` text)
     reindex(bag_dir) -> BagMetadata   (recover a bag whose recorder was killed)

@@ -167,8 +167,8 @@ class BagWriter:
                 self._check_open()
                 raise KeyError(f"topic {topic!r} not added; call add_topic() first")
             if publish_time_ns is None:
-                publish_time_ns = (header_stamp_ns(serialized) if channel.has_header
-                                   else None) or log_time_ns
+                stamp = header_stamp_ns(serialized) if channel.has_header else None
+                publish_time_ns = log_time_ns if stamp is None or stamp < 0 else stamp
             record = channel.record
             self._mcap.add_message(channel.channel_id, log_time_ns, serialized,
                                    publish_time_ns, sequence=record.message_count)
