@@ -109,26 +109,27 @@ def test_finalize_moves_objects_by_predicted_changes():
     # In the block's frame (x axis = world +y): block 0.01 forward and +0.1 rad; actuator
     # 0.005 forward as well.
     predicted[[2, 4, 5]] += [0.01, 0.1, 0.005]
-    result = finalize(world, {state.key: state.with_features(predicted)})
+    result = finalize(world, {state.key: state.with_features(predicted)}, "actuator")
     assert result.frame == 5
     b, a = result.get("blue"), result.get("actuator")
     assert (b.x, b.y, b.yaw) == pytest.approx((0.0, 0.51, math.pi / 2 + 0.1), abs=1e-12)
     assert (a.x, a.y, a.yaw) == pytest.approx((0.0, 0.305, 0.0), abs=1e-12)
 
 
-def test_finalize_averages_several_predictions_of_one_object():
+def test_finalize_prefers_the_state_with_the_actuator():
     world = WorldState(0, (actuator(0.0, 0.0), block(0.0, 0.5), block(1.0, 0.5, name="red",
                                                                        id_=27)))
-    states = interaction_states(world, "actuator")
     predicted = {}
-    for key, state in states.items():
+    for key, state in interaction_states(world, "actuator").items():
         f = state.features.copy()
-        if key == ("blue", "actuator"):
-            f[2] += 0.02
-            f[4] += 0.2
+        if key == ("blue", "red"):
+            f[2] += 0.03  # a guess without the actuator: ignored for blue
+        if key == ("red", "blue"):
+            f[4] += 0.1
         predicted[key] = state.with_features(f)
-    result = finalize(world, predicted)
-    b = result.get("blue")
-    # (blue, actuator) says +0.02 / +0.2 rad, (blue, red) says unchanged.
-    assert (b.x, b.yaw) == pytest.approx((0.01, 0.1))
-    assert result.get("red").x == pytest.approx(1.0)
+    result = finalize(world, predicted, "actuator")
+    assert result.get("blue").x == pytest.approx(0.0)
+    assert result.get("red").yaw == pytest.approx(0.0)
+    # Without an actuator state, the state that moves the object most wins.
+    del predicted[("red", "actuator")]
+    assert finalize(world, predicted, "actuator").get("red").yaw == pytest.approx(0.1)

@@ -52,6 +52,7 @@ from .state import ACTUATOR_NAME, Action, Target, WorldState, is_continuation
 
 # Layout of the situation vector the learners see: the 8 interaction-state features, the
 # action in the reference frame (m/s), then the contact features of Table 4.4.
+ID_REF, ID_OTHER = 0, 1
 OTHER_X, OTHER_Y = OTHER_POSITION.start, OTHER_POSITION.start + 1
 ACTION_X, ACTION_Y = N_FEATURES, N_FEATURES + 1
 LOCAL_ACTION = slice(ACTION_X, ACTION_Y + 1)
@@ -128,20 +129,26 @@ DEFAULT_DESIGN = InteractionDesign(
     object_changes=True,
     # Improvement "the ACS gets the information the gate has" (§6.1.1, §6.1.2): distance
     # and closing speed (per frame, like a distance) decide contact; the actuator position
-    # in the block frame (weight 0.3) and the action (weight 0.02: 0.5 m/s -> 0.01) only
-    # refine it; the constant ids and the always-zero reference pose are dropped.
-    selector_inputs=(OTHER_X, OTHER_Y, DISTANCE, CLOSING, ACTION_X, ACTION_Y),
-    selector_scale=(0.3, 0.3, 1.0, 1.0, 0.02, 0.02),
+    # in the block frame (weight 0.3 relative to them) and the action (0.02: 0.5 m/s ->
+    # 0.01) only refine it; the always-zero reference pose and the actuator's yaw are
+    # dropped. The ids (integers, weight 1 relative) keep pairs of different objects apart,
+    # like the gating model's object groups (§4.3). All weights are x10 so that the last
+    # free frame before contact (gap ~0.003 m) lies farther than the AITM's eps_max from
+    # the first contact frame: within eps_max a classifier overwrites the winner's label
+    # (eq. 4.15) and the two would keep relabelling one node.
+    selector_inputs=(ID_REF, ID_OTHER, OTHER_X, OTHER_Y, DISTANCE, CLOSING, ACTION_X,
+                     ACTION_Y),
+    selector_scale=(10.0, 10.0, 3.0, 3.0, 10.0, 10.0, 0.2, 0.2),
     # Improvement "local feature selection in the ACs" (§3.2.1, §7.1) with feature scaling
     # (§6.1): the block's change is learned from the contact geometry — the actuator's
     # position in the block frame (weight 3) and the push direction in that frame (the
     # action, m/s) — and the actuator's own change from the local action alone (weight 10),
     # like the gating model's actuator model (§4.3). With the linear maps of the default
     # AITM the latter is learned exactly (d = A · action · dt).
-    forward_inputs=(OTHER_X, OTHER_Y, ACTION_X, ACTION_Y),
-    forward_scale=(3.0, 3.0, 1.0, 1.0),
-    other_inputs=(ACTION_X, ACTION_Y),
-    other_scale=(10.0, 10.0),
+    forward_inputs=(ID_REF, ID_OTHER, OTHER_X, OTHER_Y, ACTION_X, ACTION_Y),
+    forward_scale=(1.0, 1.0, 3.0, 3.0, 1.0, 1.0),
+    other_inputs=(ID_REF, ID_OTHER, ACTION_X, ACTION_Y),
+    other_scale=(1.0, 1.0, 10.0, 10.0),
     # The AC outputs mix the config's neighbours (default AITM: 4) instead of the nearest.
     forward_neighbours=None,
     # Improvement "nodes that actually learn" (§6.3): the winner's output follows the
@@ -238,7 +245,9 @@ class InteractionModel:
     def _situation(self, state: InteractionState, world: WorldState,
                    velocity: tuple[float, float]) -> np.ndarray:
         """[interaction state, action in the reference frame, distance, closing]; the contact
-        features (§4.3.1, eq. 4.6, closing per frame) only where the design uses them."""
+        features (§4.3.1, eq. 4.6) only where the design uses them. Closing is per frame
+        and uses the action as the velocity of the actuator; another second object counts
+        as resting (the velocities of predicted states are not predicted)."""
         situation = np.zeros(len(SITUATION_NAMES))
         situation[:N_FEATURES] = state.features
         situation[LOCAL_ACTION] = state.to_local(*velocity)
@@ -246,7 +255,8 @@ class InteractionModel:
             distance, (nx, ny) = closest_distance(world.get(state.reference),
                                                   world.get(state.other))
             situation[DISTANCE] = distance
-            situation[CLOSING] = (nx * velocity[0] + ny * velocity[1]) * self.frame_period
+            if state.other == self.actuator:
+                situation[CLOSING] = (nx * velocity[0] + ny * velocity[1]) * self.frame_period
         return situation
 
     def _rounded(self, world: WorldState) -> WorldState:
@@ -341,7 +351,7 @@ class InteractionModel:
             else:
                 change = collection.predict(situation)
                 predicted[key] = state.with_features(state.features + change)
-        result = finalize(world, predicted)
+        result = finalize(world, predicted, self.actuator)
         return WorldState(frame=world.frame + 1, objects=result.objects, run=world.run,
                           time=world.time + self.frame_period)
 

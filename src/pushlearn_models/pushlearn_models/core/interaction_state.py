@@ -178,30 +178,37 @@ def interaction_states(world: WorldState, actuator: str) -> dict[tuple[str, str]
 
 
 def finalize(world: WorldState, predicted: dict[tuple[str, str], InteractionState],
-             frame: int | None = None) -> WorldState:
+             actuator: str, frame: int | None = None) -> WorldState:
     """Object states extracted from predicted interaction states (§4.2.1, eq. 4.3).
 
-    An object is taken from the states in which it is the reference; an object that is never
-    a reference (the actuator) from those in which it is the second object. Where several
-    states predict the same object, their positions are averaged and their yaws combined by
-    the circular mean (the thesis keeps whichever came last, which is order-dependent).
-    Objects without any interaction state keep their current state.
+    An object is taken from the states in which it is the reference — from its state with
+    the actuator where there is one: in the thesis's world only the actuator moves objects,
+    and a pair of two blocks holds no information about it (§3.2.4) — and an object that is
+    never a reference (the actuator) from those in which it is the second object. Where
+    several states remain (the thesis keeps whichever came last, which depends on the
+    order), the one that moves the object most wins (‖(dx, dy, dyaw)‖; ties: the first),
+    since objects do not move without an interaction. Objects without any interaction
+    state keep their current state.
     """
     as_reference: dict[str, list[tuple[float, float, float]]] = {}
+    with_actuator: dict[str, list[tuple[float, float, float]]] = {}
     as_other: dict[str, list[tuple[float, float, float]]] = {}
     for state in predicted.values():
-        as_reference.setdefault(state.reference, []).append(state.reference_pose())
+        pose = state.reference_pose()
+        as_reference.setdefault(state.reference, []).append(pose)
+        if state.other == actuator:
+            with_actuator.setdefault(state.reference, []).append(pose)
         as_other.setdefault(state.other, []).append(state.other_pose())
     objects = []
     for obj in world.objects:
-        poses = as_reference.get(obj.name) or as_other.get(obj.name)
-        objects.append(obj.moved(*_mean_pose(poses)) if poses else obj)
+        poses = (with_actuator.get(obj.name) or as_reference.get(obj.name)
+                 or as_other.get(obj.name))
+        objects.append(obj.moved(*_largest_change(obj, poses)) if poses else obj)
     return world.with_objects(objects, frame=world.frame + 1 if frame is None else frame)
 
 
-def _mean_pose(poses: list[tuple[float, float, float]]) -> tuple[float, float, float]:
-    if len(poses) == 1:
-        return poses[0]
-    xs, ys, yaws = zip(*poses, strict=True)
-    yaw = math.atan2(sum(math.sin(a) for a in yaws), sum(math.cos(a) for a in yaws))
-    return sum(xs) / len(xs), sum(ys) / len(ys), wrap_angle(yaw)
+def _largest_change(obj: ObjectState, poses: list[tuple[float, float, float]]):
+    def change(pose):
+        return math.hypot(pose[0] - obj.x, pose[1] - obj.y, wrap_angle(pose[2] - obj.yaw))
+
+    return max(poses, key=change)
