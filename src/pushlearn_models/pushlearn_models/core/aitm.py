@@ -167,7 +167,7 @@ class AITM:
         xs = np.asarray(x, dtype=float)
         if xs.shape != (self.input_dim,):
             raise ValueError(f"input must have shape ({self.input_dim},), got {xs.shape}")
-        if not math.isfinite(xs.sum()):
+        if not math.isfinite(np.add.reduce(xs)):
             raise ValueError(f"input must be finite, got {xs}")
         return xs * self._scale if self._scale is not None else xs
 
@@ -235,7 +235,7 @@ class AITM:
         if yv.shape != (self.output_dim,):
             raise ValueError(f"output must have shape ({self.output_dim},), got "
                              f"{np.shape(y)}")
-        if not math.isfinite(yv.sum()):
+        if not math.isfinite(np.add.reduce(yv)):
             raise ValueError(f"output must be finite, got {yv}")
         return yv
 
@@ -289,20 +289,24 @@ class AITM:
         step is normalised by |x - w_in|^2 + delta^2 (regularised NLMS, bounded steps)."""
         cfg = self.config
         offset = xs - self._w_in[n]
-        error = yv - self._node_outputs(np.array([n]), xs)[0]
-        delta_in = cfg.lr_in * offset
-        if self._a is not None:
+        if self._a is None:
+            error = yv - self._w_out[n]
+        else:
+            a = self._a[n]
+            error = yv - (self._bias[n] + a @ xs)
             norm2 = float(offset @ offset) + cfg.linear_regularisation**2
             if norm2 > 0:
-                self._a[n] += cfg.lr_linear * np.outer(error, offset) / norm2
-            self._w_out[n] += cfg.lr_out * error + self._a[n] @ delta_in
-        else:
+                a += (cfg.lr_linear / norm2) * (error[:, None] * offset)
+        if cfg.lr_out > 0 or cfg.lr_in > 0:
             self._w_out[n] += cfg.lr_out * error
-        if cfg.lr_in > 0:
-            self._w_in[n] += delta_in
-            self._sq[n] = self._w_in[n] @ self._w_in[n]
-            if self._index is not None:
-                self._index.moved(n)
+            if cfg.lr_in > 0:
+                delta_in = cfg.lr_in * offset
+                if self._a is not None:
+                    self._w_out[n] += self._a[n] @ delta_in
+                self._w_in[n] += delta_in
+                self._sq[n] = self._w_in[n] @ self._w_in[n]
+                if self._index is not None:
+                    self._index.moved(n)
         if self._a is not None:
             self._refresh_bias(n)
 
