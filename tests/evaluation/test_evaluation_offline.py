@@ -222,3 +222,14 @@ def test_incremental_learning_curve_equals_fresh_models(fixed_runs, model):
     incremental = offline.evaluate_push_fold(runs, spec, (1, 2, 3))[-1]["outcomes"]
     fresh = offline.evaluate_push_fold(runs, spec, (3,))[-1]["outcomes"]
     assert [o.errors for o in incremental] == [o.errors for o in fresh]
+
+
+def test_evaluate_simulates_a_deterministic_protocol_once_for_all_folds(tmp_path):
+    out = tmp_path / "sim"
+    assert evaluate_main(["--out", str(out), "--simulate", "online", "--folds", "3",
+                          "--models", "nearest_neighbour", "--workers", "1",
+                          "--no-figures"]) == 0
+    (row,) = json.loads((out / "results.json").read_text())["results"]
+    assert (row["experiment"], row["n"], row["folds"]) == ("online", 0, 3)
+    assert row["metrics"]["runs"] == 63
+    assert row["metrics"]["all"]["position"]["n"] == 63

@@ -10,6 +10,7 @@ physics core instead of (or in addition to) bags.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import signal
 import subprocess
 import sys
@@ -103,20 +104,35 @@ def _usable_models(specs) -> tuple[list[ModelSpec], dict]:
     return usable, skipped
 
 
+def _fold_plans(name: str, fold: int, train_runs: int) -> list[list[protocol.RunSpec]]:
+    if name == "learning_curve":
+        return [protocol.learning_curve_plan(fold, train_runs=train_runs)]
+    if name == "two_objects":
+        return [protocol.two_object_plan(fold), protocol.two_object_plan(fold, separating_run=True)]
+    return [protocol.push_plan(name, fold)]
+
+
 def _simulated_runs(names, args):
+    """The push experiments' runs from the physics core. Without command jitter the world
+    is deterministic: like the graph's runner, each distinct run is simulated once — test
+    runs in fold 0 only (``share_test_runs`` gives them to the other folds), the fixed
+    protocols in fold 0 only, copied to the other folds."""
     from .inprocess import simulate_plans
 
+    exact = args.command_jitter_steps == 0
     plans = []
     for name in names:
-        for fold in range(args.folds):
-            if name == "learning_curve":
-                plans.append(protocol.learning_curve_plan(fold, train_runs=args.train_runs))
-            elif name == "two_objects":
-                plans.append(protocol.two_object_plan(fold))
-                plans.append(protocol.two_object_plan(fold, separating_run=True))
-            else:
-                plans.append(protocol.push_plan(name, fold))
-    return simulate_plans(plans, args.command_jitter_steps, args.workers) if plans else []
+        for fold in range(1 if exact and name != "learning_curve" else args.folds):
+            for plan in _fold_plans(name, fold, args.train_runs):
+                if exact and fold > 0:  # learning curve: the fold's own training runs only
+                    plan = [s for s in plan if s.role == protocol.TRAIN]
+                plans.append(plan)
+    runs = simulate_plans(plans, args.command_jitter_steps, args.workers) if plans else []
+    if exact:
+        runs += [dataclasses.replace(r, spec=dataclasses.replace(r.spec, fold=fold))
+                 for r in runs if r.spec.experiment != "learning_curve"
+                 for fold in range(1, args.folds)]
+    return runs
 
 
 def _git_commit() -> str | None:
