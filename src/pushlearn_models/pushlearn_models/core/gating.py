@@ -174,11 +174,11 @@ DEFAULT_DESIGN = GatingDesign(
     # level" (§4.3) has to do that instead, or the gate learns contact from jitter.
     decimals=None,
     change_noise=1e-4,
-    # Improvement "local linear maps that actually learn, made stable" (§6.3): a lighter
-    # regularisation of the A update (0.02 in the scaled input space) lets the maps follow
-    # the contact geometry, and with linear maps carrying the interpolation inside a cell,
-    # mixing the two nearest nodes (eq. 4.9) beats mixing four.
-    predictor_aitm=(("linear_regularisation", 0.02), ("neighbours", 2)),
+    # Improvement "local linear maps that actually learn, made stable" (§6.3): the shared
+    # default (2 neighbours, A regularisation 0.02) with a slower A rate for the
+    # predictors. 6 folds, 30 runs: lr_linear 0.3 -> 0.013 m / 0.033 rad, 0.4 -> 0.015 m /
+    # 0.040 rad, 0.5 (shared default) -> 0.014 m / 0.039 rad.
+    predictor_aitm=(("lr_linear", 0.3),),
     # Move-to-target (§6.2, problem 2: the network "might choose a bad precondition"): of
     # the two alternatives, pursue the one the actuator is nearer to. The thesis's choice
     # (closeness to the next dimension's alternatives) flips whenever two differences swap
