@@ -54,6 +54,9 @@ def test_report_puts_thesis_numbers_beside_ours_and_quantifies_misses(tmp_path):
     assert "end_configurations_learning_curve_N_30_gating_default.png" in figures
     text = report.write_report(tmp_path, rows + t_rows, meta, figures).read_text()
     assert "**missed by 0.010 m** (0.060 > 0.05)" in text  # N=5 goal: <= 0.05 m
+    # both positions carry 0.06 m; -0.35 does not touch the block: half the error sum
+    assert "- gating/default, N = 5: 50 % of the position error sum at positions without " \
+        "contact; worst start offsets -0.350 m (0.060 m / 0.200 rad, no contact)" in text
     assert "met (≤ 0.015 m)" in text and "met (≤ 0.035 rad)" in text  # N=30
     assert "0.04 ± 0.03 / 0.1 ± 0.08" in text  # thesis §5.2.4, gating after 30 runs
     assert "0.029 / 0.074 (ours -0.019 / -0.044)" in text  # reference impl., 30 runs

@@ -72,8 +72,24 @@ def write_results(out_dir: Path, rows: list[dict], meta: dict) -> Path:
     return path
 
 
+def where_errors_come_from(metrics: dict) -> str:
+    """Which test positions carry the position error: the share of the error sum at the
+    positions that do not touch the block (predicted pushes that never happen) and the
+    three worst positions."""
+    per = metrics["per_position"]
+    total = sum(p["position"]["mean"] for p in per) or 1.0
+    missing = sum(p["position"]["mean"] for p in per if not p["interacting"])
+    worst = sorted(per, key=lambda p: -p["position"]["mean"])[:3]
+    listed = ", ".join(f"{p['offset']:+.3f} m ({p['position']['mean']:.3f} m / "
+                       f"{p['orientation']['mean']:.3f} rad"
+                       f"{'' if p['interacting'] else ', no contact'})" for p in worst)
+    return (f"{100.0 * missing / total:.0f} % of the position error sum at positions without "
+            f"contact; worst start offsets {listed}")
+
+
 def _push_section(rows: list[dict]) -> list[str]:
     experiment, variant = rows[0]["experiment"], rows[0]["variant"]
+    misses = []
     lines = [f"## {_variant_title(experiment, variant)}", "",
              "| model | N | folds | position all (m) | orientation all (rad) | "
              "position interacting (m) | orientation interacting (rad) | actuator (m) | "
@@ -98,11 +114,15 @@ def _push_section(rows: list[dict]) -> list[str]:
                 if ori_goal is not None:
                     parts.append(_goal_text(m["all"]["orientation"]["mean"], ori_goal, "rad"))
                 goal = "; ".join(parts)
+                if "missed" in goal:
+                    misses.append(f"- {row['model']}, N = {n}: {where_errors_come_from(m)}")
         lines.append(
             f"| {row['model']} | {'' if n is None else n} | {row['folds']} | "
             f"{_fmt(m['all']['position'])} | {_fmt(m['all']['orientation'])} | "
             f"{_fmt(m['interacting']['position'])} | {_fmt(m['interacting']['orientation'])} | "
             f"{_fmt(m['all']['actuator'], 4)} | {thesis} | {reference} | {goal} |")
+    if misses:
+        lines += ["", "Where the errors of missed goals come from:", ""] + misses
     several = [r for r in rows if len(r["metrics"].get("objects", {})) > 1]
     if several:
         lines += ["", "Per object (all test positions; the row above takes the worse object "
