@@ -292,3 +292,26 @@ def test_default_pursues_the_alternative_nearest_to_the_actuator():
     current = np.array([1, 0, 0.1, -0.005, 0.3, -0.1, 0.0, 0.005])   # near "right"
     assert GatingModel(preset("default"))._alternative(answer, current) is right
     assert GatingModel(preset("thesis"))._alternative(answer, current) is left
+
+
+def test_distance_gate_puts_its_boundary_between_contact_and_free_samples():
+    from pushlearn_models.core.gating import DistanceGate
+
+    gate = DistanceGate()
+    assert gate.predict_one(-1.0) == 0                 # nothing learned: never contact
+    for d in (0.17, 0.1, 0.02, 0.004):                 # approach, no change
+        gate.learn_one(d, False)
+    gate.learn_one(-0.005, True)                       # first contact
+    assert gate.boundary == pytest.approx((-0.005 + 0.004) / 2)
+    assert gate.predict_one(-0.004) == 1 and gate.predict_one(0.001) == 0
+    # A contact farther out than the nearest free sample makes that sample obsolete: the
+    # boundary falls back to the contact until a free sample beyond it is seen.
+    gate.learn_one(0.006, True)
+    assert gate.boundary == pytest.approx(0.006)
+    gate.learn_one(0.01, False)
+    assert gate.boundary == pytest.approx(0.008)
+    # Free samples inside the contact region (the actuator leaving) do not move it.
+    gate.learn_one(-0.001, False)
+    assert gate.boundary == pytest.approx(0.008)
+    restored = DistanceGate.from_state_dict(gate.state_dict())
+    assert restored.boundary == gate.boundary
