@@ -69,3 +69,6 @@ def test_report_puts_thesis_numbers_beside_ours_and_quantifies_misses(tmp_path):
     assert [r["experiment"] for r in data["results"]] == ["learning_curve"] * 2 + \
         ["move_to_target"]
     assert data["results"][2]["metrics"]["reached"] == 1
+    # the target reached in all runs has no residual error: null, not NaN
+    assert "NaN" not in path.read_text()
+    assert data["results"][2]["metrics"]["targets"][0]["residual_position"]["mean"] == 0.2

@@ -66,9 +66,21 @@ def _variant_title(experiment: str, variant: str) -> str:
     return f"{title} — variant `{variant}`" if variant else title
 
 
+def _strict_json(value):
+    """NaN/inf (e.g. the mean of no runs) -> null, so that every JSON reader accepts it."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _strict_json(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_strict_json(v) for v in value]
+    return value
+
+
 def write_results(out_dir: Path, rows: list[dict], meta: dict) -> Path:
     path = Path(out_dir) / "results.json"
-    path.write_text(json.dumps({**meta, "results": rows}, indent=1, allow_nan=True) + "\n")
+    path.write_text(json.dumps(_strict_json({**meta, "results": rows}), indent=1,
+                               allow_nan=False) + "\n")
     return path
 
 
