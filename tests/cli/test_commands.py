@@ -91,10 +91,10 @@ def test_run_forwards_remaps_parameters_and_arguments(ros_domain, tmp_path, monk
 def test_topic_list_info_echo_and_pub(ros_domain, start_process):
     probe = start_probe(start_process)
     listed = ros2_until(lambda r: "/probe/chatter" in r.stdout, "topic", "list", "-t")
-    assert "/probe/chatter [std_msgs/msg/String]\n" in listed.stdout
+    assert "/probe/chatter [std_msgs/msg/String]\n" in listed.stdout, listed
     assert "/probe/inbox [std_msgs/msg/String]\n" in listed.stdout
     nodes = ros2_until(lambda r: "/probe" in r.stdout, "node", "list")
-    assert nodes.stdout.splitlines() == ["/probe"]
+    assert nodes.stdout.splitlines() == ["/probe"], nodes
 
     verbose = run_ros2("topic", "info", "/probe/chatter", "-v")
     assert verbose.stdout.startswith("Type: std_msgs/msg/String\n\nPublisher count: 1\n\n")
@@ -116,33 +116,41 @@ def test_topic_list_info_echo_and_pub(ros_domain, start_process):
     assert probe.wait_for_output("inbox: from the cli", timeout=10), probe.output()
 
 
-def test_topic_hz_prints_ros2cli_lines_and_stops_cleanly_on_ctrl_c(ros_domain, start_process):
+def test_hz_and_waiting_echo_stop_cleanly_on_ctrl_c(ros_domain, start_process):
     start_probe(start_process)
     hz = start_process([sys.executable, "-m", "pushlearn_cli", "topic", "hz", "/probe/chatter"],
                        name="hz")
+    echo = start_process([sys.executable, "-m", "pushlearn_cli", "topic", "echo", "/absent"],
+                         name="echo")
     assert hz.wait_for_output("window:", timeout=30), hz.output()
     assert hz.stop() == 0
     match = re.search(r"average rate: (\d+\.\d{3})\n\tmin: \d+\.\d{3}s max: \d+\.\d{3}s "
                       r"std dev: \d+\.\d{5}s window: \d+\n", hz.output())
     assert match, hz.output()
     assert 2.0 < float(match.group(1)) < 50.0  # the probe publishes at 10 Hz
-    assert "Traceback" not in hz.output()
+    assert echo.wait_for_output("does not appear to be published yet", timeout=30)
+    assert echo.stop() == 0
+    for process in (hz, echo):
+        assert "Traceback" not in process.output()
+    timed_out = run_ros2("topic", "echo", "/absent", "std_msgs/String", "--timeout", "0.5")
+    assert timed_out.returncode == 1
+    assert "no message on '/absent' within 0.5 s" in timed_out.stderr
 
 
 def test_service_list_call_and_action_send_goal(ros_domain, start_process):
     start_probe(start_process)
     services = ros2_until(lambda r: "/probe/trigger" in r.stdout, "service", "list", "-t")
-    assert "/probe/trigger [std_srvs/srv/Trigger]\n" in services.stdout
+    assert "/probe/trigger [std_srvs/srv/Trigger]\n" in services.stdout, services
     call = run_ros2("service", "call", "/probe/trigger", "std_srvs/srv/Trigger",
                     "--timeout", "20")
     assert call.returncode == 0, call.stderr
-    assert call.stdout.endswith(
+    assert call.stdout.endswith(  # after "waiting for service..." when discovery is slow
         "requester: making request: std_srvs.srv.Trigger_Request()\n\n"
-        "response:\nstd_srvs.srv.Trigger_Response(success=True, message='call 1')\n\n")
+        "response:\nstd_srvs.srv.Trigger_Response(success=True, message='call 1')\n\n"), call
 
     goal = run_ros2("action", "send_goal", "/probe/move", "pushlearn_msgs/action/MoveToTarget",
                     "{object: blue, x: 0.5}", "--feedback", "--timeout", "20")
-    assert goal.returncode == 0, goal.stderr
+    assert goal.returncode == 0, goal
     out = goal.stdout
     assert out.startswith("Waiting for an action server to become available...\n"
                           "Sending goal:\n     object: blue\nx: 0.5\ny: 0.0\n")
@@ -152,14 +160,3 @@ def test_service_list_call_and_action_send_goal(ros_domain, start_process):
     assert "Result:\n    reached: true\nframes: 2\n" in out
     assert "message: reached blue\n" in out
     assert out.endswith("Goal finished with status: SUCCEEDED\n")
-
-
-def test_echo_waiting_for_a_topic_stops_cleanly_on_ctrl_c(ros_domain, start_process):
-    echo = start_process([sys.executable, "-m", "pushlearn_cli", "topic", "echo", "/absent"],
-                         name="echo")
-    assert echo.wait_for_output("does not appear to be published yet", timeout=30)
-    assert echo.stop() == 0
-    assert "Traceback" not in echo.output()
-    timed_out = run_ros2("topic", "echo", "/absent", "std_msgs/String", "--timeout", "0.5")
-    assert timed_out.returncode == 1
-    assert "no message on '/absent' within 0.5 s" in timed_out.stderr
