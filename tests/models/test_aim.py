@@ -198,6 +198,14 @@ def test_bad_vectors_raise_clear_errors(call, message):
         call(aim)
 
 
+def test_choice_dims_beyond_preconditions_raise():
+    config = replace(THESIS, choice_dims=(0, 6))
+    with pytest.raises(ValueError, match="choice_dims"):
+        AIM(3, config, n_preconditions=4)
+    with pytest.raises(ValueError, match="choice_dims"):
+        AIM(3, config).learn_one([0.1, 0.2, 0.3, 0.4], [0.01, 0.0, 0.0])
+
+
 def test_bad_construction_and_state_raise():
     with pytest.raises(ValueError, match="n_features"):
         AIM(0)

@@ -156,8 +156,10 @@ class AIM:
             raise ValueError(f"n_preconditions must be a positive integer, got "
                              f"{n_preconditions!r}")
         self.n_features = int(n_features)
-        self.n_preconditions = None if n_preconditions is None else int(n_preconditions)
         self.config = AIMConfig() if config is None else config
+        self.n_preconditions = None
+        if n_preconditions is not None:
+            self._set_precondition_length(int(n_preconditions))
         self._prototypes: dict[tuple[int, int], _Prototype] = {}
         self._sticky: tuple[int, int] | None = None
         self._n_updates = 0
@@ -180,6 +182,12 @@ class AIM:
         return {key: (proto.weights[key], proto.totals[key].copy(), proto.counts[key])
                 for key in proto.weights}
 
+    def _set_precondition_length(self, length: int) -> None:
+        if self.config.choice_dims and max(self.config.choice_dims) >= length:
+            raise ValueError(f"aim.choice_dims {self.config.choice_dims} index beyond the "
+                             f"{length} precondition dimensions")
+        self.n_preconditions = length
+
     def _vector(self, values, length: int | None, what: str) -> np.ndarray:
         array = np.asarray(values, dtype=float)
         if array.ndim != 1 or (length is not None and len(array) != length):
@@ -195,7 +203,7 @@ class AIM:
         pre = self._vector(preconditions, self.n_preconditions, "preconditions")
         d = self._vector(change, self.n_features, "change")
         if self.n_preconditions is None:
-            self.n_preconditions = len(pre)
+            self._set_precondition_length(len(pre))
         self._n_updates += 1
         changed = np.flatnonzero(np.abs(d) > self.config.change_threshold)
         if not len(changed):
