@@ -99,10 +99,11 @@ def test_unusable_output_directory_is_a_clear_error(start_process, tmp_path):
     (tmp_path / "plain_file").write_text("")
     existing = tmp_path / "existing"
     existing.mkdir()
-    for output in (tmp_path / "plain_file" / "bag", existing):
-        recorder = start_process([installed_executable("pushlearn_bag", "recorder"), "-a",
-                                  "-o", str(output)], name="recorder")
-        assert recorder.proc.wait(timeout=20) == 1
+    outputs = (tmp_path / "plain_file" / "bag", existing)
+    recorders = [start_process([installed_executable("pushlearn_bag", "recorder"), "-a",
+                                "-o", str(output)], name="recorder") for output in outputs]
+    for output, recorder in zip(outputs, recorders, strict=True):
+        assert recorder.proc.wait(timeout=30) == 1
         errors = [line for line in recorder.output().splitlines()
                   if line.startswith("[recorder] error:")]
         assert len(errors) == 1 and str(output) in errors[0], recorder.output()
@@ -128,11 +129,12 @@ def test_full_disk_is_a_clear_error_and_the_bag_stays_recoverable(start_process,
 
 
 def test_bad_parameters_are_a_clear_error(start_process, tmp_path):
-    for parameter in ("queue_depth:=0", "flush_period_s:=-1", "queue_depth:=0.5"):
-        recorder = start_process([installed_executable("pushlearn_bag", "recorder"), "-a",
-                                  "-o", str(tmp_path / "bag"), "--ros-args", "-p", parameter],
-                                 name="recorder")
-        assert recorder.proc.wait(timeout=20) == 1
+    parameters = ("queue_depth:=0", "flush_period_s:=-1", "queue_depth:=0.5")
+    recorders = [start_process([installed_executable("pushlearn_bag", "recorder"), "-a",
+                                "-o", str(tmp_path / f"bag{i}"), "--ros-args", "-p", parameter],
+                               name="recorder") for i, parameter in enumerate(parameters)]
+    for parameter, recorder in zip(parameters, recorders, strict=True):
+        assert recorder.proc.wait(timeout=30) == 1
         errors = [line for line in recorder.output().splitlines()
                   if line.startswith("[recorder] error:")]
         assert len(errors) == 1 and parameter.split(":=")[0] in errors[0], recorder.output()

@@ -63,7 +63,7 @@ def parse_args(argv):
     parser.add_argument("--topics", nargs="+", default=None, metavar="T",
                         help="play only these topics")
     parser.add_argument("-d", "--delay", type=float, default=0.0,
-                        help="seconds to wait before playing (lets subscribers connect)")
+                        help="seconds to wait before each pass through the bag")
     parser.add_argument("--wait-for-subscribers", nargs="?", type=float, const=10.0,
                         default=0.0, metavar="TIMEOUT",
                         help="wait up to TIMEOUT s (default 10) for a subscriber on every topic")
@@ -186,10 +186,10 @@ def main(argv=None):
         if args.wait_for_subscribers and not node.wait_for_subscribers(
                 args.wait_for_subscribers):
             node.get_logger().warning("Not every topic has a subscriber; playing anyway")
-        if args.delay:
-            time.sleep(args.delay)
-        while node.play_once() and args.loop:
-            pass
+        while True:
+            time.sleep(args.delay)  # before each pass, as rosbag2's --delay
+            if not node.play_once() or not args.loop:
+                break
         if rclpy.ok():
             node.wait_for_acks()
             node.get_logger().info(f"Playback finished: {node.published} messages published")
