@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import statistics
 import sys
 import time
@@ -129,10 +130,10 @@ def push_task(args, world: World, block: str):
                 results[name][n]["nodes"].append(model.node_counts())
             extra = train[runs]
             for before, after in pairwise(extra):
-                t0 = time.perf_counter()
+                wall, cpu = time.perf_counter(), time.thread_time()
                 model.learn(before, PUSH_ACTION, after)
                 model.predict(after, PUSH_ACTION)
-                costs[name].append(time.perf_counter() - t0)
+                costs[name].append((time.perf_counter() - wall, time.thread_time() - cpu))
     return results, costs
 
 
@@ -153,11 +154,13 @@ def print_push(results, costs, folds):
                               for k in keys)
             print(f"{name:8} {n:>3}  {cells[0]:>15} {cells[1]:>15}  {cells[2]:>15} "
                   f"{cells[3]:>15}  {nodes}")
-    print("\nPer-frame learn + predict after the largest N (one more training run per fold)")
+    print("\nPer-frame learn + predict after the largest N (one more training run per fold);"
+          f" wall clock and thread CPU time, load average {os.getloadavg()[0]:.1f}")
     for name, values in costs.items():
-        ms = np.array(values) * 1e3
-        print(f"{name:8} median {np.median(ms):.3f} ms   p99 {np.percentile(ms, 99):.3f} ms"
-              f"   ({len(ms)} frames)")
+        wall, cpu = (np.array(values) * 1e3).T
+        print(f"{name:8} wall median {np.median(wall):.3f} ms, p99 {np.percentile(wall, 99):.3f}"
+              f" ms   cpu median {np.median(cpu):.3f} ms, p99 {np.percentile(cpu, 99):.3f} ms"
+              f"   ({len(wall)} frames)")
 
 
 def move_to_target(args, world: World, block: str):
