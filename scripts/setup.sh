@@ -68,8 +68,8 @@ if [ ! -x "$VENV/bin/python" ]; then
   else
     "$PYTHON" -m venv "$VENV"
   fi
-  echo "$MODE" > "$VENV/.pushlearn-mode"
 fi
+[ -f "$VENV/.pushlearn-mode" ] || echo "$MODE" > "$VENV/.pushlearn-mode"
 
 req_files=("$ROOT/requirements/python.txt" "$ROOT/requirements/test.txt")
 [ "$MODE" = wheels ] && req_files+=("$ROOT/requirements/ros-jazzy-wheels.txt")
