@@ -11,8 +11,9 @@ into an action every frame:
 2. actuator farther than ``close_distance`` (0.1 m) from the goal point → circle around the
    object at 0.04–0.06 m (Appendix A.1, Alg. A.1) so that the object is not pushed on the way;
 3. closer than that but farther than ``close_enough`` (0.01 m) → straight to the goal point,
-   unless ``contact_predicted`` says that this move would touch the object (gating model,
-   §4.3.2) — then circle instead;
+   unless ``contact_predicted`` says that this move would disturb the object (gating model,
+   §4.3.2: the gate predicts contact; the model may still allow a push it predicts to be
+   useful) — then circle instead;
 4. at the goal point → the push itself, along the precondition's direction.
 
 Pushes and approaches run at ``push_speed`` (0.3 m/s, §4.1.2), circling at
@@ -75,8 +76,9 @@ def plan_action(obj: ObjectState, actuator: ObjectState, preconditions,
 
     ``preconditions`` is None or a pair (goal, push) of 2-vectors in the object's frame: the
     actuator position the inverse model asks for and the direction to move from there.
-    ``contact_predicted(action)`` (optional) tells whether a direct move would touch the
-    object; when it does, the actuator circles instead. ``rng`` draws the random component of
+    ``contact_predicted(action)`` (optional) tells whether a direct move would disturb the
+    object; when it does, the actuator circles instead (without it, the direct move is
+    always taken, as in the interaction model, §6.2). ``rng`` draws the random component of
     the no-precondition fallback (a fixed default seed keeps runs reproducible).
     """
     if preconditions is None:
