@@ -163,40 +163,52 @@ def print_push(results, costs, folds):
               f"   ({len(wall)} frames)")
 
 
+def train_for_targets(model, world: World):
+    """§5.3.1: the eight training runs of Fig. 5.12, block reset before each."""
+    for (sx, sy), (ax, ay) in TARGET_TRAINING:
+        states = [start_run(world, (sx, sy))]
+        for _ in range(PUSH_FRAMES):
+            world.step(ax, ay)
+            states.append(to_world_state(world))
+        learn_run(model, states, Action(ax, ay))
+
+
+def reach_target(model, world: World, target: Target, start, max_frames=3000):
+    """Closed loop until ‖[dx, dy, wrapped dyaw]‖ < 0.01 (§5.3.1): (frames, pos, ori)."""
+    model.reset_episode()
+    state = start_run(world, start)
+    frames = 0
+    while frames < max_frames and math.hypot(*target.errors(state)) >= 0.01:
+        action = model.act(state, target)
+        world.step(action.vx, action.vy)
+        following = to_world_state(world)
+        model.learn(state, action, following)
+        state = following
+        frames += 1
+    return (frames, *target.errors(state))
+
+
 def move_to_target(args, world: World, block: str):
-    print("\nMove to Target (8 training runs, then at most 3000 frames per target)")
+    print(f"\nMove to Target (8 training runs, then at most 3000 frames per target; "
+          f"{args.repetitions} repetition(s), start jitter ±{args.jitter} m)")
     for name in args.presets:
-        frames_used, reached = [], 0
+        frames_used, reached, runs = [], 0, 0
         for t, (tx, ty, tyaw) in enumerate(TARGETS):
-            model = create_model(args.model, config=preset(name))
-            for (sx, sy), (ax, ay) in TARGET_TRAINING:
-                states = [start_run(world, (sx, sy))]
-                for _ in range(PUSH_FRAMES):
-                    world.step(ax, ay)
-                    states.append(to_world_state(world))
-                learn_run(model, states, Action(ax, ay))
-            target = Target(block, tx, ty, tyaw)
-            model.reset_episode()
-            state = start_run(world, (0.0, 0.0))
-            frames = 0
-            while frames < 3000:
-                pos_err, ori_err = target.errors(state)
-                if math.hypot(pos_err, ori_err) < 0.01:
-                    break
-                action = model.act(state, target)
-                world.step(action.vx, action.vy)
-                following = to_world_state(world)
-                model.learn(state, action, following)
-                state = following
-                frames += 1
-            pos_err, ori_err = target.errors(state)
-            ok = math.hypot(pos_err, ori_err) < 0.01
-            reached += ok
-            frames_used.append(frames)
-            print(f"{name:8} target {t + 1} ({tx:+.2f}, {ty:+.2f}, {tyaw:+.4f}): "
-                  f"{'reached' if ok else 'missed '} after {frames:4d} frames, "
-                  f"residual {pos_err:.3f} m / {ori_err:.3f} rad")
-        print(f"{name:8} reached {reached}/4, mean frames {statistics.fmean(frames_used):.0f}")
+            for rep in range(args.repetitions):
+                model = create_model(args.model, config=preset(name))
+                train_for_targets(model, world)
+                jitter = np.random.default_rng((t, rep)).uniform(-1, 1, 2) * args.jitter
+                frames, pos_err, ori_err = reach_target(model, world, Target(block, tx, ty, tyaw),
+                                                        (float(jitter[0]), float(jitter[1])))
+                ok = math.hypot(pos_err, ori_err) < 0.01
+                reached += ok
+                runs += 1
+                frames_used.append(frames)
+                print(f"{name:8} target {t + 1} ({tx:+.2f}, {ty:+.2f}, {tyaw:+.4f}) rep {rep}: "
+                      f"{'reached' if ok else 'missed '} after {frames:4d} frames, "
+                      f"residual {pos_err:.3f} m / {ori_err:.3f} rad")
+        print(f"{name:8} reached {reached}/{runs}, mean frames "
+              f"{statistics.fmean(frames_used):.0f}")
 
 
 def main(argv=None):
@@ -209,11 +221,16 @@ def main(argv=None):
                         help="training offsets of fold k are drawn with seed SEED + k")
     parser.add_argument("--scenario", default="thesis")
     parser.add_argument("--move-to-target", action="store_true")
+    parser.add_argument("--repetitions", type=int, default=1)
+    parser.add_argument("--jitter", type=float, default=0.0,
+                        help="move-to-target start jitter (m, uniform in x and y)")
+    parser.add_argument("--no-push-task", action="store_true")
     args = parser.parse_args(argv)
     world = World(load_scenario(args.scenario))
     block = block_name(world)
-    results, costs = push_task(args, world, block)
-    print_push(results, costs, args.folds)
+    if not args.no_push_task:
+        results, costs = push_task(args, world, block)
+        print_push(results, costs, args.folds)
     if args.move_to_target:
         move_to_target(args, world, block)
     world.close()
