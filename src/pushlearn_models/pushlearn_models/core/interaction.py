@@ -149,8 +149,10 @@ DEFAULT_DESIGN = InteractionDesign(
     forward_scale=(1.0, 1.0, 3.0, 3.0, 1.0, 1.0),
     other_inputs=(ID_REF, ID_OTHER, ACTION_X, ACTION_Y),
     other_scale=(1.0, 1.0, 10.0, 10.0),
-    # The AC outputs mix the config's neighbours (default AITM: 4) instead of the nearest.
-    forward_neighbours=None,
+    # Improvement "output interpolation over more neighbours" (§6.3): the AC outputs mix
+    # the 4 nearest nodes (eq. 4.9/4.10) instead of the nearest only (push task, 3 folds,
+    # after 30 runs: 4 nodes 0.020 m / 0.057 rad, 2 nodes 0.021 m / 0.065 rad).
+    forward_neighbours=4,
     # Improvement "nodes that actually learn" (§6.3): the winner's output follows the
     # samples it wins (η_out = 0.1, eq. 4.12). With η_out = 0 a node keeps the change of
     # the first sample that created it — at contact onset 0.0046 m instead of the 0.0050 m
