@@ -43,7 +43,7 @@ def test_default_preset_turns_improvements_on():
     assert aitm.lr_linear > 0 and aitm.linear_regularisation > 0 and aitm.inherit_linear_map
     assert aitm.label_insertion and aitm.close_update == "mean"
     assert aitm.eps_max > preset("thesis").aitm.eps_max
-    assert preset("default").aim.prefer_nearest_alternative
+    assert preset("default").aim == preset("thesis").aim
     assert preset("default").name == "default"
     assert set(preset_names()) == {"thesis", "default"}
 

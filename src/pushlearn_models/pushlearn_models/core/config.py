@@ -276,6 +276,8 @@ def default_config() -> ModelConfig:
     nodes where 0.001 needs 150, at 0.017 vs 0.019 m; with linear maps on, mixing 2 nodes
     beat mixing 4 or 6 (0.016 / 0.017 / 0.020 m), so ``neighbours`` stays 2. The chosen set,
     6 folds: 0.037 m after 5 runs, 0.014 m / 0.039 rad after 30, 58 predictor nodes.
+    The AIM switches stay off: ``prefer_nearest_alternative`` changed no move-to-target run
+    of either model (8 training runs, 4 targets: same frames to every target).
     """
     return ModelConfig(
         name="default",
@@ -288,7 +290,6 @@ def default_config() -> ModelConfig:
             eps_max=0.005,
             label_insertion=True,
         ),
-        aim=AIMConfig(prefer_nearest_alternative=True),
     )
 
 
