@@ -7,6 +7,7 @@ import time
 
 import yaml
 from pushlearn_bag.reader import read_messages
+from pushlearn_cli.main import main
 from ros2_helpers import run_ros2, start_probe
 
 from pushlearn_msgs.msg import WorldState
@@ -68,7 +69,12 @@ def test_bag_record_info_reindex_and_play(ros_domain, start_process, tmp_path):
     assert echo.output().endswith("data: 'hello: probe'\n---\n")
     assert player.stop() == 0, player.output()
 
-    missing = run_ros2("bag", "info", str(tmp_path / "no_bag"))
-    assert missing.returncode == 1
-    assert missing.stderr.startswith("ros2: error: cannot read bag")
-    assert missing.stderr.count("\n") == 1
+
+
+def test_bag_info_and_reindex_of_a_missing_bag_are_one_line_errors(tmp_path, capsys):
+    for verb in ("info", "reindex"):
+        assert main(["bag", verb, str(tmp_path / "no_bag")]) == 1
+        stderr = capsys.readouterr().err
+        assert stderr.startswith(f"ros2: error: cannot {'read' if verb == 'info' else verb} "
+                                 "bag"), stderr
+        assert stderr.count("\n") == 1

@@ -189,19 +189,13 @@ def _octet(value, path):
 
 
 def _converted(current, new, slot_type, path, stamp_setters, expand_stamps):
-    """The value to assign to a field whose current value is `current`, and whether it is
-    a Time left to a stamp setter ('now')."""
+    """The value to assign to a field whose current value is `current`."""
     if is_message(current):
-        if expand_stamps and _is_time(current) and new == "now":
-            return current, True
-        if expand_stamps and _is_header(current) and new == "auto":
-            stamp_setters.append(partial(setattr, current, "stamp"))
-            return current, False
         submessage = type(current)()
         _fill(submessage, new, path, stamp_setters, expand_stamps)
-        return submessage, False
+        return submessage
     if not isinstance(slot_type, definition.AbstractNestedType):
-        return _scalar(new, slot_type, path), False
+        return _scalar(new, slot_type, path)
     element_type = slot_type.value_type
     items = _as_list(new, path)
     if isinstance(slot_type, definition.Array) and len(items) != slot_type.size:
@@ -218,14 +212,14 @@ def _converted(current, new, slot_type, path, stamp_setters, expand_stamps):
             element = element_class()
             _fill(element, item, f"{path}[{index}]", stamp_setters, expand_stamps)
             elements.append(element)
-        return elements, False
+        return elements
     elements = [_scalar(item, element_type, f"{path}[{index}]")
                 for index, item in enumerate(items)]
     if isinstance(current, array.array):
-        return array.array(current.typecode, elements), False
+        return array.array(current.typecode, elements)
     if isinstance(current, numpy.ndarray):
-        return numpy.array(elements, dtype=current.dtype), False
-    return elements, False
+        return numpy.array(elements, dtype=current.dtype)
+    return elements
 
 
 def _as_list(value, path):
@@ -236,9 +230,9 @@ def _as_list(value, path):
 
 def _fill(message, values, prefix, stamp_setters, expand_stamps):
     if not isinstance(values, dict):
-        raise MessageYamlError(
-            f"field '{prefix}' of type {_qualified_name(message)} expects a dictionary, "
-            f"got {values!r}")
+        where = f"field '{prefix}' of type " if prefix else ""
+        raise MessageYamlError(f"{where}{_qualified_name(message)} expects a dictionary of "
+                               f"field values, got {values!r}")
     slot_types = dict(message_fields(message))
     for name, new in values.items():
         path = f"{prefix}.{name}" if prefix else str(name)
@@ -246,13 +240,16 @@ def _fill(message, values, prefix, stamp_setters, expand_stamps):
             raise MessageYamlError(
                 f"{_qualified_name(message)} has no field '{name}' (at '{path}'); its fields "
                 f"are: {', '.join(slot_types)}")
+        current = getattr(message, name)
+        if expand_stamps and new == "now" and _is_time(current):
+            stamp_setters.append(partial(setattr, message, name))
+            continue
+        if expand_stamps and new == "auto" and _is_header(current):
+            stamp_setters.append(partial(setattr, current, "stamp"))
+            continue
         try:
-            value, is_now = _converted(getattr(message, name), new, slot_types[name], path,
-                                       stamp_setters, expand_stamps)
-            if is_now:
-                stamp_setters.append(partial(setattr, message, name))
-                continue
-            setattr(message, name, value)
+            setattr(message, name, _converted(current, new, slot_types[name], path,
+                                              stamp_setters, expand_stamps))
         except MessageYamlError:
             raise
         except (AssertionError, TypeError, ValueError, OverflowError) as error:
