@@ -4,7 +4,9 @@ simulator, every expected value follows from the definitions."""
 import dataclasses
 import math
 
+import numpy as np
 import pytest
+from pushlearn_models.core.aim import Preconditions
 from pushlearn_models.core.config import preset
 from pushlearn_models.core.interaction import InteractionModel
 from pushlearn_models.core.model import create_model
@@ -258,3 +260,35 @@ def test_actuator_target_moves_straight():
     action = model.act(world(0, (0.0, 0.0), (0.0, 0.25, 0.0)),
                        Target("actuator", 0.3, -0.4, 0.0))
     assert (action.vx, action.vy) == pytest.approx((0.18, -0.24))
+
+
+class _TwoAlternatives:
+    """An AIM stand-in answering every query with the two alternative preconditions of a
+    positive turn (Fig. 4.2): push +y at the block's left end from below, or -y at its
+    right end from above, as [interaction state, local action]; the AIM chose the first."""
+
+    def __init__(self):
+        below_left = np.zeros(10)
+        below_left[[5, 6, 8, 9]] = (-0.2, -0.075, 0.0, 0.5)
+        above_right = np.zeros(10)
+        above_right[[5, 6, 8, 9]] = (0.2, 0.075, 0.0, -0.5)
+        self.answer = Preconditions(values=below_left, mask=np.ones(10, bool),
+                                    signs=np.sign(below_left), dimension=4, direction=1,
+                                    alternatives=(below_left, above_right), chosen=0)
+
+    def query(self, difference, current=None):
+        return self.answer
+
+
+@pytest.mark.parametrize(("name", "expected_speed"), [("thesis", 0.4), ("default", 0.3)])
+def test_alternative_nearer_to_the_actuator(name, expected_speed):
+    # The actuator stands at the second alternative's goal point, 0.4 m from the first:
+    # the thesis's choice (the AIM's, the first) sends it circling (0.4 m/s); the default
+    # takes the nearer alternative and pushes at once along its direction (-y, 0.3 m/s).
+    model = InteractionModel(config(name))
+    model._inverse = _TwoAlternatives()
+    here = world(0, (0.2, 0.25 + 0.075), (0.0, 0.25, 0.0))
+    action = model.act(here, Target("blue", 0.0, 0.25, 1.0))
+    assert math.hypot(action.vx, action.vy) == pytest.approx(expected_speed)
+    if name == "default":
+        assert (action.vx, action.vy) == pytest.approx((0.0, -0.3))

@@ -85,6 +85,9 @@ class InteractionDesign:
     * ``replay_switches``: when the AC of a pair changes from one frame to the next, the
       ACS learns the frame before the switch once more, so that both sides of a contact
       onset or loss become nodes.
+    * ``nearest_alternative``: of the AIM's two alternative preconditions (Alg. 4.4) the
+      one whose actuator position is nearer to the actuator is taken, instead of the AIM's
+      choice by closeness to the next dimension's preconditions.
     * ``decimals``: rounding of observed poses (reference: 3, §5.1.2).
     """
 
@@ -98,6 +101,7 @@ class InteractionDesign:
     selector_scale: tuple[float, ...] = ()
     object_changes: bool = False
     replay_switches: bool = False
+    nearest_alternative: bool = False
     decimals: int | None = 3
 
     def __post_init__(self):
@@ -166,6 +170,12 @@ DEFAULT_DESIGN = InteractionDesign(
     # change of AC is learned again and, now misclassified, becomes a node; the boundary
     # then lies between two consecutive frames.
     replay_switches=True,
+    # Improvement of the alternative choice (§6.2, problem 2): the AIM picks the
+    # alternative that suits the next biggest difference, which flips as the block moves;
+    # the actuator then circles the 0.5 m block from one alternative to the other and
+    # back (~250 frames each way) for a few frames of pushing. Taking the nearer one
+    # avoids the detour.
+    nearest_alternative=True,
     # Full precision: rounding a 0.005 m change to 0.001 m is a 10 % error per frame.
     decimals=None,
 )
@@ -377,8 +387,13 @@ class InteractionModel:
         state = InteractionState.from_objects(obj, actuator)
         current = self._situation(state, world, (actuator.vx, actuator.vy))
         chosen = self._inverse.query(difference, current=current[:N_PRECONDITIONS])
-        preconditions = None if chosen is None else \
-            (chosen.values[OTHER_POSITION], chosen.values[LOCAL_ACTION])
+        preconditions = None
+        if chosen is not None:
+            values = chosen.values
+            if self.design.nearest_alternative:
+                values = min(chosen.alternatives, key=lambda v: float(np.linalg.norm(
+                    v[OTHER_POSITION] - current[OTHER_POSITION])))
+            preconditions = (values[OTHER_POSITION], values[LOCAL_ACTION])
 
         return plan_action(obj, actuator, preconditions, self.config.move_to_target,
                            rng=self._rng)
