@@ -94,8 +94,7 @@ def run_controller(frames: int, repeats: int) -> int:
     node = Node("bench_controller")
     publisher = node.create_publisher(ActuatorCommand, "actuator_command", _qos())
     command = ActuatorCommand(cmd=ActuatorCommand.MOVE)
-    marks = []
-
+    marks, cpu_marks = [], []
     frame_at = _frame_offset()
 
     def on_state(data):
@@ -104,6 +103,8 @@ def run_controller(frames: int, repeats: int) -> int:
         command.direction.y = 0.5 if (frame // 150) % 2 == 0 else -0.5
         publisher.publish(command)
         marks.append(time.perf_counter())
+        if (len(marks) - 1) % frames == 0:
+            cpu_marks.append(time.process_time())
 
     node.create_subscription(WorldState, "world_state", on_state, _qos(), raw=True)
     needed = frames * repeats + 1
@@ -114,7 +115,9 @@ def run_controller(frames: int, repeats: int) -> int:
         executor.spin_once(timeout_sec=0.5)
     rates = [frames / (marks[(i + 1) * frames] - marks[i * frames])
              for i in range(repeats) if len(marks) > (i + 1) * frames]
-    print(json.dumps({"rates": rates, "received": len(marks)}), flush=True)
+    cpu = [(b - a) / frames for a, b in zip(cpu_marks, cpu_marks[1:], strict=False)]
+    print(json.dumps({"rates": rates, "cpu_s_per_frame": cpu, "received": len(marks)}),
+          flush=True)
     node.destroy_node()
     rclpy.try_shutdown()
     return 0 if len(rates) == repeats else 1
@@ -126,12 +129,19 @@ def _start_controller(frames: int, repeats: int, env: dict) -> subprocess.Popen:
                             text=True)
 
 
-def _controller_rates(proc: subprocess.Popen) -> list[float]:
+def _controller_result(proc: subprocess.Popen) -> dict:
+    """The controller's JSON: rates (frames/s), cpu_s_per_frame, received."""
     out, _ = proc.communicate(timeout=180)
     result = json.loads(out.strip().splitlines()[-1])
     if not result["rates"]:
         raise RuntimeError(f"controller got only {result['received']} frames")
-    return result["rates"]
+    return result
+
+
+def _process_cpu_seconds(pid: int) -> float:
+    """User + system CPU time of a process (all its threads), from /proc."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
 def _sim_executable() -> str:
@@ -144,20 +154,29 @@ def _sim_executable() -> str:
                             "source scripts/env.sh")
 
 
-def bench_lockstep(scenario_name: str, frames: int, repeats: int, env: dict) -> list[float]:
+def bench_lockstep(scenario_name: str, frames: int, repeats: int, env: dict) -> dict:
+    """Controller result plus the sim process's CPU time per frame answered."""
     sim = subprocess.Popen(
         [_sim_executable(), "--ros-args", "-p",
          f"scenario:={scenario_name}", "-p", "command_timeout:=0.0", "--log-level", "warn"],
         env=env, start_new_session=True)
     try:
-        rates = _controller_rates(_start_controller(frames, repeats, env))
+        time.sleep(2.0)  # the node is up and idle
+        cpu_before = _process_cpu_seconds(sim.pid)
+        result = _controller_result(_start_controller(frames, repeats, env))
+        result["sim_cpu_s_per_frame"] = (_process_cpu_seconds(sim.pid) - cpu_before) / result[
+            "received"]
     finally:
         sim.send_signal(2)
-        sim.wait(timeout=10)
-    return rates
+        try:
+            sim.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            sim.kill()
+            sim.wait()
+    return result
 
 
-def bench_raw_dds(scenario_name: str, frames: int, repeats: int, env: dict) -> list[float]:
+def bench_raw_dds(scenario_name: str, frames: int, repeats: int, env: dict) -> dict:
     """Round trips of the serialized WorldState of a push frame, answered by the same
     controller; this process publishes frame k + 1 on the answer to frame k."""
     import rclpy
@@ -193,10 +212,10 @@ def bench_raw_dds(scenario_name: str, frames: int, repeats: int, env: dict) -> l
         if sent[0] == 0 and publisher.get_subscription_count():
             publish(0)  # until the controller answers the first frame
         rclpy.spin_once(node, timeout_sec=0.2)
-    rates = _controller_rates(controller)
+    result = _controller_result(controller)
     node.destroy_node()
     rclpy.try_shutdown()
-    return rates
+    return result
 
 
 def _lock_domain():
@@ -234,13 +253,20 @@ def main() -> int:
     lockstep = bench_lockstep(args.scenario, args.frames, args.repeats, env)
     raw = bench_raw_dds(args.scenario, args.frames, args.repeats, env)
     lock.close()
-    results["dds"] = {"frames": args.frames, "repeats": args.repeats,
-                      "lockstep_frames_per_s": statistics.median(lockstep),
-                      "raw_round_trips_per_s": statistics.median(raw),
-                      "lockstep_runs": lockstep, "raw_runs": raw}
+    results["dds"] = {
+        "frames": args.frames, "repeats": args.repeats,
+        "lockstep_frames_per_s": statistics.median(lockstep["rates"]),
+        "raw_round_trips_per_s": statistics.median(raw["rates"]),
+        "sim_cpu_us_per_frame": 1e6 * lockstep["sim_cpu_s_per_frame"],
+        "controller_cpu_us_per_frame": 1e6 * statistics.median(lockstep["cpu_s_per_frame"]),
+        "lockstep_runs": lockstep["rates"], "raw_runs": raw["rates"]}
+    results["load_average_1min"] = os.getloadavg()[0]
     dds = results["dds"]
     print(f"lock-step through DDS: {dds['lockstep_frames_per_s']:.0f} frames/s "
-          f"(raw DDS round trips of the same messages: {dds['raw_round_trips_per_s']:.0f}/s)")
+          f"(raw DDS round trips of the same messages: {dds['raw_round_trips_per_s']:.0f}/s); "
+          f"CPU per frame: sim_node {dds['sim_cpu_us_per_frame']:.0f} us, controller "
+          f"{dds['controller_cpu_us_per_frame']:.0f} us; load average "
+          f"{results['load_average_1min']:.1f} on {os.cpu_count()} CPUs")
     if args.out:
         args.out.write_text(json.dumps(results, indent=2) + "\n")
         print(f"written to {args.out}")
