@@ -19,6 +19,7 @@ same frames.
 from __future__ import annotations
 
 import argparse
+import gc
 import math
 import os
 import statistics
@@ -129,6 +130,11 @@ def push_task(args, world: World, block: str):
                     results[name][n]["ori"].append(abs(wrap_angle(actual.yaw - guess.yaw)))
                 results[name][n]["nodes"].append(model.node_counts())
             extra = train[runs]
+            # The recorded runs are ~10^5 Python objects that every full garbage collection
+            # would walk; freezing them keeps the timing about the model (the model's own
+            # objects are still collected).
+            gc.collect()
+            gc.freeze()
             for before, after in pairwise(extra):
                 wall, cpu = time.perf_counter(), time.thread_time()
                 model.learn(before, PUSH_ACTION, after)
