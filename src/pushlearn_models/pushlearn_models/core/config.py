@@ -274,8 +274,10 @@ def default_config() -> ModelConfig:
     after 30 training runs, 3 folds unless noted): linear maps on 0.017 m, off 0.028 m;
     "mean" absorption 0.013 m, eq. 4.15's halving 0.016 m; eps_max 0.005 needs 96 predictor
     nodes where 0.001 needs 150, at 0.017 vs 0.019 m; with linear maps on, mixing 2 nodes
-    beat mixing 4 or 6 (0.016 / 0.017 / 0.020 m), so ``neighbours`` stays 2. The chosen set,
-    6 folds: 0.037 m after 5 runs, 0.014 m / 0.039 rad after 30, 58 predictor nodes.
+    beat mixing 4 or 6 (0.016 / 0.017 / 0.020 m), so ``neighbours`` stays 2; sigma 0.03,
+    0.08 and 0.12 were no better than 0.05. The chosen set, 6 folds: 0.037 m after 5 runs,
+    0.014 m / 0.039 rad after 30, 58 predictor nodes. Model designs override single
+    learners where they measured better (e.g. the gating predictor's lr_linear).
     The AIM switches stay off: ``prefer_nearest_alternative`` changed no move-to-target run
     of either model (8 training runs, 4 targets: same frames to every target).
     """
