@@ -18,13 +18,13 @@ per-frame displacements (§4.3.1): the actuator's from its two states, an object
 velocity times the frame period (predicted states carry the velocity they imply, so an
 open-loop chain sees the same quantities as training).
 
-The ``thesis`` preset is Alg. 4.2 as the reference implementation runs it: every feature and
-change rounded to 3 decimals, the gate and the predictor on the full 8-vector of Table 4.4,
-unscaled, and its move-to-target rules. The ``default`` preset (``DEFAULT_DESIGN``) learns a
-contact boundary instead of memorising the gate, feeds the predictor scaled contact geometry
-with stronger local linear maps, and chooses and approaches preconditions so that it does
-not deadlock; each switch there names the idea it implements and the measurement behind it
-is ``scripts/bench/bench_models.py``.
+The ``thesis`` preset is Alg. 4.2 as the reference implementation runs it: observed poses,
+features and changes rounded to 3 decimals, the gate and the predictor on the full 8-vector
+of Table 4.4, unscaled, and its move-to-target rules. The ``default`` preset
+(``DEFAULT_DESIGN``) learns a contact boundary instead of memorising the gate, feeds the
+predictor scaled contact geometry with stronger local linear maps, and chooses and
+approaches preconditions so that it does not deadlock; each switch there names the idea it
+implements, and ``scripts/bench/bench_models.py`` measures it.
 """
 
 from __future__ import annotations
@@ -119,8 +119,8 @@ class GatingDesign:
     ``gate``: "aitm" (AITM classifier on ``gate_inputs``, thesis) or "distance"
     (``DistanceGate``). ``gate_inputs`` / ``predictor_inputs``: indices into the Table 4.4
     feature vector fed to the gate / predictor AITMs; ``*_scale``: per-input metric weights
-    (AITM ``input_scale``, empty = Euclidean); ``decimals``: rounding of features and
-    changes (reference: 3); ``change_noise``: a floor under ε_change
+    (AITM ``input_scale``, empty = Euclidean); ``decimals``: rounding of the observed poses,
+    the features and the changes (reference: 3); ``change_noise``: a floor under ε_change
     (``config.gating.change_threshold``) for worlds whose resting objects jitter;
     ``predictor_aitm``: (field, value) pairs that override the shared ``aitm`` section for
     the predictors; ``nearest_alternative``: pursue the AIM alternative nearest to the
@@ -268,6 +268,8 @@ class GatingModel:
             return
         if next_world.time > world.time:
             self.frame_period = next_world.time - world.time
+        if self.design.decimals is not None:
+            world, next_world = self._rounded(world), self._rounded(next_world)
         old_actuator = world.get(self.actuator)
         new_actuator = next_world.get(self.actuator)
         step = (new_actuator.x - old_actuator.x, new_actuator.y - old_actuator.y)
@@ -286,6 +288,15 @@ class GatingModel:
                 self._predictor(old).learn_one(features[self._predictor_columns],
                                                change)
                 self._inverse[old.id].learn_one(features, change)
+
+    def _rounded(self, world: WorldState) -> WorldState:
+        """The observed poses rounded like the reference implementation's world-state parser
+        (Table 5.3 "Number decimals"; with it the thesis preset reproduces the reference's
+        errors and node counts on the PyBullet world)."""
+        d = self.design.decimals
+        return world.with_objects(
+            _moved(o, round(o.x, d), round(o.y, d), round(o.yaw, d), o.vx, o.vy, o.wz)
+            for o in world.objects)
 
     def _predictor(self, obj: ObjectState) -> AITM:
         if obj.id not in self._predictors:
