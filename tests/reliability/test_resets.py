@@ -4,10 +4,9 @@ teleport (``set_pose`` within a run) must train exactly the same model as the sa
 one by one. The stream goes through ``FrameStream`` the way the model node feeds its model
 (NEW_EPISODE -> reset_episode, CONTINUE -> learn); the runs come from the physics core."""
 
-import math
-
 import numpy as np
 import pytest
+from model_state import assert_same_state, states_differ
 from pushlearn_models.core.model import create_model
 from pushlearn_models.core.state import Action
 from pushlearn_models.evaluation.inprocess import make_world, world_state
@@ -75,31 +74,6 @@ def feed_separately(model, segments):
         model.reset_episode()
         for before, after in zip(states, states[1:], strict=False):
             model.learn(before, action, after)
-
-
-def assert_same_state(a, b, where="state"):
-    if isinstance(a, dict):
-        assert isinstance(b, dict) and set(a) == set(b), where
-        for key in a:
-            assert_same_state(a[key], b[key], f"{where}.{key}")
-    elif isinstance(a, list | tuple):
-        assert len(a) == len(b), where
-        for i, (x, y) in enumerate(zip(a, b, strict=True)):
-            assert_same_state(x, y, f"{where}[{i}]")
-    elif isinstance(a, np.ndarray):
-        assert np.array_equal(a, b, equal_nan=True), where
-    elif isinstance(a, float) and math.isnan(a):
-        assert isinstance(b, float) and math.isnan(b), where
-    else:
-        assert a == b, where
-
-
-def states_differ(a, b) -> bool:
-    try:
-        assert_same_state(a, b)
-    except AssertionError:
-        return True
-    return False
 
 
 @pytest.fixture(scope="module")
