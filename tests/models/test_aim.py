@@ -66,6 +66,21 @@ def test_merging_three_pushes_from_below_table_4_6():
     assert result.mask.tolist() == [False, True, True, True]  # x was merged across signs
 
 
+def test_keep_zero_dims_protects_a_centred_precondition():
+    strong_left = ([-0.1, -0.1, 0.0, 0.3], [0.0, 0.03, 0.0])
+    centre = ([0.0, -0.1, 0.0, 0.3], [0.0, 0.01, 0.0])
+    thesis = trained(strong_left, centre).query([0.0, 1.0, 0.0])
+    # weighted average: x = (0.03 * -0.1 + 0.01 * 0) / 0.04 = -0.075, the zero is lost
+    assert thesis.values == pytest.approx([-0.075, -0.1, 0.0, 0.3])
+    assert thesis.signs.tolist() == [-1, -1, 0, 1]
+    kept = trained(strong_left, centre, config=replace(THESIS, keep_zero_dims=True))
+    answer = kept.query([0.0, 1.0, 0.0])
+    # x from the member agreeing with the most-zeros combination (the centre push) only
+    assert answer.values == pytest.approx([0.0, -0.1, 0.0, 0.3])
+    assert answer.signs.tolist() == [0, -1, 0, 1]
+    assert answer.mask.tolist() == [False, True, True, True]
+
+
 def test_combinations_differing_in_two_dimensions_stay_apart():
     centre = ([0.0, -0.1, 0.0, 0.3], [0.0, 0.02, 0.0])
     corner = ([0.1, -0.1, 0.2, 0.3], [0.0, 0.01, 0.0])  # differs in x and vx

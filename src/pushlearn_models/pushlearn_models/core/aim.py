@@ -99,7 +99,14 @@ class _Prototype:
             weight = sum(self.weights[key] for key in members)
             total = np.sum([self.totals[key] for key in members], axis=0)
             count = sum(self.counts[key] for key in members)
-            pinned = (signs[equivalent] == current).all(axis=0)
+            agree = signs[equivalent] == current
+            pinned = agree.all(axis=0)
+            if config.keep_zero_dims and not pinned.all():
+                total = total.copy()
+                weights = np.array([self.weights[key] for key in members])
+                totals = np.array([self.totals[key] for key in members])
+                for j in np.flatnonzero(~pinned):
+                    total[j] = totals[agree[:, j], j].sum() / weights[agree[:, j]].sum() * weight
             key = _sign_key(total / weight, config.zero_threshold)
             if key in result:  # recomputed keys may coincide: pool them
                 old = result[key]

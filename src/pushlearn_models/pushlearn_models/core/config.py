@@ -112,6 +112,12 @@ class AIMConfig:
     # Same improvement: with no second dimension to plan for, choose the alternative
     # closest to the current preconditions (less circling) instead of always the first.
     prefer_nearest_alternative: bool = False
+    # Improvement of the merging (§6.2 problem 1, "loosing zero dimensions"; §7.1 "more
+    # sophisticated merging strategies"): where merged combinations disagree (a 0 sign
+    # merged with + or -), the merged value is the average of the members that agree with
+    # the combination with the most zeros, so a strong off-centre push cannot pull a
+    # centred precondition off zero. False = the weighted average over all members.
+    keep_zero_dims: bool = False
 
     def __post_init__(self):
         for name in ("change_threshold", "zero_threshold", "sticky_threshold"):
