@@ -315,3 +315,15 @@ def test_distance_gate_puts_its_boundary_between_contact_and_free_samples():
     assert gate.boundary == pytest.approx(0.008)
     restored = DistanceGate.from_state_dict(gate.state_dict())
     assert restored.boundary == gate.boundary
+
+
+def test_thesis_preset_rounds_observed_poses_like_the_reference_parser():
+    # 0.2504 -> 0.2508 is a 0.4 mm step; parsed with 3 decimals it reads 0.250 -> 0.251, a
+    # change of 1 mm, which is what the reference implementation learned from.
+    before = make_world(0, 0, (1.0, 0.0), (0.0, 0.2504))
+    after = make_world(1, 0, (1.0, 0.005), (0.0, 0.2508), (0.0, 0.5))
+    thesis = GatingModel(preset("thesis"))
+    thesis.learn(before, PUSH, after)
+    assert "predictor:blue" in thesis.node_counts()
+    inputs, outputs = thesis._predictors[1].nodes()
+    assert outputs[0] == pytest.approx((0.0, 0.001, 0.0))
