@@ -71,7 +71,10 @@ class GraphClient:
         return self.result(client.call_async(request), timeout)
 
     def start_run(self, frames, mode=StartRun.Request.MODE_TRAIN, velocity=(0.0, 0.5)):
-        request = StartRun.Request(mode=mode, cmd=ActuatorCommand.MOVE, frames=frames)
+        """A scripted run from the newest world state the model node reports."""
+        status = self.fresh_status()
+        request = StartRun.Request(mode=mode, cmd=ActuatorCommand.MOVE, frames=frames,
+                                   run=status["run"], frame=status["frame"])
         request.direction.x, request.direction.y = velocity
         return self.call("start_run", request)
 

@@ -82,3 +82,14 @@ def test_pursuit_reaches_within_tolerance_and_gives_up_after_max_frames():
     last = far.step(world(), act)
     assert last.finished and not last.reached and far.frames == 2 and len(calls) == 2
     assert last.position_error == pytest.approx(math.hypot(0.6, 0.45))
+
+
+def test_scripted_run_starts_at_its_start_state_and_skips_stale_ones():
+    run = ScriptedRun(Action(0.0, 0.5), 2, start=(4, 0))
+    stale_run = WorldState(frame=150, run=3, objects=world().objects)
+    assert not run.answers(stale_run)
+    assert run.answers(WorldState(frame=0, run=4, objects=world().objects))
+    assert run.answers(WorldState(frame=1, run=4, objects=world().objects))
+    late = ScriptedRun(Action(0.0, 0.5), 2, start=(4, 3))
+    assert not late.answers(WorldState(frame=2, run=4, objects=world().objects))
+    assert late.answers(WorldState(frame=5, run=4, objects=world().objects))

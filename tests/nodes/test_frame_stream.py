@@ -21,40 +21,40 @@ def stream_at(w):
 
 
 def test_first_frame_starts_an_episode():
-    assert FrameStream().classify(world(0), False).verdict is Verdict.NEW_EPISODE
+    assert FrameStream().classify(world(0)).verdict is Verdict.NEW_EPISODE
 
 
 def test_next_frame_with_a_push_sized_step_continues():
     stream = stream_at(world(4, actuator=(0.0, 0.020)))
-    assert stream.classify(world(5, actuator=(0.0, 0.025)), True).verdict is Verdict.CONTINUE
+    assert stream.classify(world(5, actuator=(0.0, 0.025))).verdict is Verdict.CONTINUE
 
 
 def test_new_run_id_and_restarted_counter_start_an_episode():
     stream = stream_at(world(149, run=3))
-    assert stream.classify(world(0, run=4), True).verdict is Verdict.NEW_EPISODE
-    assert stream.classify(world(0, run=3), True).verdict is Verdict.NEW_EPISODE
+    assert stream.classify(world(0, run=4)).verdict is Verdict.NEW_EPISODE
+    assert stream.classify(world(0, run=3)).verdict is Verdict.NEW_EPISODE
 
 
-def test_repeated_frame_is_rejected_once_answered_and_replaces_otherwise():
+def test_identical_copy_is_rejected_and_a_republished_frame_replaces():
     stream = stream_at(world(0, run=2))
-    assert stream.classify(world(0, run=2, actuator=(0.1, 0.0)), True).verdict is Verdict.REJECT
-    decision = stream.classify(world(0, run=2, actuator=(0.1, 0.0)), False)
+    assert stream.classify(world(0, run=2)).verdict is Verdict.REJECT
+    decision = stream.classify(world(0, run=2, actuator=(0.1, 0.0)))
     assert decision.verdict is Verdict.REPLACE
 
 
 def test_older_frame_is_rejected_and_a_gap_starts_an_episode():
     stream = stream_at(world(10))
-    decision = stream.classify(world(7), True)
+    decision = stream.classify(world(7))
     assert decision.verdict is Verdict.REJECT and "older" in decision.reason
-    decision = stream.classify(world(13), True)
+    decision = stream.classify(world(13))
     assert decision.verdict is Verdict.NEW_EPISODE and "11..12" in decision.reason
 
 
 def test_teleport_within_a_run_starts_an_episode():
     stream = stream_at(world(20, actuator=(0.0, 0.1)))
-    decision = stream.classify(world(21, actuator=(0.3, 0.0)), True)
+    decision = stream.classify(world(21, actuator=(0.3, 0.0)))
     assert decision.verdict is Verdict.NEW_EPISODE and "'actuator' jumped" in decision.reason
-    turned = stream.classify(world(21, actuator=(0.0, 0.1), block=(0.0, 0.25, 1.0)), True)
+    turned = stream.classify(world(21, actuator=(0.0, 0.1), block=(0.0, 0.25, 1.0)))
     assert turned.verdict is Verdict.NEW_EPISODE and "'blue'" in turned.reason
 
 

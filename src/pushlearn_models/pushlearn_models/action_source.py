@@ -42,15 +42,28 @@ class LearningMode:
 
 
 class ScriptedRun:
-    """A constant action primitive for ``frames`` consecutive frames (§5.2.1)."""
+    """A constant action primitive for ``frames`` consecutive frames (§5.2.1), from the
+    world state ``start`` = (run, frame) on."""
 
-    def __init__(self, action: Action, frames: int):
+    def __init__(self, action: Action, frames: int, start: tuple[int, int] | None = None):
         if frames <= 0:
             raise ValueError(f"a run needs at least one frame, got {frames}")
         if not all(math.isfinite(v) for v in action.vector):
             raise ValueError(f"action velocity {action.vector} is not finite")
         self.action = action
         self.frames_left = int(frames)
+        self.start = start
+
+    def answers(self, world: WorldState) -> bool:
+        """Whether ``world`` gets a command: from the first state of the start run at or
+        after the start frame on (states of other runs or older frames are stale)."""
+        if self.start is None:
+            return True
+        run, frame = self.start
+        if world.run != run or world.frame < frame:
+            return False
+        self.start = None
+        return True
 
     @property
     def done(self) -> bool:

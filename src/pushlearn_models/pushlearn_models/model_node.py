@@ -261,7 +261,7 @@ class ModelNode(Node):
         action = None
         if self.pursuit is not None:
             action = self.pursue(world)
-        elif self.run is not None:
+        elif self.run is not None and self.run.answers(world):
             action = self.run.next_action(world)
             if self.run.done:
                 self.run = None
@@ -296,7 +296,7 @@ class ModelNode(Node):
         try:
             mode = LearningMode.from_code(request.mode)
             action = action_from_msg(request)
-            run = ScriptedRun(action, request.frames)
+            run = ScriptedRun(action, request.frames, (request.run, request.frame))
         except (ValueError, InvalidMessageError) as err:
             response.success, response.message = False, f"run refused: {err}"
             return response
@@ -307,7 +307,8 @@ class ModelNode(Node):
         self.open_loop_state = None
         response.success = True
         response.message = (f"{MODES[request.mode]} run of {request.frames} frames with "
-                            f"action ({action.vx:g}, {action.vy:g})")
+                            f"action ({action.vx:g}, {action.vy:g}) from frame "
+                            f"{request.frame} of run {request.run}")
         self.drive()
         return response
 
@@ -437,7 +438,9 @@ class ModelNode(Node):
         self.counts["snapshots"] += 1
 
     def publish_status(self):
+        world = self.world
         status = dict(self.counts, model=self.kind, preset=self.preset_name,
+                      run=world.run if world else None, frame=world.frame if world else None,
                       node_counts=self.model.node_counts(),
                       learned_since_snapshot=self.counts["learned"] - self.learned_at_snapshot,
                       driving="goal" if self.pursuit else "run" if self.run else "")

@@ -71,6 +71,7 @@ class MoveToTargetRunner(RunnerNode):
                                  tolerance=self.tolerance, max_frames=self.max_frames)
         if not self.goal_client.wait_for_server(timeout_sec=self.timeout):
             raise RunnerError("action server move_to_target not available")
+        self.wait_model_at(start)  # the goal starts from the newest state the model has
         handle = self.wait_future(self.goal_client.send_goal_async(goal), "goal acceptance",
                                   self.timeout)
         if not handle.accepted:
@@ -99,7 +100,7 @@ class MoveToTargetRunner(RunnerNode):
                     if spec.role == protocol.TRAIN:
                         start = self.prepare_run(spec)
                         driving = time.monotonic()
-                        self.start_run(TRAIN, spec.action, spec.frames)
+                        self.start_run(TRAIN, spec.action, spec.frames, start)
                         self.wait_frame(start.run, start.frame + spec.frames)
                         self.count_frames(spec.frames, time.monotonic() - driving)
                     else:

@@ -76,7 +76,7 @@ class PushTaskRunner(RunnerNode):
         """One run: place, drive ``spec.frames`` frames, return (start, end, prediction)."""
         start = self.prepare_run(spec)
         driving = time.monotonic()
-        self.start_run(mode, spec.action, spec.frames)
+        self.start_run(mode, spec.action, spec.frames, start)
         end_frame = start.frame + spec.frames
         end = self.wait_frame(start.run, end_frame)
         predicted = self.wait_prediction(start.run, end_frame)

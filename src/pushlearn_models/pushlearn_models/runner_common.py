@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 
 import rclpy
-from rclpy.executors import MultiThreadedExecutor
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
@@ -124,7 +124,9 @@ class RunnerNode(Node):
         timeout = self.timeout if timeout is None else timeout
         deadline = time.monotonic() + timeout
         while not predicate():
-            if time.monotonic() > deadline or not rclpy.ok():
+            if not rclpy.ok():
+                raise ExternalShutdownException()
+            if time.monotonic() > deadline:
                 raise RunnerError(f"timed out after {timeout:g} s waiting for {what}")
             time.sleep(POLL_PERIOD)
 
@@ -170,8 +172,10 @@ class RunnerNode(Node):
     def reset_model(self):
         self.call(self.model_reset_client, Trigger.Request(), "fresh model")
 
-    def start_run(self, mode: int, velocity, frames: int):
-        request = StartRun.Request(mode=int(mode), frames=int(frames))
+    def start_run(self, mode: int, velocity, frames: int, start):
+        """A scripted run on the model node from the world state ``start`` on."""
+        request = StartRun.Request(mode=int(mode), frames=int(frames), run=int(start.run),
+                                   frame=int(start.frame))
         request.cmd = CMD_MOVE if any(velocity) else CMD_NOTHING
         request.direction.x, request.direction.y = (float(v) for v in velocity)
         self.call(self.run_client, request, f"start a run of {frames} frames")
@@ -220,6 +224,13 @@ class RunnerNode(Node):
 
         return world_from_msg(self.wait_world(shows_placement, "the placed objects"))
 
+    def wait_model_at(self, world):
+        """Wait until the model node reports that it has seen ``world``'s run and frame."""
+        self.status = {}
+        self.wait_until(lambda: self.status.get("run") == world.run
+                        and self.status.get("frame") == world.frame,
+                        f"the model node at frame {world.frame} of run {world.run}")
+
     def wait_frame(self, run: int, frame: int):
         """The world state of ``frame`` in ``run`` (core)."""
         return world_from_msg(self.wait_world(
@@ -258,10 +269,8 @@ class RunnerNode(Node):
 def run_experiment(node_factory, experiment) -> int:
     """Spin ``node_factory()`` in a background thread, run ``experiment(node)`` in this one;
     exit status 0 on success, 1 on a RunnerError, 130 on Ctrl-C."""
-    from rclpy.executors import ExternalShutdownException
-
     rclpy.init()
-    node = None
+    node = executor = thread = None
     status = 0
     try:
         try:
@@ -281,6 +290,11 @@ def run_experiment(node_factory, experiment) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         status = 130
     finally:
+        # Stop the executor thread before the node and the context go away under it.
+        if executor is not None:
+            executor.shutdown(timeout_sec=2.0)
+        if thread is not None:
+            thread.join(timeout=2.0)
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()

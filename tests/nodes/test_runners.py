@@ -1,0 +1,59 @@
+"""The experiment runners against a simulator and a model node, each in its own process
+(thesis §5.2, §5.3), on tiny protocols."""
+
+import json
+
+from conftest import installed_executable
+from pushlearn_models.evaluation import protocol
+
+pytest_plugins = ("graph_client",)
+
+
+def run_runner(start_process, exe, out, *params, timeout=120):
+    args = [installed_executable("pushlearn_models", exe), "--ros-args", "-p", f"out:={out}"]
+    for param in params:
+        args += ["-p", param]
+    runner = start_process(args, name=exe)
+    runner.proc.wait(timeout)
+    return runner
+
+
+def test_push_task_runner_one_training_and_three_test_runs(sim, start_model, start_process,
+                                                          tmp_path):
+    start_model("model:=gating")
+    runner = run_runner(start_process, "push_task_runner", tmp_path,
+                        "experiment:=learning_curve", "train_runs:=[1]", "folds:=1",
+                        "test_offsets:=[-0.35, 0.0, 0.105]")
+    assert runner.proc.returncode == 0, runner.output()
+    results = json.loads((tmp_path / "results.json").read_text())
+    assert results["experiment"] == "learning_curve" and results["frames"] == 4 * 150
+    (point,) = results["points"]
+    assert point["n"] == 1 and [r["offset"] for r in point["runs"]] == [-0.35, 0.0, 0.105]
+    miss, centre, side = point["runs"]
+    # The run at -0.35 m passes the block; the centre and 0.105 m pushes move it.
+    assert not miss["interacting"] and centre["interacting"] and side["interacting"]
+    # The actuator moves at a known constant velocity: open loop still predicts it exactly.
+    assert all(r["actuator"] < 0.005 for r in point["runs"])
+    assert all(r["position"] < 0.5 for r in point["runs"])
+    assert sum(point["node_counts"].values()) > 0
+    assert results["summary"]["1"]["all"]["position"]["n"] == 3
+
+
+def test_move_to_target_runner_trains_and_pursues_a_target(sim, start_model, start_process,
+                                                           tmp_path):
+    start_model("model:=gating")
+    runner = run_runner(start_process, "move_to_target_runner", tmp_path, "targets:=[2]",
+                        "repetitions:=1", "max_frames:=40", timeout=180)
+    assert runner.proc.returncode == 0, runner.output()
+    results = json.loads((tmp_path / "results.json").read_text())
+    (run,) = results["runs"]
+    assert run["target"] == 3 and run["frames"] <= 40
+    assert results["frames"] == len(protocol.TARGET_TRAINING_RUNS) * 150 + run["frames"]
+    assert results["summary"]["runs"] == 1
+
+
+def test_runner_without_a_graph_stops_with_a_clear_error(start_process, ros_domain, tmp_path):
+    runner = run_runner(start_process, "push_task_runner", tmp_path, "timeout:=1.0",
+                        timeout=30)
+    assert runner.proc.returncode == 1
+    assert "timed out after 3 s waiting for the simulator's world_state" in runner.output()

@@ -1,0 +1,51 @@
+"""scripts/demo.sh stops every process it started when interrupted (Ctrl-C), closing the
+bag; nothing is left behind."""
+
+import os
+import signal
+import subprocess
+import time
+import uuid
+from pathlib import Path
+
+from conftest import REPO_ROOT
+
+
+def processes_with(marker: str) -> list[int]:
+    """Pids of the live processes whose environment holds ``marker``."""
+    pids = []
+    for proc in Path("/proc").iterdir():
+        if not proc.name.isdigit():
+            continue
+        try:
+            if marker.encode() in (proc / "environ").read_bytes():
+                pids.append(int(proc.name))
+        except OSError:
+            continue
+    return pids
+
+
+def test_ctrl_c_on_demo_leaves_no_orphans_and_a_closed_bag(tmp_path):
+    marker = f"PUSHLEARN_TEST_MARK={uuid.uuid4().hex}"
+    env = dict(os.environ, **dict([marker.split("=", 1)]))
+    log = open(tmp_path / "demo.log", "wb")
+    demo = subprocess.Popen([str(REPO_ROOT / "scripts" / "demo.sh"), "--out", str(tmp_path)],
+                            stdout=log, stderr=subprocess.STDOUT, env=env,
+                            start_new_session=True)
+    try:
+        deadline = time.monotonic() + 180
+        while b"running 5 training" not in (tmp_path / "demo.log").read_bytes():
+            assert demo.poll() is None and time.monotonic() < deadline, \
+                (tmp_path / "demo.log").read_text()
+            time.sleep(0.2)
+        assert len(processes_with(marker)) >= 5  # the script, sim, model, recorder, runner
+        os.killpg(demo.pid, signal.SIGINT)  # what Ctrl-C sends to the foreground group
+        assert demo.wait(60) == 130
+    finally:
+        if demo.poll() is None:
+            os.killpg(demo.pid, signal.SIGKILL)
+        log.close()
+    time.sleep(0.5)
+    assert processes_with(marker) == []
+    assert (tmp_path / "bag" / "metadata.yaml").is_file()
+    assert "interrupted: stopping the graph" in (tmp_path / "demo.log").read_text()
