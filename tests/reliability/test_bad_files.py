@@ -1,0 +1,234 @@
+"""Bad files (issue 6, "Bad input"): scenario and parameter files with missing fields, wrong
+types or negative sizes refuse to start with a message naming the field (and, for scenario
+files, the file); snapshot files that are truncated, of another format version, of another
+model type or with a broken state give a clear error and leave the running model as it
+was."""
+
+import copy
+import io
+import json
+import zipfile
+
+import numpy as np
+import pytest
+import rclpy
+import yaml
+from conftest import installed_executable
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from model_state import assert_same_state
+from pushlearn_models.conversions import action_to_msg, world_to_msg
+from pushlearn_models.core.model import create_model
+from pushlearn_models.core.snapshot import SnapshotError
+from pushlearn_models.core.state import Action
+from pushlearn_models.evaluation.inprocess import make_world, world_state
+from pushlearn_models.model_node import ModelNode
+from pushlearn_sim.physics import ScenarioError, parse_scenario
+from pushlearn_sim.physics.scenario import resolve_scenario_path
+
+from pushlearn_msgs.srv import Snapshot
+
+THESIS = yaml.safe_load(resolve_scenario_path("thesis").read_text())
+OBJECT_FIELDS = ("name", "id", "shape", "size", "mass", "friction", "start")
+WRONG_TYPES = ("ten", [1, 2], {"x": 1}, None, True)
+
+mutations = st.one_of(
+    st.tuples(st.just("missing"), st.integers(0, 1), st.sampled_from(OBJECT_FIELDS)),
+    st.tuples(st.just("missing start"), st.integers(0, 1), st.sampled_from(("x", "y"))),
+    st.tuples(st.just("wrong type"), st.integers(0, 1),
+              st.sampled_from(("id", "mass", "friction", "size", "start", "name")),
+              st.sampled_from(WRONG_TYPES)),
+    st.tuples(st.just("negative size"), st.integers(0, 1), st.integers(0, 2),
+              st.floats(-1e6, 0.0)),
+    st.tuples(st.just("no objects"), st.sampled_from(([], None, "blue", {}))),
+)
+
+
+def mutate(data, mutation):
+    """(bad scenario data, field path the error must name)."""
+    bad = copy.deepcopy(data)
+    kind = mutation[0]
+    if kind == "no objects":
+        bad["objects"] = mutation[1]
+        return bad, "objects"
+    index = mutation[1]
+    obj = bad["objects"][index]
+    field = f"objects[{index}]"
+    if kind == "missing":
+        del obj[mutation[2]]
+        return bad, f"{field}.{mutation[2]}"
+    if kind == "missing start":
+        del obj["start"][mutation[2]]
+        return bad, f"{field}.start.{mutation[2]}"
+    if kind == "wrong type":
+        name, value = mutation[2], mutation[3]
+        if name == "name" and isinstance(value, str):
+            value = ""  # a string is a name; an empty one is not
+        obj[name] = value
+        return bad, f"{field}.{name}"
+    size = obj["size"]
+    axis = min(mutation[2], len(size) - 1)
+    size[axis] = mutation[3]
+    return bad, f"{field}.size[{axis}]"
+
+
+@settings(max_examples=200, deadline=None)
+@given(mutation=mutations)
+def test_bad_scenarios_are_refused_naming_the_file_and_the_field(mutation):
+    bad, field = mutate(THESIS, mutation)
+    with pytest.raises(ScenarioError) as error:
+        parse_scenario(bad, "/scenarios/bad.yaml")
+    message = str(error.value)
+    assert message.startswith("/scenarios/bad.yaml: "), message
+    assert field in message, (field, message)
+
+
+def test_the_unmutated_scenario_is_accepted():
+    assert len(parse_scenario(copy.deepcopy(THESIS), "thesis.yaml").objects) == 2
+
+
+def params_file(tmp_path, node, **params):
+    path = tmp_path / f"{node}_params.yaml"
+    path.write_text(yaml.safe_dump({node: {"ros__parameters": params}}))
+    return str(path)
+
+
+@pytest.mark.parametrize("package, executable, node, params, field", [
+    ("pushlearn_sim", "sim_node", "sim", {"steps_per_frame": "ten"}, "steps_per_frame"),
+    ("pushlearn_sim", "sim_node", "sim", {"max_speed": -1.0}, "max_speed"),
+    ("pushlearn_models", "model_node", "model", {"max_jump": -1.0}, "jump limits"),
+    pytest.param("pushlearn_models", "model_node", "model", {"frame_budget": "fast"},
+                 "frame_budget", marks=pytest.mark.xfail(
+                     strict=True, reason="model_node does not catch rclpy's "
+                     "InvalidParameterTypeException: traceback instead of 'cannot start'")),
+])
+def test_bad_parameter_files_refuse_to_start_naming_the_field(start_process, tmp_path, package,
+                                                              executable, node, params, field):
+    args = [installed_executable(package, executable), "--ros-args", "--params-file",
+            params_file(tmp_path, node, **params)]
+    proc = start_process(args, name=executable)
+    assert proc.proc.wait(timeout=30) != 0
+    output = proc.output()
+    assert "cannot start" in output and field in output, output
+    assert "Traceback" not in output, output
+
+
+# ---------------------------------------------------------------------- snapshots
+@pytest.fixture(scope="module")
+def trained():
+    """A gating model after 30 frames of a push, and its snapshot bytes."""
+    model = create_model("gating")
+    world = make_world("thesis")
+    try:
+        previous = world_state(world)
+        for _ in range(30):
+            world.step(0.0, 0.5)
+            current = world_state(world)
+            model.learn(previous, Action(0.0, 0.5), current)
+            previous = current
+    finally:
+        world.close()
+    return model
+
+
+def rewrite_header(data: bytes, **changes) -> bytes:
+    """The snapshot ``data`` with header fields replaced."""
+    with np.load(io.BytesIO(data), allow_pickle=False) as archive:
+        members = {name: archive[name] for name in archive.files}
+    header = json.loads(members["header"].tobytes().decode())
+    header.update(changes)
+    members["header"] = np.frombuffer(json.dumps(header).encode(), dtype=np.uint8)
+    out = io.BytesIO()
+    np.savez_compressed(out, **members)
+    return out.getvalue()
+
+
+def bad_snapshots(good: bytes) -> dict[str, tuple[bytes, str]]:
+    """name -> (file content, text the error must contain)."""
+    flipped = bytearray(good)
+    flipped[len(good) // 2] ^= 0xFF
+    return {
+        "truncated": (good[: len(good) // 2], "truncated or corrupt"),
+        "empty": (b"", "truncated or corrupt"),
+        "corrupted byte": (bytes(flipped), "truncated or corrupt"),
+        "not a zip": (b"pushlearn" * 100, "truncated or corrupt"),
+        "wrong version": (rewrite_header(good, version=99), "format version 99"),
+        "other model type": (rewrite_header(good, model_type="interaction"),
+                             "holds a 'interaction' model, expected 'gating'"),
+        "other format": (rewrite_header(good, format="other"), "is not a pushlearn snapshot"),
+        "broken state": (rewrite_header(good, state={"aitms": 3}), "snapshot"),
+    }
+
+
+@pytest.fixture(scope="module")
+def snapshot_cases(trained, tmp_path_factory):
+    directory = tmp_path_factory.mktemp("snapshots")
+    good = directory / "good.npz"
+    trained.save(good)
+    cases = {}
+    for name, (content, text) in bad_snapshots(good.read_bytes()).items():
+        path = directory / (name.replace(" ", "_") + ".npz")
+        path.write_bytes(content)
+        cases[name] = (path, text)
+    return good, cases
+
+
+CASES = ["truncated", "empty", "corrupted byte", "not a zip", "wrong version",
+         "other model type", "other format",
+         pytest.param("broken state", marks=pytest.mark.xfail(
+             strict=True, reason="GatingModel.from_state_dict raises KeyError/TypeError, not "
+             "SnapshotError, for a current-version header with a malformed state"))]
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_bad_snapshot_is_a_clear_error(snapshot_cases, trained, case):
+    good, cases = snapshot_cases
+    path, text = cases[case]
+    with pytest.raises(SnapshotError) as error:
+        type(trained).load(path)
+    assert text in str(error.value) and str(path) in str(error.value), str(error.value)
+    assert_same_state(type(trained).load(good).state_dict(), trained.state_dict())
+
+
+@pytest.fixture
+def node_with_model(ros_domain):
+    """An in-process model node that has learned a few frames of a push."""
+    rclpy.init()
+    node = ModelNode()
+    world = make_world("thesis")
+    try:
+        for _ in range(8):
+            msg = world_to_msg(world_state(world))
+            node.on_world(msg)
+            node.on_command(action_to_msg(Action(0.0, 0.5), msg.frame))
+            world.step(0.0, 0.5)
+        assert node.counts["learned"] == 7
+        yield node
+    finally:
+        world.close()
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+@pytest.mark.parametrize("case", [c for c in CASES if isinstance(c, str)])
+def test_load_model_service_refuses_a_bad_snapshot_and_keeps_the_running_model(
+        snapshot_cases, node_with_model, case):
+    node = node_with_model
+    path, text = snapshot_cases[1][case]
+    running = node.model
+    state = running.state_dict()
+    response = node.on_load(Snapshot.Request(path=str(path)), Snapshot.Response())
+    assert not response.success and "load failed" in response.message and text in \
+        response.message, response.message
+    assert node.model is running
+    assert_same_state(node.model.state_dict(), state)
+    assert json.loads(response.node_counts) == running.node_counts()
+
+
+def test_snapshot_archive_without_header_is_refused(tmp_path):
+    path = tmp_path / "plain.npz"
+    np.savez(path, weights=np.zeros(3))
+    with zipfile.ZipFile(path) as archive:
+        assert "header.npy" not in archive.namelist()
+    with pytest.raises(SnapshotError, match="no header"):
+        create_model("gating").load(path)
