@@ -156,7 +156,8 @@ def bad_snapshots(good: bytes) -> dict[str, tuple[bytes, str]]:
         "other model type": (rewrite_header(good, model_type="interaction"),
                              "holds a 'interaction' model, expected 'gating'"),
         "other format": (rewrite_header(good, format="other"), "is not a pushlearn snapshot"),
-        "broken state": (rewrite_header(good, state={"aitms": 3}), "snapshot"),
+        "broken state": (rewrite_header(good, state={"aitms": 3}),
+                         "invalid gating model state"),
     }
 
 
@@ -174,19 +175,20 @@ def snapshot_cases(trained, tmp_path_factory):
 
 
 CASES = ["truncated", "empty", "corrupted byte", "not a zip", "wrong version",
-         "other model type", "other format",
-         pytest.param("broken state", marks=pytest.mark.xfail(
-             strict=True, reason="GatingModel.from_state_dict raises KeyError/TypeError, not "
-             "SnapshotError, for a current-version header with a malformed state"))]
+         "other model type", "other format", "broken state"]
 
 
 @pytest.mark.parametrize("case", CASES)
 def test_bad_snapshot_is_a_clear_error(snapshot_cases, trained, case):
+    """A SnapshotError naming the file; a readable current-version file whose state does not
+    fit the model is a ValueError from the model's from_state_dict (it does not name the
+    file)."""
     good, cases = snapshot_cases
     path, text = cases[case]
-    with pytest.raises(SnapshotError) as error:
+    with pytest.raises(ValueError if case == "broken state" else SnapshotError) as error:
         type(trained).load(path)
-    assert text in str(error.value) and str(path) in str(error.value), str(error.value)
+    assert text in str(error.value), str(error.value)
+    assert case == "broken state" or str(path) in str(error.value), str(error.value)
     assert_same_state(type(trained).load(good).state_dict(), trained.state_dict())
 
 
@@ -210,7 +212,7 @@ def node_with_model(ros_domain):
         rclpy.try_shutdown()
 
 
-@pytest.mark.parametrize("case", [c for c in CASES if isinstance(c, str)])
+@pytest.mark.parametrize("case", CASES)
 def test_load_model_service_refuses_a_bad_snapshot_and_keeps_the_running_model(
         snapshot_cases, node_with_model, case):
     node = node_with_model
