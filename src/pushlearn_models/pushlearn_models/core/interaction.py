@@ -233,6 +233,8 @@ class InteractionModel:
         if not (math.isfinite(frame_period) and frame_period > 0):
             raise ValueError(f"frame_period must be a positive number, got {frame_period!r}")
         self.design = design_for(self.config)
+        self._needs_contact = self.design.needs_contact_features
+        self._selector_inputs = np.array(self.design.selector_inputs)
         self.actuator = actuator
         self.seed = int(seed)
         self.frame_period = float(frame_period)
@@ -263,7 +265,7 @@ class InteractionModel:
         situation = np.zeros(len(SITUATION_NAMES))
         situation[:N_FEATURES] = state.features
         situation[LOCAL_ACTION] = state.to_local(*velocity)
-        if self.design.needs_contact_features:
+        if self._needs_contact:
             distance, (nx, ny) = closest_distance(world.get(state.reference),
                                                   world.get(state.other))
             situation[DISTANCE] = distance
@@ -331,7 +333,7 @@ class InteractionModel:
             collection.learn(situation, episode.difference)
             self._inverse.learn_one(situation[:N_PRECONDITIONS], episode.difference)
             if collection.n_episodes >= self.config.interaction.min_episodes:
-                self._learn_selection(key, situation[list(self.design.selector_inputs)],
+                self._learn_selection(key, situation[self._selector_inputs],
                                       collection.id, world.frame)
 
     def _learn_selection(self, key, inputs: np.ndarray, label: int, frame: int) -> None:
@@ -351,7 +353,7 @@ class InteractionModel:
         if self._selector.n_nodes == 0:
             return None
         return self._collections[self._selector.predict_one(
-            situation[list(self.design.selector_inputs)])]
+            situation[self._selector_inputs])]
 
     def predict(self, world: WorldState, action: Action) -> WorldState:
         predicted = {}

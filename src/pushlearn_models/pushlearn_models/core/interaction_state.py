@@ -46,11 +46,9 @@ def frame_transform(x: float, y: float, yaw: float) -> np.ndarray:
 
 def invert_transform(transform: np.ndarray) -> np.ndarray:
     """T^-1 of a rigid planar transform, in closed form (R^T, -R^T p)."""
-    rotation_t = transform[:2, :2].T
-    inverse = np.eye(3)
-    inverse[:2, :2] = rotation_t
-    inverse[:2, 2] = -rotation_t @ transform[:2, 2]
-    return inverse
+    c, s = transform[0, 0], transform[1, 0]
+    x, y = transform[0, 2], transform[1, 2]
+    return np.array([[c, s, -(c * x + s * y)], [-s, c, s * x - c * y], [0.0, 0.0, 1.0]])
 
 
 def _apply(transform: np.ndarray, x: float, y: float) -> tuple[float, float]:
