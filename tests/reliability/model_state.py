@@ -1,16 +1,8 @@
-"""Helpers of the reliability tests: exact comparison of model state dicts, and the path to
-the node-test fixtures (``tests/nodes/graph_client.py``) so modules can name them in
-``pytest_plugins``."""
+"""Exact comparison of model state dicts (the reliability tests' "same model")."""
 
 import math
-import sys
-from pathlib import Path
 
 import numpy as np
-
-NODE_TESTS = Path(__file__).resolve().parents[1] / "nodes"
-if str(NODE_TESTS) not in sys.path:
-    sys.path.insert(0, str(NODE_TESTS))
 
 
 def assert_same_state(a, b, where="state"):

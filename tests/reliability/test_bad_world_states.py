@@ -23,7 +23,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from pushlearn_msgs.msg import ActuatorCommand, WorldState
 
-pytest_plugins = ("graph_client",)
+pytest_plugins = ("node_fixtures",)
 
 PUSH = Action(0.0, 0.5)
 STREAM_FRAMES = 120
