@@ -254,3 +254,12 @@ def test_bad_configuration_refuses_to_start(start_process, tmp_path, params, mes
     sim = start_process(args, name="sim_node")
     assert sim.proc.wait(timeout=30) == 1
     assert message in sim.output() and "Traceback" not in sim.output(), sim.output()
+
+
+def test_sigterm_while_free_running_exits_cleanly(start_process, client):
+    sim = start_sim(start_process, "mode:=realtime", "real_time_factor:=0.0")
+    client.follow_states()
+    assert client.spin_until(lambda: len(client.states) >= 50)  # stepping back to back
+    sim.proc.terminate()
+    assert sim.proc.wait(timeout=20) == 0, sim.output()
+    assert "Traceback" not in sim.output() and "Error" not in sim.output(), sim.output()

@@ -26,6 +26,7 @@ import time
 import rclpy
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
@@ -42,6 +43,7 @@ from .physics import CommandStatus, PoseError, ScenarioError, World, load_scenar
 
 MODES = ("lockstep", "realtime")
 WATCHDOG_PERIOD = 0.05  # s of wall time between lock-step timeout / subscriber checks
+RCLError = rclpy_implementation.RCLError
 REJECTED_WARNING_PERIOD = 1.0  # s of wall time between warnings about rejected commands
 
 STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
@@ -251,6 +253,10 @@ def main(args=None):
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RCLError:
+        if rclpy.ok():
+            raise
+        # Ctrl-C / SIGTERM shut the context down while a callback was publishing
     finally:
         if node is not None:
             node.destroy_node()
