@@ -292,3 +292,14 @@ def test_alternative_nearer_to_the_actuator(name, expected_speed):
     assert math.hypot(action.vx, action.vy) == pytest.approx(expected_speed)
     if name == "default":
         assert (action.vx, action.vy) == pytest.approx((0.0, -0.3))
+
+
+def test_garbage_is_rejected_before_anything_is_learned():
+    model = InteractionModel(config("default"))
+    states = push_run()
+    bad = world(1, (float("nan"), 0.005), (0.0, 0.25, 0.0))
+    with pytest.raises(ValueError, match="non-finite pose of 'actuator'"):
+        model.learn(states[0], PUSH, bad)
+    with pytest.raises(ValueError, match="non-finite action"):
+        model.learn(states[0], Action(float("inf"), 0.0), states[1])
+    assert model.collections() == [] and model.node_counts() == {"selector": 0}

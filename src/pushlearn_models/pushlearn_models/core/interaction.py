@@ -319,6 +319,13 @@ class InteractionModel:
     def learn(self, world: WorldState, action: Action, next_world: WorldState) -> None:
         if not is_continuation(world, next_world):
             return
+        for state in (world, next_world):
+            for obj in state.objects:
+                if not all(math.isfinite(v) for v in (obj.x, obj.y, obj.yaw)):
+                    raise ValueError(f"non-finite pose of '{obj.name}' in frame {state.frame}: "
+                                     "nothing learned")
+        if not all(math.isfinite(v) for v in action.vector):
+            raise ValueError(f"non-finite action {action.vector}: nothing learned")
         if next_world.time > world.time:
             self.frame_period = next_world.time - world.time
         world, next_world = self._rounded(world), self._rounded(next_world)
