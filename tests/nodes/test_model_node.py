@@ -6,6 +6,8 @@ import math
 import os
 import signal
 
+from std_srvs.srv import Trigger
+
 from pushlearn_msgs.action import MoveToTarget
 from pushlearn_msgs.msg import ActuatorCommand
 from pushlearn_msgs.srv import Snapshot, StartRun
@@ -17,7 +19,7 @@ def total_nodes(status):
     return sum(status["node_counts"].values())
 
 
-def test_model_learns_from_the_simulator_and_predicts_the_next_frame(client, sim, start_model):
+def test_model_learns_predicts_runs_open_loop_and_snapshots(client, sim, start_model, tmp_path):
     start_model("model:=gating")
     client.wait_model_ready()
     before = client.fresh_status()
@@ -36,18 +38,29 @@ def test_model_learns_from_the_simulator_and_predicts_the_next_frame(client, sim
     last_pred = {m.name: m for m in client.predictions[-1].models}["actuator"]
     assert abs(last_pred.pose.position.y - last_real.pose.position.y) < 0.002
 
-
-def test_open_loop_test_run_feeds_predictions_back_and_learns_nothing(client, sim, start_model):
-    start_model("model:=gating")
-    client.wait_model_ready()
-    client.drive(20)
-    learned = client.fresh_status()["learned"]
+    # An open-loop test run (§5.2.1) feeds each prediction back and learns nothing.
+    learned = after["learned"]
     first = client.drive(10, mode=StartRun.Request.MODE_TEST)
-    client.wait(lambda: client.predictions and client.predictions[-1].frame == first + 10,
+    client.wait(lambda: client.predictions[-1].frame == first + 10,
                 what="the open-loop prediction of the tenth frame")
     assert client.fresh_status()["learned"] == learned
     bad = client.start_run(0)
     assert not bad.success and "at least one frame" in bad.message
+
+    # Snapshots over services: save, fresh model, load gives the same node counts; a
+    # missing file is refused and leaves the running model untouched.
+    path = str(tmp_path / "gating.npz")
+    saved = client.call("save_model", Snapshot.Request(path=path))
+    assert saved.success, saved.message
+    counts = json.loads(saved.node_counts)
+    assert counts == after["node_counts"]
+    assert client.call("reset_model", Trigger.Request()).success
+    assert total_nodes(client.fresh_status()) < sum(counts.values())
+    loaded = client.call("load_model", Snapshot.Request(path=path))
+    assert loaded.success and json.loads(loaded.node_counts) == counts
+    missing = client.call("load_model", Snapshot.Request(path=str(tmp_path / "none.npz")))
+    assert not missing.success and "does not exist" in missing.message
+    assert json.loads(missing.node_counts) == counts
 
 
 def goal(obj="blue", x=0.6, y=0.7, yaw=0.0, tolerance=0.01, max_frames=3000):
@@ -62,7 +75,7 @@ def send(client, request, feedback=None):
     return handle
 
 
-def test_move_to_target_rejects_bad_goals_with_a_reason(client, sim, start_model):
+def test_move_to_target_bad_goals_max_frames_and_cancel(client, sim, start_model):
     start_model("model:=gating")
     client.wait_model_ready()
     cases = {"unknown object 'green'": goal(obj="green"),
@@ -73,11 +86,6 @@ def test_move_to_target_rejects_bad_goals_with_a_reason(client, sim, start_model
         result = client.result(send(client, request).get_result_async()).result
         assert not result.reached and reason in result.message, result.message
 
-
-def test_move_to_target_runs_to_max_frames_and_cancel_stops_the_actuator(client, sim,
-                                                                          start_model):
-    start_model("model:=gating")
-    client.wait_model_ready()
     feedback = []
     handle = send(client, goal(max_frames=15), feedback.append)
     result = client.result(handle.get_result_async()).result
@@ -97,24 +105,6 @@ def test_move_to_target_runs_to_max_frames_and_cancel_stops_the_actuator(client,
     after = next(w for w in client.worlds if w.frame == stop.frame + 1)
     actuator = {m.name: m for m in after.models}["actuator"]
     assert math.hypot(actuator.lin_vel.x, actuator.lin_vel.y) < 1e-6
-
-
-def test_snapshot_round_trip_over_services(client, sim, start_model, tmp_path):
-    start_model("model:=gating")
-    client.wait_model_ready()
-    client.drive(60)
-    path = str(tmp_path / "gating.npz")
-    saved = client.call("save_model", Snapshot.Request(path=path))
-    assert saved.success, saved.message
-    counts = json.loads(saved.node_counts)
-    assert sum(counts.values()) > 0
-    assert client.call("reset_model", __import__("std_srvs.srv").srv.Trigger.Request()).success
-    assert total_nodes(client.fresh_status()) < sum(counts.values())
-    loaded = client.call("load_model", Snapshot.Request(path=path))
-    assert loaded.success and json.loads(loaded.node_counts) == counts
-    missing = client.call("load_model", Snapshot.Request(path=str(tmp_path / "none.npz")))
-    assert not missing.success and "does not exist" in missing.message
-    assert json.loads(missing.node_counts) == counts  # the running model is untouched
 
 
 def test_sigkill_and_restart_from_the_periodic_snapshot(client, sim, start_model, tmp_path):
