@@ -239,15 +239,21 @@ def learning_curve_figure(out_dir: Path, rows: list[dict]) -> list[str]:
     for kind in sorted({r["kind"] for r in curve} - {"nearest_neighbour"}):
         fig, axes = plt.subplots(1, 3, figsize=(15, 4))
         labels = sorted({r["model"] for r in curve if r["kind"] in (kind, "nearest_neighbour")})
-        for label in labels:
+        all_ns = sorted({r["n"] for r in curve})
+        for number, label in enumerate(labels):
             items = sorted((r for r in curve if r["model"] == label), key=lambda r: r["n"])
-            ns = [r["n"] for r in items]
+            # N on an ordinal axis as in Fig. 5.3/5.4; models side by side, not on top
+            xs = [all_ns.index(r["n"]) + 0.08 * (number - (len(labels) - 1) / 2)
+                  for r in items]
+            color = f"C{number}"
             for ax, quantity in zip(axes, ("position", "orientation", "actuator"), strict=True):
                 for group, style in (("all", "-"), ("interacting", "--")):
                     means = [r["metrics"][group][quantity]["mean"] for r in items]
                     stds = [r["metrics"][group][quantity]["std"] for r in items]
-                    ax.errorbar(ns, means, yerr=stds, linestyle=style, marker="o", capsize=3,
-                                label=f"{label} ({group})")
+                    ax.errorbar(xs, means, yerr=stds, linestyle=style, marker="o", capsize=3,
+                                color=color, label=f"{label} ({group})")
+        for ax in axes:
+            ax.set_xticks(range(len(all_ns)), [str(n) for n in all_ns])
         for ax, title in zip(axes, ("block position error (m)", "block orientation error (rad)",
                                     "actuator position error (m)"), strict=True):
             ax.set_xlabel("training runs N")
