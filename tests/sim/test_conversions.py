@@ -62,8 +62,11 @@ def test_pose_rounding_to_three_decimals(pushing_snapshots):
     assert blue.pose.position.x == round(snapshot.positions[i][0], 3)
     assert blue.pose.orientation.z == round(snapshot.orientations[i][2], 3)
     assert blue.lin_vel.x == snapshot.linear_velocities[i][0]  # velocities stay unrounded
-    with pytest.raises(ValueError, match="pose_decimals"):
-        WorldStateBuilder(snapshot.objects, pose_decimals=-1)
+    for bad in (-1, 2.5, True):
+        with pytest.raises(ValueError, match="pose_decimals must be an integer"):
+            WorldStateBuilder(snapshot.objects, pose_decimals=bad)
+        with pytest.raises(ValueError, match="pose_decimals must be an integer"):
+            WorldStateEncoder(snapshot.objects, pose_decimals=bad)
 
 
 def test_stamp_from_seconds():

@@ -16,7 +16,7 @@ import struct
 
 import numpy as np
 
-from .conversions import WORLD_FRAME, model_state
+from .conversions import WORLD_FRAME, checked_pose_decimals, model_state
 from .physics import ObjectSpec, WorldSnapshot
 
 ENCAPSULATION = b"\x00\x01\x00\x00"  # CDR, little endian
@@ -73,7 +73,7 @@ class WorldStateEncoder:
     def __init__(self, objects: tuple[ObjectSpec, ...], pose_decimals: int | None = None,
                  frame_id: str = WORLD_FRAME):
         self.objects = objects
-        self.pose_decimals = pose_decimals
+        self.pose_decimals = checked_pose_decimals(pose_decimals)
         writer = CdrWriter()
         self._stamp_at = writer.pack(_STAMP, 0, 0, alignment=4)
         writer.string(frame_id)

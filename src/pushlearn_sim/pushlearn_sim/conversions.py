@@ -26,6 +26,15 @@ def stamp_from_seconds(seconds: float) -> Time:
     return Time(sec=nanoseconds // 1_000_000_000, nanosec=nanoseconds % 1_000_000_000)
 
 
+def checked_pose_decimals(pose_decimals: int | None) -> int | None:
+    """``pose_decimals`` if it is None or an integer >= 0; ValueError otherwise."""
+    if pose_decimals is not None and (isinstance(pose_decimals, bool)
+                                      or not isinstance(pose_decimals, int)
+                                      or pose_decimals < 0):
+        raise ValueError(f"pose_decimals must be an integer >= 0 or None, got {pose_decimals!r}")
+    return pose_decimals
+
+
 def model_state(spec: ObjectSpec) -> ModelState:
     """A ModelState with the static fields of one scenario object; pose at the origin."""
     sx, sy, sz = spec.scale
@@ -43,13 +52,8 @@ class WorldStateBuilder:
 
     def __init__(self, objects: tuple[ObjectSpec, ...], pose_decimals: int | None = None,
                  frame_id: str = WORLD_FRAME):
-        if pose_decimals is not None and (isinstance(pose_decimals, bool)
-                                          or not isinstance(pose_decimals, int)
-                                          or pose_decimals < 0):
-            raise ValueError(f"pose_decimals must be an integer >= 0 or None, "
-                             f"got {pose_decimals!r}")
         self.objects = objects
-        self.pose_decimals = pose_decimals
+        self.pose_decimals = checked_pose_decimals(pose_decimals)
         self.message = WorldState()
         self.message.header.frame_id = frame_id
         self.message.models = [model_state(spec) for spec in objects]
