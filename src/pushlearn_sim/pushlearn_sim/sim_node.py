@@ -15,6 +15,17 @@ Modes (parameter ``mode``):
 - ``realtime``: step every ``physics_step * steps_per_frame / real_time_factor`` s of wall
   time (``real_time_factor`` 0 = as fast as possible) with the latest command, like the
   asynchronous interface of the thesis (§5.1.2, source 3).
+
+Parameters (defaults): scenario (thesis; shipped name or file), mode (lockstep),
+physics_step (0.001 s), steps_per_frame (10), max_speed (0.5 m/s), command_timeout (1.0 s,
+0 = wait forever), real_time_factor (1.0), pose_decimals (-1 = unrounded; thesis: 3),
+command_jitter_steps (0) and seed (0) for the reproducible command delay of the physics
+core, marker_rate (10 Hz of wall time, 0 = no markers).
+
+``set_pose`` with position z = 0 places the object resting on the table; in lock-step the
+awaited frame is published again so that the controller sees the new pose before answering.
+MOVE commands set the planar velocity; NOTHING stops the actuator, GRAB and RELEASE are not
+supported (warning, stop). Non-finite velocities stop the actuator with a warning.
 """
 
 from __future__ import annotations
