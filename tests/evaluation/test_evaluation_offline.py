@@ -9,7 +9,7 @@ from evaluation_helpers import actuator, block, world, write_bag
 from pushlearn_models.core.state import Action
 from pushlearn_models.evaluation import inprocess, offline, protocol
 from pushlearn_models.evaluation.cli import main as evaluate_main
-from pushlearn_models.evaluation.metrics import summarize_push
+from pushlearn_models.evaluation.metrics import TargetOutcome, summarize_push
 
 SHORT = 60  # frames per run: contact from frame ~35, a short push after it
 
@@ -233,3 +233,30 @@ def test_evaluate_simulates_a_deterministic_protocol_once_for_all_folds(tmp_path
     assert (row["experiment"], row["n"], row["folds"]) == ("online", 0, 3)
     assert row["metrics"]["runs"] == 63
     assert row["metrics"]["all"]["position"]["n"] == 63
+
+
+def test_move_to_target_acts_on_the_physics_core_until_the_frame_limit():
+    plan = [dataclasses.replace(s, frames=20) if s.role == protocol.TRAIN else s
+            for s in protocol.move_to_target_plan(0, 2, max_frames=15)]
+    outcome = inprocess.move_to_target(offline.BASELINE, plan)
+    assert (outcome.target_index, outcome.repetition) == (0, 2)
+    assert not outcome.reached and outcome.frames == 15 and len(outcome.trace) == 16
+    # the block starts at (0, 0.25, 0); target 1 is (0.6, 0.7, -2.1)
+    assert outcome.trace[0] == pytest.approx((0.75, 2.1), abs=1e-3)
+
+
+def test_exact_move_to_target_runs_each_target_once_per_model(monkeypatch):
+    calls = []
+
+    def fake(model_spec, plan, command_jitter_steps=0, seed=0):
+        calls.append(plan[-1].target_index)
+        return TargetOutcome(plan[-1].target_index, plan[-1].fold, True, 100, 0.0, 0.0)
+
+    monkeypatch.setattr(inprocess, "move_to_target", fake)
+    results = inprocess.evaluate_move_to_target([offline.BASELINE], repetitions=3, workers=1)
+    assert sorted(calls) == [0, 1, 2, 3]
+    assert sorted((o.target_index, o.repetition) for _, o in results) == \
+        [(t, r) for t in range(4) for r in range(3)]
+    jittered = inprocess.evaluate_move_to_target([offline.BASELINE], repetitions=2,
+                                                 jitter=0.005, workers=1)
+    assert len(calls) == 4 + 8 and len(jittered) == 8

@@ -9,6 +9,7 @@ it keeps learning, as the model node does.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 from pushlearn_models.core.state import SHAPE_BOX, SHAPE_SPHERE, Action, ObjectState, Target
@@ -134,12 +135,19 @@ def evaluate_move_to_target(models, repetitions: int = protocol.TARGET_REPETITIO
                             jitter: float = 0.0, workers: int = 2,
                             max_frames: int = protocol.TARGET_MAX_FRAMES,
                             command_jitter_steps: int = 0) -> list[tuple]:
-    """(model spec, TargetOutcome) for every model x target x repetition."""
+    """(model spec, TargetOutcome) for every model x target x repetition. Without any
+    jitter the repetitions of the deterministic world are identical: each target is run
+    once per model and its outcome repeated for every repetition."""
+    exact = jitter == 0 and command_jitter_steps == 0
     tasks = [(model, protocol.move_to_target_plan(t, rep, jitter=jitter,
                                                   max_frames=max_frames), command_jitter_steps)
              for model in models for t in range(len(protocol.TARGETS))
-             for rep in range(repetitions)]
-    return run_tasks(_target_task, tasks, "move to target", workers)
+             for rep in range(1 if exact else repetitions)]
+    results = run_tasks(_target_task, tasks, "move to target", workers)
+    if exact:
+        results = [(model, dataclasses.replace(outcome, repetition=rep))
+                   for model, outcome in results for rep in range(repetitions)]
+    return results
 
 
 def _simulate_task(args):
