@@ -153,6 +153,11 @@ def test_bad_and_stale_commands_do_not_crash_or_corrupt_the_world(start_process,
     assert sim.wait_for_output("actuator command 2 is not supported")
     capped = next_state(4, vx=3.0, vy=4.0)  # capped at 0.5 m/s: 3 mm, 4 mm
     assert (capped.x, capped.y - start.y) == pytest.approx((0.003, 0.004))
+
+    late = []  # a subscriber joining mid-run gets the awaited frame without any command
+    client.node.create_subscription(WorldState, "world_state", late.append, QOS)
+    assert client.spin_until(lambda: late)
+    assert late[0].frame == 5 and client.states[-1].frame == 5
     stop_cleanly(sim)
 
 

@@ -115,7 +115,7 @@ class SimNode(Node):
         self.timeout_warned_run = None
         self.rejected_warned_at = -math.inf
         self.unsupported_warned = set()
-        self.had_subscribers = False
+        self.subscribers = 0  # lockstep: world_state subscribers at the last check
 
         if self.mode == "lockstep":
             self.create_timer(WATCHDOG_PERIOD, self.lockstep_watchdog)
@@ -183,13 +183,14 @@ class SimNode(Node):
     def lockstep_watchdog(self):
         if self.paused:
             return
-        if self.state_pub.get_subscription_count() == 0:
-            self.had_subscribers = False
-            self.published_at = time.monotonic()
+        subscribers = self.state_pub.get_subscription_count()
+        if subscribers > self.subscribers:
+            self.subscribers = subscribers
+            self.publish_frame()  # a new subscriber has not seen the awaited frame
             return
-        if not self.had_subscribers:
-            self.had_subscribers = True
-            self.publish_frame()  # a subscriber appeared: it has not seen the awaited frame
+        self.subscribers = subscribers
+        if subscribers == 0:
+            self.published_at = time.monotonic()
             return
         if self.command_timeout > 0 and time.monotonic() - self.published_at > self.command_timeout:
             if self.timeout_warned_run != self.world.run:
