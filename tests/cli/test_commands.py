@@ -114,6 +114,13 @@ def test_topic_list_info_echo_and_pub(ros_domain, start_process):
     assert "publisher: beginning loop\n" in pub.stdout
     assert "publishing #1: std_msgs.msg.String(data='from the cli')\n" in pub.stdout
     assert probe.wait_for_output("inbox: from the cli", timeout=10), probe.output()
+    times = run_ros2("topic", "pub", "-t", "3", "-r", "20", "/probe/inbox", "std_msgs/String",
+                     "{data: counted}")
+    assert times.returncode == 0, times.stderr
+    assert [line.split(":")[0] for line in times.stdout.splitlines() if line] == [
+        "Waiting for at least 1 matching subscription(s)...", "publisher", "publishing #1",
+        "publishing #2", "publishing #3"]
+    assert probe.wait_for_output("inbox: counted\n" * 3, timeout=10), probe.output()
 
 
 def test_hz_and_waiting_echo_stop_cleanly_on_ctrl_c(ros_domain, start_process):

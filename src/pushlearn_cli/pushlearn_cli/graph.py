@@ -5,6 +5,7 @@ import os
 import time
 
 import rclpy
+from rclpy.executors import ExternalShutdownException
 from rclpy.expand_topic_name import expand_topic_name
 from rclpy.topic_or_service_is_hidden import topic_or_service_is_hidden
 from rclpy.validate_full_topic_name import validate_full_topic_name
@@ -72,8 +73,14 @@ class CliNode:
 
     def __enter__(self):
         rclpy.init(args=[])
-        self.node = rclpy.create_node(self.name, start_parameter_services=False,
-                                      enable_rosout=False)
+        try:
+            self.node = rclpy.create_node(self.name, start_parameter_services=False,
+                                          enable_rosout=False)
+        except Exception:
+            if rclpy.ok():
+                raise
+            # A SIGINT/SIGTERM shut rclpy down while the node was being created.
+            raise ExternalShutdownException() from None
         if self.spin_time > 0:
             wait_for_discovery(self.node, self.spin_time)
         return self.node

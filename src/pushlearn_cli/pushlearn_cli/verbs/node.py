@@ -1,5 +1,7 @@
 """`ros2 node list`."""
 
+import sys
+
 from pushlearn_cli.graph import HIDDEN_NODE_PREFIX, CliNode, add_spin_time_argument
 from pushlearn_cli.verbs import Verb
 
@@ -28,7 +30,7 @@ def _list_main(args):
         return 0
     if len(set(names)) != len(names):
         print("WARNING: Be aware that there are nodes in the graph that share an exact name, "
-              "which can have unintended side effects.", flush=True)
+              "which can have unintended side effects.", file=sys.stderr)
     for name in names:
         print(name)
     return 0

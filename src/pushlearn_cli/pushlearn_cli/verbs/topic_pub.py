@@ -83,10 +83,11 @@ def _main(args):
 
         publish_once()
         if times != 1:
-            node.create_timer(1.0 / args.rate, publish_once)
+            timer = node.create_timer(1.0 / args.rate, publish_once)
             while times == 0 or count < times:
                 rclpy.spin_once(node)
-        spin_for(node, args.keep_alive)
+            node.destroy_timer(timer)
+        spin_for(node, args.keep_alive)  # lets the last message reach the wire
     return 0
 
 
