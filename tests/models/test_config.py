@@ -28,7 +28,7 @@ def test_thesis_preset_holds_table_5_3_and_reference_thresholds():
         (0.002, 0.001, 0.01)
     assert aim.max_differing_dims == 1 and aim.alternative_ratio == 0.5
     assert config.gating.change_threshold == 0.0
-    assert (config.interaction.noise_threshold, config.interaction.min_episodes) == (0.01, 1)
+    assert (config.interaction.noise_threshold, config.interaction.min_episodes) == (0.001, 1)
     move = config.move_to_target
     assert (move.circle_min_distance, move.circle_max_distance) == (0.04, 0.06)
     assert (move.close_distance, move.close_enough) == (0.1, 0.01)

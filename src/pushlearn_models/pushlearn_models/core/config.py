@@ -144,9 +144,13 @@ class GatingConfig:
 class InteractionConfig:
     """Interaction-state model (§3.2, §4.2, Table 5.3): a feature changed in an episode
     when |Pre - Post| > ``noise_threshold`` (ε_noise, eq. 3.2); Abstract Collections with
-    fewer than ``min_episodes`` episodes are ignored by the selector (ε_min)."""
+    fewer than ``min_episodes`` episodes are ignored by the selector (ε_min).
 
-    noise_threshold: float = 0.01
+    Table 5.3's ε_noise = 0.01 belongs to a 10 Hz frame; at our 100 Hz frame the actuator
+    moves 0.005 m per frame at full speed, so 0.01 would never register a change. 0.001 is
+    the value the thesis's reference implementation uses at 100 Hz."""
+
+    noise_threshold: float = 0.001
     min_episodes: int = 1
 
     def __post_init__(self):
