@@ -289,7 +289,10 @@ def default_config() -> ModelConfig:
     0.014 m / 0.039 rad after 30, 58 predictor nodes. Model designs override single
     learners where they measured better (e.g. the gating predictor's lr_linear).
     The AIM switches stay off: ``prefer_nearest_alternative`` changed no move-to-target run
-    of either model (8 training runs, 4 targets: same frames to every target).
+    of either model (8 training runs, 4 targets: same frames to every target);
+    ``keep_zero_dims`` (4 targets x 3 starts jittered by 0.02 m, all reached) needed 1324
+    instead of 1216 mean frames with the gating model, 1355 instead of 1364 with the
+    interaction model.
     """
     return ModelConfig(
         name="default",
