@@ -58,7 +58,8 @@ def _fmt(stat: dict, digits: int = 3) -> str:
 def _goal_text(value: float, goal: float, unit: str) -> str:
     if value <= goal:
         return f"met (≤ {goal:g} {unit})"
-    return f"**missed by {value - goal:.3f} {unit}** ({value:.3f} > {goal:g})"
+    digits = 1 if unit == "frames" else 3
+    return f"**missed by {value - goal:.{digits}f} {unit}** ({value:.{digits}f} > {goal:g})"
 
 
 def _variant_title(experiment: str, variant: str) -> str:
