@@ -144,6 +144,12 @@ def test_evaluate_cli_rejects_bad_input(tmp_path, capsys):
                           "--models", "nearest_neighbour"]) == 2
     assert evaluate_main(["--out", str(tmp_path / "o"), "--simulate", "dance"]) == 2
     assert "unknown experiment" in capsys.readouterr().err
+    broken = tmp_path / "broken"
+    broken.mkdir()
+    (broken / "broken_0.mcap").write_bytes(b"not a bag")
+    assert evaluate_main([str(broken), "--out", str(tmp_path / "o"),
+                          "--models", "nearest_neighbour"]) == 2
+    assert f"evaluate: {broken}:" in capsys.readouterr().err
 
 
 def test_identical_folds_are_evaluated_once_and_reported_per_fold(fixed_runs):

@@ -21,7 +21,6 @@ from . import protocol
 from .offline import (
     BASELINE,
     LEARNERS,
-    BagContentError,
     ModelSpec,
     evaluate_push_groups,
     group_runs,
@@ -163,7 +162,7 @@ def run(args) -> int:
     for bag in args.bags:
         try:
             runs += runs_from_bag(bag, plan)
-        except (BagContentError, OSError) as err:
+        except Exception as err:  # unreadable, unfinished or foreign bag: say why, no trace
             print(f"evaluate: {bag}: {err}", file=sys.stderr)
             return 2
     runs += _simulated_runs([s for s in simulate if s in protocol.PUSH_EXPERIMENTS], args)
