@@ -20,7 +20,7 @@ DEFAULT_SPIN_TIME = 0.5
 MAX_DISCOVERY_TIME = 1.5
 NAMED_ENTITY_WAIT = 3.0
 QUIET_PERIOD = 0.3
-HIDDEN_NODE_PREFIX = "_ros2cli"
+HIDDEN_NODE_PREFIX = "_"
 
 
 def add_spin_time_argument(parser):
@@ -67,7 +67,7 @@ class CliNode:
     down on exit."""
 
     def __init__(self, role, spin_time=0.0, name=None):
-        self.name = name or f"{HIDDEN_NODE_PREFIX}_{role}_{os.getpid()}"
+        self.name = name or f"{HIDDEN_NODE_PREFIX}ros2cli_{role}_{os.getpid()}"
         self.spin_time = spin_time
         self.node = None
 

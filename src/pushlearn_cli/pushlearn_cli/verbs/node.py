@@ -24,7 +24,7 @@ def _list_main(args):
         own = node.get_name()
         found = node.get_node_names_and_namespaces()
     names = sorted(fully_qualified_name(name, namespace) for name, namespace in found
-                   if name != own and (args.all or not name.startswith(HIDDEN_NODE_PREFIX[0])))
+                   if name != own and (args.all or not name.startswith(HIDDEN_NODE_PREFIX)))
     if args.count_nodes:
         print(len(names))
         return 0
