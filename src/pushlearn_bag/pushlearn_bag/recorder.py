@@ -21,6 +21,7 @@ import rclpy.logging
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.exceptions import InvalidParameterTypeException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.topic_or_service_is_hidden import topic_or_service_is_hidden
 
@@ -161,13 +162,19 @@ class Recorder(Node):
 
 def spin(node):
     """Spin the executor (timers, graph, first message of a burst) and drain the
-    subscriptions after every wake-up."""
+    subscriptions after every wake-up. A SIGINT/SIGTERM shuts the context down between two
+    rcl calls of a callback (e.g. while discovery subscribes to a new topic): the failing
+    call then ends the recording like the signal itself."""
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     try:
         while rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
-            node.drain()
+            try:
+                executor.spin_once(timeout_sec=0.1)
+                node.drain()
+            except _rclpy.RCLError:
+                if rclpy.ok():
+                    raise
     finally:
         executor.remove_node(node)
 

@@ -1,0 +1,162 @@
+"""Signals on the scripts (issue 6, "Faults"): Ctrl-C (SIGINT to the foreground process
+group) or SIGTERM stops every process a script started, without a traceback, closes the bag
+(readable without reindex) and leaves no orphan process and no /dev/shm segment behind.
+
+Processes are found by a unique marker in their environment (a script's children inherit
+it); their shared-memory segments by /proc/<pid>/maps and fds while they run. LTTng-UST's
+per-user wait files (/dev/shm/lttng-ust-wait-*) are created once per user by the tracing
+library and are not per-process state, so they are not counted."""
+
+import os
+import signal
+import subprocess
+import time
+import uuid
+from pathlib import Path
+
+import pytest
+from conftest import REPO_ROOT, installed_executable
+from pushlearn_bag.reader import read_messages
+
+SHM = "/dev/shm/"
+SHARED_BY_DESIGN = ("lttng-ust-wait-",)
+
+
+def processes_with(marker: str) -> list[int]:
+    pids = []
+    for proc in Path("/proc").iterdir():
+        if proc.name.isdigit():
+            try:
+                if marker.encode() in (proc / "environ").read_bytes():
+                    pids.append(int(proc.name))
+            except OSError:
+                continue
+    return pids
+
+
+def shm_files(pids) -> set[str]:
+    """/dev/shm names the processes map or hold open."""
+    names = set()
+    for pid in pids:
+        proc = Path("/proc") / str(pid)
+        try:
+            for line in (proc / "maps").read_text().splitlines():
+                if SHM in line:
+                    names.add(line.split(SHM, 1)[1].strip().removesuffix(" (deleted)"))
+            for fd in (proc / "fd").iterdir():
+                target = os.readlink(fd)
+                if target.startswith(SHM):
+                    names.add(target[len(SHM):])
+        except OSError:
+            continue
+    return {n for n in names if not n.startswith(SHARED_BY_DESIGN)}
+
+
+def all_pids():
+    return [int(p.name) for p in Path("/proc").iterdir() if p.name.isdigit()]
+
+
+class Script:
+    def __init__(self, argv, log_path):
+        self.marker = f"PUSHLEARN_SIGNAL_MARK={uuid.uuid4().hex}"
+        env = dict(os.environ, **dict([self.marker.split("=", 1)]))
+        self.log_path = log_path
+        self.log = open(log_path, "wb")
+        self.proc = subprocess.Popen(argv, stdout=self.log, stderr=subprocess.STDOUT, env=env,
+                                     start_new_session=True)
+
+    def output(self):
+        return self.log_path.read_text(errors="replace")
+
+    def wait_for(self, text, timeout):
+        deadline = time.monotonic() + timeout
+        while text not in self.output():
+            assert self.proc.poll() is None and time.monotonic() < deadline, self.output()
+            time.sleep(0.1)
+
+    def interrupt(self, signum, timeout=60):
+        """Send ``signum`` to the script's process group; (exit status, seconds to exit)."""
+        sent = time.monotonic()
+        os.killpg(self.proc.pid, signum)
+        status = self.proc.wait(timeout)
+        return status, time.monotonic() - sent
+
+    def close(self):
+        if self.proc.poll() is None:
+            os.killpg(self.proc.pid, signal.SIGKILL)
+            self.proc.wait()
+        for pid in processes_with(self.marker):
+            os.kill(pid, signal.SIGKILL)
+        self.log.close()
+
+
+@pytest.fixture
+def script(tmp_path):
+    started = []
+
+    def _start(argv, name="script"):
+        s = Script(argv, tmp_path / f"{name}.log")
+        started.append(s)
+        return s
+
+    yield _start
+    for s in started:
+        s.close()
+
+
+def assert_nothing_left(script, segments):
+    time.sleep(0.5)
+    assert processes_with(script.marker) == [], script.output()
+    in_use = shm_files(all_pids())
+    left = {n for n in segments if (Path(SHM) / n).exists() and n not in in_use}
+    assert not left, f"segments left behind: {sorted(left)}"
+    assert "Traceback" not in script.output(), script.output()
+
+
+SCRIPTS = {
+    "sim.sh": ([], "scenario 'thesis'"),
+    "model.sh": ([], "frame budget"),
+    "record.sh": (["-a", "-o", "{bag}"], "Subscribed to topic '/world_state'"),
+}
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["INT", "TERM"])
+@pytest.mark.parametrize("name", sorted(SCRIPTS))
+def test_signal_stops_a_node_script_cleanly(ros_domain, start_process, script, tmp_path, name,
+                                            signum):
+    bag = tmp_path / "bag"
+    if name == "record.sh":  # something to record: a free-running simulator
+        start_process([installed_executable("pushlearn_sim", "sim_node"), "--ros-args",
+                       "-p", "mode:=realtime"], name="sim")
+    args, ready = SCRIPTS[name]
+    s = script([str(REPO_ROOT / "scripts" / name), *(a.format(bag=bag) for a in args)], name)
+    s.wait_for(ready, 60)
+    time.sleep(1.0)
+    pids = processes_with(s.marker)
+    assert pids, "the script's processes carry the marker"
+    segments = shm_files(pids)
+    assert any(n.startswith("fastrtps_") for n in segments), segments
+    status, seconds = s.interrupt(signum)
+    assert status in (0, 130, 143, -signum), (status, s.output())
+    assert seconds < 15
+    assert_nothing_left(s, segments)
+    if name == "record.sh":
+        assert (bag / "metadata.yaml").is_file()
+        topics = {m.topic for m in read_messages(bag)}  # no UnfinishedBagError: closed
+        assert "/world_state" in topics, topics
+
+
+def test_sigterm_on_demo_stops_the_graph_and_closes_the_bag(script, tmp_path):
+    s = script([str(REPO_ROOT / "scripts" / "demo.sh"), "--out", str(tmp_path)], "demo")
+    s.wait_for("running 5 training", 240)
+    time.sleep(3.0)
+    pids = processes_with(s.marker)
+    assert len(pids) >= 5  # the script, sim, model, recorder, runner
+    segments = shm_files(pids)
+    status, seconds = s.interrupt(signal.SIGTERM)
+    assert status == 143, s.output()
+    assert_nothing_left(s, segments)
+    assert "terminated: stopping the graph" in s.output()
+    assert (tmp_path / "bag" / "metadata.yaml").is_file()
+    assert any(m.topic == "/world_state" for m in read_messages(tmp_path / "bag"))
+    print(f"demo.sh stopped {seconds:.1f} s after SIGTERM")
