@@ -7,6 +7,9 @@
 #   graph A (gating model):      learning curve folds 0..F/2-1, fixed training, two objects
 #                                (with and without the separating run), move to target
 #   graph B (interaction model): learning curve folds F/2..F-1, online variant, move to target
+# Move to target runs the exact protocol once per target (in the deterministic lock-step
+# world its repetitions are one and the same run) and R repetitions with the start jittered
+# by ±M (distinct runs).
 # Every distinct run is recorded once: a fold's 30 training runs serve every N of the
 # learning curve, and the test runs (identical in every fold of the deterministic lock-step
 # world) are run live in the first fold of each graph. The bags are then evaluated offline
@@ -15,21 +18,21 @@
 # Usage: scripts/reproduce.sh [--out DIR] [--folds F] [--repetitions R] [--jitter M]
 #   --out DIR        output directory (default out/reproduce): report/, graph_a/, graph_b/
 #   --folds F        learning-curve folds (default 20)
-#   --repetitions R  move-to-target repetitions per target (default 5)
-#   --jitter M       move-to-target start jitter in m (default 0: the exact protocol)
+#   --repetitions R  jittered move-to-target repetitions per target (default 5)
+#   --jitter M       their start jitter in m (default 0.005)
 set -eo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 OUT="$ROOT/out/reproduce"
 FOLDS=20
 REPETITIONS=5
-JITTER=0.0
+JITTER=0.005
 while [ $# -gt 0 ]; do
   case "$1" in
     --out) OUT="${2:?--out needs a directory}"; shift 2 ;;
     --folds) FOLDS="${2:?--folds needs a number}"; shift 2 ;;
     --repetitions) REPETITIONS="${2:?--repetitions needs a number}"; shift 2 ;;
     --jitter) JITTER="${2:?--jitter needs metres}"; shift 2 ;;
-    -h|--help) sed -n '2,21p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,24p' "$0"; exit 0 ;;
     *) echo "reproduce.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -81,7 +84,8 @@ graph_a() {
   job "$d/two_objects" two_blocks gating push_task_runner experiment:=two_objects
   job "$d/two_objects_separating" two_blocks gating push_task_runner \
     experiment:=two_objects separating_run:=true
-  job "$d/move_to_target" thesis gating move_to_target_runner \
+  job "$d/move_to_target" thesis gating move_to_target_runner repetitions:=1
+  job "$d/move_to_target_jitter" thesis gating move_to_target_runner \
     "repetitions:=$REPETITIONS" "jitter:=$JITTER"
 }
 graph_b() {
@@ -93,7 +97,8 @@ graph_b() {
       "folds:=$(( FOLDS - half ))" "first_fold:=$half" "train_runs:=[30]" tested_folds:=1
   fi
   job "$d/online" thesis interaction push_task_runner experiment:=online
-  job "$d/move_to_target" thesis interaction move_to_target_runner \
+  job "$d/move_to_target" thesis interaction move_to_target_runner repetitions:=1
+  job "$d/move_to_target_jitter" thesis interaction move_to_target_runner \
     "repetitions:=$REPETITIONS" "jitter:=$JITTER"
 }
 

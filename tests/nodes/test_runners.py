@@ -2,6 +2,8 @@
 (thesis §5.2, §5.3), on tiny protocols."""
 
 import json
+import os
+import signal
 
 from conftest import installed_executable
 from pushlearn_models.evaluation import protocol
@@ -50,6 +52,7 @@ def test_move_to_target_runner_trains_and_pursues_a_target(sim, start_model, sta
     assert run["target"] == 3 and run["frames"] <= 40
     assert results["frames"] == len(protocol.TARGET_TRAINING_RUNS) * 150 + run["frames"]
     assert results["summary"]["runs"] == 1
+    assert (tmp_path / "trained_model.npz").is_file()
 
 
 def test_runner_without_a_graph_stops_with_a_clear_error(start_process, ros_domain, tmp_path):
@@ -57,3 +60,15 @@ def test_runner_without_a_graph_stops_with_a_clear_error(start_process, ros_doma
                         timeout=30)
     assert runner.proc.returncode == 1
     assert "timed out after 3 s waiting for the simulator's world_state" in runner.output()
+
+
+def test_runner_stops_with_a_clear_error_when_the_simulator_is_killed(sim, start_model,
+                                                                      start_process, tmp_path):
+    start_model("model:=gating")
+    runner = start_process([installed_executable("pushlearn_models", "push_task_runner"),
+                            "--ros-args", "-p", f"out:={tmp_path}", "-p", "timeout:=2.0",
+                            "-p", "train_runs:=[30]"], name="runner")
+    assert sim.wait_for_output("run 3 started", 60), sim.output()  # a few runs in
+    os.killpg(sim.proc.pid, signal.SIGKILL)
+    assert runner.proc.wait(30) == 1
+    assert "timed out after 2 s waiting for" in runner.output()

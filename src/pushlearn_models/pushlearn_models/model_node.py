@@ -19,7 +19,8 @@ and the learning mode, §5.2.1/§5.2.4), ``reset_model`` (std_srvs/Trigger: a fr
 Parameters: ``model`` (gating | interaction), ``preset`` (default | thesis),
 ``snapshot_path`` (loaded on start when it exists), ``snapshot_every_frames`` (0 = never),
 ``frame_budget`` (s, 0.01 = 100 Hz), ``marker_rate`` (Hz of wall time, 0 = every frame),
-``marker_alpha``, ``max_jump`` / ``max_turn`` (per-frame teleport limits, m / rad).
+``marker_alpha``, ``max_jump`` / ``max_turn`` (per-frame teleport limits, m / rad),
+``silence_timeout`` (s without a world state while driving: warn, abort the goal).
 """
 
 from __future__ import annotations
@@ -87,11 +88,13 @@ class ModelNode(Node):
         self.marker_alpha = float(self.declare_parameter("marker_alpha", 0.4).value)
         max_jump = float(self.declare_parameter("max_jump", 0.05).value)
         max_turn = float(self.declare_parameter("max_turn", 0.5).value)
+        self.silence_timeout = float(self.declare_parameter("silence_timeout", 5.0).value)
         if self.kind not in model_kinds():
             raise ValueError(f"parameter model must be one of {', '.join(model_kinds())}, "
                              f"got {self.kind!r}")
         for name, value in (("frame_budget", self.frame_budget), ("marker_rate", marker_rate),
-                            ("snapshot_every_frames", self.snapshot_every)):
+                            ("snapshot_every_frames", self.snapshot_every),
+                            ("silence_timeout", self.silence_timeout)):
             if not math.isfinite(value) or value < 0:
                 raise ValueError(f"parameter {name} must be a finite number >= 0, got {value}")
         self.config = preset(self.preset_name)
@@ -117,6 +120,7 @@ class ModelNode(Node):
         self.learned_at_snapshot = 0
         self.last_command = None  # the newest command this node sent, while unanswered
         self.command_sent_at = -math.inf
+        self.world_at = time.monotonic()  # when the newest world state arrived
 
         self.command_pub = self.create_publisher(ActuatorCommand, "actuator_command",
                                                  STREAM_QOS)
@@ -165,6 +169,7 @@ class ModelNode(Node):
     # ------------------------------------------------------------------ the stream
     def on_world(self, msg: WorldState):
         started = time.perf_counter()
+        self.world_at = time.monotonic()
         self.counts["frames"] += 1
         try:
             world = world_from_msg(msg)
@@ -370,6 +375,14 @@ class ModelNode(Node):
             self.command_pub.publish(self.last_command)
         if self.goal_handle is not None and self.goal_handle.is_cancel_requested:
             self.cancel_now()
+        silent = now - self.world_at
+        if (self.silence_timeout > 0 and silent > self.silence_timeout
+                and (self.run is not None or self.pursuit is not None)):
+            self.warn("silence", f"no world state for {silent:.1f} s while driving the "
+                      "actuator: is the simulator running?")
+            if self.pursuit is not None:
+                step = self.pursuit.judge(self.world)
+                self.finish_goal("abort", step, f"no world state for {silent:.1f} s")
 
     def cancel_now(self):
         """Stop the actuator (the frame the simulator waits for, or the next one) and end the

@@ -1,9 +1,11 @@
 """move_to_target_runner: the Move to Target task of thesis §5.3 through the ROS graph.
 
-For every target and repetition: a fresh model, the eight training runs of Fig. 5.12 (block
-reset to (0, 0.25, 0) before each), then the actuator at the origin (optionally jittered)
-and a ``move_to_target`` goal to the model node, which answers every frame with its
-inverse model's action until the block is within tolerance or the frame limit is spent.
+For every target and repetition: a fresh model trained by the eight training runs of
+Fig. 5.12 (block reset to (0, 0.25, 0) before each; run once, the trained model restored from
+its snapshot ``<out>/trained_model.npz`` for every goal), then the actuator at the origin
+(optionally jittered) and a ``move_to_target`` goal to the model node, which answers every
+frame with its inverse model's action until the block is within tolerance or the frame
+limit is spent.
 Every run is announced on ``run_info``; the outcomes go to ``<out>/results.json``
 (Tables 5.6/5.7).
 
@@ -30,6 +32,7 @@ from pushlearn_models.runner_common import (
     run_experiment,
 )
 from pushlearn_msgs.action import MoveToTarget
+from pushlearn_msgs.srv import Snapshot
 
 GOAL_SLACK = 30.0  # s of wall time a goal may take beyond its frame budget at 100 frames/s
 
@@ -55,6 +58,9 @@ class MoveToTargetRunner(RunnerNode):
                              f", got {self.targets}")
         prefix = f"{self.model_ns}/" if self.model_ns else ""
         self.goal_client = ActionClient(self, MoveToTarget, prefix + "move_to_target")
+        self.save_client = self.create_client(Snapshot, prefix + "save_model")
+        self.load_client = self.create_client(Snapshot, prefix + "load_model")
+        self.snapshot = (self.out_dir / "trained_model.npz").resolve()
 
     def wait_future(self, future, what: str, timeout: float):
         done = threading.Event()
@@ -87,30 +93,44 @@ class MoveToTargetRunner(RunnerNode):
                              int(result.frames), float(result.position_error),
                              float(result.orientation_error))
 
+    def train(self, plan):
+        """The eight training runs of Fig. 5.12 with a fresh model, saved as a snapshot."""
+        self.reset_model()
+        for spec in plan:
+            if spec.role != protocol.TRAIN:
+                continue
+            start = self.prepare_run(spec)
+            driving = time.monotonic()
+            self.start_run(TRAIN, spec.action, spec.frames, start)
+            self.wait_frame(start.run, start.frame + spec.frames)
+            self.count_frames(spec.frames, time.monotonic() - driving)
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        self.call(self.save_client, Snapshot.Request(path=str(self.snapshot)), "save")
+
     def execute(self):
+        """A fresh model trained on the same training set for every target and repetition
+        (§5.3.2). The training runs are scripted and the lock-step world is deterministic,
+        so they are run once and their model is restored from its snapshot for every goal:
+        the same model as training it again, without recording the same runs again."""
         self.wait_for_graph()
         started = time.monotonic()
         outcomes = []
+        trained = False
         for target in self.targets:
             for repetition in range(self.repetitions):
-                self.reset_model()
                 plan = protocol.move_to_target_plan(target, repetition, jitter=self.jitter,
                                                     seed=self.seed, max_frames=self.max_frames)
-                for spec in plan:
-                    if spec.role == protocol.TRAIN:
-                        start = self.prepare_run(spec)
-                        driving = time.monotonic()
-                        self.start_run(TRAIN, spec.action, spec.frames, start)
-                        self.wait_frame(start.run, start.frame + spec.frames)
-                        self.count_frames(spec.frames, time.monotonic() - driving)
-                    else:
-                        outcome = self.pursue(spec)
-                        outcomes.append(outcome)
-                        self.get_logger().info(
-                            f"target {target + 1}, repetition {repetition + 1}: "
-                            f"reached={outcome.reached} in {outcome.frames} frames "
-                            f"(errors {outcome.position_error:.4f} m / "
-                            f"{outcome.orientation_error:.4f} rad)")
+                if not trained:
+                    self.train(plan)
+                    trained = True
+                self.call(self.load_client, Snapshot.Request(path=str(self.snapshot)), "load")
+                outcome = self.pursue(next(s for s in plan if s.role == protocol.TARGET))
+                outcomes.append(outcome)
+                self.get_logger().info(
+                    f"target {target + 1}, repetition {repetition + 1}: "
+                    f"reached={outcome.reached} in {outcome.frames} frames "
+                    f"(errors {outcome.position_error:.4f} m / "
+                    f"{outcome.orientation_error:.4f} rad)")
         elapsed = time.monotonic() - started
         results = {
             "experiment": "move_to_target", "variant": "jitter" if self.jitter > 0 else "",
