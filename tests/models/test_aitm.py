@@ -208,6 +208,17 @@ def test_classification_labels_of_ten_and_more():
     assert reference.learn_one([0.8], 3) and reference.predict_one([0.8]) == 3
 
 
+def test_classification_labels_stay_whole_with_an_output_learning_rate():
+    net = AITM(1, 1, mode="classification", config=replace(DEFAULT, lr_out=0.5))
+    net.learn_one([0.0], 2)
+    net.learn_one([1.0], 0)
+    # wrong label far enough from the winner: a new node; the winner keeps label 2 (a
+    # regression-style output step would have moved it halfway to 1, i.e. to label 1)
+    assert net.learn_one([0.3], 0)
+    assert net.predict_one([0.0]) == 2
+    assert net.n_nodes == 3
+
+
 def test_classification_too_close_sample_takes_new_label():
     net = AITM(1, 1, mode="classification", config=DEFAULT)
     net.learn_one([0.0], 0)

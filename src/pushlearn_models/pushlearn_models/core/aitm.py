@@ -297,16 +297,16 @@ class AITM:
             norm2 = float(offset @ offset) + cfg.linear_regularisation**2
             if norm2 > 0:
                 a += (cfg.lr_linear / norm2) * (error[:, None] * offset)
-        if cfg.lr_out > 0 or cfg.lr_in > 0:
+        if cfg.lr_out > 0 and not self._classify:  # a label is a category: never moved
             self._w_out[n] += cfg.lr_out * error
-            if cfg.lr_in > 0:
-                delta_in = cfg.lr_in * offset
-                if self._a is not None:
-                    self._w_out[n] += self._a[n] @ delta_in
-                self._w_in[n] += delta_in
-                self._sq[n] = self._w_in[n] @ self._w_in[n]
-                if self._index is not None:
-                    self._index.moved(n)
+        if cfg.lr_in > 0:
+            delta_in = cfg.lr_in * offset
+            if self._a is not None:
+                self._w_out[n] += self._a[n] @ delta_in
+            self._w_in[n] += delta_in
+            self._sq[n] = self._w_in[n] @ self._w_in[n]
+            if self._index is not None:
+                self._index.moved(n)
         if self._a is not None:
             self._refresh_bias(n)
 
