@@ -266,3 +266,15 @@ def test_exact_move_to_target_runs_each_target_once_per_model(monkeypatch):
     jittered = inprocess.evaluate_move_to_target([offline.BASELINE], repetitions=2,
                                                  jitter=0.005, workers=1)
     assert len(calls) == 4 + 8 and len(jittered) == 8
+
+
+@pytest.mark.parametrize("frame_id", ["", "w", "world", "worldx", "a_much_longer_frame_id"])
+def test_peek_run_frame_reads_the_serialised_world_state_header(frame_id):
+    from pushlearn_models.conversions import world_to_msg
+    from rclpy.serialization import serialize_message
+
+    msg = world_to_msg(world(123456789, actuator(0.0, 0.0), block(0.0, 0.25), run=42))
+    msg.header.frame_id = frame_id
+    assert offline.peek_run_frame(serialize_message(msg)) == (42, 123456789)
+    assert offline.peek_run_frame(b"\x00\x00" + bytes(20)) is None  # big-endian: not peeked
+    assert offline.peek_run_frame(b"\x00\x01\x00\x00") is None

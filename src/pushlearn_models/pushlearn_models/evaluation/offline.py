@@ -24,6 +24,7 @@ import json
 import math
 import multiprocessing
 import signal
+import struct
 from collections import defaultdict
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -60,7 +61,8 @@ class BagContentError(ValueError):
 class RecordedRun:
     """One run: its protocol entry, world states frame 0..T and the T actions between them
     (``actions[k]`` took ``worlds[k]`` to ``worlds[k + 1]``); recorded predictions by the
-    frame they predict; ``source`` names the bag it came from."""
+    frame they predict (from bags: the one of a test run's last frame, all that is scored);
+    ``source`` names the bag it came from."""
 
     spec: protocol.RunSpec
     worlds: tuple[WorldState, ...]
@@ -350,35 +352,76 @@ def _first_frame(frames: dict, commands: dict, spec: protocol.RunSpec) -> int:
     return commanded[0]
 
 
+def peek_run_frame(data: bytes) -> tuple[int, int] | None:
+    """(run, frame) of a serialised pushlearn_msgs/WorldState without deserialising it:
+    little-endian CDR, header (stamp, frame_id), then uint64 frame, uint32 run. None for
+    anything else (the caller then deserialises)."""
+    if len(data) < 16 or data[:2] != b"\x00\x01":
+        return None
+    (length,) = struct.unpack_from("<I", data, 12)
+    position = 4 + -(-(12 + length) // 8) * 8  # frame_id ends at 16 + length; align 8
+    if position + 12 > len(data):
+        return None
+    frame, run = struct.unpack_from("<QI", data, position)
+    return run, frame
+
+
+def _wanted_topics(bag_dir) -> list[str] | None:
+    """The bag's topics the replay reads (markers and the rest stay undeserialised); None
+    (= read everything) when the bag's metadata lists no topics."""
+    from pushlearn_bag.reader import bag_info
+
+    try:
+        names = [t.name for t in bag_info(bag_dir).topics]
+    except Exception:  # no or unreadable metadata: the reader reports the real problem
+        return None
+    wanted = [n for n in names if any(_topic_is(n, t) for t in
+                                      (WORLD_TOPIC, COMMAND_TOPIC, PREDICTION_TOPIC,
+                                       RUN_INFO_TOPIC))]
+    return wanted or None
+
+
 def runs_from_bag(bag_dir, plan: list[protocol.RunSpec] | None = None) -> list[RecordedRun]:
     """The runs recorded in a bag. Episodes are split by the ``run`` field of WorldState;
     a run counts when at least one actuator command answered one of its frames, and starts at
     the first commanded frame that shows the actuator at the run's start. Each run is
     matched with its protocol entry from the ``run_info`` topic (by the "run" id it names,
     else in order), or else with ``plan`` in order."""
-    from pushlearn_bag.reader import read_messages
+    from pushlearn_bag.reader import message_class, read_raw
+    from rclpy.serialization import deserialize_message
+
+    classes = {}
+
+    def decode(raw):
+        if raw.type_name not in classes:
+            classes[raw.type_name] = message_class(raw.type_name)
+        return deserialize_message(raw.data, classes[raw.type_name])
 
     worlds = defaultdict(dict)
     commands = defaultdict(dict)
-    predictions = defaultdict(dict)
+    predictions = {}  # (run, frame) -> raw message, decoded only where a score needs it
     infos_by_run, infos_in_order = {}, []
     current_run = None
     rejected = 0
-    for item in read_messages(bag_dir):
-        topic, msg = item.topic, item.message
+    for raw in read_raw(bag_dir, _wanted_topics(bag_dir)):
+        topic = raw.topic
         try:
             if _topic_is(topic, WORLD_TOPIC):
-                world = world_from_msg(msg)
+                world = world_from_msg(decode(raw))
                 worlds[world.run][world.frame] = world
                 current_run = world.run
             elif _topic_is(topic, COMMAND_TOPIC):
                 if current_run is not None:
+                    msg = decode(raw)
                     commands[current_run][int(msg.frame)] = action_from_msg(msg)
             elif _topic_is(topic, PREDICTION_TOPIC):
-                world = world_from_msg(msg)
-                predictions[world.run][world.frame] = world
+                key = peek_run_frame(raw.data)
+                if key is None:
+                    msg = decode(raw)
+                    key = (int(msg.run), int(msg.frame))
+                predictions[key] = raw
             elif _topic_is(topic, RUN_INFO_TOPIC):
-                spec, run_id = protocol.parse_run_info(msg.data)
+                spec, run_id = protocol.parse_run_info(decode(raw).data)
                 if run_id is None:
                     infos_in_order.append(spec)
                 else:
@@ -413,9 +456,15 @@ def runs_from_bag(bag_dir, plan: list[protocol.RunSpec] | None = None) -> list[R
         if len(states) < 2:
             raise BagContentError(f"{bag_dir}: run {run_id} has no commanded frame after its "
                                   "start")
+        predicted = {}
+        last = (run_id, states[-1].frame)
+        if spec.role == protocol.TEST and last in predictions:
+            try:
+                predicted[last[1]] = world_from_msg(decode(predictions[last]))
+            except InvalidMessageError:
+                rejected += 1
         runs.append(RecordedRun(spec=spec, worlds=tuple(states), actions=tuple(actions),
-                                predictions=dict(predictions.get(run_id, {})),
-                                source=bag_label(bag_dir)))
+                                predictions=predicted, source=bag_label(bag_dir)))
     if rejected:
         import sys
 

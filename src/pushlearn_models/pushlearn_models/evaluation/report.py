@@ -285,9 +285,10 @@ def per_position_figure(out_dir: Path, row: dict, train_offsets) -> str:
         ax.set_xlabel("actuator start x (m)")
         ax.set_ylabel(f"{quantity} error ({unit})")
         ax.grid(alpha=0.3)
-    fig.suptitle(f"{row['experiment']} {row['variant']}: {row['model']}, N = {row['n']}")
+    n_text = "" if row["n"] is None else f", N = {row['n']}"
+    fig.suptitle(f"{row['experiment']} {row['variant']}: {row['model']}{n_text}")
     name = f"per_position_{_slug(row['experiment'] + '_' + row['variant'])}_" \
-           f"{_slug(row['model'])}_n{row['n']}.png"
+           f"{_slug(row['model'])}{'' if row['n'] is None else '_n' + str(row['n'])}.png"
     fig.tight_layout()
     fig.savefig(Path(out_dir) / name, dpi=90)
     plt.close(fig)
@@ -393,7 +394,8 @@ def write_figures(out_dir: Path, push_rows: list[dict], push_outcomes: dict,
             if row["experiment"] != "online":
                 names.append(end_configuration_figure(
                     out_dir, row["model"],
-                    f"{row['experiment']} {row['variant']} N={row['n']}".replace("  ", " "),
+                    f"{row['experiment']} {row['variant']}"
+                    f"{'' if row['n'] is None else ' N=' + str(row['n'])}".replace("  ", " "),
                     push_outcomes[key]))
     for (variant, label), outcomes in target_outcomes.items():
         name = target_trace_figure(out_dir, label, variant, outcomes)
