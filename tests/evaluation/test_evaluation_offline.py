@@ -278,3 +278,16 @@ def test_peek_run_frame_reads_the_serialised_world_state_header(frame_id):
     assert offline.peek_run_frame(serialize_message(msg)) == (42, 123456789)
     assert offline.peek_run_frame(b"\x00\x00" + bytes(20)) is None  # big-endian: not peeked
     assert offline.peek_run_frame(b"\x00\x01\x00\x00") is None
+
+
+def test_evaluate_reads_several_bags_in_parallel(tmp_path, fixed_runs):
+    second = [dataclasses.replace(r, spec=dataclasses.replace(r.spec, fold=1))
+              for r in fixed_runs]
+    write_bag(tmp_path / "fold0", fixed_runs)
+    write_bag(tmp_path / "fold1", second)
+    out = tmp_path / "out"
+    assert evaluate_main([str(tmp_path / "fold0"), str(tmp_path / "fold1"), "--out", str(out),
+                          "--models", "nearest_neighbour", "--workers", "2",
+                          "--no-figures"]) == 0
+    (row,) = json.loads((out / "results.json").read_text())["results"]
+    assert row["folds"] == 2 and row["metrics"]["runs"] == 42

@@ -28,6 +28,7 @@ from .offline import (
     recorded_model,
     recorded_push_outcomes,
     recorded_target_outcome,
+    run_tasks,
     runs_from_bag,
     share_test_runs,
 )
@@ -134,6 +135,14 @@ def _simulated_runs(names, args):
     return runs
 
 
+def _read_bag(task):
+    bag, plan = task
+    try:
+        return bag, runs_from_bag(bag, plan), None
+    except Exception as err:  # unreadable, unfinished or foreign bag: say why, no trace
+        return bag, [], str(err) or type(err).__name__
+
+
 def _git_commit() -> str | None:
     try:
         return subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
@@ -159,12 +168,12 @@ def run(args) -> int:
     models, skipped = _usable_models(parse_model_specs(args.models.split(",")))
     runs = []
     plan = _plan_for(args.experiment, args.folds, args.train_runs) if args.experiment else None
-    for bag in args.bags:
-        try:
-            runs += runs_from_bag(bag, plan)
-        except Exception as err:  # unreadable, unfinished or foreign bag: say why, no trace
-            print(f"evaluate: {bag}: {err}", file=sys.stderr)
+    tasks = [(bag, plan) for bag in args.bags]
+    for bag, bag_runs, error in run_tasks(_read_bag, tasks, "read bags", args.workers):
+        if error:
+            print(f"evaluate: {bag}: {error}", file=sys.stderr)
             return 2
+        runs += bag_runs
     runs += _simulated_runs([s for s in simulate if s in protocol.PUSH_EXPERIMENTS], args)
     groups = group_runs(runs)
     recorded = []
