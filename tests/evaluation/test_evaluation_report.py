@@ -62,6 +62,7 @@ def test_report_puts_thesis_numbers_beside_ours_and_quantifies_misses(tmp_path):
     assert "0.029 / 0.074 (ours -0.019 / -0.044)" in text  # reference impl., 30 runs
     assert "| gating/default | 1 | 1/2 |" in text
     assert "4/5, 2271.0 (2088.8)" in text  # Table 5.7, target 1
+    assert "| 19/20, 1678 frames on average | 20/20, ≈1120 frames |" in text  # Table 5.7
     assert "**1 runs short**" in text and "**missed by 100.0 frames**" in text
     path = report.write_results(tmp_path, rows + t_rows, meta)
     data = json.loads(path.read_text())

@@ -173,8 +173,8 @@ def _target_section(rows: list[dict]) -> list[str]:
                 f"| {row['model']} | {t['target']} | {t['reached']}/{t['runs']} | "
                 f"{_fmt(t['residual_position'])} | {_fmt(t['residual_orientation'])} | "
                 f"{_fmt(t['frames_all'], 1)} ({_fmt(t['frames_reached'], 1)}) | {thesis} |")
-    lines += ["", "| model | reached | mean frames (reached runs) | reference impl. | goal |",
-              "|---|---|---|---|---|"]
+    lines += ["", "| model | reached | mean frames (reached runs) | thesis | reference impl. | "
+              "goal |", "|---|---|---|---|---|---|"]
     for row in rows:
         m = row["metrics"]
         ref = REFERENCE_TARGETS.get((row["kind"], variant))
@@ -189,8 +189,12 @@ def _target_section(rows: list[dict]) -> list[str]:
             if m["reached"]:
                 parts.append(_goal_text(frames, GOAL_TARGET_FRAMES, "frames"))
             goal = "; ".join(parts)
+        thesis = THESIS_TARGETS.get(row["kind"]) if variant == "" else None
+        thesis_text = "" if thesis is None else (
+            f"{sum(t[0] for t in thesis)}/20, "
+            f"{sum(t[1] for t in thesis) / len(thesis):.0f} frames on average")
         lines.append(f"| {row['model']} | {m['reached']}/{m['runs']} | "
-                     f"{_fmt(m['frames_reached'], 1)} | {ref_text} | {goal} |")
+                     f"{_fmt(m['frames_reached'], 1)} | {thesis_text} | {ref_text} | {goal} |")
     return lines + [""]
 
 
