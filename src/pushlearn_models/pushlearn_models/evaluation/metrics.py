@@ -137,12 +137,6 @@ class TargetOutcome:
     trace: tuple = ()
 
 
-def combined_error(target: Target, world: WorldState) -> float:
-    """§5.3.1: norm of [dx, dy, wrapped dyaw] — the quantity compared with the tolerance."""
-    position, orientation = target.errors(world)
-    return math.hypot(position, orientation)
-
-
 def score_target_run(target: Target, worlds: list[WorldState], target_index: int,
                      repetition: int, tolerance: float, max_frames: int) -> TargetOutcome:
     """Score the world states of one move-to-target run: the run reaches the target at the
