@@ -141,8 +141,8 @@ def score_target_run(target: Target, worlds: list[WorldState], target_index: int
                      repetition: int, tolerance: float, max_frames: int) -> TargetOutcome:
     """Score the world states of one move-to-target run: the run reaches the target at the
     first frame whose combined error — norm of [dx, dy, wrapped dyaw], §5.3.1 — is below
-    ``tolerance`` (the frame count is the number
-    of actions taken until then); otherwise it ends after ``max_frames`` actions."""
+    ``tolerance`` (the frame count is the number of actions taken until then); otherwise
+    it ends after ``max_frames`` actions."""
     if not worlds:
         raise ValueError("a move-to-target run without world states")
     trace = []
