@@ -76,7 +76,7 @@ def test_act_pushes_with_the_stored_push_when_at_its_start():
     assert (action.vx, action.vy) == pytest.approx((0.0, 0.3))
 
 
-def test_act_circles_around_the_block_instead_of_crossing_it():
+def test_act_detours_around_the_block_instead_of_crossing_it():
     model = NearestNeighbourModel()
     _train(model, _scripted_push())
     target = Target("blue", 0.0, 0.5, 0.0)
