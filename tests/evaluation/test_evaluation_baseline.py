@@ -98,3 +98,18 @@ def test_equally_near_transitions_are_averaged():
         y += step
     nxt = model.predict(world(0, actuator(0.0, 0.0), block(0.0, 2.0)), PUSH)
     assert nxt.get("actuator").y == pytest.approx(sum(steps) / len(steps))
+
+
+def test_detour_goes_round_the_grown_outline_via_its_corners():
+    from pushlearn_models.evaluation.baseline import _detour
+
+    obj = block(0.0, 0.25)
+    # free straight path: no waypoint
+    assert _detour(obj, actuator(-0.5, 0.0), (0.5, 0.0)) is None
+    # behind the block, goal in front of it: first to a near corner of the outline grown
+    # by radius 0.025 + clearance 0.02 + corner margin 0.005
+    x, y = _detour(obj, actuator(0.0, 0.45), (0.0, 0.1))
+    assert abs(x) == pytest.approx(0.3) and y == pytest.approx(0.35)
+    # from that corner the way down the side is free up to the next corner
+    x2, y2 = _detour(obj, actuator(x, y), (0.0, 0.1))
+    assert (x2, y2) == pytest.approx((x, 0.15))

@@ -55,6 +55,7 @@ CLEARANCE = 0.02  # m kept between actuator and object outline while circling
 APPROACH = 0.05  # m behind the push start from where the actuator moves in straight
 STRONG_PUSH = 0.25  # only pushes that changed the object by >= this share of the largest
 CORNER_MARGIN = 0.005  # m the detour corners lie outside the clearance zone
+AT_CORNER = 1e-3  # m: the actuator stands on a detour corner
 STICKY_MARGIN = 0.1  # keep the current push while its score is within this of the best
 
 
@@ -265,16 +266,19 @@ def _detour(obj: ObjectState, actuator: ObjectState, goal) -> tuple[float, float
         if _segment_blocked(hx, hy, a, corner):
             continue
         for step in (1, -1):
-            length, index, point = math.dist(a, corner), first, corner
+            path, index = [corner], first
             for _ in range(len(corners)):
-                if not _segment_blocked(hx, hy, point, g):
-                    length += math.dist(point, g)
+                if not _segment_blocked(hx, hy, path[-1], g):
+                    path.append(g)
+                    length = math.dist(a, path[0]) + sum(
+                        math.dist(p, q) for p, q in zip(path, path[1:], strict=False))
+                    # standing on the first corner already: head for the next point
+                    waypoint = path[1] if math.dist(a, path[0]) < AT_CORNER else path[0]
                     if length < best[0]:
-                        best = (length, corner)
+                        best = (length, waypoint)
                     break
                 index = (index + step) % len(corners)
-                length += math.dist(point, corners[index])
-                point = corners[index]
+                path.append(corners[index])
     if best[1] is None:  # inside the clearance zone: back off radially first
         return to_global(obj.x, obj.y, obj.yaw, a[0] * 2.0, a[1] * 2.0)
     return to_global(obj.x, obj.y, obj.yaw, *best[1])
