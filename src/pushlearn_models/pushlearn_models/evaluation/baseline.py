@@ -10,9 +10,9 @@ answers with the change of the single nearest stored one (k = 1), found by a lin
   features, predicted differences) — -> the object's change [dx, dy, dyaw] in its own frame.
 
 ``tau`` turns velocities into metres so one Euclidean metric covers both. ``act`` is the
-matching inverse: it picks the stored push whose change points most nearly where the target
-lies, steers the actuator around the object (via the corners of its outline grown by a
-clearance) to that push's start and repeats the push.
+matching inverse: it picks the stored push that makes the most progress per frame towards
+the target (its change projected on the desired one), steers the actuator around the object
+(via the corners of its outline grown by a clearance) to that push's start and repeats it.
 It implements the same ``PushModel`` protocol as the gating and interaction models, so
 every table of the evaluation carries a baseline row.
 """
@@ -56,7 +56,7 @@ APPROACH = 0.05  # m behind the push start from where the actuator moves in stra
 STRONG_PUSH = 0.25  # only pushes that changed the object by >= this share of the largest
 CORNER_MARGIN = 0.005  # m the detour corners lie outside the clearance zone
 AT_CORNER = 1e-3  # m: the actuator stands on a detour corner
-STICKY_MARGIN = 0.1  # keep the current push while its score is within this of the best
+STICKY_SHARE = 0.8  # keep the current push while it makes this share of the best progress
 
 
 class _Memory:
@@ -157,11 +157,12 @@ class NearestNeighbourModel:
         if not np.any(pushes):
             return None
         scores = np.full(memory.size, -np.inf)
-        scores[pushes] = changes[pushes] @ desired / (norms[pushes] * np.linalg.norm(desired))
+        # progress towards the target per frame: the change projected on the desired one
+        scores[pushes] = changes[pushes] @ desired / np.linalg.norm(desired)
         best = int(np.argmax(scores))
         if self._push is not None and self._push[0] == obj.id:
             current = self._push[1]
-            if current < memory.size and scores[current] >= scores[best] - STICKY_MARGIN:
+            if current < memory.size and scores[current] >= STICKY_SHARE * scores[best]:
                 best = current
         self._push = (obj.id, best)
         return memory.inputs[best]
