@@ -1,0 +1,277 @@
+#!/usr/bin/env python3
+"""End-to-end speed of pushlearn's ROS graph, each figure beside a reference of the same run.
+
+1. Whole graph in lock-step: sim_node, model_node (gating, default preset; learns and
+   predicts every frame, drives the actuator through its ``start_run`` service) and a
+   recorder (``-a``) as separate processes; this process asks for 150-frame runs alternating
+   (0, +0.5) and (0, -0.5) m/s — the trivial controller's motion in bench_sim.py — and times
+   the world states. Reference: sim_node with bench_sim.py's trivial controller, measured
+   just before on the same domain. Also checks that the bag holds every world state.
+2. ``scripts/demo.sh`` wall time (``--demo-repeats`` times), against the in-process harness on
+   the same protocol and evaluation (``evaluate --simulate learning_curve`` with 1 fold, 5
+   training runs: the same runs from the physics core, no ROS).
+3. With ``--full``: ``scripts/reproduce.sh`` wall time against the in-process harness on the
+   whole chapter-5 protocol (``evaluate --simulate`` every experiment, 20 folds, 5 repetitions).
+
+    source scripts/env.sh && python scripts/bench/bench_graph.py [--out FILE.json]
+        [--frames 1500] [--repeats 3] [--demo-repeats 1] [--full] [--skip-demo]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import signal
+import statistics
+import struct
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from bench_sim import _frame_offset, _lock_domain, _qos, bench_lockstep
+
+ROOT = Path(__file__).resolve().parents[2]
+SEGMENT = 150  # frames per start_run request (one push, thesis §5.2.1)
+SPEED = 0.5  # m/s
+FULL_PROTOCOL = ("learning_curve,fixed_training,online,two_objects,move_to_target,"
+                 "move_to_target_jitter")
+
+
+def executable(package: str, name: str) -> str:
+    """lib/<package>/<name> on AMENT_PREFIX_PATH, where `ros2 run` finds it."""
+    for prefix in filter(None, os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep)):
+        candidate = Path(prefix) / "lib" / package / name
+        if candidate.is_file():
+            return str(candidate)
+    raise FileNotFoundError(f"{package}/{name} not found: run scripts/setup.sh and source "
+                            "scripts/env.sh")
+
+
+class Graph:
+    """Processes in their own sessions, logs in ``logdir``, stopped with SIGINT (newest
+    first), killed after 10 s."""
+
+    def __init__(self, logdir: Path, env: dict):
+        self.logdir, self.env, self.procs = logdir, env, {}
+
+    def start(self, name: str, argv: list[str]):
+        log = open(self.logdir / f"{name}.log", "wb")
+        self.procs[name] = subprocess.Popen(argv, env=self.env, stdout=log,
+                                            stderr=subprocess.STDOUT, start_new_session=True)
+
+    def wait_log(self, name: str, text: str, timeout: float = 60.0):
+        path, deadline = self.logdir / f"{name}.log", time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if text in path.read_text(errors="replace"):
+                return
+            if self.procs[name].poll() is not None:
+                break
+            time.sleep(0.1)
+        raise RuntimeError(f"{name} did not report {text!r} (log: {path})")
+
+    def stop(self, name: str):
+        proc = self.procs.pop(name)
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGINT)
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
+
+    def stop_all(self):
+        for name in reversed(list(self.procs)):
+            self.stop(name)
+
+
+def drive_segments(frames: int, repeats: int, env: dict) -> dict:
+    """Ask the model node for alternating 150-frame pushes until ``frames * repeats`` frames
+    have passed; rates (frames/s) per window of ``frames`` frames, including the service
+    round trips between pushes, and the median rate within the pushes."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.node import Node
+
+    from pushlearn_msgs.msg import ActuatorCommand, WorldState
+    from pushlearn_msgs.srv import StartRun
+
+    os.environ["ROS_DOMAIN_ID"] = env["ROS_DOMAIN_ID"]
+    rclpy.init()
+    node = Node("bench_graph_driver")
+    client = node.create_client(StartRun, "start_run")
+    frame_at = _frame_offset()
+    run_at = frame_at + 8
+    arrivals: dict[int, float] = {}
+    latest = {"frame": -1, "run": 0}
+
+    def on_state(data):
+        (frame,) = struct.unpack_from("<Q", data, frame_at)
+        (run,) = struct.unpack_from("<I", data, run_at)
+        arrivals.setdefault(frame, time.perf_counter())
+        latest.update(frame=frame, run=run)
+
+    node.create_subscription(WorldState, "world_state", on_state, _qos(), raw=True)
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+
+    def spin_until(condition, timeout: float, what: str):
+        deadline = time.monotonic() + timeout
+        while not condition():
+            if time.monotonic() > deadline:
+                raise RuntimeError(f"timed out waiting for {what}")
+            executor.spin_once(timeout_sec=0.05)
+
+    try:
+        spin_until(lambda: client.service_is_ready() and latest["frame"] >= 0, 60.0,
+                   "the model's start_run service and a world state")
+        first = latest["frame"]
+        needed = frames * repeats
+        segments, sign = [], 1.0
+        while latest["frame"] < first + needed:
+            start = latest["frame"]
+            request = StartRun.Request(mode=StartRun.Request.MODE_TRAIN,
+                                       cmd=ActuatorCommand.MOVE, frames=SEGMENT,
+                                       run=latest["run"], frame=start)
+            request.direction.y = sign * SPEED
+            future = client.call_async(request)
+            spin_until(future.done, 30.0, "the start_run answer")
+            if not future.result().success:
+                raise RuntimeError(f"start_run refused: {future.result().message}")
+            spin_until(lambda s=start: latest["frame"] >= s + SEGMENT, 60.0,
+                       f"frames {start}..{start + SEGMENT}")
+            segments.append((start, start + SEGMENT))
+            sign = -sign
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    windows = [frames / (arrivals[first + (i + 1) * frames] - arrivals[first + i * frames])
+               for i in range(repeats)]
+    in_push = [SEGMENT / (arrivals[b] - arrivals[a]) for a, b in segments]
+    return {"rates": windows, "in_push_rates": in_push, "frames_seen": len(arrivals),
+            "first_frame": first, "last_frame": max(arrivals)}
+
+
+def bench_whole_graph(frames: int, repeats: int, env: dict, workdir: Path) -> dict:
+    graph = Graph(workdir, env)
+    bag = workdir / "bag"
+    try:
+        graph.start("sim", [executable("pushlearn_sim", "sim_node"), "--ros-args",
+                            "-p", "command_timeout:=0.0", "--log-level", "warn"])
+        graph.start("model", [executable("pushlearn_models", "model_node"), "--ros-args",
+                              "-p", "model:=gating", "-p", "preset:=default"])
+        graph.start("recorder", [executable("pushlearn_bag", "recorder"), "-a",
+                                 "-o", str(bag)])
+        graph.wait_log("recorder", "Recording to")
+        time.sleep(1.0)  # the recorder discovers the topics
+        result = drive_segments(frames, repeats, env)
+    finally:
+        graph.stop_all()
+    result["recorded"] = recorded_world_states(bag, result["first_frame"],
+                                               result["last_frame"])
+    return result
+
+
+def recorded_world_states(bag: Path, first: int, last: int) -> dict:
+    """How many of the driven frames first..last the bag holds on world_state."""
+    from pushlearn_bag.reader import read_raw
+
+    frame_at = _frame_offset()
+    frames, messages = set(), 0
+    for raw in read_raw(bag):
+        messages += 1
+        if raw.topic.endswith("world_state"):
+            frames.add(struct.unpack_from("<Q", raw.data, frame_at)[0])
+    wanted = set(range(first, last + 1))
+    return {"messages": messages, "world_states": len(frames & wanted),
+            "missing_world_states": len(wanted - frames)}
+
+
+def timed(argv: list[str], log: Path) -> float:
+    """Wall time (s) of a command; its output goes to ``log``; raises when it fails."""
+    started = time.monotonic()
+    with open(log, "wb") as handle:
+        code = subprocess.call(argv, stdout=handle, stderr=subprocess.STDOUT, cwd=ROOT)
+    if code:
+        raise RuntimeError(f"{' '.join(argv[:2])} failed with status {code} (log: {log})")
+    return time.monotonic() - started
+
+
+def bench_job(name: str, graph_argv: list[str], inprocess_args: list[str], repeats: int,
+              workdir: Path) -> dict:
+    """Wall time of a graph script and of the in-process harness on the same protocol."""
+    graph, inprocess = [], []
+    evaluate = [str(ROOT / "scripts" / "evaluate.sh"), *inprocess_args, "--workers", "2"]
+    for i in range(repeats):
+        out = workdir / f"{name}_{i}"
+        graph.append(timed([*graph_argv, "--out", str(out / "graph")], workdir / f"{name}.log"))
+        inprocess.append(timed([*evaluate, "--out", str(out / "inprocess")],
+                               workdir / f"{name}_inprocess.log"))
+        print(f"[graph] {name} {i + 1}/{repeats}: {graph[-1]:.1f} s through the graph, "
+              f"{inprocess[-1]:.1f} s in process", file=sys.stderr, flush=True)
+    return {"graph_s": statistics.median(graph), "inprocess_s": statistics.median(inprocess),
+            "graph_runs": graph, "inprocess_runs": inprocess}
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--frames", type=int, default=1500, help="frames per repetition")
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--demo-repeats", type=int, default=1)
+    parser.add_argument("--skip-demo", action="store_true")
+    parser.add_argument("--full", action="store_true", help="also time scripts/reproduce.sh")
+    parser.add_argument("--out", help="write the figures to this JSON file")
+    args = parser.parse_args(argv)
+    if min(args.frames, args.repeats, args.demo_repeats) < 1:
+        parser.error("--frames, --repeats and --demo-repeats must be >= 1")
+    results = {"benchmark": "graph", "machine": platform.platform(), "cpus": os.cpu_count(),
+               "load_average_start": os.getloadavg()[0]}
+    domain, lock = _lock_domain()
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    with tempfile.TemporaryDirectory(prefix="bench_graph_") as tmp:
+        workdir = Path(tmp)
+        try:
+            reference = bench_lockstep("thesis", args.frames, args.repeats, env)
+            whole = bench_whole_graph(args.frames, args.repeats, env, workdir)
+        finally:
+            lock.close()
+        results["lockstep"] = {
+            "frames": args.frames, "repeats": args.repeats,
+            "whole_graph_frames_per_s": statistics.median(whole["rates"]),
+            "whole_graph_in_push_frames_per_s": statistics.median(whole["in_push_rates"]),
+            "sim_controller_frames_per_s": statistics.median(reference["rates"]),
+            "whole_graph_runs": whole["rates"], "sim_controller_runs": reference["rates"],
+            "recorded": whole["recorded"]}
+        lockstep = results["lockstep"]
+        print(f"whole graph (sim + gating model + recorder): "
+              f"{lockstep['whole_graph_frames_per_s']:.0f} frames/s "
+              f"({lockstep['whole_graph_in_push_frames_per_s']:.0f} within pushes); "
+              f"sim <-> trivial controller: {lockstep['sim_controller_frames_per_s']:.0f} "
+              f"frames/s; world states missing from the bag: "
+              f"{whole['recorded']['missing_world_states']}", flush=True)
+        if not args.skip_demo:
+            results["demo"] = bench_job(
+                "demo", [str(ROOT / "scripts" / "demo.sh")],
+                ["--simulate", "learning_curve", "--folds", "1", "--train-runs", "5",
+                 "--n", "5"], args.demo_repeats, workdir)
+            print(f"demo.sh: {results['demo']['graph_s']:.1f} s; in-process harness, same "
+                  f"protocol: {results['demo']['inprocess_s']:.1f} s", flush=True)
+        if args.full:
+            results["reproduce"] = bench_job(
+                "reproduce", [str(ROOT / "scripts" / "reproduce.sh")],
+                ["--simulate", FULL_PROTOCOL, "--folds", "20", "--repetitions", "5",
+                 "--jitter-repetitions", "5"], 1, workdir)
+            print(f"reproduce.sh: {results['reproduce']['graph_s']:.1f} s; in-process harness, "
+                  f"same protocol: {results['reproduce']['inprocess_s']:.1f} s", flush=True)
+    results["load_average_end"] = os.getloadavg()[0]
+    if args.out:
+        Path(args.out).write_text(json.dumps(results, indent=2) + "\n")
+        print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
