@@ -98,3 +98,62 @@ def test_invalid_values_on_construction():
         AITMConfig(lr_linear=2.0)
     with pytest.raises(ConfigError, match="aitm.input_scale"):
         AITMConfig(input_scale=(1.0, 0.0))
+
+
+def test_model_representation_lives_in_the_config_tree():
+    from pushlearn_models.core import features
+    from pushlearn_models.core import interaction as inter
+    from pushlearn_models.core.config import (
+        ALL_PRECONDITIONS,
+        N_RELATIVE_FEATURES,
+        N_SITUATION,
+    )
+
+    assert N_RELATIVE_FEATURES == features.N_FEATURES
+    assert N_SITUATION == len(inter.SITUATION_NAMES)
+    assert ALL_PRECONDITIONS == tuple(range(inter.N_PRECONDITIONS))
+    thesis, default = preset("thesis"), preset("default")
+    # thesis: the reference's full, unscaled, rounded inputs and its move-to-target rules
+    assert thesis.gating.gate == "aitm" and thesis.gating.decimals == 3
+    assert thesis.gating.predictor_inputs == tuple(range(8)) and not thesis.gating.gate_scale
+    assert thesis.gating.direct_push_rule == "target" and not thesis.gating.nearest_alternative
+    assert thesis.interaction.forward_neighbours == 1 and thesis.interaction.decimals == 3
+    assert not (thesis.interaction.object_changes or thesis.interaction.replay_switches)
+    # default: named features, the noise floor as ε_change
+    assert default.gating.change_threshold == 1e-4 and default.gating.decimals is None
+    assert default.gating.predictor_inputs == (features.CLOSING, features.REL_X,
+                                               features.REL_Y, features.REL_VX,
+                                               features.REL_VY)
+    assert default.interaction.selector_inputs == (
+        inter.ID_REF, inter.ID_OTHER, inter.OTHER_X, inter.OTHER_Y, inter.DISTANCE,
+        inter.CLOSING, inter.ACTION_X, inter.ACTION_Y)
+    assert default.interaction.other_inputs == (inter.ID_REF, inter.ID_OTHER,
+                                                inter.ACTION_X, inter.ACTION_Y)
+
+
+def test_a_dict_fully_describes_a_model():
+    data = preset("default").to_dict()
+    data["name"] = "custom"
+    config = ModelConfig.from_dict(data)
+    assert config.gating == preset("default").gating
+    assert config.interaction == preset("default").interaction
+    assert ModelConfig.from_dict({"gating": {"decimals": None}}).gating.decimals is None
+    assert ModelConfig.from_dict({"gating": {"predictor_lr_linear": 1}}) \
+        .gating.predictor_lr_linear == 1.0
+
+
+@pytest.mark.parametrize(("data", "key"), [
+    ({"gating": {"gate": "magic"}}, "gating.gate"),
+    ({"gating": {"predictor_inputs": [8]}}, "gating.predictor_inputs"),
+    ({"gating": {"gate_scale": [1.0, 2.0]}}, "gating.gate_scale"),
+    ({"gating": {"decimals": -1}}, "gating.decimals"),
+    ({"gating": {"decimals": 2.5}}, "gating.decimals"),
+    ({"gating": {"direct_push_rule": "any"}}, "gating.direct_push_rule"),
+    ({"interaction": {"selector_inputs": []}}, "interaction.selector_inputs"),
+    ({"interaction": {"other_inputs": [12]}}, "interaction.other_inputs"),
+    ({"interaction": {"forward_neighbours": 0}}, "interaction.forward_neighbours"),
+    ({"interaction": {"forward_lr_out": 2.0}}, "interaction.forward_lr_out"),
+])
+def test_bad_model_sections_name_the_key(data, key):
+    with pytest.raises(ConfigError, match=key):
+        ModelConfig.from_dict(data)

@@ -7,7 +7,6 @@ up by 0.005 m per frame.
 """
 
 import math
-from itertools import pairwise
 
 import numpy as np
 import pytest
@@ -16,27 +15,13 @@ from pushlearn_models.core.gating import GatingModel
 from pushlearn_models.core.model import create_model
 from pushlearn_models.core.snapshot import SnapshotError, save_snapshot
 from pushlearn_models.core.state import (
-    SHAPE_BOX,
-    SHAPE_SPHERE,
     Action,
-    ObjectState,
     Target,
     WorldState,
 )
+from streams import DT, HALF_DEPTH, PUSH, RADIUS, learn_run, make_world, rollout
 
-DT = 0.01
-RADIUS = 0.025
-HALF_DEPTH = 0.05
-PUSH = Action(0.0, 0.5)
 PRESETS = ("thesis", "default")
-
-
-def make_world(frame, run, act_xy, block_xy, act_v=(0.0, 0.0), block_v=(0.0, 0.0), yaw=0.0):
-    actuator = ObjectState("actuator", 0, SHAPE_SPHERE, (RADIUS,) * 3, act_xy[0], act_xy[1],
-                           0.0, act_v[0], act_v[1])
-    block = ObjectState("blue", 1, SHAPE_BOX, (0.5, 0.1, 0.1), block_xy[0], block_xy[1], yaw,
-                        block_v[0], block_v[1])
-    return WorldState(frame=frame, objects=(actuator, block), run=run, time=frame * DT)
 
 
 def scripted_run(offset, frames=150, run=0, action=PUSH, block=(0.0, 0.25)):
@@ -55,18 +40,6 @@ def scripted_run(offset, frames=150, run=0, action=PUSH, block=(0.0, 0.25)):
         states.append(make_world(frame, run, (ax, ay), (bx, by), (action.vx, action.vy),
                                  block_v))
     return states
-
-
-def learn_run(model, states, action=PUSH):
-    for before, after in pairwise(states):
-        model.learn(before, action, after)
-
-
-def rollout(model, start, frames, action=PUSH):
-    predicted = [start]
-    for _ in range(frames):
-        predicted.append(model.predict(predicted[-1], action))
-    return predicted
 
 
 @pytest.mark.parametrize("name, pushes", [("default", 1), ("thesis", 2)])

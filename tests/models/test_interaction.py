@@ -19,8 +19,8 @@ from pushlearn_models.core.state import (
     Target,
     WorldState,
 )
+from streams import PUSH, learn_run, make_world, rollout
 
-PUSH = Action(0.0, 0.5)
 STEP = 0.005  # 0.5 m/s for 0.01 s
 PRESETS = ("thesis", "default")
 
@@ -33,41 +33,23 @@ def config(name):
         cfg, interaction=dataclasses.replace(cfg.interaction, noise_threshold=0.001))
 
 
-def world(frame, actuator_xy, block_pose, run=0):
-    actuator = ObjectState("actuator", 0, SHAPE_SPHERE, (0.025, 0.025, 0.025), *actuator_xy)
-    block = ObjectState("blue", 1, SHAPE_BOX, (0.5, 0.1, 0.1), *block_pose)
-    return WorldState(frame, (actuator, block), run=run, time=0.01 * frame)
-
-
 def push_run(offset=0.0, frames=150, run=0):
     """The actuator moves +y at 0.5 m/s from (offset, 0); from contact on it carries the
     block (front face at y = 0.2) along, 0.075 m ahead of its centre (0.05 + 0.025)."""
     ax, ay, by = offset, 0.0, 0.25
     states = []
     for frame in range(frames + 1):
-        states.append(world(frame, (ax, ay), (0.0, by, 0.0), run))
+        states.append(make_world(frame, run, (ax, ay), (0.0, by)))
         ay = round(ay + STEP, 9)
         by = max(by, round(ay + 0.075, 9))
     return states
 
 
-def learn(model, states, action=PUSH):
-    for before, after in zip(states, states[1:], strict=False):
-        model.learn(before, action, after)
-
-
-def open_loop(model, start, frames, action=PUSH):
-    predicted = start
-    for _ in range(frames):
-        predicted = model.predict(predicted, action)
-    return predicted
-
-
 def test_second_identical_push_is_predicted_open_loop():
     model = InteractionModel(config("default"))
-    learn(model, push_run(run=0))
+    learn_run(model, push_run(run=0))
     second = push_run(run=1)
-    end = open_loop(model, second[0], 150)
+    end = rollout(model, second[0], 150)[-1]
     actual = second[-1]
     # The block really moved: contact after 0.175 m, then carried 0.075 m ahead.
     assert actual.get("blue").y == pytest.approx(0.75 + 0.075, abs=1e-9)
@@ -86,17 +68,17 @@ def test_thesis_selector_answers_with_the_nearest_node():
     17 frames before contact: the block ends 17 x 0.005 = 0.085 m too far, the actuator
     where it should be (the default preset's replay of AC switches fixes this)."""
     model = InteractionModel(config("thesis"))
-    learn(model, push_run(run=0))
+    learn_run(model, push_run(run=0))
     assert model.node_counts()["selector"] == 3
     second = push_run(run=1)
-    end = open_loop(model, second[0], 150)
+    end = rollout(model, second[0], 150)[-1]
     assert end.get("blue").y - second[-1].get("blue").y == pytest.approx(0.085, abs=1e-6)
     assert end.get("actuator").y == pytest.approx(second[-1].get("actuator").y, abs=1e-6)
 
 
 def test_thesis_collections_are_the_changed_feature_sets():
     model = InteractionModel(config("thesis"))
-    learn(model, push_run())
+    learn_run(model, push_run())
     # Free approach: only the actuator's y in the block frame changes (S = {other_y});
     # pushing: both move 0.005 m along y of the old block frame: S = {ref_y, other_y}.
     assert [features for features, _ in model.collections()] == [(6,), (3, 6)]
@@ -108,7 +90,7 @@ def test_thesis_collections_are_the_changed_feature_sets():
 
 def test_default_collections_are_per_object():
     model = InteractionModel(config("default"))
-    learn(model, push_run())
+    learn_run(model, push_run())
     assert [features for features, _ in model.collections()] == [(5, 6, 7), (2, 3, 4, 5, 6, 7)]
 
 
@@ -117,7 +99,7 @@ def test_noise_threshold_decides_what_changed():
     coarse = dataclasses.replace(cfg, interaction=dataclasses.replace(cfg.interaction,
                                                                        noise_threshold=0.01))
     model = InteractionModel(coarse)
-    learn(model, push_run())
+    learn_run(model, push_run())
     # 0.005 m per frame is below 0.01: every episode falls into the AC of the empty set.
     assert model.collections() == [((), 150)]
     assert model.node_counts() == {"selector": 2}
@@ -136,11 +118,11 @@ def test_non_continuation_pairs_are_ignored():
 
 def test_selector_chooses_between_free_motion_and_push():
     model = InteractionModel(config("default"))
-    learn(model, push_run())
-    far = model.predict(world(0, (0.0, 0.0), (0.0, 0.25, 0.0)), PUSH)
+    learn_run(model, push_run())
+    far = model.predict(make_world(0, 0, (0.0, 0.0), (0.0, 0.25)), PUSH)
     assert far.get("blue").y == pytest.approx(0.25)
     assert far.get("actuator").y == pytest.approx(STEP, abs=1e-4)
-    touching = model.predict(world(0, (0.0, 0.3), (0.0, 0.375, 0.0)), PUSH)
+    touching = model.predict(make_world(0, 0, (0.0, 0.3), (0.0, 0.375)), PUSH)
     assert touching.get("blue").y == pytest.approx(0.375 + STEP, abs=1e-4)
     assert touching.get("actuator").y == pytest.approx(0.3 + STEP, abs=1e-4)
 
@@ -149,7 +131,7 @@ def test_predictions_work_in_any_frame():
     """Local features (§4.1.4): the push learned along +y predicts a push of a block
     turned by 90 deg along -x, from the action turned with it."""
     model = InteractionModel(config("default"))
-    learn(model, push_run())
+    learn_run(model, push_run())
     turned = WorldState(0, (
         ObjectState("actuator", 0, SHAPE_SPHERE, (0.025,) * 3, 1.0 - 0.3, 2.0),
         ObjectState("blue", 1, SHAPE_BOX, (0.5, 0.1, 0.1), 1.0 - 0.375, 2.0, math.pi / 2)))
@@ -163,11 +145,11 @@ def test_predictions_work_in_any_frame():
 def test_same_stream_same_model(name):
     a, b = InteractionModel(config(name)), InteractionModel(config(name))
     for model in (a, b):
-        learn(model, push_run(0.0, run=0))
-        learn(model, push_run(0.1, run=1))
+        learn_run(model, push_run(0.0, run=0))
+        learn_run(model, push_run(0.1, run=1))
     assert a.node_counts() == b.node_counts()
     start = push_run(0.05, run=2)[0]
-    pa, pb = open_loop(a, start, 150), open_loop(b, start, 150)
+    pa, pb = rollout(a, start, 150)[-1], rollout(b, start, 150)[-1]
     assert pa == pb
 
 
@@ -183,15 +165,15 @@ def test_registered_and_default_preset():
 @pytest.mark.parametrize("name", PRESETS)
 def test_snapshot_round_trip(tmp_path, name):
     model = InteractionModel(config(name))
-    learn(model, push_run(0.0, run=0))
-    learn(model, push_run(-0.1, run=1))
+    learn_run(model, push_run(0.0, run=0))
+    learn_run(model, push_run(-0.1, run=1))
     path = tmp_path / "interaction.npz"
     model.save(path)
     loaded = InteractionModel.load(path)
     assert loaded.node_counts() == model.node_counts()
     assert loaded.collections() == model.collections()
     start = push_run(0.05, run=2)[0]
-    assert open_loop(loaded, start, 150) == open_loop(model, start, 150)
+    assert rollout(loaded, start, 150)[-1] == rollout(model, start, 150)[-1]
     target = Target("blue", 0.3, 0.9, 0.5)
     assert loaded.act(start, target) == model.act(start, target)
 
@@ -220,12 +202,12 @@ def test_invalid_state_dict_is_a_clear_error():
 @pytest.fixture(params=PRESETS)
 def pusher(request):
     model = InteractionModel(config(request.param))
-    learn(model, push_run())
+    learn_run(model, push_run())
     return model
 
 
 def test_reached_target_stops_also_across_pi(pusher):
-    here = world(0, (0.0, 0.0), (0.0, 0.25, -math.pi + 0.004))
+    here = make_world(0, 0, (0.0, 0.0), (0.0, 0.25), yaw=-math.pi + 0.004)
     assert pusher.act(here, Target("blue", 0.0, 0.25, math.pi)) == Action(0.0, 0.0)
 
 
@@ -233,7 +215,7 @@ def test_push_from_the_learned_preconditions(pusher):
     # Block to be moved +y: the AIM's preconditions are "actuator 0.075 m behind the block's
     # centre, moving +y" (the push learned above); standing there, the action is that push.
     target = Target("blue", 0.0, 0.6, 0.0)
-    at_goal = world(0, (0.0, 0.25 - 0.075), (0.0, 0.25, 0.0))
+    at_goal = make_world(0, 0, (0.0, 0.25 - 0.075), (0.0, 0.25))
     action = pusher.act(at_goal, target)
     assert (action.vx, action.vy) == pytest.approx((0.0, 0.3), abs=1e-9)
 
@@ -243,21 +225,21 @@ def test_far_from_the_preconditions_the_actuator_circles(pusher):
     # it circles at 0.4 m/s along the tangent, clockwise towards the goal point behind the
     # block (Alg. A.1), instead of heading straight through the block.
     target = Target("blue", 0.0, 0.6, 0.0)
-    beside = world(0, (0.325, 0.25), (0.0, 0.25, 0.0))
+    beside = make_world(0, 0, (0.325, 0.25), (0.0, 0.25))
     action = pusher.act(beside, target)
     assert (action.vx, action.vy) == pytest.approx((0.0, -0.4), abs=1e-9)
 
 
 def test_act_without_experience_heads_for_the_object():
     model = InteractionModel(config("default"))
-    action = model.act(world(0, (0.0, 0.0), (0.0, 0.25, 0.0)), Target("blue", 0.0, 0.6, 0.0))
+    action = model.act(make_world(0, 0, (0.0, 0.0), (0.0, 0.25)), Target("blue", 0.0, 0.6, 0.0))
     assert math.hypot(action.vx, action.vy) == pytest.approx(0.3)
     assert action.vy > 0.0
 
 
 def test_actuator_target_moves_straight():
     model = InteractionModel(config("default"))
-    action = model.act(world(0, (0.0, 0.0), (0.0, 0.25, 0.0)),
+    action = model.act(make_world(0, 0, (0.0, 0.0), (0.0, 0.25)),
                        Target("actuator", 0.3, -0.4, 0.0))
     assert (action.vx, action.vy) == pytest.approx((0.18, -0.24))
 
@@ -287,7 +269,7 @@ def test_alternative_nearer_to_the_actuator(name, expected_speed):
     # takes the nearer alternative and pushes at once along its direction (-y, 0.3 m/s).
     model = InteractionModel(config(name))
     model._inverse = _TwoAlternatives()
-    here = world(0, (0.2, 0.25 + 0.075), (0.0, 0.25, 0.0))
+    here = make_world(0, 0, (0.2, 0.25 + 0.075), (0.0, 0.25))
     action = model.act(here, Target("blue", 0.0, 0.25, 1.0))
     assert math.hypot(action.vx, action.vy) == pytest.approx(expected_speed)
     if name == "default":
@@ -297,7 +279,7 @@ def test_alternative_nearer_to_the_actuator(name, expected_speed):
 def test_garbage_is_rejected_before_anything_is_learned():
     model = InteractionModel(config("default"))
     states = push_run()
-    bad = world(1, (float("nan"), 0.005), (0.0, 0.25, 0.0))
+    bad = make_world(1, 0, (float("nan"), 0.005), (0.0, 0.25))
     with pytest.raises(ValueError, match="non-finite pose of 'actuator'"):
         model.learn(states[0], PUSH, bad)
     with pytest.raises(ValueError, match="non-finite action"):

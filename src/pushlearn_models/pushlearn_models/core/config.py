@@ -129,33 +129,130 @@ class AIMConfig:
                "indices must be >= 0")
 
 
+# Layout of the learners' input vectors (config indices point into them): the gating
+# model's relative features of Table 4.4 and the interaction model's situation vector
+# (Table 4.2 features, local action, distance, closing; ``interaction.SITUATION_NAMES``).
+N_RELATIVE_FEATURES = 8
+N_SITUATION = 12
+ALL_RELATIVE_FEATURES = tuple(range(N_RELATIVE_FEATURES))
+# The interaction model's reference inputs: interaction state and local action (§4.2).
+ALL_PRECONDITIONS = tuple(range(10))
+
+
+def _check_inputs(section: str, name: str, inputs: tuple[int, ...], scale: tuple[float, ...],
+                  length: int, allow_empty: bool = False) -> None:
+    """``inputs`` index a vector of ``length``; ``scale`` is empty or one weight per input."""
+    _check((allow_empty or inputs) and all(0 <= i < length for i in inputs),
+           f"{section}.{name}_inputs", f"must be {'' if allow_empty else 'non-empty '}"
+           f"indices into the {length} inputs, got {inputs}")
+    _check(not scale or len(scale) == len(inputs), f"{section}.{name}_scale",
+           f"needs one weight per entry of {name}_inputs ({len(inputs)}), got {len(scale)}")
+    _check(all(w > 0 and math.isfinite(w) for w in scale), f"{section}.{name}_scale",
+           "every weight must be finite and > 0")
+
+
+def _check_decimals(key: str, decimals: int | None) -> None:
+    _check(decimals is None or decimals >= 0, key, "must be >= 0 or null (no rounding)")
+
+
 @dataclass(frozen=True)
 class GatingConfig:
-    """Gating (object-state) model (§4.3, Table 5.3): an object changed when
-    |change| > ``change_threshold`` (ε_change)."""
+    """Gating (object-state) model (§4.3, Alg. 4.2, Table 5.3). Defaults = the thesis and
+    its reference implementation; ``default_config`` says which improvement each other
+    value implements.
+
+    ``change_threshold``: an object changed when |change| > it (ε_change, "set according to
+    the noise level", §4.3). ``gate``: "aitm" (AITM classifier on ``gate_inputs``, thesis)
+    or "distance" (``gating.DistanceGate``). ``gate_inputs`` / ``predictor_inputs``:
+    indices into the Table 4.4 feature vector fed to the gate / predictor AITMs;
+    ``*_scale``: per-input metric weights (AITM ``input_scale``, empty = Euclidean).
+    ``predictor_lr_linear``: η_A of the predictors (null = ``aitm.lr_linear``).
+    ``decimals``: rounding of observed poses, features and changes (reference: 3, §5.1.2;
+    null = full precision). ``nearest_alternative``: pursue the AIM alternative whose
+    actuator position is nearest to the actuator (else the AIM's choice, §4.4.1).
+    ``direct_push_rule``: when a direct approach that the gate says touches the object is
+    still taken (§4.3.2) — "target": the predicted push reduces ‖difference‖ (reference
+    implementation); "dimension": it reduces the difference in the AIM's dimension.
+    """
 
     change_threshold: float = 0.0
+    gate: str = "aitm"
+    gate_inputs: tuple[int, ...] = ALL_RELATIVE_FEATURES
+    gate_scale: tuple[float, ...] = ()
+    predictor_inputs: tuple[int, ...] = ALL_RELATIVE_FEATURES
+    predictor_scale: tuple[float, ...] = ()
+    predictor_lr_linear: float | None = None
+    decimals: int | None = 3
+    nearest_alternative: bool = False
+    direct_push_rule: str = "target"
 
     def __post_init__(self):
         _check(self.change_threshold >= 0, "gating.change_threshold", "must be >= 0")
+        _check(self.gate in ("aitm", "distance"), "gating.gate",
+               f"must be 'aitm' or 'distance', got {self.gate!r}")
+        for name in ("gate", "predictor"):
+            _check_inputs("gating", name, getattr(self, f"{name}_inputs"),
+                          getattr(self, f"{name}_scale"), N_RELATIVE_FEATURES)
+        _check(self.predictor_lr_linear is None or 0 <= self.predictor_lr_linear <= 1,
+               "gating.predictor_lr_linear", "must lie in [0, 1] or be null")
+        _check_decimals("gating.decimals", self.decimals)
+        _check(self.direct_push_rule in ("target", "dimension"), "gating.direct_push_rule",
+               f"must be 'target' or 'dimension', got {self.direct_push_rule!r}")
 
 
 @dataclass(frozen=True)
 class InteractionConfig:
-    """Interaction-state model (§3.2, §4.2, Table 5.3): a feature changed in an episode
-    when |Pre - Post| > ``noise_threshold`` (ε_noise, eq. 3.2); Abstract Collections with
-    fewer than ``min_episodes`` episodes are ignored by the selector (ε_min).
+    """Interaction-state model (§3.2, §4.2, Table 5.3). Defaults = the thesis and its
+    reference implementation; ``default_config`` says which improvement each other value
+    implements.
 
-    Table 5.3's ε_noise = 0.01 belongs to a 10 Hz frame; at our 100 Hz frame the actuator
-    moves 0.005 m per frame at full speed, so 0.01 would never register a change. 0.001 is
-    the value the thesis's reference implementation uses at 100 Hz."""
+    ``noise_threshold``: a feature changed in an episode when |Pre - Post| > it (ε_noise,
+    eq. 3.2). Table 5.3's ε_noise = 0.01 belongs to a 10 Hz frame; at our 100 Hz frame the
+    actuator moves 0.005 m per frame at full speed, so 0.01 would never register a change;
+    0.001 is the value the reference implementation uses at 100 Hz. ``min_episodes``:
+    Abstract Collections with fewer episodes are ignored by the selector (ε_min).
+
+    Representation: ``forward_inputs`` / ``selector_inputs`` index the situation vector
+    (``interaction.SITUATION_NAMES``) fed to the AC forward AITMs / the ACS; ``*_scale``:
+    per-input metric weights (empty = Euclidean). ``other_inputs``: when given, an AC
+    predicts the second object's features with a separate AITM on these inputs (local
+    feature selection, §3.2.1, §7.1) and ``forward_inputs`` serve the reference object's
+    only. ``forward_neighbours`` / ``forward_lr_out``: the AC AITMs' output neighbours and
+    η_out (null = the ``aitm`` section's; reference: the winner only, ``aCTestMode =
+    WINNER``). ``object_changes``: S is closed over the features of an object.
+    ``replay_switches``: when a pair's AC changes between frames, the ACS learns the frame
+    before the switch once more. ``nearest_alternative``: of the AIM's two alternatives the
+    one whose actuator position is nearer to the actuator. ``decimals``: rounding of
+    observed poses (reference: 3, §5.1.2; null = full precision).
+    """
 
     noise_threshold: float = 0.001
     min_episodes: int = 1
+    forward_inputs: tuple[int, ...] = ALL_PRECONDITIONS
+    forward_scale: tuple[float, ...] = ()
+    other_inputs: tuple[int, ...] = ()
+    other_scale: tuple[float, ...] = ()
+    forward_neighbours: int | None = 1
+    forward_lr_out: float | None = None
+    selector_inputs: tuple[int, ...] = ALL_PRECONDITIONS
+    selector_scale: tuple[float, ...] = ()
+    object_changes: bool = False
+    replay_switches: bool = False
+    nearest_alternative: bool = False
+    decimals: int | None = 3
 
     def __post_init__(self):
         _check(self.noise_threshold >= 0, "interaction.noise_threshold", "must be >= 0")
         _check(self.min_episodes >= 0, "interaction.min_episodes", "must be >= 0")
+        for name in ("forward", "selector", "other"):
+            _check_inputs("interaction", name, getattr(self, f"{name}_inputs"),
+                          getattr(self, f"{name}_scale"), N_SITUATION,
+                          allow_empty=name == "other")
+        _check(self.forward_neighbours is None or self.forward_neighbours >= 1,
+               "interaction.forward_neighbours", "must be >= 1 or null")
+        _check(self.forward_lr_out is None or 0 <= self.forward_lr_out <= 1,
+               "interaction.forward_lr_out", "must lie in [0, 1] or be null")
+        _check_decimals("interaction.decimals", self.decimals)
 
 
 @dataclass(frozen=True)
@@ -255,7 +352,10 @@ def _convert(hint, value, key: str):
             raise ConfigError(f"{key}: expected a list, got {type(value).__name__}")
         return tuple(_convert(item_type, v, f"{key}[{i}]") for i, v in enumerate(value))
     if origin is types.UnionType:
-        raise ConfigError(f"{key}: unsupported field type {hint}")
+        args = [a for a in typing.get_args(hint) if a is not type(None)]
+        if len(args) != 1 or len(typing.get_args(hint)) != 2:
+            raise ConfigError(f"{key}: unsupported field type {hint}")
+        return None if value is None else _convert(args[0], value, key)
     if hint is bool:
         ok = isinstance(value, bool)
     elif hint is int:
@@ -304,6 +404,107 @@ def default_config() -> ModelConfig:
             close_update="mean",
             eps_max=0.005,
             label_insertion=True,
+        ),
+        gating=GatingConfig(
+            # Improvement "a gate that generalises" (§6.1.2, §6.1.4): the DistanceGate learns
+            # the contact boundary on the distance feature from one push instead of
+            # memorising nodes.
+            gate="distance",
+            # Improvement "feature scaling / metric adaptation" (§6.1, §7.1): the predictor
+            # sees the contact geometry — closing speed, relative position and the push
+            # direction in the object frame (features CLOSING, REL_X, REL_Y, REL_VX, REL_VY)
+            # — with the per-frame velocities (~0.005 m) weighted x 20 to the order of the
+            # positions, so that direction and closing take part in the metric; the
+            # constant ids and the distance (redundant with the relative position) are
+            # dropped.
+            predictor_inputs=(3, 4, 5, 6, 7),
+            predictor_scale=(20.0, 1.0, 1.0, 20.0, 20.0),
+            # Full precision: rounding a 0.005 m change to 0.001 m is a 10 % error per
+            # frame. The thesis's rounding also hid the simulator's settling jitter (a
+            # resting PyBullet block moves up to 7e-6 m per frame after a reset); ε_change
+            # "set according to the noise level" (§4.3) has to do that instead, or the gate
+            # learns contact from jitter.
+            decimals=None,
+            change_threshold=1e-4,
+            # Improvement "local linear maps that actually learn, made stable" (§6.3): the
+            # shared default (2 neighbours, A regularisation 0.02) with a slower A rate for
+            # the predictors. 6 folds, 30 runs: lr_linear 0.3 -> 0.013 m / 0.033 rad,
+            # 0.4 -> 0.015 m / 0.040 rad, 0.5 (shared default) -> 0.014 m / 0.039 rad.
+            predictor_lr_linear=0.3,
+            # Move-to-target (§6.2, problem 2: the network "might choose a bad
+            # precondition"): of the two alternatives, pursue the one the actuator is nearer
+            # to. The thesis's choice (closeness to the next dimension's alternatives) flips
+            # whenever two differences swap their order, and an actuator circling towards
+            # the side chosen a moment ago never arrives; the nearest alternative stays the
+            # nearest while the actuator approaches it.
+            nearest_alternative=True,
+            # Same section: the AIM picked the preconditions to reduce one dimension; a push
+            # towards them is wanted when it reduces that dimension, even if it costs
+            # another one for a while (the whole-norm rule deadlocks: circling backs off,
+            # the approach is refused).
+            direct_push_rule="dimension",
+        ),
+        interaction=InteractionConfig(
+            # Improvement "combine both concepts" (§7.1: a gating function reduces the
+            # number of ACs): S is taken per object — nothing / the actuator / the block /
+            # both moved — so the ACS chooses between at most four ACs instead of ~16
+            # feature subsets, most of them slight variants of the same push (§6.1.1: a
+            # wrong AC ruins an open-loop run).
+            object_changes=True,
+            # Improvement "the ACS gets the information the gate has" (§6.1.1, §6.1.2):
+            # distance and closing speed (per frame, like a distance) decide contact; the
+            # actuator position in the block frame (weight 0.3 relative to them) and the
+            # action (0.02: 0.5 m/s -> 0.01) only refine it; the always-zero reference pose
+            # and the actuator's yaw are dropped. The ids (integers, weight 1 relative) keep
+            # pairs of different objects apart, like the gating model's object groups
+            # (§4.3). All weights are x10 so that the last free frame before contact (gap
+            # ~0.003 m) lies farther than the AITM's eps_max from the first contact frame:
+            # within eps_max a classifier overwrites the winner's label (eq. 4.15) and the
+            # two would keep relabelling one node. Inputs: id_ref, id_other, other_x,
+            # other_y, distance, closing, action_x, action_y.
+            selector_inputs=(0, 1, 5, 6, 10, 11, 8, 9),
+            selector_scale=(10.0, 10.0, 3.0, 3.0, 10.0, 10.0, 0.2, 0.2),
+            # Improvement "local feature selection in the ACs" (§3.2.1, §7.1) with feature
+            # scaling (§6.1): the block's change is learned from the contact geometry — the
+            # actuator's position in the block frame (weight 3) and the push direction in
+            # that frame (the action, m/s) — and the actuator's own change from the local
+            # action alone (weight 10), like the gating model's actuator model (§4.3). With
+            # the linear maps of the default AITM the latter is learned exactly
+            # (d = A · action · dt). Inputs: id_ref, id_other, other_x, other_y, action_x,
+            # action_y; other: id_ref, id_other, action_x, action_y.
+            forward_inputs=(0, 1, 5, 6, 8, 9),
+            forward_scale=(1.0, 1.0, 3.0, 3.0, 1.0, 1.0),
+            other_inputs=(0, 1, 8, 9),
+            other_scale=(1.0, 1.0, 10.0, 10.0),
+            # Improvement "output interpolation over more neighbours" (§6.3): the AC outputs
+            # mix the 4 nearest nodes (eq. 4.9/4.10) instead of the nearest only (push task,
+            # 3 folds, after 30 runs: 4 nodes 0.020 m / 0.057 rad, 2 nodes 0.021 m /
+            # 0.065 rad).
+            forward_neighbours=4,
+            # Improvement "nodes that actually learn" (§6.3): the winner's output follows
+            # the samples it wins (η_out = 0.1, eq. 4.12). With η_out = 0 a node keeps the
+            # change of the first sample that created it — at contact onset 0.0046 m
+            # instead of the 0.0050 m of the steady push that follows, which no later
+            # sample corrects because its error stays below ε_ITM (eq. 4.13): 0.025 m after
+            # one centre push. The actuator's part keeps η_out = 0: its linear map alone is
+            # exact there.
+            forward_lr_out=0.1,
+            # Improvement "a selector that generalises" (§6.1.3, §6.3: the classifier
+            # inserts only on errors, so after the first contact sample its boundary lies
+            # midway between that node and the last free-motion node, tens of frames too
+            # early): the sample before a change of AC is learned again and, now
+            # misclassified, becomes a node; the boundary then lies between two consecutive
+            # frames.
+            replay_switches=True,
+            # Improvement of the alternative choice (§6.2, problem 2): the AIM picks the
+            # alternative that suits the next biggest difference, which flips as the block
+            # moves; the actuator then circles the 0.5 m block from one alternative to the
+            # other and back (~250 frames each way) for a few frames of pushing. Taking the
+            # nearer one avoids the detour.
+            nearest_alternative=True,
+            # Full precision: rounding a 0.005 m change to 0.001 m is a 10 % error per
+            # frame.
+            decimals=None,
         ),
     )
 

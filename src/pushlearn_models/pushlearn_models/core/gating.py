@@ -20,26 +20,24 @@ open-loop chain sees the same quantities as training).
 
 The ``thesis`` preset is Alg. 4.2 as the reference implementation runs it: observed poses,
 features and changes rounded to 3 decimals, the gate and the predictor on the full 8-vector
-of Table 4.4, unscaled, and its move-to-target rules. The ``default`` preset
-(``DEFAULT_DESIGN``) learns a contact boundary instead of memorising the gate, feeds the
-predictor scaled contact geometry with stronger local linear maps, and chooses and
-approaches preconditions so that it does not deadlock; each switch there names the idea it
-implements, and ``scripts/bench/bench_models.py`` measures it.
+of Table 4.4, unscaled, and its move-to-target rules. The ``default`` preset (its
+``gating`` section, ``config.default_config``) learns a contact boundary instead of
+memorising the gate, feeds the predictor scaled contact geometry with stronger local linear
+maps, and chooses and approaches preconditions so that it does not deadlock; each value
+there names the idea it implements, and ``scripts/bench/bench_models.py`` measures it.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-from dataclasses import dataclass
 
 import numpy as np
 
 from .aim import AIM
 from .aitm import AITM
-from .config import ModelConfig, preset
+from .config import ModelConfig
 from .features import (
-    CLOSING,
     DISTANCE,
     N_FEATURES,
     REL_VX,
@@ -50,9 +48,13 @@ from .features import (
     local_change,
     relative_features,
 )
-from .model import register
-from .move_to_target import plan_action, target_difference
-from .snapshot import load_snapshot, save_snapshot
+from .model import SnapshotModel, register
+from .move_to_target import (
+    TARGET_REACHED,
+    actuator_target_action,
+    plan_action,
+    target_difference,
+)
 from .state import (
     ACTUATOR_NAME,
     Action,
@@ -62,9 +64,6 @@ from .state import (
     is_continuation,
     wrap_angle,
 )
-
-# A target counts as reached when ‖[dx, dy, dyaw]‖ is below this (§5.3.1); act() then stops.
-TARGET_REACHED = 0.01
 
 
 class DistanceGate:
@@ -112,92 +111,6 @@ class DistanceGate:
         return cls(float(state["contact_max"]), float(state["free_min"]))
 
 
-@dataclass(frozen=True)
-class GatingDesign:
-    """How the gating model represents its inputs (the switches of the ``default`` preset).
-
-    ``gate``: "aitm" (AITM classifier on ``gate_inputs``, thesis) or "distance"
-    (``DistanceGate``). ``gate_inputs`` / ``predictor_inputs``: indices into the Table 4.4
-    feature vector fed to the gate / predictor AITMs; ``*_scale``: per-input metric weights
-    (AITM ``input_scale``, empty = Euclidean); ``decimals``: rounding of the observed poses,
-    the features and the changes (reference: 3); ``change_noise``: a floor under ε_change
-    (``config.gating.change_threshold``) for worlds whose resting objects jitter;
-    ``predictor_aitm``: (field, value) pairs that override the shared ``aitm`` section for
-    the predictors; ``nearest_alternative``: pursue the AIM alternative nearest to the
-    actuator (``GatingModel._alternative``); ``direct_push_rule``: when a direct approach
-    that the gate says touches the object is still taken — "target": the predicted push
-    reduces ‖difference‖ (reference implementation), "dimension": it reduces the difference
-    in the dimension the AIM is working on.
-    """
-
-    gate: str = "aitm"
-    gate_inputs: tuple[int, ...] = tuple(range(N_FEATURES))
-    gate_scale: tuple[float, ...] = ()
-    predictor_inputs: tuple[int, ...] = tuple(range(N_FEATURES))
-    predictor_scale: tuple[float, ...] = ()
-    decimals: int | None = 3
-    change_noise: float = 0.0
-    predictor_aitm: tuple[tuple[str, float], ...] = ()
-    nearest_alternative: bool = False
-    direct_push_rule: str = "target"
-
-    def __post_init__(self):
-        if self.direct_push_rule not in ("target", "dimension"):
-            raise ValueError(f"direct_push_rule must be 'target' or 'dimension', got "
-                             f"{self.direct_push_rule!r}")
-        if self.gate not in ("aitm", "distance"):
-            raise ValueError(f"gate must be 'aitm' or 'distance', got {self.gate!r}")
-        for name in ("gate", "predictor"):
-            inputs, scale = getattr(self, f"{name}_inputs"), getattr(self, f"{name}_scale")
-            if not inputs or any(not 0 <= i < N_FEATURES for i in inputs):
-                raise ValueError(f"{name}_inputs must index the {N_FEATURES} features")
-            if scale and len(scale) != len(inputs):
-                raise ValueError(f"{name}_scale needs one weight per input")
-
-
-THESIS_DESIGN = GatingDesign()
-
-DEFAULT_DESIGN = GatingDesign(
-    # Improvement "a gate that generalises" (§6.1.2, §6.1.4): the DistanceGate learns the
-    # contact boundary on the distance feature from one push instead of memorising nodes.
-    gate="distance",
-    # Improvement "feature scaling / metric adaptation" (§6.1, §7.1): the predictor sees
-    # the contact geometry — closing speed, relative position and the push direction in the
-    # object frame — with the per-frame velocities (~0.005 m) weighted x 20 to the order of
-    # the positions, so that direction and closing take part in the metric; the constant
-    # ids and the distance (redundant with the relative position) are dropped.
-    predictor_inputs=(CLOSING, REL_X, REL_Y, REL_VX, REL_VY),
-    predictor_scale=(20.0, 1.0, 1.0, 20.0, 20.0),
-    # Full precision: rounding a 0.005 m change to 0.001 m is a 10 % error per frame. The
-    # thesis's rounding also hid the simulator's settling jitter (a resting PyBullet block
-    # moves up to 7e-6 m per frame after a reset); ε_change "set according to the noise
-    # level" (§4.3) has to do that instead, or the gate learns contact from jitter.
-    decimals=None,
-    change_noise=1e-4,
-    # Improvement "local linear maps that actually learn, made stable" (§6.3): the shared
-    # default (2 neighbours, A regularisation 0.02) with a slower A rate for the
-    # predictors. 6 folds, 30 runs: lr_linear 0.3 -> 0.013 m / 0.033 rad, 0.4 -> 0.015 m /
-    # 0.040 rad, 0.5 (shared default) -> 0.014 m / 0.039 rad.
-    predictor_aitm=(("lr_linear", 0.3),),
-    # Move-to-target (§6.2, problem 2: the network "might choose a bad precondition"): of
-    # the two alternatives, pursue the one the actuator is nearer to. The thesis's choice
-    # (closeness to the next dimension's alternatives) flips whenever two differences swap
-    # their order, and an actuator circling towards the side chosen a moment ago never
-    # arrives; the nearest alternative stays the nearest while the actuator approaches it.
-    nearest_alternative=True,
-    # Same section: the AIM picked the preconditions to reduce one dimension; a push towards
-    # them is wanted when it reduces that dimension, even if it costs another one for a
-    # while (the whole-norm rule deadlocks: circling backs off, the approach is refused).
-    direct_push_rule="dimension",
-)
-
-
-def design_for(config: ModelConfig) -> GatingDesign:
-    """The representation of a config tree: the thesis's for the ``thesis`` preset, the
-    improved one otherwise."""
-    return THESIS_DESIGN if config.name == "thesis" else DEFAULT_DESIGN
-
-
 def _moved(obj: ObjectState, x, y, yaw, vx, vy, wz) -> ObjectState:
     """``obj`` at another pose and velocity (a direct constructor call: dataclasses.replace
     costs several microseconds per frame and object)."""
@@ -206,42 +119,31 @@ def _moved(obj: ObjectState, x, y, yaw, vx, vy, wz) -> ObjectState:
 
 
 @register("gating")
-class GatingModel:
+class GatingModel(SnapshotModel):
     """Gating model with the PushModel interface (``core.model.PushModel``)."""
 
     kind = "gating"
 
     def __init__(self, config: ModelConfig | None = None, actuator: str = ACTUATOR_NAME,
                  seed: int = 0, frame_period: float = 0.01):
-        self.config = preset("default") if config is None else config
-        if not isinstance(self.config, ModelConfig):
-            raise TypeError(f"config must be a ModelConfig, got {type(self.config).__name__}")
-        if not (math.isfinite(frame_period) and frame_period > 0):
-            raise ValueError(f"frame_period must be a positive number, got {frame_period!r}")
-        self.design = design_for(self.config)
-        self._gate_columns = list(self.design.gate_inputs)
-        self._predictor_columns = list(self.design.predictor_inputs)
-        self.change_threshold = max(self.config.gating.change_threshold,
-                                    self.design.change_noise)
-        self.actuator = actuator
-        self.seed = int(seed)
-        self.frame_period = float(frame_period)
-        self._rng = np.random.default_rng(self.seed)
+        super().__init__(config, actuator, seed, frame_period)
+        self.settings = self.config.gating
+        self._gate_columns = list(self.settings.gate_inputs)
+        self._predictor_columns = list(self.settings.predictor_inputs)
         self._actuator_model = AITM(2, 2, config=self.config.aitm)
         self._gate = self._new_gate()
         self._predictors: dict[int, AITM] = {}
         self._inverse: dict[int, AIM] = {}
         self._group_names: dict[int, str] = {}
 
-    def _aitm_config(self, scale, overrides=()):
-        return dataclasses.replace(self.config.aitm, input_scale=tuple(scale),
-                                   **dict(overrides))
+    def _aitm_config(self, scale, **overrides):
+        return dataclasses.replace(self.config.aitm, input_scale=tuple(scale), **overrides)
 
     def _new_gate(self):
-        if self.design.gate == "distance":
+        if self.settings.gate == "distance":
             return DistanceGate()
-        return AITM(len(self.design.gate_inputs), 1, mode="classification",
-                    config=self._aitm_config(self.design.gate_scale))
+        return AITM(len(self.settings.gate_inputs), 1, mode="classification",
+                    config=self._aitm_config(self.settings.gate_scale))
 
     # -- features -------------------------------------------------------------------------
 
@@ -251,10 +153,10 @@ class GatingModel:
     def _features(self, obj: ObjectState, actuator: ObjectState, actuator_step):
         return relative_features(obj, actuator, other_velocity=actuator_step,
                                  ref_velocity=self._displacement(obj),
-                                 decimals=self.design.decimals)
+                                 decimals=self.settings.decimals)
 
     def _gate_input(self, features: np.ndarray):
-        if self.design.gate == "distance":
+        if self.settings.gate == "distance":
             return float(features[DISTANCE])
         return features[self._gate_columns]
 
@@ -268,7 +170,7 @@ class GatingModel:
             return
         if next_world.time > world.time:
             self.frame_period = next_world.time - world.time
-        if self.design.decimals is not None:
+        if self.settings.decimals is not None:
             world, next_world = self._rounded(world), self._rounded(next_world)
         old_actuator = world.get(self.actuator)
         new_actuator = next_world.get(self.actuator)
@@ -280,9 +182,9 @@ class GatingModel:
             old = world.get(new.name)
             features = self._features(old, new_actuator, step)
             change = local_change(old, new)
-            if self.design.decimals is not None:
-                change = np.round(change, self.design.decimals)
-            changed = float(np.linalg.norm(change)) > self.change_threshold
+            if self.settings.decimals is not None:
+                change = np.round(change, self.settings.decimals)
+            changed = float(np.linalg.norm(change)) > self.settings.change_threshold
             self._gate.learn_one(self._gate_input(features), int(changed))
             if changed:
                 self._predictor(old).learn_one(features[self._predictor_columns],
@@ -293,15 +195,17 @@ class GatingModel:
         """The observed poses rounded like the reference implementation's world-state parser
         (Table 5.3 "Number decimals"; with it the thesis preset reproduces the reference's
         errors and node counts on the PyBullet world)."""
-        d = self.design.decimals
+        d = self.settings.decimals
         return world.with_objects(
             _moved(o, round(o.x, d), round(o.y, d), round(o.yaw, d), o.vx, o.vy, o.wz)
             for o in world.objects)
 
     def _predictor(self, obj: ObjectState) -> AITM:
         if obj.id not in self._predictors:
-            config = self._aitm_config(self.design.predictor_scale, self.design.predictor_aitm)
-            self._predictors[obj.id] = AITM(len(self.design.predictor_inputs), 3, config=config)
+            overrides = {} if self.settings.predictor_lr_linear is None else \
+                {"lr_linear": self.settings.predictor_lr_linear}
+            config = self._aitm_config(self.settings.predictor_scale, **overrides)
+            self._predictors[obj.id] = AITM(len(self.settings.predictor_inputs), 3, config=config)
             self._inverse[obj.id] = AIM(3, self.config.aim, n_preconditions=N_FEATURES)
             self._group_names[obj.id] = obj.name
         return self._predictors[obj.id]
@@ -310,8 +214,8 @@ class GatingModel:
 
     def _predict_actuator(self, actuator: ObjectState, action: Action):
         step = self._actuator_model.predict_one(action.vector)
-        if self.design.decimals is not None:
-            step = np.round(step, self.design.decimals)
+        if self.settings.decimals is not None:
+            step = np.round(step, self.settings.decimals)
         dx, dy = float(step[0]), float(step[1])
         moved = _moved(actuator, actuator.x + dx, actuator.y + dy, 0.0,
                        dx / self.frame_period, dy / self.frame_period, 0.0)
@@ -348,10 +252,7 @@ class GatingModel:
         actuator = world.get(self.actuator)
         obj = world.get(target.object)
         if target.object == self.actuator:
-            dx, dy = target.x - actuator.x, target.y - actuator.y
-            norm = math.hypot(dx, dy)
-            return Action(0.0, 0.0) if norm < TARGET_REACHED else \
-                Action(speed * dx / norm, speed * dy / norm)
+            return actuator_target_action(actuator, target, speed)
         difference = target_difference(obj, target)
         if float(np.linalg.norm(difference)) < TARGET_REACHED:
             return Action(0.0, 0.0)
@@ -373,7 +274,7 @@ class GatingModel:
             if not self._gate_says_contact(self._features(obj, moved, step)):
                 return False
             after = target_difference(self._predict_object(obj, moved, step), target)
-            if self.design.direct_push_rule == "dimension":
+            if self.settings.direct_push_rule == "dimension":
                 return abs(after[dimension]) >= abs(difference[dimension])
             return float(np.linalg.norm(after)) >= float(np.linalg.norm(difference))
 
@@ -384,7 +285,7 @@ class GatingModel:
         """The AIM alternative to pursue: the AIM's choice (closeness to the next
         dimension's preconditions, §4.4.1), or with ``nearest_alternative`` the one whose
         actuator position is nearest to the actuator now."""
-        if not self.design.nearest_alternative or len(answer.alternatives) == 1:
+        if not self.settings.nearest_alternative or len(answer.alternatives) == 1:
             return answer.values
         columns = [REL_X, REL_Y]
         return min(answer.alternatives,
@@ -402,13 +303,8 @@ class GatingModel:
             counts[f"predictor:{self._group_names[group]}"] = predictor.n_nodes
         return counts
 
-    def state_dict(self) -> dict:
+    def _learned_state(self) -> dict:
         return {
-            "config": self.config.to_dict(),
-            "actuator": self.actuator,
-            "seed": self.seed,
-            "frame_period": self.frame_period,
-            "rng": self._rng.bit_generator.state,
             "actuator_model": self._actuator_model.state_dict(),
             "gate": self._gate.state_dict(),
             "groups": [
@@ -419,29 +315,12 @@ class GatingModel:
             ],
         }
 
-    @classmethod
-    def from_state_dict(cls, state: dict) -> GatingModel:
-        try:
-            model = cls(config=ModelConfig.from_dict(state["config"]),
-                        actuator=str(state["actuator"]), seed=int(state["seed"]),
-                        frame_period=float(state["frame_period"]))
-            model._rng.bit_generator.state = state["rng"]
-            model._actuator_model = AITM.from_state_dict(state["actuator_model"])
-            gate_type = DistanceGate if model.design.gate == "distance" else AITM
-            model._gate = gate_type.from_state_dict(state["gate"])
-            for group in state["groups"]:
-                gid = int(group["id"])
-                model._group_names[gid] = str(group["name"])
-                model._predictors[gid] = AITM.from_state_dict(group["predictor"])
-                model._inverse[gid] = AIM.from_state_dict(group["inverse"], model.config.aim)
-        except (KeyError, TypeError, ValueError) as err:
-            raise ValueError(f"invalid gating model state: {err}") from err
-        return model
-
-    def save(self, path) -> None:
-        save_snapshot(path, self.kind, self.state_dict())
-
-    @classmethod
-    def load(cls, path) -> GatingModel:
-        return cls.from_state_dict(load_snapshot(path, cls.kind))
-
+    def _restore_learned(self, state: dict) -> None:
+        self._actuator_model = AITM.from_state_dict(state["actuator_model"])
+        gate_type = DistanceGate if self.settings.gate == "distance" else AITM
+        self._gate = gate_type.from_state_dict(state["gate"])
+        for group in state["groups"]:
+            gid = int(group["id"])
+            self._group_names[gid] = str(group["name"])
+            self._predictors[gid] = AITM.from_state_dict(group["predictor"])
+            self._inverse[gid] = AIM.from_state_dict(group["inverse"], self.config.aim)

@@ -8,10 +8,15 @@ interaction-state model (§3.2, §4.2) implement this protocol.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import Protocol
 
-from .state import Action, Target, WorldState
+import numpy as np
+
+from .config import ModelConfig, preset
+from .snapshot import load_snapshot, save_snapshot
+from .state import ACTUATOR_NAME, Action, Target, WorldState
 
 
 class PushModel(Protocol):
@@ -38,6 +43,64 @@ class PushModel(Protocol):
 
     def state_dict(self) -> dict:
         """Everything learned, as plain numpy arrays / lists / numbers (for snapshots)."""
+
+
+class SnapshotModel:
+    """What both built-in models share: the constructor arguments (config tree, actuator
+    name, seed of the move-to-target random fallback, frame period), their part of the state
+    dict, and snapshots (issue 4, "Snapshots"). Subclasses set ``kind`` and add their
+    learners with ``_learned_state`` / ``_restore_learned``."""
+
+    kind = ""
+
+    def __init__(self, config: ModelConfig | None = None, actuator: str = ACTUATOR_NAME,
+                 seed: int = 0, frame_period: float = 0.01):
+        self.config = preset("default") if config is None else config
+        if not isinstance(self.config, ModelConfig):
+            raise TypeError(f"config must be a ModelConfig, got {type(self.config).__name__}")
+        if not (math.isfinite(frame_period) and frame_period > 0):
+            raise ValueError(f"frame_period must be a positive number, got {frame_period!r}")
+        self.actuator = actuator
+        self.seed = int(seed)
+        self.frame_period = float(frame_period)
+        self._rng = np.random.default_rng(self.seed)
+
+    def _learned_state(self) -> dict:
+        """The model's learners as plain data (merged into ``state_dict``)."""
+        raise NotImplementedError
+
+    def _restore_learned(self, state: dict) -> None:
+        """Replace the fresh learners by those ``_learned_state`` described."""
+        raise NotImplementedError
+
+    def state_dict(self) -> dict:
+        return {
+            "config": self.config.to_dict(),
+            "actuator": self.actuator,
+            "seed": self.seed,
+            "frame_period": self.frame_period,
+            "rng": self._rng.bit_generator.state,
+            **self._learned_state(),
+        }
+
+    @classmethod
+    def from_state_dict(cls, state: dict):
+        try:
+            model = cls(config=ModelConfig.from_dict(state["config"]),
+                        actuator=str(state["actuator"]), seed=int(state["seed"]),
+                        frame_period=float(state["frame_period"]))
+            model._rng.bit_generator.state = state["rng"]
+            model._restore_learned(state)
+        except (KeyError, TypeError, ValueError) as err:
+            raise ValueError(f"invalid {cls.kind} model state: {err}") from err
+        return model
+
+    def save(self, path) -> None:
+        save_snapshot(path, self.kind, self.state_dict())
+
+    @classmethod
+    def load(cls, path):
+        return cls.from_state_dict(load_snapshot(path, cls.kind))
 
 
 _REGISTRY: dict[str, Callable[..., PushModel]] = {}

@@ -32,6 +32,19 @@ from .config import MoveToTargetConfig
 from .features import closest_distance, local_change, to_global, to_local, vector_to_global
 from .state import Action, ObjectState, Target
 
+# A target counts as reached when ‖[dx, dy, dyaw]‖ is below this (§5.3.1); a model's act()
+# then stops.
+TARGET_REACHED = 0.01
+
+
+def actuator_target_action(actuator: ObjectState, target: Target, speed: float) -> Action:
+    """A target for the actuator itself: straight towards (target.x, target.y) at
+    ``speed``, nothing once closer than ``TARGET_REACHED`` (no inverse model needed)."""
+    dx, dy = target.x - actuator.x, target.y - actuator.y
+    if math.hypot(dx, dy) < TARGET_REACHED:
+        return Action(0.0, 0.0)
+    return _scaled(dx, dy, speed)
+
 
 def target_difference(obj: ObjectState, target: Target) -> np.ndarray:
     """The difference [dx, dy, dyaw] from the object to its target in the object's frame
