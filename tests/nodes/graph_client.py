@@ -48,6 +48,7 @@ class GraphClient:
             "load_model": self.node.create_client(Snapshot, "load_model"),
         }
         self.goals = ActionClient(self.node, MoveToTarget, "move_to_target")
+        self.command_pub = self.node.create_publisher(ActuatorCommand, "actuator_command", QOS)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.thread = threading.Thread(target=self.executor.spin, daemon=True)
@@ -94,6 +95,12 @@ class GraphClient:
         first = self.commands[sent].frame
         self.wait(lambda: self.world_frame() == first + frames, what=f"frame {first + frames}")
         return first
+
+    def command(self, frame, velocity=(0.0, 0.5)):
+        """Answer ``frame`` as another controller would."""
+        msg = ActuatorCommand(cmd=ActuatorCommand.MOVE, frame=frame)
+        msg.direction.x, msg.direction.y = velocity
+        self.command_pub.publish(msg)
 
     def fresh_status(self, timeout=10.0):
         count = len(self.status)

@@ -106,6 +106,17 @@ def test_move_to_target_bad_goals_max_frames_and_cancel(client, sim, start_model
     actuator = {m.name: m for m in after.models}["actuator"]
     assert math.hypot(actuator.lin_vel.x, actuator.lin_vel.y) < 1e-6
 
+    # Passive: another controller answers the frames; the model learns and predicts.
+    learned = client.fresh_status()["learned"]
+    predictions = len(client.predictions)
+    for _ in range(10):
+        frame = client.world_frame()
+        client.command(frame)
+        client.wait(lambda f=frame: client.world_frame() > f, what=f"the frame after {frame}")
+    assert client.fresh_status()["learned"] >= learned + 9
+    # (a prediction is skipped when the next frame overtakes the command: it would be late)
+    assert len(client.predictions) > predictions
+
 
 def test_sigkill_and_restart_from_the_periodic_snapshot(client, sim, start_model, tmp_path):
     path = str(tmp_path / "periodic.npz")

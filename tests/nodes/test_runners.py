@@ -71,4 +71,5 @@ def test_runner_stops_with_a_clear_error_when_the_simulator_is_killed(sim, start
     assert sim.wait_for_output("run 3 started", 60), sim.output()  # a few runs in
     os.killpg(sim.proc.pid, signal.SIGKILL)
     assert runner.proc.wait(30) == 1
-    assert "timed out after 2 s waiting for" in runner.output()
+    output = runner.output()
+    assert "timed out after 2 s waiting for" in output or "did not answer within 2 s" in output

@@ -25,6 +25,16 @@ def processes_with(marker: str) -> list[int]:
     return pids
 
 
+def command_lines(marker: str) -> list[str]:
+    lines = []
+    for pid in processes_with(marker):
+        try:
+            lines.append(Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode())
+        except OSError:
+            continue
+    return lines
+
+
 def test_ctrl_c_on_demo_leaves_no_orphans_and_a_closed_bag(tmp_path):
     marker = f"PUSHLEARN_TEST_MARK={uuid.uuid4().hex}"
     env = dict(os.environ, **dict([marker.split("=", 1)]))
@@ -38,7 +48,11 @@ def test_ctrl_c_on_demo_leaves_no_orphans_and_a_closed_bag(tmp_path):
             assert demo.poll() is None and time.monotonic() < deadline, \
                 (tmp_path / "demo.log").read_text()
             time.sleep(0.2)
-        assert len(processes_with(marker)) >= 5  # the script, sim, model, recorder, runner
+        started = ("sim_node", "model_node", "recorder", "push_task_runner")
+        deadline = time.monotonic() + 30
+        while not all(any(name in line for line in command_lines(marker)) for name in started):
+            assert time.monotonic() < deadline, command_lines(marker)
+            time.sleep(0.2)
         os.killpg(demo.pid, signal.SIGINT)  # what Ctrl-C sends to the foreground group
         assert demo.wait(60) == 130
     finally:

@@ -36,6 +36,7 @@ from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
 from rclpy.task import Future
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
@@ -106,6 +107,7 @@ class ModelNode(Node):
         self.world = None  # newest accepted world state (core)
         self.answered = False  # a command for self.world is known (sent or received)
         self.commands: dict[int, Action] = {}  # frame -> action applied, current run only
+        self.pending = None  # (previous, newest) world: a transition awaiting its command
         self.open_loop_state = None  # last prediction, the next open-loop input
         self.open_loop_origin = None  # frame whose real state began the open-loop chain
         self.run: ScriptedRun | None = None
@@ -128,8 +130,10 @@ class ModelNode(Node):
         self.marker_pub = self.create_publisher(MarkerArray, "prediction_markers", 10)
         self.status_pub = self.create_publisher(String, "model_status", 10)
         self.create_subscription(WorldState, "world_state", self.on_world, STREAM_QOS)
+        # Raw: while this node drives, every message here is its own command coming back,
+        # and is dropped without being deserialised.
         self.create_subscription(ActuatorCommand, "actuator_command", self.on_command,
-                                 STREAM_QOS)
+                                 STREAM_QOS, raw=True)
         self.create_service(StartRun, "start_run", self.on_start_run)
         self.create_service(Trigger, "reset_model", self.on_reset_model)
         self.create_service(Snapshot, "save_model", self.on_save)
@@ -162,6 +166,7 @@ class ModelNode(Node):
     def start_episode(self, reason: str):
         self.model.reset_episode()
         self.commands.clear()
+        self.pending = None
         self.open_loop_state = None
         self.counts["episodes"] += 1
         self.get_logger().debug(f"new episode: {reason}")
@@ -195,11 +200,14 @@ class ModelNode(Node):
         # next frame waits for the next command). A goal's action needs the updated model.
         scripted = self.pursuit is None
         action = self.issue_command(world) if scripted else None
+        self.pending = None
         if previous is not None and self.mode.learn:
             applied = self.commands.get(previous.frame)
             if applied is not None:
                 self.model.learn(previous, applied, world)
                 self.counts["learned"] += 1
+            else:
+                self.pending = (previous, world)  # learned when its command arrives
         if not scripted:
             action = self.issue_command(world)
         if action is not None and action.cmd == CMD_MOVE:
@@ -233,16 +241,27 @@ class ModelNode(Node):
         self.warn("reject", f"rejected a world state, learned nothing: {reason} "
                   f"({self.counts['rejected']} rejected)")
 
-    def on_command(self, msg: ActuatorCommand):
-        """A command applied for a frame; when another controller sent it, the model learns
-        the transition on the next frame and predicts the next frame now."""
-        world = self.world
-        if world is None or msg.frame != world.frame or self.answered:
-            return  # our own command echoed, or one for a frame we did not see
+    def on_command(self, data: bytes):
+        """A command applied for a frame. When another controller sent it, the model predicts
+        the next frame now and learns the transition when the next frame is there — or now,
+        if that frame overtook the command."""
+        world, pending = self.world, self.pending
+        if world is None or (self.answered and pending is None):
+            return  # our own command echoed, or no frame waiting for one
+        msg = deserialize_message(data, ActuatorCommand)
+        current = msg.frame == world.frame and not self.answered
+        late = pending is not None and msg.frame == pending[0].frame
+        if not (current or late):
+            return  # a command for a frame we did not see
         try:
             action = action_from_msg(msg)
         except InvalidMessageError as err:
             self.warn("command", f"ignored actuator command for frame {msg.frame}: {err}")
+            return
+        if late:
+            self.pending = None
+            self.model.learn(pending[0], action, pending[1])
+            self.counts["learned"] += 1
             return
         self.commands[world.frame] = action
         self.answered = True
