@@ -49,6 +49,7 @@ class GraphClient:
         }
         self.goals = ActionClient(self.node, MoveToTarget, "move_to_target")
         self.command_pub = self.node.create_publisher(ActuatorCommand, "actuator_command", QOS)
+        self.world_pub = self.node.create_publisher(WorldState, "world_state", QOS)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self.thread = threading.Thread(target=self.executor.spin, daemon=True)

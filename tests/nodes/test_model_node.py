@@ -132,3 +132,27 @@ def test_sigkill_and_restart_from_the_periodic_snapshot(client, sim, start_model
     assert restarted.wait_for_output("resumed from snapshot", 10)
     client.status.clear()
     assert client.fresh_status()["node_counts"] == status["node_counts"]
+
+
+def test_bad_frames_are_rejected_counted_and_never_learned(client, start_model):
+    from pushlearn_models.conversions import world_to_msg
+    from pushlearn_models.core.state import ObjectState, WorldState
+
+    start_model("model:=gating")
+    client.wait(lambda: client.status, what="the model's status")
+    client.wait(lambda: client.world_pub.get_subscription_count() > 0, what="the model")
+    objects = (ObjectState("actuator", 0, 0, (0.025,) * 3, 0.0, 0.0),
+               ObjectState("blue", 1, 1, (0.5, 0.1, 0.1), 0.0, 0.25))
+    good = world_to_msg(WorldState(frame=0, run=1, objects=objects))
+    nan = world_to_msg(WorldState(frame=1, run=1, objects=objects))
+    nan.models[1].pose.position.x = math.nan
+    twins = world_to_msg(WorldState(frame=1, run=1, objects=objects))
+    twins.models[1].id = 0
+    empty = world_to_msg(WorldState(frame=1, run=1, objects=()))
+    huge = world_to_msg(WorldState(frame=1, run=1, objects=objects))
+    huge.models[0].pose.position.y = 1e9
+    for msg in (good, good, nan, twins, empty, huge):
+        client.world_pub.publish(msg)
+    client.wait(lambda: client.status[-1]["frames"] >= 6, what="six frames at the model")
+    status = client.fresh_status()
+    assert status["rejected"] == 5 and status["learned"] == 0
