@@ -32,7 +32,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from bench_sim import _frame_offset, _lock_domain, _qos, bench_lockstep
+from bench_sim import _frame_offset, _lock_domain, bench_lockstep
 
 ROOT = Path(__file__).resolve().parents[2]
 SEGMENT = 150  # frames per start_run request (one push, thesis §5.2.1)
@@ -95,6 +95,7 @@ def drive_segments(frames: int, repeats: int, env: dict) -> dict:
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.node import Node
+    from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
     from pushlearn_msgs.msg import ActuatorCommand, WorldState
     from pushlearn_msgs.srv import StartRun
@@ -114,7 +115,10 @@ def drive_segments(frames: int, repeats: int, env: dict) -> dict:
         arrivals.setdefault(frame, time.perf_counter())
         latest.update(frame=frame, run=run)
 
-    node.create_subscription(WorldState, "world_state", on_state, _qos(), raw=True)
+    # deep queue: under load this process may lag many frames behind the loop
+    qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
+                     reliability=ReliabilityPolicy.RELIABLE)
+    node.create_subscription(WorldState, "world_state", on_state, qos, raw=True)
     executor = SingleThreadedExecutor()
     executor.add_node(node)
 
@@ -148,11 +152,19 @@ def drive_segments(frames: int, repeats: int, env: dict) -> dict:
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
-    windows = [frames / (arrivals[first + (i + 1) * frames] - arrivals[first + i * frames])
+    windows = [rate(arrivals, first + i * frames, first + (i + 1) * frames)
                for i in range(repeats)]
-    in_push = [SEGMENT / (arrivals[b] - arrivals[a]) for a, b in segments]
+    in_push = [rate(arrivals, a, b) for a, b in segments]
     return {"rates": windows, "in_push_rates": in_push, "frames_seen": len(arrivals),
             "first_frame": first, "last_frame": max(arrivals)}
+
+
+def rate(arrivals: dict[int, float], start: int, end: int) -> float:
+    """Frames/s between the first frames seen at or after ``start`` and ``end``."""
+    seen = sorted(arrivals)
+    a = next(f for f in seen if f >= start)
+    b = next((f for f in seen if f >= end), seen[-1])
+    return (b - a) / (arrivals[b] - arrivals[a])
 
 
 def bench_whole_graph(frames: int, repeats: int, env: dict, workdir: Path) -> dict:
@@ -244,7 +256,8 @@ def main(argv=None) -> int:
             "whole_graph_in_push_frames_per_s": statistics.median(whole["in_push_rates"]),
             "sim_controller_frames_per_s": statistics.median(reference["rates"]),
             "whole_graph_runs": whole["rates"], "sim_controller_runs": reference["rates"],
-            "recorded": whole["recorded"]}
+            "recorded": whole["recorded"], "driver_frames_seen": whole["frames_seen"],
+            "driven_frames": whole["last_frame"] - whole["first_frame"] + 1}
         lockstep = results["lockstep"]
         print(f"whole graph (sim + gating model + recorder): "
               f"{lockstep['whole_graph_frames_per_s']:.0f} frames/s "
