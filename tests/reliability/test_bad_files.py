@@ -25,6 +25,7 @@ from pushlearn_models.evaluation.inprocess import make_world, world_state
 from pushlearn_models.model_node import ModelNode
 from pushlearn_sim.physics import ScenarioError, parse_scenario
 from pushlearn_sim.physics.scenario import resolve_scenario_path
+from rclpy.serialization import serialize_message
 
 from pushlearn_msgs.srv import Snapshot
 
@@ -202,7 +203,7 @@ def node_with_model(ros_domain):
         for _ in range(8):
             msg = world_to_msg(world_state(world))
             node.on_world(msg)
-            node.on_command(action_to_msg(Action(0.0, 0.5), msg.frame))
+            node.on_command(serialize_message(action_to_msg(Action(0.0, 0.5), msg.frame)))
             world.step(0.0, 0.5)
         assert node.counts["learned"] == 7
         yield node

@@ -20,6 +20,7 @@ from pushlearn_models.core.state import Action
 from pushlearn_models.evaluation.inprocess import make_world, world_state
 from pushlearn_models.model_node import ModelNode
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import serialize_message
 
 from pushlearn_msgs.msg import ActuatorCommand, WorldState
 
@@ -109,7 +110,7 @@ class InProcessModel:
     def feed_valid(self):
         msg = self.message(self.index)
         self.node.on_world(msg)
-        self.node.on_command(action_to_msg(PUSH, msg.frame))
+        self.node.on_command(serialize_message(action_to_msg(PUSH, msg.frame)))
         self.index += 1
         self.last = msg
         return msg

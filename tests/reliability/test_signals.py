@@ -140,6 +140,8 @@ def test_signal_stops_a_node_script_cleanly(ros_domain, start_process, script, t
     assert status in (0, 130, 143, -signum), (status, s.output())
     assert seconds < 15
     assert_nothing_left(s, segments)
+    print(f"{name} stopped {seconds:.1f} s after {signal.Signals(signum).name}, exit {status}, "
+          f"{len(pids)} processes and {len(segments)} /dev/shm segments gone")
     if name == "record.sh":
         assert (bag / "metadata.yaml").is_file()
         topics = {m.topic for m in read_messages(bag)}  # no UnfinishedBagError: closed
