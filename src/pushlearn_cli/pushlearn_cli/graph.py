@@ -2,11 +2,13 @@
 daemon-less DirectNode: it spins for --spin-time so discovery can complete."""
 
 import os
+import signal
 import time
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.expand_topic_name import expand_topic_name
+from rclpy.signals import SignalHandlerOptions
 from rclpy.topic_or_service_is_hidden import topic_or_service_is_hidden
 from rclpy.validate_full_topic_name import validate_full_topic_name
 
@@ -66,13 +68,22 @@ class CliNode:
     `name` is given) spun for `spin_time` seconds on entry; node destroyed and rclpy shut
     down on exit."""
 
-    def __init__(self, role, spin_time=0.0, name=None):
+    def __init__(self, role, spin_time=0.0, name=None, keep_running_on_sigint=False):
         self.name = name or f"{HIDDEN_NODE_PREFIX}ros2cli_{role}_{os.getpid()}"
         self.spin_time = spin_time
+        # rclpy's own SIGINT handler shuts the context down, after which nothing (e.g. a
+        # goal cancel request) can be sent any more; without it Ctrl-C only raises
+        # KeyboardInterrupt.
+        self.signal_handlers = (SignalHandlerOptions.NO if keep_running_on_sigint
+                                else SignalHandlerOptions.ALL)
         self.node = None
 
     def __enter__(self):
-        rclpy.init(args=[])
+        rclpy.init(args=[], signal_handler_options=self.signal_handlers)
+        if self.signal_handlers == SignalHandlerOptions.NO:
+            # Also where the shell started us with SIGINT ignored (a background job).
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+            signal.signal(signal.SIGTERM, signal.default_int_handler)
         try:
             self.node = rclpy.create_node(self.name, start_parameter_services=False,
                                           enable_rosout=False)

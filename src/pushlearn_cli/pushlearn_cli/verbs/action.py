@@ -57,7 +57,7 @@ def _send_goal_main(args):
     goal, _ = yaml_to_message(args.goal, action_class.Goal)
     deadline = None if args.timeout is None else time.monotonic() + args.timeout
     package, name = args.action_type.split("/")[0], args.action_type.split("/")[-1]
-    with CliNode(f"send_goal_{package}_{name}") as node:
+    with CliNode(f"send_goal_{package}_{name}", keep_running_on_sigint=True) as node:
         client = ActionClient(node, action_class, args.action_name)
         print("Waiting for an action server to become available...", flush=True)
         while not client.wait_for_server(timeout_sec=0.1):
@@ -76,8 +76,9 @@ def _send_goal_main(args):
             result = spin_until_done(node, goal_handle.get_result_async(), deadline,
                                       "getting result")
         except BaseException:
-            active = (GoalStatus.STATUS_ACCEPTED, GoalStatus.STATUS_EXECUTING)
-            if goal_handle.status in active and rclpy.ok():
+            finished = (GoalStatus.STATUS_SUCCEEDED, GoalStatus.STATUS_CANCELED,
+                        GoalStatus.STATUS_ABORTED)
+            if goal_handle.status not in finished and rclpy.ok():
                 _cancel(node, goal_handle)
             raise
         print(f"Result:\n    {message_to_yaml(result.result)}", flush=True)
