@@ -45,12 +45,12 @@ def test_move_to_target_runner_trains_and_pursues_a_target(sim, start_model, sta
                                                            tmp_path):
     start_model("model:=gating")
     runner = run_runner(start_process, "move_to_target_runner", tmp_path, "targets:=[2]",
-                        "repetitions:=1", "max_frames:=40", timeout=180)
+                        "repetitions:=1", "max_frames:=40", "train_frames:=60", timeout=180)
     assert runner.proc.returncode == 0, runner.output()
     results = json.loads((tmp_path / "results.json").read_text())
     (run,) = results["runs"]
     assert run["target"] == 3 and run["frames"] <= 40
-    assert results["frames"] == len(protocol.TARGET_TRAINING_RUNS) * 150 + run["frames"]
+    assert results["frames"] == len(protocol.TARGET_TRAINING_RUNS) * 60 + run["frames"]
     assert results["summary"]["runs"] == 1
     assert (tmp_path / "trained_model.npz").is_file()
 
@@ -66,10 +66,11 @@ def test_runner_stops_with_a_clear_error_when_the_simulator_is_killed(sim, start
                                                                       start_process, tmp_path):
     start_model("model:=gating")
     runner = start_process([installed_executable("pushlearn_models", "push_task_runner"),
-                            "--ros-args", "-p", f"out:={tmp_path}", "-p", "timeout:=2.0",
+                            "--ros-args", "-p", f"out:={tmp_path}", "-p", "timeout:=5.0",
                             "-p", "train_runs:=[30]"], name="runner")
-    assert sim.wait_for_output("run 3 started", 60), sim.output()  # a few runs in
+    assert sim.wait_for_output("run 2 started", 60), sim.output() + runner.output()
+    assert runner.proc.poll() is None, runner.output()
     os.killpg(sim.proc.pid, signal.SIGKILL)
     assert runner.proc.wait(30) == 1
     output = runner.output()
-    assert "timed out after 2 s waiting for" in output or "did not answer within 2 s" in output
+    assert "timed out after 5 s waiting for" in output or "did not answer within 5 s" in output

@@ -11,7 +11,8 @@ Every run is announced on ``run_info``; the outcomes go to ``<out>/results.json`
 
 Parameters: ``targets`` (indices 0-3 of Fig. 5.14), ``repetitions`` (thesis: 5), ``jitter``
 (m, start jitter in x and y), ``seed``, ``max_frames`` (thesis: 3000), ``tolerance``
-(thesis: 0.01), ``out``, ``timeout``, ``model_namespace``.
+(thesis: 0.01), ``train_frames`` (frames per training run, 150), ``out``, ``timeout``,
+``model_namespace``.
 """
 
 from __future__ import annotations
@@ -49,9 +50,12 @@ class MoveToTargetRunner(RunnerNode):
             "max_frames", protocol.TARGET_MAX_FRAMES).value)
         self.tolerance = float(self.declare_parameter(
             "tolerance", protocol.TARGET_TOLERANCE).value)
-        if self.repetitions < 1 or self.max_frames < 1 or not self.tolerance > 0:
-            raise ValueError("parameters repetitions and max_frames must be >= 1 and "
-                             "tolerance > 0")
+        self.train_frames = int(self.declare_parameter(
+            "train_frames", protocol.PUSH_FRAMES).value)
+        if min(self.repetitions, self.max_frames, self.train_frames) < 1 or \
+                not self.tolerance > 0:
+            raise ValueError("parameters repetitions, max_frames and train_frames must be >= 1 "
+                             "and tolerance > 0")
         bad = [t for t in self.targets if not 0 <= t < len(protocol.TARGETS)]
         if bad or not self.targets:
             raise ValueError(f"parameter targets must list indices 0..{len(protocol.TARGETS) - 1}"
@@ -119,7 +123,8 @@ class MoveToTargetRunner(RunnerNode):
         for target in self.targets:
             for repetition in range(self.repetitions):
                 plan = protocol.move_to_target_plan(target, repetition, jitter=self.jitter,
-                                                    seed=self.seed, max_frames=self.max_frames)
+                                                    seed=self.seed, max_frames=self.max_frames,
+                                                    train_frames=self.train_frames)
                 if not trained:
                     self.train(plan)
                     trained = True
