@@ -410,6 +410,7 @@ class ModelNode(Node):
         if not self.answered:
             self.drive()  # answers the waiting frame with STOP and ends the goal
             return
+        self.last_command = None  # no resend of the move that was sent before the cancel
         self.command_pub.publish(action_to_msg(STOP, world.frame + 1, world.time))
         self.finish_goal("canceled", self.pursuit.judge(world), "canceled")
 
