@@ -90,8 +90,37 @@ def test_core_per_frame_cost_of_the_gating_model_with_50_objects(tmp_path):
           f" ms over {len(costs)} frames")
 
 
+class StreamCounter:
+    """Counts the world states the client receives and the frames the simulator stepped
+    (frame differences within a run), dropping the messages it has counted so a long soak
+    does not hold them all; notes the longest gap between two model_status messages."""
+
+    def __init__(self, client):
+        self.client = client
+        self.last = client.worlds[-1]
+        self.received = self.stepped = 0
+        self.status_count, self.status_at, self.status_gap = len(client.status), \
+            time.monotonic(), 0.0
+
+    def update(self):
+        worlds = self.client.worlds
+        count = len(worlds)
+        for world in worlds[:count]:
+            if world is self.last:
+                continue
+            self.received += 1
+            self.stepped += (world.frame - self.last.frame if world.run == self.last.run
+                             else world.frame)
+            self.last = world
+        del worlds[:count - 1]
+        now = time.monotonic()
+        if len(self.client.status) != self.status_count:
+            self.status_count, self.status_at = len(self.client.status), now
+        self.status_gap = max(self.status_gap, now - self.status_at)
+
+
 def run_realtime_graph(client, start_process, start_model, tmp_path, seconds, model_params=(),
-                       push_frames=300):
+                       push_frames=300, report_every=0.0):
     """Simulator (realtime, 100 Hz, 50 objects) and gating model; the model drives scripted
     pushes of ``push_frames`` frames, the world is reset between them. Returns the figures."""
     scenario = grid_scenario(tmp_path / "grid.yaml")
@@ -103,7 +132,8 @@ def run_realtime_graph(client, start_process, start_model, tmp_path, seconds, mo
     client.wait_model_ready()
     memory_start = (rss_mb(node_pid(sim)), rss_mb(node_pid(model)))
     first_status = client.fresh_status()
-    received_start, started = len(client.worlds), time.monotonic()
+    counter = StreamCounter(client)
+    started = last_report = time.monotonic()
     runs = 0
     while time.monotonic() - started < seconds:
         answer = client.start_run(push_frames)
@@ -113,13 +143,19 @@ def run_realtime_graph(client, start_process, start_model, tmp_path, seconds, mo
         while time.monotonic() < end:
             assert sim.proc.poll() is None and model.proc.poll() is None
             time.sleep(0.2)
+            counter.update()
+            if report_every and time.monotonic() - last_report >= report_every:
+                last_report = time.monotonic()
+                print(f"  t={last_report - started:.0f} s: sim {counter.stepped} frames, "
+                      f"model status {client.status[-1]['frames']} frames / "
+                      f"{client.status[-1]['overruns']} overruns, longest status gap "
+                      f"{counter.status_gap:.1f} s, RSS sim {rss_mb(node_pid(sim)):.1f} MB, "
+                      f"model {rss_mb(node_pid(model)):.1f} MB", flush=True)
         if time.monotonic() - started < seconds:
             assert client.call("reset", Trigger.Request()).success
     elapsed = time.monotonic() - started
-    window = client.worlds[received_start - 1:]
-    received = len(window) - 1
-    stepped = sum(b.frame - a.frame if b.run == a.run else b.frame
-                  for a, b in zip(window, window[1:], strict=False))
+    counter.update()
+    received, stepped = counter.received, counter.stepped
     status = client.fresh_status()
     memory_end = (rss_mb(node_pid(sim)), rss_mb(node_pid(model)))
     assert sim.proc.poll() is None and model.proc.poll() is None
@@ -134,6 +170,7 @@ def run_realtime_graph(client, start_process, start_model, tmp_path, seconds, mo
         "model_frames_per_s": (status["frames"] - first_status["frames"]) / elapsed,
         "learned": status["learned"], "overruns": status["overruns"],
         "rejected": status["rejected"], "frames": status["frames"],
+        "longest_status_gap_s": counter.status_gap,
         "sim_rss_mb": memory_start[0], "sim_rss_end_mb": memory_end[0],
         "model_rss_mb": memory_start[1], "model_rss_end_mb": memory_end[1],
         "node_counts": sum(status["node_counts"].values()),
@@ -165,7 +202,8 @@ def test_overloaded_model_reports_overruns_and_the_simulator_keeps_running(
 def test_soak_10_minutes_overloaded_realtime_graph_memory(client, start_process, start_model,
                                                           tmp_path):
     figures, model = run_realtime_graph(client, start_process, start_model, tmp_path, 600.0,
-                                        model_params=("frame_budget:=0.0005",))
+                                        model_params=("frame_budget:=0.0005",),
+                                        report_every=60.0)
     assert figures["overruns"] > 0 and figures["learned"] > 0
     assert "Traceback" not in model.output()
 
