@@ -2,8 +2,9 @@
 rates depend on the host; what is asserted is that nothing is lost, nothing crashes and the
 overload is reported.
 
-- 50 objects at 100 Hz in realtime mode with the gating model learning online: simulator
-  rate, model frames / learned / overruns, and the core's per-frame learn + predict cost.
+- 50 objects at 100 Hz in realtime mode with the gating model learning online and a frame
+  budget below its cost: simulator rate, model frames / learned / overruns (reported), and
+  the core's per-frame learn + predict cost.
 - The recorder gets world states at 1 kHz: every published message is in the bag (5 s by
   default, 60 s under the ``soak`` marker).
 - Soak (``soak`` marker): 10 minutes of realtime simulation with the model learning and
@@ -180,22 +181,18 @@ def run_realtime_graph(client, start_process, start_model, tmp_path, seconds, mo
     return figures, model
 
 
-def test_50_objects_at_100_hz_realtime_with_the_gating_model(client, start_process,
-                                                             start_model, tmp_path):
-    figures, model = run_realtime_graph(client, start_process, start_model, tmp_path, 8.0)
-    assert figures["learned"] > 0 and figures["node_counts"] > 0
-    assert "Traceback" not in model.output()
-
-
-def test_overloaded_model_reports_overruns_and_the_simulator_keeps_running(
+def test_50_objects_at_100_hz_realtime_with_an_overloaded_gating_model(
         client, start_process, start_model, tmp_path):
-    """The model's budget (0.5 ms) is below its per-frame cost with 50 objects: every such
-    frame is an overrun, counted in model_status and warned about at most every 2 s."""
-    figures, model = run_realtime_graph(client, start_process, start_model, tmp_path, 6.0,
+    """The gating model learns online from 50 objects; its budget (0.5 ms) is below its
+    per-frame cost, so every such frame is an overrun, counted in model_status and warned
+    about at most every 2 s, while the simulator keeps running."""
+    figures, model = run_realtime_graph(client, start_process, start_model, tmp_path, 8.0,
                                         model_params=("frame_budget:=0.0005",))
+    assert figures["learned"] > 0 and figures["node_counts"] > 0
     assert figures["overruns"] > 0
     warnings = model.output().count("> budget 0.5 ms")
     assert 1 <= warnings <= figures["seconds"] / 2 + 2, model.output()
+    assert "Traceback" not in model.output()
 
 
 @pytest.mark.soak

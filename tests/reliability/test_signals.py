@@ -120,8 +120,13 @@ SCRIPTS = {
 }
 
 
-@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["INT", "TERM"])
-@pytest.mark.parametrize("name", sorted(SCRIPTS))
+@pytest.mark.parametrize("name, signum", [
+    ("sim.sh", signal.SIGINT), ("model.sh", signal.SIGTERM), ("record.sh", signal.SIGINT),
+    ("record.sh", signal.SIGTERM),
+    pytest.param("sim.sh", signal.SIGTERM, marks=pytest.mark.soak),
+    pytest.param("model.sh", signal.SIGINT, marks=pytest.mark.soak),
+], ids=["sim.sh-INT", "model.sh-TERM", "record.sh-INT", "record.sh-TERM", "sim.sh-TERM",
+        "model.sh-INT"])
 def test_signal_stops_a_node_script_cleanly(ros_domain, start_process, script, tmp_path, name,
                                             signum):
     bag = tmp_path / "bag"
@@ -148,6 +153,7 @@ def test_signal_stops_a_node_script_cleanly(ros_domain, start_process, script, t
         assert "/world_state" in topics, topics
 
 
+@pytest.mark.soak  # ~30 s; Ctrl-C on demo.sh runs by default in tests/nodes/test_scripts.py
 def test_sigterm_on_demo_stops_the_graph_and_closes_the_bag(script, tmp_path):
     s = script([str(REPO_ROOT / "scripts" / "demo.sh"), "--out", str(tmp_path)], "demo")
     s.wait_for("running 5 training", 240)
