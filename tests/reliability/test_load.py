@@ -98,6 +98,7 @@ class StreamCounter:
 
     def __init__(self, client):
         self.client = client
+        del client.worlds[:-1]  # counting starts at the newest world state
         self.last = client.worlds[-1]
         self.received = self.stepped = 0
         self.status_count, self.status_at, self.status_gap = len(client.status), \
