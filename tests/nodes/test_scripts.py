@@ -55,11 +55,18 @@ def test_ctrl_c_on_demo_leaves_no_orphans_and_a_closed_bag(tmp_path):
             time.sleep(0.2)
         os.killpg(demo.pid, signal.SIGINT)  # what Ctrl-C sends to the foreground group
         assert demo.wait(60) == 130
+        time.sleep(0.5)
+        leftovers = processes_with(marker)
     finally:
         if demo.poll() is None:
-            os.killpg(demo.pid, signal.SIGKILL)
+            os.killpg(demo.pid, signal.SIGINT)
+            try:
+                demo.wait(30)
+            except subprocess.TimeoutExpired:
+                os.killpg(demo.pid, signal.SIGKILL)
+        for pid in processes_with(marker):  # a failed test must not leave its nodes behind
+            os.kill(pid, signal.SIGKILL)
         log.close()
-    time.sleep(0.5)
-    assert processes_with(marker) == []
+    assert leftovers == []
     assert (tmp_path / "bag" / "metadata.yaml").is_file()
     assert "interrupted: stopping the graph" in (tmp_path / "demo.log").read_text()
