@@ -14,7 +14,8 @@
    whole chapter-5 protocol (``evaluate --simulate`` every experiment, 20 folds, 5 repetitions).
 
     source scripts/env.sh && python scripts/bench/bench_graph.py [--out FILE.json]
-        [--frames 1500] [--repeats 3] [--demo-repeats 1] [--full] [--skip-demo]
+        [--frames 1000] [--repeats 3] [--demo-repeats 1] [--skip-demo]
+        [--full [--reproduce-limit 1800]]
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from bench_sim import _frame_offset, _lock_domain, bench_lockstep
+from bench_sim import _frame_offset, _lock_domain, _process_cpu_seconds, bench_lockstep
 
 ROOT = Path(__file__).resolve().parents[2]
 SEGMENT = 150  # frames per start_run request (one push, thesis §5.2.1)
@@ -72,6 +73,10 @@ class Graph:
                 break
             time.sleep(0.1)
         raise RuntimeError(f"{name} did not report {text!r} (log: {path})")
+
+    def cpu_seconds(self) -> dict[str, float]:
+        """User + system CPU seconds used so far by each running process."""
+        return {name: _process_cpu_seconds(proc.pid) for name, proc in self.procs.items()}
 
     def stop(self, name: str):
         proc = self.procs.pop(name)
@@ -179,7 +184,12 @@ def bench_whole_graph(frames: int, repeats: int, env: dict, workdir: Path) -> di
                                  "-o", str(bag)])
         graph.wait_log("recorder", "Recording to")
         time.sleep(1.0)  # the recorder discovers the topics
+        cpu_before = graph.cpu_seconds()
         result = drive_segments(frames, repeats, env)
+        cpu_after = graph.cpu_seconds()
+        driven = result["last_frame"] - result["first_frame"] + 1
+        result["cpu_us_per_frame"] = {name: 1e6 * (cpu_after[name] - cpu_before[name]) / driven
+                                      for name in cpu_after}
     finally:
         graph.stop_all()
     result["recorded"] = recorded_world_states(bag, result["first_frame"],
@@ -202,39 +212,57 @@ def recorded_world_states(bag: Path, first: int, last: int) -> dict:
             "missing_world_states": len(wanted - frames)}
 
 
-def timed(argv: list[str], log: Path) -> float:
-    """Wall time (s) of a command; its output goes to ``log``; raises when it fails."""
+def timed(argv: list[str], log: Path, limit: float | None = None) -> tuple[float, bool]:
+    """(wall time in s, finished) of a command, its output in ``log``; after ``limit`` s it
+    gets SIGTERM (the graph scripts then stop every process they started). Raises when the
+    command fails."""
     started = time.monotonic()
     with open(log, "wb") as handle:
-        code = subprocess.call(argv, stdout=handle, stderr=subprocess.STDOUT, cwd=ROOT)
+        proc = subprocess.Popen(argv, stdout=handle, stderr=subprocess.STDOUT, cwd=ROOT)
+        try:
+            code = proc.wait(timeout=limit)
+        except subprocess.TimeoutExpired:
+            proc.terminate()
+            proc.wait()
+            return time.monotonic() - started, False
     if code:
         raise RuntimeError(f"{' '.join(argv[:2])} failed with status {code} (log: {log})")
-    return time.monotonic() - started
+    return time.monotonic() - started, True
 
 
 def bench_job(name: str, graph_argv: list[str], inprocess_args: list[str], repeats: int,
-              workdir: Path) -> dict:
-    """Wall time of a graph script and of the in-process harness on the same protocol."""
+              workdir: Path, limit: float | None = None) -> dict:
+    """Wall time of a graph script and of the in-process harness on the same protocol; a
+    graph run stopped at ``limit`` s is reported unfinished (and nothing more is run)."""
     graph, inprocess = [], []
     evaluate = [str(ROOT / "scripts" / "evaluate.sh"), *inprocess_args, "--workers", "2"]
     for i in range(repeats):
         out = workdir / f"{name}_{i}"
-        graph.append(timed([*graph_argv, "--out", str(out / "graph")], workdir / f"{name}.log"))
+        seconds, finished = timed([*graph_argv, "--out", str(out / "graph")],
+                                  workdir / f"{name}.log", limit)
+        if not finished:
+            print(f"[graph] {name}: stopped unfinished after {seconds:.0f} s",
+                  file=sys.stderr, flush=True)
+            return {"finished": False, "stopped_after_s": seconds}
+        graph.append(seconds)
         inprocess.append(timed([*evaluate, "--out", str(out / "inprocess")],
-                               workdir / f"{name}_inprocess.log"))
+                               workdir / f"{name}_inprocess.log")[0])
         print(f"[graph] {name} {i + 1}/{repeats}: {graph[-1]:.1f} s through the graph, "
               f"{inprocess[-1]:.1f} s in process", file=sys.stderr, flush=True)
-    return {"graph_s": statistics.median(graph), "inprocess_s": statistics.median(inprocess),
-            "graph_runs": graph, "inprocess_runs": inprocess}
+    return {"finished": True, "graph_s": statistics.median(graph),
+            "inprocess_s": statistics.median(inprocess), "graph_runs": graph,
+            "inprocess_runs": inprocess}
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--frames", type=int, default=1500, help="frames per repetition")
+    parser.add_argument("--frames", type=int, default=1000, help="frames per repetition")
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--demo-repeats", type=int, default=1)
     parser.add_argument("--skip-demo", action="store_true")
     parser.add_argument("--full", action="store_true", help="also time scripts/reproduce.sh")
+    parser.add_argument("--reproduce-limit", type=float, default=1800.0,
+                        help="stop reproduce.sh after this many seconds (reported unfinished)")
     parser.add_argument("--out", help="write the figures to this JSON file")
     args = parser.parse_args(argv)
     if min(args.frames, args.repeats, args.demo_repeats) < 1:
@@ -257,14 +285,20 @@ def main(argv=None) -> int:
             "sim_controller_frames_per_s": statistics.median(reference["rates"]),
             "whole_graph_runs": whole["rates"], "sim_controller_runs": reference["rates"],
             "recorded": whole["recorded"], "driver_frames_seen": whole["frames_seen"],
-            "driven_frames": whole["last_frame"] - whole["first_frame"] + 1}
+            "driven_frames": whole["last_frame"] - whole["first_frame"] + 1,
+            "cpu_us_per_frame": whole["cpu_us_per_frame"],
+            "sim_controller_cpu_us_per_frame": {
+                "sim": 1e6 * reference["sim_cpu_s_per_frame"],
+                "controller": 1e6 * statistics.median(reference["cpu_s_per_frame"])}}
         lockstep = results["lockstep"]
         print(f"whole graph (sim + gating model + recorder): "
               f"{lockstep['whole_graph_frames_per_s']:.0f} frames/s "
               f"({lockstep['whole_graph_in_push_frames_per_s']:.0f} within pushes); "
               f"sim <-> trivial controller: {lockstep['sim_controller_frames_per_s']:.0f} "
               f"frames/s; world states missing from the bag: "
-              f"{whole['recorded']['missing_world_states']}", flush=True)
+              f"{whole['recorded']['missing_world_states']}; CPU per frame: "
+              + ", ".join(f"{name} {us:.0f} us" for name, us in
+                          whole["cpu_us_per_frame"].items()), flush=True)
         if not args.skip_demo:
             results["demo"] = bench_job(
                 "demo", [str(ROOT / "scripts" / "demo.sh")],
@@ -276,9 +310,12 @@ def main(argv=None) -> int:
             results["reproduce"] = bench_job(
                 "reproduce", [str(ROOT / "scripts" / "reproduce.sh")],
                 ["--simulate", FULL_PROTOCOL, "--folds", "20", "--repetitions", "5",
-                 "--jitter-repetitions", "5"], 1, workdir)
-            print(f"reproduce.sh: {results['reproduce']['graph_s']:.1f} s; in-process harness, "
-                  f"same protocol: {results['reproduce']['inprocess_s']:.1f} s", flush=True)
+                 "--jitter-repetitions", "5"], 1, workdir, args.reproduce_limit)
+            job = results["reproduce"]
+            print(f"reproduce.sh: {job['graph_s']:.1f} s; in-process harness, same protocol: "
+                  f"{job['inprocess_s']:.1f} s" if job["finished"] else
+                  f"reproduce.sh: stopped unfinished after {job['stopped_after_s']:.0f} s",
+                  flush=True)
     results["load_average_end"] = os.getloadavg()[0]
     if args.out:
         Path(args.out).write_text(json.dumps(results, indent=2) + "\n")

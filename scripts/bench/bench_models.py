@@ -7,8 +7,9 @@ Push Task Simulation (thesis §5.2): N training runs from actuator offsets ~ U(-
 every prediction fed back as the next input (§5.2.1). Prints, per preset and N, the mean/std
 final position and orientation error of the block over all 21 and over the 15 interacting
 positions, the node counts, and the per-frame learn + predict cost (median, p99) measured on
-one further training run after the largest N. ``--move-to-target`` adds the §5.3 task (8
-training runs, 4 targets, at most 3000 frames).
+one further training run after the largest N (each frame the minimum of --cost-repeats
+replays on copies of the model, so that other processes on a shared machine do not count).
+``--move-to-target`` adds the §5.3 task (8 training runs, 4 targets, at most 3000 frames).
 
     source scripts/env.sh && python scripts/bench/bench_models.py [--folds 3] [--model gating]
 
@@ -19,6 +20,7 @@ same frames.
 from __future__ import annotations
 
 import argparse
+import copy
 import gc
 import math
 import os
@@ -135,15 +137,27 @@ def push_task(args, world: World, block: str):
             # objects are still collected).
             gc.collect()
             gc.freeze()
-            for before, after in pairwise(extra):
-                wall, cpu = time.perf_counter(), time.thread_time()
-                model.learn(before, PUSH_ACTION, after)
-                model.predict(after, PUSH_ACTION)
-                costs[name].append((time.perf_counter() - wall, time.thread_time() - cpu))
+            costs[name].extend(frame_costs(model, extra, args.cost_repeats))
     return results, costs
 
 
-def print_push(results, costs, folds):
+def frame_costs(model, states, repeats: int):
+    """(wall, thread CPU) seconds of learn + predict for every frame of ``states``, each the
+    minimum over ``repeats`` replays on copies of ``model`` (the minimum is what the model
+    costs; the rest is other processes on a shared machine)."""
+    best = np.full((len(states) - 1, 2), np.inf)
+    for _ in range(repeats):
+        replica = copy.deepcopy(model)
+        for j, (before, after) in enumerate(pairwise(states)):
+            wall, cpu = time.perf_counter(), time.thread_time()
+            replica.learn(before, PUSH_ACTION, after)
+            replica.predict(after, PUSH_ACTION)
+            spent = (time.perf_counter() - wall, time.thread_time() - cpu)
+            best[j] = np.minimum(best[j], spent)
+    return best.tolist()
+
+
+def print_push(results, costs, folds, repeats):
     print(f"Push Task Simulation, {folds} fold(s) x 21 test positions (block, final frame)")
     print(f"{'preset':8} {'N':>3}  {'pos all [m]':>15} {'ori all [rad]':>15}"
           f"  {'pos 15 [m]':>15} {'ori 15 [rad]':>15}  nodes (mean)")
@@ -160,8 +174,9 @@ def print_push(results, costs, folds):
                               for k in keys)
             print(f"{name:8} {n:>3}  {cells[0]:>15} {cells[1]:>15}  {cells[2]:>15} "
                   f"{cells[3]:>15}  {nodes}")
-    print("\nPer-frame learn + predict after the largest N (one more training run per fold);"
-          f" wall clock and thread CPU time, load average {os.getloadavg()[0]:.1f}")
+    print("\nPer-frame learn + predict after the largest N (one more training run per fold, "
+          f"each frame the minimum of {repeats} replay(s)); wall clock and thread CPU time, "
+          f"load average {os.getloadavg()[0]:.1f}")
     for name, values in costs.items():
         wall, cpu = (np.array(values) * 1e3).T
         print(f"{name:8} wall median {np.median(wall):.3f} ms, p99 {np.percentile(wall, 99):.3f}"
@@ -231,12 +246,14 @@ def main(argv=None):
     parser.add_argument("--jitter", type=float, default=0.0,
                         help="move-to-target start jitter (m, uniform in x and y)")
     parser.add_argument("--no-push-task", action="store_true")
+    parser.add_argument("--cost-repeats", type=int, default=5,
+                        help="replays of the cost run; each frame's cost is their minimum")
     args = parser.parse_args(argv)
     world = World(load_scenario(args.scenario))
     block = block_name(world)
     if not args.no_push_task:
         results, costs = push_task(args, world, block)
-        print_push(results, costs, args.folds)
+        print_push(results, costs, args.folds, args.cost_repeats)
     if args.move_to_target:
         move_to_target(args, world, block)
     world.close()

@@ -36,12 +36,13 @@ ROOT = HERE.parents[1]
 PIECES = ("sim", "model_cost", "aitm", "recorder", "graph")
 # piece -> (script, arguments of a measurement, arguments of a quick tooling check)
 SETTINGS = {
-    "sim": ("bench_sim.py", ["--frames", "1000", "--repeats", "5"],
+    "sim": ("bench_sim.py", ["--frames", "1000", "--repeats", "3"],
             ["--frames", "300", "--repeats", "2"]),
-    "model_cost": ("bench_model_cost.py", ["--repeats", "3", "--scale-frames", "500"],
+    "model_cost": ("bench_model_cost.py", ["--repeats", "3", "--timing-runs", "1",
+                                           "--scale-frames", "300"],
                    ["--repeats", "1", "--timing-runs", "1", "--objects", "1", "5",
                     "--scale-frames", "200"]),
-    "aitm": ("bench_aitm.py", ["--repetitions", "3", "--calls", "400"],
+    "aitm": ("bench_aitm.py", ["--repetitions", "3", "--calls", "200"],
              ["--repetitions", "1", "--calls", "100"]),
     "recorder": ("bench_recorder.py", ["--seconds", "5"], ["--seconds", "2"]),
     "graph": ("bench_graph.py", ["--frames", "1000", "--repeats", "3", "--demo-repeats", "1"],
@@ -201,11 +202,23 @@ def graph_rows(data: dict) -> list:
                    recorded["world_states"] + recorded["missing_world_states"]), "0",
             recorded["missing_world_states"] == 0, "frames"),
     ]
+    if "cpu_us_per_frame" in lock:
+        cpu = sum(lock["cpu_us_per_frame"].values())
+        ref_cpu = sum(lock["sim_controller_cpu_us_per_frame"].values())
+        parts = ", ".join(f"{k} {v:.0f}" for k, v in lock["cpu_us_per_frame"].items())
+        rows.append(row("end to end", f"whole graph: CPU time per frame ({parts}; vs sim_node "
+                        "+ trivial controller)", cpu, ref_cpu, _ratio(cpu, ref_cpu), "", None,
+                        "µs"))
     for name, target in (("demo", DEMO_TARGET_S), ("reproduce", REPRODUCE_TARGET_S)):
-        if name in data:
-            job = data[name]
-            text = f"<= {target:.0f} s" + (f" (stretch {REPRODUCE_STRETCH_S:.0f} s)"
-                                            if name == "reproduce" else "")
+        if name not in data:
+            continue
+        job = data[name]
+        text = f"<= {target:.0f} s" + (f" (stretch {REPRODUCE_STRETCH_S:.0f} s)"
+                                        if name == "reproduce" else "")
+        if not job.get("finished", True):
+            rows.append(row("end to end", f"{name}.sh wall time: stopped unfinished",
+                            job["stopped_after_s"], None, None, text, False, "s"))
+        else:
             rows.append(row("end to end", f"{name}.sh wall time (vs in-process harness, "
                             "same protocol and evaluation)", job["graph_s"],
                             job["inprocess_s"], _ratio(job["graph_s"], job["inprocess_s"]),
