@@ -337,7 +337,8 @@ def render(results: dict) -> str:
     head = (f"commit {meta['commit']} ({meta['describe']}), {meta['date']}, "
             f"{meta['machine']['cpus']} CPUs ({meta['machine']['cpu_model']}), load average "
             f"(1 min) {load['start']:.2f} at start, {load['end']:.2f} at end; "
-            f"{'quick settings' if meta['quick'] else 'full settings'}")
+            f"{'quick settings' if meta['quick'] else 'measurement settings'}"
+            f"{', with reproduce.sh' if meta['full'] else ''}")
     return head + "\n\n" + markdown_table(results["rows"])
 
 
