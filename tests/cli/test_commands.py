@@ -145,7 +145,7 @@ def test_hz_and_waiting_echo_stop_cleanly_on_ctrl_c(ros_domain, start_process):
 
 
 def test_service_list_call_and_action_send_goal(ros_domain, start_process):
-    start_probe(start_process)
+    probe = start_probe(start_process)
     services = ros2_until(lambda r: "/probe/trigger" in r.stdout, "service", "list", "-t")
     assert "/probe/trigger [std_srvs/srv/Trigger]\n" in services.stdout, services
     call = run_ros2("service", "call", "/probe/trigger", "std_srvs/srv/Trigger",
@@ -167,3 +167,13 @@ def test_service_list_call_and_action_send_goal(ros_domain, start_process):
     assert "Result:\n    reached: true\nframes: 2\n" in out
     assert "message: reached blue\n" in out
     assert out.endswith("Goal finished with status: SUCCEEDED\n")
+
+    long_goal = start_process([sys.executable, "-m", "pushlearn_cli", "action", "send_goal",
+                               "/probe/move", "pushlearn_msgs/MoveToTarget",
+                               "{object: blue, max_frames: 100000}", "--feedback"],
+                              name="send_goal")
+    assert long_goal.wait_for_output("Feedback:", timeout=30), long_goal.output()
+    assert long_goal.stop() == 0  # Ctrl-C
+    assert "Canceling goal...\n" in long_goal.output()  # feedback may still interleave
+    assert long_goal.output().endswith("Goal canceled.\n"), long_goal.output()
+    assert probe.wait_for_output("goal canceled after", timeout=10), probe.output()

@@ -16,11 +16,13 @@ from pushlearn_cli.errors import USAGE_ERROR, CliError
 
 DEFAULT_SPIN_TIME = 0.5
 # Daemon-less discovery of a process by a new one takes up to one participant announcement
-# period (3 s) on a loaded machine with Fast DDS shared memory; while no other node is known
-# or the graph is still changing, keep spinning up to MAX_DISCOVERY_TIME, and up to
-# NAMED_ENTITY_WAIT for a topic or service the user named.
+# period (3 s) on a loaded machine with Fast DDS shared memory. After --spin-time, graph
+# queries keep spinning while the graph is still changing (up to MAX_DISCOVERY_TIME), or
+# while no other node is known at all (up to EMPTY_GRAPH_WAIT); a topic or service the user
+# named is waited for up to NAMED_ENTITY_WAIT.
 MAX_DISCOVERY_TIME = 1.5
-NAMED_ENTITY_WAIT = 3.0
+EMPTY_GRAPH_WAIT = 3.5
+NAMED_ENTITY_WAIT = 3.5
 QUIET_PERIOD = 0.3
 HIDDEN_NODE_PREFIX = "_"
 
@@ -29,7 +31,8 @@ def add_spin_time_argument(parser):
     parser.add_argument(
         "--spin-time", type=float, default=DEFAULT_SPIN_TIME, metavar="SECONDS",
         help=f"Spin time in seconds to wait for discovery (default: {DEFAULT_SPIN_TIME}; "
-             f"extended up to {MAX_DISCOVERY_TIME} s while the graph is still changing)")
+             f"extended up to {MAX_DISCOVERY_TIME} s while the graph is still changing and "
+             f"up to {EMPTY_GRAPH_WAIT} s while no other node is known)")
 
 
 def spin_for(node, seconds):
@@ -48,14 +51,19 @@ def graph_snapshot(node):
 
 
 def wait_for_discovery(node, spin_time):
-    """Spin `spin_time` seconds, then on (up to MAX_DISCOVERY_TIME in all) until another node
-    is known and the graph has not changed for QUIET_PERIOD."""
+    """Spin `spin_time` seconds, then on until another node is known and the graph has not
+    changed for QUIET_PERIOD (at most MAX_DISCOVERY_TIME in all, EMPTY_GRAPH_WAIT while no
+    other node is known)."""
     start = time.monotonic()
     spin_for(node, spin_time)
     snapshot, changed_at = graph_snapshot(node), time.monotonic()
-    while time.monotonic() - start < MAX_DISCOVERY_TIME:
+    while True:
+        elapsed = time.monotonic() - start
         others = [name for name, _ in snapshot[0] if name != node.get_name()]
-        if others and time.monotonic() - changed_at >= QUIET_PERIOD:
+        if others and (time.monotonic() - changed_at >= QUIET_PERIOD
+                       or elapsed >= MAX_DISCOVERY_TIME):
+            return
+        if not others and elapsed >= EMPTY_GRAPH_WAIT:
             return
         spin_for(node, 0.05)
         current = graph_snapshot(node)
