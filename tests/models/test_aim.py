@@ -138,6 +138,20 @@ def test_alternative_closest_to_next_dimension_is_chosen():
     assert right.values == pytest.approx([-0.2, 0.1, -0.0001, -0.3])
 
 
+def test_next_dimension_is_fixed_while_the_dimension_sticks():
+    # Reference implementation: the next dimension the choice prepares is the one that was
+    # second biggest when the sticky dimension was selected. Re-ranked on every query, the
+    # choice would flip to alternative 2 as soon as |dx| overtakes |dy|.
+    aim = trained(TURN_1, TURN_2, BELOW_CENTRE, FROM_LEFT)
+    assert aim.query([0.5, 0.6, 1.0]).chosen == 0             # turn, then up: alternative 1
+    still = aim.query([0.6, 0.5, 0.9])                        # x now bigger than y
+    assert still.dimension == 2 and still.chosen == 0
+    aim.reset_query()
+    assert aim.query([0.6, 0.5, 0.9]).chosen == 1             # selected anew: x is next
+    copy = AIM.from_state_dict(aim.state_dict(), THESIS)
+    assert copy.query([0.5, 0.6, 0.8]).chosen == 1            # the fixed x survives a restore
+
+
 def test_choice_dims_restrict_the_closeness_metric():
     # over (x, y) only, FROM_LEFT (-0.2, 0) is 0.1 from alternative 2 and 0.42 from 1
     aim = trained(TURN_1, TURN_2, FROM_LEFT, config=replace(THESIS, choice_dims=(0, 1)))

@@ -14,6 +14,7 @@ experience, only with the number of distinct sign combinations (§6.2).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -142,8 +143,8 @@ class _Prototype:
 
 def _sign_key(values: np.ndarray, zero_threshold: float) -> tuple[int, ...]:
     """Signs -1/0/+1, 0 where |x| < zero_threshold (ε_Node, footnote 10)."""
-    signs = np.where(np.abs(values) < zero_threshold, 0, np.sign(values))
-    return tuple(int(s) for s in signs)
+    signs = (values >= zero_threshold).astype(np.int8) - (values <= -zero_threshold)
+    return tuple(signs.tolist())
 
 
 class AIM:
@@ -168,7 +169,9 @@ class AIM:
         if n_preconditions is not None:
             self._set_precondition_length(int(n_preconditions))
         self._prototypes: dict[tuple[int, int], _Prototype] = {}
-        self._sticky: tuple[int, int] | None = None
+        # (dimension, direction, following): the sticky dimension and the (dimension, sign)
+        # of the next biggest difference fixed when it was selected (None: no other).
+        self._sticky: tuple[int, int, tuple[int, int] | None] | None = None
         self._n_updates = 0
 
     @property
@@ -200,7 +203,7 @@ class AIM:
         if array.ndim != 1 or (length is not None and len(array) != length):
             raise ValueError(f"{what} must be a 1-D array of length {length}, got shape "
                              f"{array.shape}")
-        if not np.isfinite(array).all():
+        if not math.isfinite(np.add.reduce(array)):
             raise ValueError(f"{what} must be finite, got {array}")
         return array
 
@@ -234,7 +237,10 @@ class AIM:
         The dimension is the remembered one while its difference keeps its sign and stays
         >= sticky_threshold, else the biggest |difference| with a prototype for its sign
         (footnote 9). With two alternatives, the one closer to an alternative of the next
-        biggest dimension is chosen (ties: the first, §4.4.1).
+        biggest dimension is chosen (ties: the first, §4.4.1). As in the thesis's reference
+        implementation, that next dimension is fixed when the sticky dimension is selected:
+        re-ranking it on every query flips the choice whenever two remaining differences
+        are about equal, and the actuator circles between the alternatives without arriving.
         """
         d = self._vector(difference, self.n_features, "difference")
         signs = _sign_key(d, self.config.zero_threshold)
@@ -247,15 +253,16 @@ class AIM:
         sticky = self._sticky
         if (sticky is not None and sticky[0] in open_dims and signs[sticky[0]] == sticky[1]
                 and abs(d[sticky[0]]) >= self.config.sticky_threshold):
-            dimension = sticky[0]
+            dimension, direction, following = sticky
         else:
             dimension = open_dims[0]
-        direction = signs[dimension]
-        self._sticky = (dimension, direction)
+            direction = signs[dimension]
+            others = [i for i in open_dims if i != dimension]
+            following = (others[0], signs[others[0]]) if others else None
+            self._sticky = (dimension, direction, following)
         alternatives, merged = self._prototypes[(dimension, direction)].alternatives(
             self.config)
-        chosen = self._choose(alternatives, [i for i in open_dims if i != dimension], signs,
-                              current)
+        chosen = self._choose(alternatives, following, current)
         return Preconditions(
             values=alternatives[chosen].copy(),
             mask=merged[chosen].pinned.copy(),
@@ -266,14 +273,12 @@ class AIM:
             chosen=chosen,
         )
 
-    def _choose(self, alternatives, next_dims, signs, current) -> int:
+    def _choose(self, alternatives, following, current) -> int:
         if len(alternatives) == 1:
             return 0
         dims = list(self.config.choice_dims) or slice(None)
-        if next_dims:
-            following, _ = self._prototypes[(next_dims[0], signs[next_dims[0]])].alternatives(
-                self.config)
-            references = following
+        if following is not None:
+            references, _ = self._prototypes[following].alternatives(self.config)
         elif current is not None and self.config.prefer_nearest_alternative:
             references = (self._vector(current, self.n_preconditions, "current"),)
         else:
@@ -288,7 +293,9 @@ class AIM:
             "n_features": self.n_features,
             "n_preconditions": self.n_preconditions,
             "n_updates": self._n_updates,
-            "sticky": None if self._sticky is None else list(self._sticky),
+            "sticky": None if self._sticky is None else
+            [self._sticky[0], self._sticky[1],
+             None if self._sticky[2] is None else list(self._sticky[2])],
             "prototypes": [{"dimension": dim, "sign": sign,
                             "combinations": self._prototypes[(dim, sign)].state()}
                            for dim, sign in sorted(self._prototypes)],
@@ -303,7 +310,10 @@ class AIM:
                         n_preconditions=None if n_pre is None else int(n_pre))
             model._n_updates = int(state["n_updates"])
             sticky = state["sticky"]
-            model._sticky = None if sticky is None else (int(sticky[0]), int(sticky[1]))
+            if sticky is not None:
+                following = None if sticky[2] is None else (int(sticky[2][0]),
+                                                            int(sticky[2][1]))
+                model._sticky = (int(sticky[0]), int(sticky[1]), following)
             for entry in state["prototypes"]:
                 proto = _Prototype(model.n_preconditions)
                 for combo in entry["combinations"]:

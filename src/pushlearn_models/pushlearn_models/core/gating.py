@@ -184,7 +184,7 @@ class GatingModel(SnapshotModel):
             change = local_change(old, new)
             if self.settings.decimals is not None:
                 change = np.round(change, self.settings.decimals)
-            changed = float(np.linalg.norm(change)) > self.settings.change_threshold
+            changed = math.sqrt(change @ change) > self.settings.change_threshold
             self._gate.learn_one(self._gate_input(features), int(changed))
             if changed:
                 self._predictor(old).learn_one(features[self._predictor_columns],
