@@ -9,8 +9,8 @@ from pushlearn_models.core.state import SHAPE_SPHERE, WorldState
 # Colours (r, g, b) by object name; anything else is grey.
 COLOURS = {
     "actuator": (0.1, 0.1, 0.1),
-    "blue_block": (0.1, 0.3, 0.9),
-    "red_block": (0.9, 0.15, 0.1),
+    "blue": (0.1, 0.3, 0.9),
+    "red": (0.9, 0.15, 0.1),
 }
 DEFAULT_COLOUR = (0.6, 0.6, 0.6)
 NAMESPACE = "prediction"

@@ -43,13 +43,10 @@ class RunnerError(RuntimeError):
 
 
 def resolve_name(name: str, names) -> str:
-    """The world's name for a protocol object name ('blue_block' is 'blue' in a world that
-    calls it so)."""
+    """``name`` itself when the world holds an object of that name, else a RunnerError
+    naming the objects it does hold."""
     if name in names:
         return name
-    short = name.removesuffix("_block")
-    if short in names:
-        return short
     raise RunnerError(f"object '{name}' is not in the world (objects: {', '.join(names)})")
 
 
