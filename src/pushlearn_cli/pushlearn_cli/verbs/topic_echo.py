@@ -7,7 +7,14 @@ import time
 import rclpy
 
 from pushlearn_cli.errors import USAGE_ERROR, CliError
-from pushlearn_cli.graph import CliNode, expand_name, spin_for, wait_for_topic_type
+from pushlearn_cli.graph import (
+    NAMED_ENTITY_WAIT,
+    CliNode,
+    expand_name,
+    spin_for,
+    wait_for_topic_type,
+    wait_for_types,
+)
 from pushlearn_cli.interface_types import import_interface
 from pushlearn_cli.message_yaml import is_message, message_to_yaml
 from pushlearn_cli.qos import add_qos_arguments, matching_subscription_profile
@@ -71,18 +78,23 @@ def format_value(value, args):
 
 def _main(args):
     deadline = None if args.timeout is None else time.monotonic() + args.timeout
-    with CliNode("echo", DISCOVERY_SPIN_TIME) as node:
+    message_class = None
+    if args.message_type is not None:
+        message_class = import_interface(args.message_type, "msg")
+        select_field(message_class(), args.field)
+    with CliNode("echo") as node:
         topic = expand_name(node, args.topic_name)
-        type_name = args.message_type
-        if type_name is None:
-            wait = float("inf") if deadline is None else max(0.0, deadline - time.monotonic())
+        wait = float("inf") if deadline is None else max(0.0, deadline - time.monotonic())
+        if message_class is None:
             if not dict(node.get_topic_names_and_types()).get(topic):
                 print(f"WARNING: topic [{topic}] does not appear to be published yet",
                       file=sys.stderr, flush=True)
-            type_name = wait_for_topic_type(node, topic, wait)
-            spin_for(node, DISCOVERY_SPIN_TIME)  # publisher QoS arrive with the endpoints
-        message_class = import_interface(type_name, "msg")
-        select_field(message_class(), args.field)
+            message_class = import_interface(wait_for_topic_type(node, topic, wait), "msg")
+            select_field(message_class(), args.field)
+        else:  # the publishers' QoS, if they are there, decide the subscription's
+            wait_for_types(node, node.get_topic_names_and_types, topic,
+                           min(wait, NAMED_ENTITY_WAIT))
+        spin_for(node, DISCOVERY_SPIN_TIME)  # publisher QoS arrive with the endpoints
         profile, warnings = matching_subscription_profile(
             args, [info.qos_profile for info in node.get_publishers_info_by_topic(topic)])
         for warning in warnings:

@@ -35,7 +35,7 @@ def _add_arguments(parser):
 
 def _main(args):
     statistics = RateStatistics(args.window)
-    with CliNode("hz", 0.1) as node:
+    with CliNode("hz") as node:
         topic = expand_name(node, args.topic_name)
         if not dict(node.get_topic_names_and_types()).get(topic):
             print(f"WARNING: topic [{topic}] does not appear to be published yet",
