@@ -36,16 +36,16 @@ ROOT = HERE.parents[1]
 PIECES = ("sim", "model_cost", "aitm", "recorder", "graph")
 # piece -> (script, arguments of a measurement, arguments of a quick tooling check)
 SETTINGS = {
-    "sim": ("bench_sim.py", ["--frames", "1000", "--repeats", "3"],
+    "sim": ("bench_sim.py", ["--frames", "1000", "--repeats", "5"],
             ["--frames", "300", "--repeats", "2"]),
-    "model_cost": ("bench_model_cost.py", ["--repeats", "3", "--timing-runs", "1",
-                                           "--scale-frames", "300"],
+    "model_cost": ("bench_model_cost.py", ["--repeats", "5", "--timing-runs", "1",
+                                           "--scale-frames", "500"],
                    ["--repeats", "1", "--timing-runs", "1", "--objects", "1", "5",
                     "--scale-frames", "200"]),
-    "aitm": ("bench_aitm.py", ["--repetitions", "3", "--calls", "200"],
+    "aitm": ("bench_aitm.py", ["--repetitions", "5", "--calls", "400"],
              ["--repetitions", "1", "--calls", "100"]),
     "recorder": ("bench_recorder.py", ["--seconds", "5"], ["--seconds", "2"]),
-    "graph": ("bench_graph.py", ["--frames", "1000", "--repeats", "3", "--demo-repeats", "1"],
+    "graph": ("bench_graph.py", ["--frames", "1000", "--repeats", "5", "--demo-repeats", "3"],
               ["--frames", "300", "--repeats", "2", "--skip-demo"]),
 }
 GATING_P99_TARGET_MS = 0.25  # issue 4 / 8, after 30 training runs
