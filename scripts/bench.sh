@@ -5,7 +5,8 @@
 #
 # Usage: scripts/bench.sh [--out DIR] [--full] [--quick] [--only sim,model_cost,aitm,recorder,graph]
 #   --out DIR   output directory (default: out/bench, git-ignored)
-#   --full      also time scripts/reproduce.sh (minutes)
+#   --full      also time scripts/reproduce.sh (minutes; --reproduce-limit S stops it after
+#               S seconds, default 1800, and reports it unfinished)
 #   --quick     short settings to check the tooling; not for reported figures
 #   --only      run only these pieces
 set -eo pipefail
@@ -17,9 +18,10 @@ while [ $# -gt 0 ]; do
     --out) [ $# -ge 2 ] || { echo "bench.sh: --out needs a directory" >&2; exit 2; }
            OUT="$2"; shift 2 ;;
     --full|--quick) ARGS+=("$1"); shift ;;
-    --only) [ $# -ge 2 ] || { echo "bench.sh: --only needs a list" >&2; exit 2; }
-            ARGS+=(--only "$2"); shift 2 ;;
-    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
+    --only|--reproduce-limit)
+            [ $# -ge 2 ] || { echo "bench.sh: $1 needs a value" >&2; exit 2; }
+            ARGS+=("$1" "$2"); shift 2 ;;
+    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
     *) echo "bench.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done

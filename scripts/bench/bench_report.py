@@ -14,7 +14,8 @@ DIR (its output in DIR/<piece>.log):
     graph       bench_graph.py       whole graph frames/s, demo.sh (and reproduce.sh) wall time
 
 Usage (scripts/bench.sh does the setup):
-    python scripts/bench/bench_report.py --out DIR [--quick] [--full] [--only sim,aitm]
+    python scripts/bench/bench_report.py --out DIR [--quick] [--full [--reproduce-limit S]]
+                                         [--only sim,aitm]
     python scripts/bench/bench_report.py --render DIR/results.json   # Markdown table
 """
 
@@ -58,12 +59,13 @@ AITM_SIZES = (100, 1_000, 10_000)
 
 
 # ---------------------------------------------------------------- running the pieces
-def run_piece(name: str, out: Path, quick: bool, full: bool) -> dict | None:
+def run_piece(name: str, out: Path, quick: bool, full: bool,
+              reproduce_limit: float) -> dict | None:
     script, normal, short = SETTINGS[name]
     argv = [sys.executable, str(HERE / script), *(short if quick else normal),
             "--out", str(out / f"{name}.json")]
     if name == "graph" and full:
-        argv.append("--full")
+        argv += ["--full", "--reproduce-limit", f"{reproduce_limit:g}"]
     log = out / f"{name}.log"
     print(f"[bench] {name}: {' '.join(argv[1:])} (log: {log})", file=sys.stderr, flush=True)
     started = time.monotonic()
@@ -349,6 +351,8 @@ def main(argv=None) -> int:
     parser.add_argument("--quick", action="store_true",
                         help="short settings, to check the tooling (not for reporting)")
     parser.add_argument("--full", action="store_true", help="also time scripts/reproduce.sh")
+    parser.add_argument("--reproduce-limit", type=float, default=1800.0,
+                        help="stop reproduce.sh after this many seconds (reported unfinished)")
     parser.add_argument("--only", default=",".join(PIECES),
                         help=f"comma-separated pieces to run (default: {','.join(PIECES)})")
     parser.add_argument("--render", type=Path,
@@ -369,7 +373,7 @@ def main(argv=None) -> int:
             "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
             "machine": machine(), "quick": args.quick, "full": args.full,
             "load_average": {"start": os.getloadavg()[0]}}
-    pieces = {name: run_piece(name, args.out, args.quick, args.full)
+    pieces = {name: run_piece(name, args.out, args.quick, args.full, args.reproduce_limit)
               for name in PIECES if name in only}
     meta["load_average"]["end"] = os.getloadavg()[0]
     meta["failed"] = [name for name, piece in pieces.items() if piece is None]
