@@ -21,7 +21,7 @@ while [ $# -gt 0 ]; do
     --only|--reproduce-limit)
             [ $# -ge 2 ] || { echo "bench.sh: $1 needs a value" >&2; exit 2; }
             ARGS+=("$1" "$2"); shift 2 ;;
-    -h|--help) sed -n '2,12p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
     *) echo "bench.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
