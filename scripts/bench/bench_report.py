@@ -55,7 +55,7 @@ GRAPH_TARGET_FPS = 1000.0  # issues 3 and 8: >= 10x real time
 DEMO_TARGET_S = 120.0  # issue 7
 REPRODUCE_TARGET_S, REPRODUCE_STRETCH_S = 360.0, 180.0  # issues 7 and 8
 MODEL_ROWS = ("gating/default", "gating/thesis", "interaction/default", "interaction/thesis")
-AITM_SIZES = (100, 1_000, 10_000)
+AITM_SIZES = (100, 1_000, 10_000, 30_000)
 
 
 # ---------------------------------------------------------------- running the pieces
