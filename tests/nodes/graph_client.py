@@ -44,6 +44,8 @@ class GraphClient:
             "start_run": self.node.create_client(StartRun, "start_run"),
             "reset_model": self.node.create_client(Trigger, "reset_model"),
             "reset": self.node.create_client(Trigger, "reset"),
+            "pause": self.node.create_client(Trigger, "pause"),
+            "resume": self.node.create_client(Trigger, "resume"),
             "save_model": self.node.create_client(Snapshot, "save_model"),
             "load_model": self.node.create_client(Snapshot, "load_model"),
         }

@@ -118,6 +118,26 @@ def test_move_to_target_bad_goals_max_frames_and_cancel(client, sim, start_model
     assert len(client.predictions) > predictions
 
 
+def test_silent_stream_is_reported_aborts_the_goal_and_is_served_again(client, sim,
+                                                                        start_model):
+    model = start_model("model:=gating", "silence_timeout:=1.0")
+    client.wait_model_ready()
+    feedback = []
+    handle = send(client, goal(max_frames=3000), feedback.append)
+    client.wait(lambda: len(feedback) >= 3, what="feedback of a running goal")
+    assert client.call("pause", Trigger.Request()).success
+    outcome = client.result(handle.get_result_async(), timeout=30)
+    assert not outcome.result.reached
+    assert outcome.result.message.startswith("no world state for "), outcome.result.message
+    assert model.wait_for_output("while driving the actuator", 10), model.output()
+    silent = float(outcome.result.message.split()[4])
+    assert silent >= 1.0
+    assert client.call("resume", Trigger.Request()).success
+    assert model.wait_for_output("world states resumed after", 20), model.output()
+    client.drive(3)  # keeps serving: a run after the silence
+    assert client.fresh_status()["driving"] == ""
+
+
 def test_sigkill_and_restart_from_the_periodic_snapshot(client, sim, start_model, tmp_path):
     path = str(tmp_path / "periodic.npz")
     params = ("model:=gating", f"snapshot_path:={path}", "snapshot_every_frames:=1")

@@ -11,7 +11,6 @@ import os
 import signal
 import time
 
-import pytest
 from conftest import installed_executable
 from std_srvs.srv import Trigger
 
@@ -84,8 +83,6 @@ def test_simulator_sigkill_stops_the_runner_with_a_clear_error(sim, start_model,
     assert not (tmp_path / "results.json").exists()
 
 
-@pytest.mark.xfail(strict=True, reason="model_node has no world_state watchdog: it says "
-                   "nothing when the simulator goes silent")
 def test_simulator_sigkill_is_reported_by_the_model_node(client, sim, start_model):
     model = start_model("model:=gating")
     client.wait_model_ready()

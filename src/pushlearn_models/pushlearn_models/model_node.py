@@ -20,7 +20,8 @@ Parameters: ``model`` (gating | interaction), ``preset`` (default | thesis),
 ``snapshot_path`` (loaded on start when it exists), ``snapshot_every_frames`` (0 = never),
 ``frame_budget`` (s, 0.01 = 100 Hz), ``marker_rate`` (Hz of wall time, 0 = every frame),
 ``marker_alpha``, ``max_jump`` / ``max_turn`` (per-frame teleport limits, m / rad),
-``silence_timeout`` (s without a world state while driving: warn, abort the goal).
+``silence_timeout`` (s without a world state once frames have arrived: warn with how long the
+stream has been silent, abort a running goal; 0 = never).
 """
 
 from __future__ import annotations
@@ -123,6 +124,7 @@ class ModelNode(Node):
         self.last_command = None  # the newest command this node sent, while unanswered
         self.command_sent_at = -math.inf
         self.world_at = time.monotonic()  # when the newest world state arrived
+        self.silent_since = None  # when the stream went silent, while reported as silent
 
         self.command_pub = self.create_publisher(ActuatorCommand, "actuator_command",
                                                  STREAM_QOS)
@@ -175,6 +177,10 @@ class ModelNode(Node):
     def on_world(self, msg: WorldState):
         started = time.perf_counter()
         self.world_at = time.monotonic()
+        if self.silent_since is not None:
+            self.get_logger().info(f"world states resumed after "
+                                   f"{self.world_at - self.silent_since:.1f} s of silence")
+            self.silent_since = None
         self.counts["frames"] += 1
         try:
             world = world_from_msg(msg)
@@ -394,14 +400,23 @@ class ModelNode(Node):
             self.command_pub.publish(self.last_command)
         if self.goal_handle is not None and self.goal_handle.is_cancel_requested:
             self.cancel_now()
+        self.check_silence(now)
+
+    def check_silence(self, now: float):
+        """Report a world-state stream that has stopped (simulator killed or paused): a
+        throttled warning with the time since the last frame, and a running goal aborted."""
         silent = now - self.world_at
-        if (self.silence_timeout > 0 and silent > self.silence_timeout
-                and (self.run is not None or self.pursuit is not None)):
-            self.warn("silence", f"no world state for {silent:.1f} s while driving the "
-                      "actuator: is the simulator running?")
-            if self.pursuit is not None:
-                step = self.pursuit.judge(self.world)
-                self.finish_goal("abort", step, f"no world state for {silent:.1f} s")
+        if self.world is None or self.silence_timeout <= 0 or silent <= self.silence_timeout:
+            return
+        if self.silent_since is None:
+            self.silent_since = self.world_at
+        driving = (" while driving the actuator"
+                   if self.run is not None or self.pursuit is not None else "")
+        self.warn("silence", f"no world state for {silent:.1f} s{driving} (last: frame "
+                  f"{self.world.frame} of run {self.world.run}): is the simulator running?")
+        if self.pursuit is not None:
+            step = self.pursuit.judge(self.world)
+            self.finish_goal("abort", step, f"no world state for {silent:.1f} s")
 
     def cancel_now(self):
         """Stop the actuator (the frame the simulator waits for, or the next one) and end the
