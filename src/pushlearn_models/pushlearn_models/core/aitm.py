@@ -208,10 +208,6 @@ class AITM:
         computed relative to the nearest so that far queries do not underflow to 0/0."""
         if len(rows) == 1:
             return self._node_outputs(rows, xs)[0]
-        if len(rows) == 2:  # the usual case, without the array reductions
-            outputs = self._node_outputs(rows, xs)
-            w = math.exp((d2[0] - d2[1]) * self._inv_sigma2)
-            return (outputs[0] + w * outputs[1]) / (1.0 + w)
         weights = np.exp((d2[0] - d2) * self._inv_sigma2)
         return weights @ self._node_outputs(rows, xs) / weights.sum()
 

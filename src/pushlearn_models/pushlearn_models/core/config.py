@@ -393,6 +393,15 @@ def default_config() -> ModelConfig:
     ``keep_zero_dims`` (4 targets x 3 starts jittered by 0.02 m, all reached) needed 1324
     instead of 1216 mean frames with the gating model, 1355 instead of 1364 with the
     interaction model.
+    Move-to-target speeds stay the reference's 0.3 / 0.4 m/s: 0.5 m/s for pushing and
+    circling cut the exact protocol's mean frames (gating 1211 -> 862, interaction
+    1324 -> 1009, all 4 targets reached) but with ±5 mm start jitter (4 targets x 5)
+    the gating model reached 17/20 instead of 19/20 (mean 1100 / 1330 frames), the
+    interaction model 19/20 instead of 20/20 (985 / 1334); every gating miss: target 4, the actuator
+    stalling beside the long side of the block, where Alg. A.1's bearing test flips the
+    tangent every frame). Circling along the outline instead, and ε_close 0.15 m, each
+    missed more targets; a direct approach whenever actuator and goal point share a bearing
+    (±0.05 rad) changed no run (the gate refuses that approach, so it circles again).
     """
     return ModelConfig(
         name="default",
