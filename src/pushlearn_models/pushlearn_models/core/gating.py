@@ -48,10 +48,8 @@ from .features import (
     local_change,
     relative_features,
 )
-from .model import SnapshotModel, register
+from .model import PushModelBase, register
 from .move_to_target import (
-    TARGET_REACHED,
-    actuator_target_action,
     plan_action,
     target_difference,
 )
@@ -119,7 +117,7 @@ def _moved(obj: ObjectState, x, y, yaw, vx, vy, wz) -> ObjectState:
 
 
 @register("gating")
-class GatingModel(SnapshotModel):
+class GatingModel(PushModelBase):
     """Gating model with the PushModel interface (``core.model.PushModel``)."""
 
     kind = "gating"
@@ -247,15 +245,8 @@ class GatingModel(SnapshotModel):
 
     # -- acting (§3.3.2, §4.3.2) ----------------------------------------------------------
 
-    def act(self, world: WorldState, target: Target) -> Action:
-        speed = self.config.move_to_target.push_speed
-        actuator = world.get(self.actuator)
-        obj = world.get(target.object)
-        if target.object == self.actuator:
-            return actuator_target_action(actuator, target, speed)
-        difference = target_difference(obj, target)
-        if float(np.linalg.norm(difference)) < TARGET_REACHED:
-            return Action(0.0, 0.0)
+    def _act_towards(self, world: WorldState, obj, actuator, target: Target,
+                     difference: np.ndarray) -> Action:
         preconditions, dimension = None, None
         if obj.id in self._inverse:
             current = self._features(obj, actuator, self._displacement(actuator))

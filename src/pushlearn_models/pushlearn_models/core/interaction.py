@@ -45,12 +45,9 @@ from .interaction_state import (
     finalize,
     interaction_states,
 )
-from .model import SnapshotModel, register
+from .model import PushModelBase, register
 from .move_to_target import (
-    TARGET_REACHED,
-    actuator_target_action,
     plan_action,
-    target_difference,
 )
 from .state import ACTUATOR_NAME, Action, Target, WorldState, is_continuation
 
@@ -109,7 +106,7 @@ class AbstractCollection:
 
 
 @register("interaction")
-class InteractionModel(SnapshotModel):
+class InteractionModel(PushModelBase):
     """Interaction-state model with the PushModel interface (``core.model.PushModel``)."""
 
     kind = "interaction"
@@ -259,15 +256,8 @@ class InteractionModel(SnapshotModel):
 
     # -- acting (§3.2.3, §4.2.3) ----------------------------------------------------------
 
-    def act(self, world: WorldState, target: Target) -> Action:
-        speed = self.config.move_to_target.push_speed
-        actuator = world.get(self.actuator)
-        obj = world.get(target.object)
-        if target.object == self.actuator:
-            return actuator_target_action(actuator, target, speed)
-        local = target_difference(obj, target)
-        if float(np.linalg.norm(local)) < TARGET_REACHED:
-            return Action(0.0, 0.0)
+    def _act_towards(self, world: WorldState, obj, actuator, target: Target,
+                     local: np.ndarray) -> Action:
         # §4.2.3: the target interaction state only fixes the reference object's features.
         difference = np.zeros(N_FEATURES)
         difference[list(REFERENCE_POSE_FEATURES)] = local

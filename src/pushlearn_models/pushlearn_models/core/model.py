@@ -15,6 +15,7 @@ from typing import Protocol
 import numpy as np
 
 from .config import ModelConfig, preset
+from .move_to_target import TARGET_REACHED, actuator_target_action, target_difference
 from .snapshot import load_snapshot, save_snapshot
 from .state import ACTUATOR_NAME, Action, Target, WorldState
 
@@ -45,11 +46,12 @@ class PushModel(Protocol):
         """Everything learned, as plain numpy arrays / lists / numbers (for snapshots)."""
 
 
-class SnapshotModel:
+class PushModelBase:
     """What both built-in models share: the constructor arguments (config tree, actuator
-    name, seed of the move-to-target random fallback, frame period), their part of the state
-    dict, and snapshots (issue 4, "Snapshots"). Subclasses set ``kind`` and add their
-    learners with ``_learned_state`` / ``_restore_learned``."""
+    name, seed of the move-to-target random fallback, frame period), the trivial cases of
+    ``act``, their part of the state dict, and snapshots (issue 4, "Snapshots").
+    Subclasses set ``kind``, plan with ``_act_towards`` and add their learners with
+    ``_learned_state`` / ``_restore_learned``."""
 
     kind = ""
 
@@ -64,6 +66,26 @@ class SnapshotModel:
         self.seed = int(seed)
         self.frame_period = float(frame_period)
         self._rng = np.random.default_rng(self.seed)
+
+    def act(self, world: WorldState, target: Target) -> Action:
+        """A target for the actuator itself is approached straight; a target already
+        reached (‖[dx, dy, wrapped dyaw]‖ < TARGET_REACHED, §5.3.1) gives no motion; else
+        the model plans (``_act_towards``) from the difference in the object's frame."""
+        actuator = world.get(self.actuator)
+        if target.object == self.actuator:
+            return actuator_target_action(actuator, target,
+                                          self.config.move_to_target.push_speed)
+        obj = world.get(target.object)
+        difference = target_difference(obj, target)
+        if math.sqrt(difference @ difference) < TARGET_REACHED:
+            return Action(0.0, 0.0)
+        return self._act_towards(world, obj, actuator, target, difference)
+
+    def _act_towards(self, world: WorldState, obj, actuator, target: Target,
+                     difference: np.ndarray) -> Action:
+        """The model's move-to-target action for ``obj`` (``difference`` = target - obj in
+        its frame)."""
+        raise NotImplementedError
 
     def _learned_state(self) -> dict:
         """The model's learners as plain data (merged into ``state_dict``)."""
