@@ -5,6 +5,7 @@ import json
 import os
 import signal
 
+import pytest
 from conftest import installed_executable
 from pushlearn_models.evaluation import protocol
 
@@ -74,3 +75,23 @@ def test_runner_stops_with_a_clear_error_when_the_simulator_is_killed(sim, start
     assert runner.proc.wait(30) == 1
     output = runner.output()
     assert "timed out after 5 s waiting for" in output or "did not answer within 5 s" in output
+
+
+@pytest.mark.parametrize("exe, param, says", [
+    ("push_task_runner", "test_offsets:=[0]", "parameter test_offsets must be a list of doubles"),
+    ("push_task_runner", "folds:=0", "parameter folds must be finite and > 0, got 0"),
+    ("push_task_runner", "experiment:=juggling", "parameter experiment must be one of"),
+    ("move_to_target_runner", "targets:=[7]", "parameter targets must be a non-empty list"),
+    ("move_to_target_runner", "tolerance:=fine", "parameter tolerance must be a double"),
+    ("model_node", "marker_rate:=-1.0", "parameter marker_rate must be finite and >= 0"),
+    ("model_node", "model:=oracle", "parameter model must be one of gating, interaction"),
+])
+def test_wrong_parameter_refuses_to_start_with_one_line(start_process, tmp_path, exe, param,
+                                                       says):
+    proc = start_process([installed_executable("pushlearn_models", exe), "--ros-args",
+                          "-p", f"out:={tmp_path}", "-p", param], name=exe)
+    assert proc.proc.wait(30) == 1
+    output = proc.output()
+    lines = [line for line in output.splitlines() if "cannot start" in line]
+    assert len(lines) == 1 and says in lines[0], output
+    assert "Traceback" not in output

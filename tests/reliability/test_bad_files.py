@@ -98,10 +98,7 @@ def params_file(tmp_path, node, **params):
     ("pushlearn_sim", "sim_node", "sim", {"steps_per_frame": "ten"}, "steps_per_frame"),
     ("pushlearn_sim", "sim_node", "sim", {"max_speed": -1.0}, "max_speed"),
     ("pushlearn_models", "model_node", "model", {"max_jump": -1.0}, "jump limits"),
-    pytest.param("pushlearn_models", "model_node", "model", {"frame_budget": "fast"},
-                 "frame_budget", marks=pytest.mark.xfail(
-                     strict=True, reason="model_node does not catch rclpy's "
-                     "InvalidParameterTypeException: traceback instead of 'cannot start'")),
+    ("pushlearn_models", "model_node", "model", {"frame_budget": "fast"}, "frame_budget"),
 ])
 def test_bad_parameter_files_refuse_to_start_naming_the_field(start_process, tmp_path, package,
                                                               executable, node, params, field):

@@ -63,6 +63,7 @@ from pushlearn_models.core.snapshot import SnapshotError
 from pushlearn_models.core.state import CMD_MOVE, CMD_NOTHING, Action, Target
 from pushlearn_models.frame_stream import FrameStream, JumpLimits, Verdict
 from pushlearn_models.markers import prediction_markers
+from pushlearn_models.parameters import NON_NEGATIVE, declare, one_of
 from pushlearn_msgs.action import MoveToTarget
 from pushlearn_msgs.msg import ActuatorCommand, WorldState
 from pushlearn_msgs.srv import Snapshot, StartRun
@@ -81,24 +82,17 @@ class ModelNode(Node):
 
     def __init__(self):
         super().__init__("model")
-        self.kind = self.declare_parameter("model", "gating").value
-        self.preset_name = self.declare_parameter("preset", "default").value
-        self.snapshot_path = self.declare_parameter("snapshot_path", "").value
-        self.snapshot_every = int(self.declare_parameter("snapshot_every_frames", 0).value)
-        self.frame_budget = float(self.declare_parameter("frame_budget", 0.01).value)
-        marker_rate = float(self.declare_parameter("marker_rate", 30.0).value)
-        self.marker_alpha = float(self.declare_parameter("marker_alpha", 0.4).value)
-        max_jump = float(self.declare_parameter("max_jump", 0.05).value)
-        max_turn = float(self.declare_parameter("max_turn", 0.5).value)
-        self.silence_timeout = float(self.declare_parameter("silence_timeout", 5.0).value)
-        if self.kind not in model_kinds():
-            raise ValueError(f"parameter model must be one of {', '.join(model_kinds())}, "
-                             f"got {self.kind!r}")
-        for name, value in (("frame_budget", self.frame_budget), ("marker_rate", marker_rate),
-                            ("snapshot_every_frames", self.snapshot_every),
-                            ("silence_timeout", self.silence_timeout)):
-            if not math.isfinite(value) or value < 0:
-                raise ValueError(f"parameter {name} must be a finite number >= 0, got {value}")
+        self.kind = declare(self, "model", "gating", require=one_of(model_kinds()))
+        self.preset_name = declare(self, "preset", "default")
+        self.snapshot_path = declare(self, "snapshot_path", "")
+        self.snapshot_every = declare(self, "snapshot_every_frames", 0, require=NON_NEGATIVE)
+        self.frame_budget = declare(self, "frame_budget", 0.01, require=NON_NEGATIVE)
+        marker_rate = declare(self, "marker_rate", 30.0, require=NON_NEGATIVE)
+        self.marker_alpha = declare(self, "marker_alpha", 0.4)
+        max_jump = declare(self, "max_jump", 0.05)
+        max_turn = declare(self, "max_turn", 0.5)
+        self.silence_timeout = declare(self, "silence_timeout", 5.0,
+                                       require=NON_NEGATIVE)
         self.config = preset(self.preset_name)
         self.model = create_model(self.kind, self.config)
         self.stream = FrameStream(JumpLimits(max_jump, max_turn))

@@ -26,6 +26,7 @@ from rclpy.action import ActionClient
 from pushlearn_models.action_source import TRAIN
 from pushlearn_models.evaluation import protocol
 from pushlearn_models.evaluation.metrics import TargetOutcome, summarize_targets
+from pushlearn_models.parameters import NON_NEGATIVE, POSITIVE, Requirement, declare
 from pushlearn_models.runner_common import (
     RunnerError,
     RunnerNode,
@@ -41,25 +42,19 @@ GOAL_SLACK = 30.0  # s of wall time a goal may take beyond its frame budget at 1
 class MoveToTargetRunner(RunnerNode):
     def __init__(self):
         super().__init__("move_to_target_runner")
-        self.targets = list(self.declare_parameter("targets", [0, 1, 2, 3]).value)
-        self.repetitions = int(self.declare_parameter(
-            "repetitions", protocol.TARGET_REPETITIONS).value)
-        self.jitter = float(self.declare_parameter("jitter", 0.0).value)
-        self.seed = int(self.declare_parameter("seed", 0).value)
-        self.max_frames = int(self.declare_parameter(
-            "max_frames", protocol.TARGET_MAX_FRAMES).value)
-        self.tolerance = float(self.declare_parameter(
-            "tolerance", protocol.TARGET_TOLERANCE).value)
-        self.train_frames = int(self.declare_parameter(
-            "train_frames", protocol.PUSH_FRAMES).value)
-        if min(self.repetitions, self.max_frames, self.train_frames) < 1 or \
-                not self.tolerance > 0:
-            raise ValueError("parameters repetitions, max_frames and train_frames must be >= 1 "
-                             "and tolerance > 0")
-        bad = [t for t in self.targets if not 0 <= t < len(protocol.TARGETS)]
-        if bad or not self.targets:
-            raise ValueError(f"parameter targets must list indices 0..{len(protocol.TARGETS) - 1}"
-                             f", got {self.targets}")
+        indices = range(len(protocol.TARGETS))
+        self.targets = declare(self, "targets", [0, 1, 2, 3], require=Requirement(
+            lambda targets: targets and all(t in indices for t in targets),
+            f"a non-empty list of target indices 0..{len(protocol.TARGETS) - 1}"))
+        self.repetitions = declare(self, "repetitions", protocol.TARGET_REPETITIONS,
+                                   require=POSITIVE)
+        self.jitter = declare(self, "jitter", 0.0, require=NON_NEGATIVE)
+        self.seed = declare(self, "seed", 0)
+        self.max_frames = declare(self, "max_frames", protocol.TARGET_MAX_FRAMES,
+                                  require=POSITIVE)
+        self.tolerance = declare(self, "tolerance", protocol.TARGET_TOLERANCE, require=POSITIVE)
+        self.train_frames = declare(self, "train_frames", protocol.PUSH_FRAMES,
+                                    require=POSITIVE)
         prefix = f"{self.model_ns}/" if self.model_ns else ""
         self.goal_client = ActionClient(self, MoveToTarget, prefix + "move_to_target")
         self.save_client = self.create_client(Snapshot, prefix + "save_model")

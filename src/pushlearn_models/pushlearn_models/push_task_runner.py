@@ -20,10 +20,9 @@ training run, Fig. 5.10), ``out``, ``timeout``, ``model_namespace``.
 from __future__ import annotations
 
 import dataclasses
+import math
 import sys
 import time
-
-from rclpy.parameter import Parameter
 
 from pushlearn_models.action_source import ONLINE, TEST, TRAIN
 from pushlearn_models.evaluation import protocol
@@ -33,30 +32,27 @@ from pushlearn_models.evaluation.metrics import (
     prediction_errors,
     summarize_push,
 )
+from pushlearn_models.parameters import NON_NEGATIVE, POSITIVE, Requirement, declare, one_of
 from pushlearn_models.runner_common import RunnerError, RunnerNode, run_experiment
 
 
 class PushTaskRunner(RunnerNode):
     def __init__(self):
         super().__init__("push_task_runner")
-        self.experiment = self.declare_parameter("experiment", "learning_curve").value
-        self.folds = int(self.declare_parameter("folds", 1).value)
-        self.first_fold = int(self.declare_parameter("first_fold", 0).value)
-        self.seed = int(self.declare_parameter("seed", 0).value)
-        self.train_runs = sorted(set(self.declare_parameter(
-            "train_runs", list(protocol.LEARNING_CURVE_RUNS)).value))
-        self.tested_folds = int(self.declare_parameter("tested_folds", -1).value)
-        self.separating_run = bool(self.declare_parameter("separating_run", False).value)
-        self.test_offsets = [float(o) for o in self.declare_parameter(
-            "test_offsets", Parameter.Type.DOUBLE_ARRAY).value or []]
-        if self.experiment not in protocol.PUSH_EXPERIMENTS:
-            raise ValueError(f"parameter experiment must be one of "
-                             f"{', '.join(protocol.PUSH_EXPERIMENTS)}, got {self.experiment!r}")
-        if self.folds < 1 or self.first_fold < 0:
-            raise ValueError(f"parameters folds must be >= 1 and first_fold >= 0, got "
-                             f"{self.folds} and {self.first_fold}")
-        if not self.train_runs or self.train_runs[0] < 1:
-            raise ValueError(f"parameter train_runs must list N >= 1, got {self.train_runs}")
+        self.experiment = declare(self, "experiment", "learning_curve",
+                                  require=one_of(protocol.PUSH_EXPERIMENTS))
+        self.folds = declare(self, "folds", 1, require=POSITIVE)
+        self.first_fold = declare(self, "first_fold", 0, require=NON_NEGATIVE)
+        self.seed = declare(self, "seed", 0)
+        self.train_runs = sorted(set(declare(
+            self, "train_runs", list(protocol.LEARNING_CURVE_RUNS),
+            require=Requirement(lambda runs: runs and min(runs) >= 1,
+                                "a non-empty list of N >= 1"))))
+        self.tested_folds = declare(self, "tested_folds", -1)
+        self.separating_run = declare(self, "separating_run", False)
+        self.test_offsets = declare(self, "test_offsets", [], kind=float,
+                                    require=Requirement(lambda offsets: all(
+                                        math.isfinite(o) for o in offsets), "finite offsets"))
 
     def plan(self, fold: int) -> list[protocol.RunSpec]:
         if self.experiment == "learning_curve":

@@ -10,7 +10,6 @@ world states; a background executor thread receives them.
 from __future__ import annotations
 
 import json
-import math
 import threading
 import time
 from pathlib import Path
@@ -25,6 +24,7 @@ from std_srvs.srv import Trigger
 
 from pushlearn_models.conversions import world_from_msg, yaw_to_quaternion
 from pushlearn_models.core.state import ACTUATOR_NAME, CMD_MOVE, CMD_NOTHING
+from pushlearn_models.parameters import POSITIVE, declare
 from pushlearn_msgs.msg import WorldState
 from pushlearn_msgs.srv import SetPose, StartRun
 
@@ -57,11 +57,9 @@ class RunnerNode(Node):
 
     def __init__(self, name: str):
         super().__init__(name)
-        self.timeout = float(self.declare_parameter("timeout", 10.0).value)
-        self.out_dir = Path(self.declare_parameter("out", "out/run").value)
-        self.model_ns = self.declare_parameter("model_namespace", "").value.rstrip("/")
-        if not (math.isfinite(self.timeout) and self.timeout > 0):
-            raise ValueError(f"parameter timeout must be > 0, got {self.timeout}")
+        self.timeout = declare(self, "timeout", 10.0, require=POSITIVE)
+        self.out_dir = Path(declare(self, "out", "out/run"))
+        self.model_ns = declare(self, "model_namespace", "").rstrip("/")
         prefix = f"{self.model_ns}/" if self.model_ns else ""
         self.reset_client = self.create_client(Trigger, "reset")
         self.pose_client = self.create_client(SetPose, "set_pose")
