@@ -126,8 +126,9 @@ class GatingModel(PushModelBase):
                  seed: int = 0, frame_period: float = 0.01):
         super().__init__(config, actuator, seed, frame_period)
         self.settings = self.config.gating
-        self._gate_columns = list(self.settings.gate_inputs)
-        self._predictor_columns = list(self.settings.predictor_inputs)
+        # column indices as arrays, built once (a list index is converted on every call)
+        self._gate_columns = np.array(self.settings.gate_inputs, dtype=np.intp)
+        self._predictor_columns = np.array(self.settings.predictor_inputs, dtype=np.intp)
         self._actuator_model = AITM(2, 2, config=self.config.aitm)
         self._gate = self._new_gate()
         self._predictors: dict[int, AITM] = {}

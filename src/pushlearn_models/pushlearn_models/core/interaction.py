@@ -83,6 +83,9 @@ class AbstractCollection:
         self.id = identifier
         self.features = features
         self.parts = parts
+        # the same indices as arrays, built once (a list index is converted on every call)
+        self._indices = [(np.array(f, dtype=np.intp), np.array(i, dtype=np.intp), forward)
+                         for f, i, forward in parts]
         self.n_episodes = 0
 
     @property
@@ -91,14 +94,14 @@ class AbstractCollection:
 
     def learn(self, situation: np.ndarray, difference: np.ndarray) -> None:
         self.n_episodes += 1
-        for features, inputs, forward in self.parts:
-            forward.learn_one(situation[list(inputs)], difference[list(features)])
+        for features, inputs, forward in self._indices:
+            forward.learn_one(situation[inputs], difference[features])
 
     def predict(self, situation: np.ndarray) -> np.ndarray:
         """The predicted difference vector d (zero outside ``features``)."""
         change = np.zeros(N_FEATURES)
-        for features, inputs, forward in self.parts:
-            change[list(features)] = forward.predict_one(situation[list(inputs)])
+        for features, inputs, forward in self._indices:
+            change[features] = forward.predict_one(situation[inputs])
         return change
 
     def n_nodes(self) -> int:
