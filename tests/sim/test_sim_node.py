@@ -9,6 +9,7 @@ import rclpy
 from conftest import installed_executable
 from geometry_msgs.msg import Pose
 from pushlearn_sim.physics import World, load_scenario
+from pushlearn_sim.sim_node import RateMonitor
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
@@ -224,6 +225,35 @@ def test_realtime_mode_advances_without_commands(start_process, client):
     assert client.states[-1].frame == paused_at
     assert client.call(Trigger, "resume", Trigger.Request()).success
     assert client.spin_until(lambda: client.states[-1].frame > paused_at + 5)
+    stop_cleanly(sim)
+
+
+def test_rate_monitor_reports_the_achieved_rate_and_late_frames():
+    monitor = RateMonitor(period=0.01, window=0.999)  # (the frame times are not exact)
+    assert monitor.tick(0.0) is None
+    for i in range(1, 101):  # 100 frames/s: on time
+        assert monitor.tick(i * 0.01) is None
+    # The next window: 25 frames 0.04 s apart (25 frames/s, every one late).
+    reports = [monitor.tick(1.0 + i * 0.04) for i in range(1, 26)]
+    assert reports[:-1] == [None] * 24
+    rate, late, late_total = reports[-1]
+    assert rate == pytest.approx(25.0) and late == 25 and late_total == 25
+    monitor.restart()  # paused: the gap is no late frame
+    assert monitor.tick(10.0) is None
+    # 1.4 periods apart: behind the rate (71 frames/s) but no frame late.
+    reports = [monitor.tick(10.0 + i * 0.014) for i in range(1, 73)]
+    assert reports[:-1] == [None] * 71
+    rate, late, late_total = reports[-1]
+    assert rate == pytest.approx(72 / 1.008) and late == 0 and late_total == 25
+    with pytest.raises(ValueError):
+        RateMonitor(period=0.0)
+
+
+def test_realtime_mode_warns_when_it_cannot_hold_its_rate(start_process, client):
+    sim = start_sim(start_process, "mode:=realtime", "real_time_factor:=1000.0")
+    assert sim.wait_for_output("realtime mode behind its rate", 20), sim.output()
+    line = next(x for x in sim.output().splitlines() if "behind its rate" in x)
+    assert "of 100000.0 frames/s in the last 2 s" in line and "late frames" in line, line
     stop_cleanly(sim)
 
 

@@ -56,6 +56,48 @@ MODES = ("lockstep", "realtime")
 WATCHDOG_PERIOD = 0.05  # s of wall time between lock-step timeout / subscriber checks
 RCLError = rclpy_implementation.RCLError
 REJECTED_WARNING_PERIOD = 1.0  # s of wall time between warnings about rejected commands
+RATE_WINDOW = 2.0  # s of wall time over which realtime mode measures its achieved rate
+RATE_SHORTFALL = 0.95  # realtime mode warns below this fraction of its target rate
+LATE_FACTOR = 1.5  # a frame is late when it follows the previous one after 1.5 periods
+
+
+class RateMonitor:
+    """Achieved frame rate of realtime mode over windows of ``window`` s of wall time.
+
+    ``tick(now)`` counts one frame; at the end of a window in which fewer than
+    ``RATE_SHORTFALL`` of the target rate were achieved it returns (achieved frames/s,
+    late frames in the window, late frames in total), else None. A frame is late when it
+    comes more than ``LATE_FACTOR`` periods after the previous one."""
+
+    def __init__(self, period: float, window: float = RATE_WINDOW):
+        if not (period > 0 and window > 0):
+            raise ValueError(f"period and window must be > 0, got {period} and {window}")
+        self.period, self.window = period, window
+        self.started = self.last = None
+        self.frames = self.late = self.late_total = 0
+
+    def restart(self):
+        """Forget the current window (the simulator was paused); the total stays."""
+        self.started = self.last = None
+        self.frames = self.late = 0
+
+    def tick(self, now: float):
+        if self.started is None:
+            self.started = self.last = now
+            return None
+        if now - self.last > LATE_FACTOR * self.period:
+            self.late += 1
+            self.late_total += 1
+        self.last = now
+        self.frames += 1
+        elapsed = now - self.started
+        if elapsed < self.window:
+            return None
+        rate, late = self.frames / elapsed, self.late
+        self.started, self.frames, self.late = now, 0, 0
+        if rate >= RATE_SHORTFALL / self.period:
+            return None
+        return rate, late, self.late_total
 
 STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
                        reliability=ReliabilityPolicy.RELIABLE)
@@ -122,6 +164,7 @@ class SimNode(Node):
         else:
             period = (self.world.frame_period / self.real_time_factor
                       if self.real_time_factor > 0 else 0.0)
+            self.rate_monitor = RateMonitor(period) if period > 0 else None
             self.create_timer(period, self.realtime_tick)
         self.publish_frame()
         self.get_logger().info(
@@ -201,8 +244,21 @@ class SimNode(Node):
             self.step((0.0, 0.0))
 
     def realtime_tick(self):
-        if not self.paused:
-            self.step(self.velocity)
+        if self.rate_monitor is None:
+            if not self.paused:
+                self.step(self.velocity)
+            return
+        if self.paused:
+            self.rate_monitor.restart()
+            return
+        self.step(self.velocity)
+        shortfall = self.rate_monitor.tick(time.monotonic())
+        if shortfall is not None:
+            rate, late, late_total = shortfall
+            self.get_logger().warning(
+                f"realtime mode behind its rate: {rate:.1f} of "
+                f"{1.0 / self.rate_monitor.period:.1f} frames/s in the last "
+                f"{self.rate_monitor.window:g} s, {late} late frames ({late_total} in total)")
 
     # ------------------------------------------------------------------ services
     def on_pause(self, request, response):
