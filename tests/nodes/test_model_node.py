@@ -5,6 +5,7 @@ import json
 import math
 import os
 import signal
+import time
 
 from std_srvs.srv import Trigger
 
@@ -136,6 +137,20 @@ def test_silent_stream_is_reported_aborts_the_goal_and_is_served_again(client, s
     assert model.wait_for_output("world states resumed after", 20), model.output()
     client.drive(3)  # keeps serving: a run after the silence
     assert client.fresh_status()["driving"] == ""
+
+
+def test_status_keeps_its_rate_while_every_frame_takes_longer_than_its_period(client, sim,
+                                                                               start_model):
+    start_model("model:=gating", "processing_delay:=1.5", "frame_budget:=1.0")
+    client.wait_model_ready()
+    before = client.fresh_status()
+    assert client.start_run(4).success
+    client.wait(lambda: client.status[-1]["frames"] > before["frames"], what="a busy frame")
+    count, started = len(client.status), time.monotonic()
+    time.sleep(3.0)  # two frames of 1.5 s: a timer between callbacks would run twice
+    rate = (len(client.status) - count) / (time.monotonic() - started)
+    assert rate >= 1.5, rate
+    client.wait(lambda: client.status[-1]["overruns"] >= 2, what="overruns reported")
 
 
 def test_sigkill_and_restart_from_the_periodic_snapshot(client, sim, start_model, tmp_path):

@@ -9,7 +9,8 @@ Topics: subscribes ``world_state`` (pushlearn_msgs/WorldState) and ``actuator_co
 (pushlearn_msgs/ActuatorCommand, the command applied for a frame — its own or another
 controller's); publishes ``prediction`` (WorldState, ``frame`` = the frame predicted),
 ``prediction_markers`` (visualization_msgs/MarkerArray, translucent), ``actuator_command``
-(while it drives) and ``model_status`` (std_msgs/String, JSON counters, 2 Hz).
+(while it drives) and ``model_status`` (std_msgs/String, JSON counters, 2 Hz from a thread of
+its own, so that it keeps its rate while frame callbacks overrun).
 
 Services: ``start_run`` (pushlearn_msgs/StartRun: a constant action primitive for N frames
 and the learning mode, §5.2.1/§5.2.4), ``reset_model`` (std_srvs/Trigger: a fresh model),
@@ -20,8 +21,9 @@ Parameters: ``model`` (gating | interaction), ``preset`` (default | thesis),
 ``snapshot_path`` (loaded on start when it exists), ``snapshot_every_frames`` (0 = never),
 ``frame_budget`` (s, 0.01 = 100 Hz), ``marker_rate`` (Hz of wall time, 0 = every frame),
 ``marker_alpha``, ``max_jump`` / ``max_turn`` (per-frame teleport limits, m / rad),
-``silence_timeout`` (s without a world state once frames have arrived: warn with how long the
-stream has been silent, abort a running goal; 0 = never).
+``processing_delay`` (s slept on every accepted frame: an artificially slow model for overload
+tests, 0 = none), ``silence_timeout`` (s without a world state once frames have arrived:
+warn with how long the stream has been silent, abort a running goal; 0 = never).
 """
 
 from __future__ import annotations
@@ -29,6 +31,7 @@ from __future__ import annotations
 import json
 import math
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -93,6 +96,7 @@ class ModelNode(Node):
         max_turn = declare(self, "max_turn", 0.5)
         self.silence_timeout = declare(self, "silence_timeout", 5.0,
                                        require=NON_NEGATIVE)
+        self.processing_delay = declare(self, "processing_delay", 0.0, require=NON_NEGATIVE)
         self.config = preset(self.preset_name)
         self.model = create_model(self.kind, self.config)
         self.stream = FrameStream(JumpLimits(max_jump, max_turn))
@@ -138,7 +142,9 @@ class ModelNode(Node):
             self, MoveToTarget, "move_to_target", execute_callback=self.execute_goal,
             goal_callback=lambda goal: GoalResponse.ACCEPT,
             cancel_callback=lambda goal: CancelResponse.ACCEPT)
-        self.create_timer(STATUS_PERIOD, self.publish_status)
+        self.status_stop = threading.Event()
+        self.status_thread = threading.Thread(target=self.status_loop, name="model_status",
+                                              daemon=True)
         self.create_timer(WATCHDOG_PERIOD, self.watchdog)
 
         if self.snapshot_path and Path(self.snapshot_path).is_file():
@@ -200,6 +206,8 @@ class ModelNode(Node):
         # next frame waits for the next command). A goal's action needs the updated model.
         scripted = self.pursuit is None
         action = self.issue_command(world) if scripted else None
+        if self.processing_delay > 0:
+            time.sleep(self.processing_delay)
         self.pending = None
         if previous is not None and self.mode.learn:
             applied = self.commands.get(previous.frame)
@@ -479,11 +487,28 @@ class ModelNode(Node):
         self.learned_at_snapshot = self.counts["learned"]
         self.counts["snapshots"] += 1
 
+    def status_loop(self):
+        """Publish model_status every STATUS_PERIOD s until stopped. A thread of its own, not
+        an executor timer: a timer waits for the frame callback in progress, and an overloaded
+        model (processing_delay, slow learning) would starve it."""
+        while not self.status_stop.wait(STATUS_PERIOD):
+            try:
+                self.publish_status()
+            except RuntimeError:  # the context went down under it (Ctrl-C / SIGTERM)
+                if not rclpy.ok():
+                    return
+                # (else a model dict changed while read by this thread: the next one counts)
+
+    def stop_status(self):
+        self.status_stop.set()
+        if self.status_thread.is_alive():
+            self.status_thread.join(timeout=2.0)
+
     def publish_status(self):
-        world = self.world
+        world, model = self.world, self.model
         status = dict(self.counts, model=self.kind, preset=self.preset_name,
                       run=world.run if world else None, frame=world.frame if world else None,
-                      node_counts=self.model.node_counts(),
+                      node_counts=model.node_counts(),
                       learned_since_snapshot=self.counts["learned"] - self.learned_at_snapshot,
                       driving="goal" if self.pursuit else "run" if self.run else "")
         self.status_pub.publish(String(data=json.dumps(status, sort_keys=True)))
@@ -500,11 +525,13 @@ def main(args=None):
             return 1
         executor = SingleThreadedExecutor()
         executor.add_node(node)
+        node.status_thread.start()
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
         if node is not None:
+            node.stop_status()
             if node.snapshot_path and node.snapshot_every:
                 try:
                     node.model.save(node.snapshot_path)
