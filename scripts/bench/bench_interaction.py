@@ -8,7 +8,8 @@ loop from the real initial state. Prints, per preset and N in {1, 5, 10, 30}, th
 block error (position, orientation) over all 21 and the 15 interacting positions, the
 actuator error, the nodes (total, ACS, largest AC) and the number of ACs, next to the
 reference implementation's figures on this world (issue 4); then the per-frame learn +
-predict cost (median, p99) over one more training run after N = 30.
+predict cost (median, p99 of thread CPU time, each frame the minimum of 5 replays on copies
+of the model) over one more training run after N = 30.
 
     source scripts/env.sh && python scripts/bench/bench_interaction.py [--folds 5]
 """
@@ -18,14 +19,13 @@ from __future__ import annotations
 import argparse
 import statistics
 import sys
-import time
 
 import numpy as np
 from bench_models import (
     INTERACTING,
-    PUSH_ACTION,
     TEST_OFFSETS,
     block_name,
+    frame_costs,
     learn_run,
     predict_open_loop,
     record_push,
@@ -37,6 +37,7 @@ from pushlearn_sim.physics.scenario import load_scenario
 from pushlearn_sim.physics.world import World
 
 RUNS = (1, 5, 10, 30)
+COST_REPEATS = 5
 # The reference implementation on this PyBullet world, all 21 positions (issue 4).
 REFERENCE = {5: (0.18, 0.39), 30: (0.075, 0.27)}
 
@@ -62,12 +63,7 @@ def evaluate(name: str, tests, train_folds, block: str):
                 results[n]["act"].append(float(np.hypot(ra.x - ga.x, ra.y - ga.y)))
             results[n]["nodes"].append(model.node_counts())
             results[n]["acs"].append(len(model.collections()))
-        extra = train[max(RUNS)]
-        for before, after in zip(extra, extra[1:], strict=False):
-            start = time.perf_counter()
-            model.learn(before, PUSH_ACTION, after)
-            model.predict(after, PUSH_ACTION)
-            costs.append(time.perf_counter() - start)
+        costs.extend(cpu for _, cpu in frame_costs(model, train[max(RUNS)], COST_REPEATS))
     return results, costs
 
 
@@ -90,7 +86,8 @@ def report(name: str, results, costs, folds: int) -> None:
               f"{largest:6.0f} {statistics.fmean(r['acs']):4.1f}"
               f"  {'' if ref is None else f'{ref[0]:.3f} m / {ref[1]:.2f} rad'}")
     ms = np.array(costs) * 1e3
-    print(f"per-frame learn + predict after N = {max(RUNS)}: median {np.median(ms):.3f} ms, "
+    print(f"per-frame learn + predict after N = {max(RUNS)} (thread CPU time, each frame the "
+          f"minimum of {COST_REPEATS} replays): median {np.median(ms):.3f} ms, "
           f"p99 {np.percentile(ms, 99):.3f} ms ({len(ms)} frames)")
 
 
