@@ -311,8 +311,10 @@ class AIM:
             model._n_updates = int(state["n_updates"])
             sticky = state["sticky"]
             if sticky is not None:
-                following = None if sticky[2] is None else (int(sticky[2][0]),
-                                                            int(sticky[2][1]))
+                # [dimension, direction] alone: a snapshot from before the fixed next
+                # dimension; the next query selects it anew
+                following = None if len(sticky) < 3 or sticky[2] is None else \
+                    (int(sticky[2][0]), int(sticky[2][1]))
                 model._sticky = (int(sticky[0]), int(sticky[1]), following)
             for entry in state["prototypes"]:
                 proto = _Prototype(model.n_preconditions)
