@@ -146,3 +146,14 @@ def test_archive_member_pickles_are_refused(tmp_path):
 def test_bad_save_arguments(tmp_path, model_type, state, message):
     with pytest.raises(SnapshotError, match=message):
         save_snapshot(tmp_path / "m.npz", model_type, state)
+
+
+@pytest.mark.parametrize("kind", ["gating", "interaction"])
+def test_state_that_does_not_fit_the_model_names_the_file(tmp_path, kind):
+    from pushlearn_models.core.model import create_model
+
+    model = create_model(kind, preset("default"))
+    path = tmp_path / "misfit.plsnap"
+    save_snapshot(path, kind, {"unrelated": np.zeros(3)})
+    with pytest.raises(SnapshotError, match="misfit.plsnap.*does not fit"):
+        type(model).load(path)

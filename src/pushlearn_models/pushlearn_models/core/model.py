@@ -16,7 +16,7 @@ import numpy as np
 
 from .config import ModelConfig, preset
 from .move_to_target import TARGET_REACHED, actuator_target_action, target_difference
-from .snapshot import load_snapshot, save_snapshot
+from .snapshot import SnapshotError, load_snapshot, save_snapshot
 from .state import ACTUATOR_NAME, Action, Target, WorldState
 
 
@@ -122,7 +122,15 @@ class PushModelBase:
 
     @classmethod
     def load(cls, path):
-        return cls.from_state_dict(load_snapshot(path, cls.kind))
+        """The model saved in ``path``; a SnapshotError naming the file when the file is
+        unreadable or its state does not fit this kind of model."""
+        state = load_snapshot(path, cls.kind)
+        try:
+            return cls.from_state_dict(state)
+        except (KeyError, ValueError, TypeError, IndexError) as err:
+            raise SnapshotError(
+                f"{path}: the snapshot's state does not fit a {cls.kind} model ({err})"
+            ) from err
 
 
 _REGISTRY: dict[str, Callable[..., PushModel]] = {}
