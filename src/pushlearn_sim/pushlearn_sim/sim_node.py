@@ -14,7 +14,8 @@ Modes (parameter ``mode``):
   world steps with zero velocity (one warning per run).
 - ``realtime``: step every ``physics_step * steps_per_frame / real_time_factor`` s of wall
   time (``real_time_factor`` 0 = as fast as possible) with the latest command, like the
-  asynchronous interface of the thesis (§5.1.2, source 3).
+  asynchronous interface of the thesis (§5.1.2, source 3). While it cannot hold that rate it
+  warns every 2 s with the achieved rate and the count of late frames.
 
 Parameters (defaults): scenario (thesis; shipped name or file), mode (lockstep),
 physics_step (0.001 s), steps_per_frame (10), max_speed (0.5 m/s), command_timeout (1.0 s,
