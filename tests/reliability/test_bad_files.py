@@ -178,15 +178,14 @@ CASES = ["truncated", "empty", "corrupted byte", "not a zip", "wrong version",
 
 @pytest.mark.parametrize("case", CASES)
 def test_bad_snapshot_is_a_clear_error(snapshot_cases, trained, case):
-    """A SnapshotError naming the file; a readable current-version file whose state does not
-    fit the model is a ValueError from the model's from_state_dict (it does not name the
-    file)."""
+    """A SnapshotError naming the file, also for a readable current-version file whose state
+    does not fit the model."""
     good, cases = snapshot_cases
     path, text = cases[case]
-    with pytest.raises(ValueError if case == "broken state" else SnapshotError) as error:
+    with pytest.raises(SnapshotError) as error:
         type(trained).load(path)
     assert text in str(error.value), str(error.value)
-    assert case == "broken state" or str(path) in str(error.value), str(error.value)
+    assert str(path) in str(error.value), str(error.value)
     assert_same_state(type(trained).load(good).state_dict(), trained.state_dict())
 
 
