@@ -213,18 +213,21 @@ def recorded_world_states(bag: Path, first: int, last: int) -> dict:
 
 
 def timed(argv: list[str], log: Path, limit: float | None = None) -> tuple[float, bool]:
-    """(wall time in s, finished) of a command, its output in ``log``; after ``limit`` s it
-    gets SIGTERM (the graph scripts then stop every process they started). Raises when the
-    command fails."""
+    """(wall time in s, finished) of a command, its output in ``log``; after ``limit`` s its
+    process group gets SIGTERM (bash defers its own traps until a foreground child exits, so
+    the child is signalled too; the graph scripts then stop every process they started).
+    Raises when the command fails."""
     started = time.monotonic()
     with open(log, "wb") as handle:
-        proc = subprocess.Popen(argv, stdout=handle, stderr=subprocess.STDOUT, cwd=ROOT)
+        proc = subprocess.Popen(argv, stdout=handle, stderr=subprocess.STDOUT, cwd=ROOT,
+                                start_new_session=True)
         try:
             code = proc.wait(timeout=limit)
         except subprocess.TimeoutExpired:
-            proc.terminate()
+            elapsed = time.monotonic() - started
+            os.killpg(proc.pid, signal.SIGTERM)
             proc.wait()
-            return time.monotonic() - started, False
+            return elapsed, False
     if code:
         raise RuntimeError(f"{' '.join(argv[:2])} failed with status {code} (log: {log})")
     return time.monotonic() - started, True
