@@ -228,6 +228,10 @@ def timed(argv: list[str], log: Path, limit: float | None = None) -> tuple[float
             os.killpg(proc.pid, signal.SIGTERM)
             proc.wait()
             return elapsed, False
+        except BaseException:  # Ctrl-C / SIGTERM of this script: stop the job's group too
+            os.killpg(proc.pid, signal.SIGTERM)
+            proc.wait()
+            raise
     if code:
         raise RuntimeError(f"{' '.join(argv[:2])} failed with status {code} (log: {log})")
     return time.monotonic() - started, True
