@@ -134,7 +134,8 @@ def pytest_sessionfinish(session, exitstatus):
     """Remove Fast DDS shared-memory segments that no live process holds any more
     (those our test processes left behind when they were killed)."""
     in_use = _shm_files_in_use()
-    for path in Path("/dev/shm").glob("fastrtps_*"):
+    leftovers = [*Path("/dev/shm").glob("fastrtps_*"), *Path("/dev/shm").glob("sem.fastrtps_*")]
+    for path in leftovers:
         if path.name not in in_use:
             try:
                 path.unlink()

@@ -104,11 +104,15 @@ def script(tmp_path):
         s.close()
 
 
-def assert_nothing_left(script, segments):
+def assert_nothing_left(script, segments, existed_before):
+    """No process of the script is left, and no /dev/shm segment it created: segments that
+    existed before it started (shared port segments of other graphs, leftovers of killed
+    processes) are not the script's."""
     time.sleep(0.5)
     assert processes_with(script.marker) == [], script.output()
     in_use = shm_files(all_pids())
-    left = {n for n in segments if (Path(SHM) / n).exists() and n not in in_use}
+    left = {n for n in segments - existed_before
+            if (Path(SHM) / n).exists() and n not in in_use}
     assert not left, f"segments left behind: {sorted(left)}"
     assert "Traceback" not in script.output(), script.output()
 
@@ -130,6 +134,7 @@ SCRIPTS = {
 def test_signal_stops_a_node_script_cleanly(ros_domain, start_process, script, tmp_path, name,
                                             signum):
     bag = tmp_path / "bag"
+    existed_before = set(os.listdir(SHM))
     if name == "record.sh":  # something to record: a free-running simulator
         start_process([installed_executable("pushlearn_sim", "sim_node"), "--ros-args",
                        "-p", "mode:=realtime"], name="sim")
@@ -144,7 +149,7 @@ def test_signal_stops_a_node_script_cleanly(ros_domain, start_process, script, t
     status, seconds = s.interrupt(signum)
     assert status in (0, 130, 143, -signum), (status, s.output())
     assert seconds < 15
-    assert_nothing_left(s, segments)
+    assert_nothing_left(s, segments, existed_before)
     print(f"{name} stopped {seconds:.1f} s after {signal.Signals(signum).name}, exit {status}, "
           f"{len(pids)} processes and {len(segments)} /dev/shm segments gone")
     if name == "record.sh":
@@ -155,6 +160,7 @@ def test_signal_stops_a_node_script_cleanly(ros_domain, start_process, script, t
 
 @pytest.mark.soak  # ~30 s; Ctrl-C on demo.sh runs by default in tests/nodes/test_scripts.py
 def test_sigterm_on_demo_stops_the_graph_and_closes_the_bag(script, tmp_path):
+    existed_before = set(os.listdir(SHM))
     s = script([str(REPO_ROOT / "scripts" / "demo.sh"), "--out", str(tmp_path)], "demo")
     s.wait_for("running 5 training", 240)
     time.sleep(3.0)
@@ -163,7 +169,7 @@ def test_sigterm_on_demo_stops_the_graph_and_closes_the_bag(script, tmp_path):
     segments = shm_files(pids)
     status, seconds = s.interrupt(signal.SIGTERM)
     assert status == 143, s.output()
-    assert_nothing_left(s, segments)
+    assert_nothing_left(s, segments, existed_before)
     assert "terminated: stopping the graph" in s.output()
     assert (tmp_path / "bag" / "metadata.yaml").is_file()
     assert any(m.topic == "/world_state" for m in read_messages(tmp_path / "bag"))
