@@ -208,10 +208,12 @@ class RunnerNode(Node):
 
     def await_placement(self, before, placed):
         """The world state that shows the placed objects: in lock-step the simulator
-        republishes the frame it waits for after every ``set_pose``."""
+        republishes the frame it waits for after every ``set_pose``. That may be a later frame
+        than ``before`` when the simulator's ``command_timeout`` stepped the idle world while
+        the objects were being placed (a loaded machine)."""
 
         def shows_placement(m):
-            if m.run != before.run or m.frame != before.frame:
+            if m.run != before.run or m.frame < before.frame:
                 return False
             world = world_from_msg(m)
             return all(abs(world.get(n).x - x) < 1e-3 and abs(world.get(n).y - y) < 1e-3
