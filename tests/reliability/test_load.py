@@ -191,8 +191,12 @@ def test_50_objects_at_100_hz_realtime_with_an_overloaded_gating_model(
                                         model_params=("frame_budget:=0.0005",))
     assert figures["learned"] > 0 and figures["node_counts"] > 0
     assert figures["overruns"] > 0
-    warnings = model.output().count("> budget 0.5 ms")
-    assert 1 <= warnings <= figures["seconds"] / 2 + 2, model.output()
+    # the log's stamps: "[WARN] [<seconds>] [model]: frame F took ... > budget 0.5 ms ..."
+    stamps = [float(line.split("] [", 2)[1]) for line in model.output().splitlines()
+              if "> budget 0.5 ms" in line]
+    assert stamps, model.output()
+    gaps = [b - a for a, b in zip(stamps, stamps[1:], strict=False)]
+    assert all(gap >= 1.9 for gap in gaps), (gaps, model.output())  # at most every 2 s
     assert "Traceback" not in model.output()
 
 

@@ -414,7 +414,8 @@ class ModelNode(Node):
             self.silent_since = self.world_at
         driving = (" while driving the actuator"
                    if self.run is not None or self.pursuit is not None else "")
-        self.warn("silence", f"no world state for {silent:.1f} s{driving} (last: frame "
+        # throttled apart: an idle silence just reported must not hide the one that ends a goal
+        self.warn("silence" + driving, f"no world state for {silent:.1f} s{driving} (last: frame "
                   f"{self.world.frame} of run {self.world.run}): is the simulator running?")
         if self.pursuit is not None:
             step = self.pursuit.judge(self.world)
