@@ -100,7 +100,10 @@ class RateMonitor:
             return None
         return rate, late, self.late_total
 
-STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+# Reliable, and deep enough that a subscriber that falls behind the lock-step loop for a
+# while (a recorder under load) still gets every frame: with KEEP_LAST the writer's history
+# is all a late reader can be repaired from (1,000 frames ≈ 2 MB).
+STATE_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
                        reliability=ReliabilityPolicy.RELIABLE)
 MARKER_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                         reliability=ReliabilityPolicy.RELIABLE,
