@@ -34,22 +34,13 @@ import time
 from pathlib import Path
 
 from bench_sim import _frame_offset, _lock_domain, _process_cpu_seconds, bench_lockstep
+from pushlearn_cli.ament_index import executable_path
 
 ROOT = Path(__file__).resolve().parents[2]
 SEGMENT = 150  # frames per start_run request (one push, thesis §5.2.1)
 SPEED = 0.5  # m/s
 FULL_PROTOCOL = ("learning_curve,fixed_training,online,two_objects,move_to_target,"
                  "move_to_target_jitter")
-
-
-def executable(package: str, name: str) -> str:
-    """lib/<package>/<name> on AMENT_PREFIX_PATH, where `ros2 run` finds it."""
-    for prefix in filter(None, os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep)):
-        candidate = Path(prefix) / "lib" / package / name
-        if candidate.is_file():
-            return str(candidate)
-    raise FileNotFoundError(f"{package}/{name} not found: run scripts/setup.sh and source "
-                            "scripts/env.sh")
 
 
 class Graph:
@@ -176,11 +167,11 @@ def bench_whole_graph(frames: int, repeats: int, env: dict, workdir: Path) -> di
     graph = Graph(workdir, env)
     bag = workdir / "bag"
     try:
-        graph.start("sim", [executable("pushlearn_sim", "sim_node"), "--ros-args",
+        graph.start("sim", [executable_path("pushlearn_sim", "sim_node"), "--ros-args",
                             "-p", "command_timeout:=0.0", "--log-level", "warn"])
-        graph.start("model", [executable("pushlearn_models", "model_node"), "--ros-args",
+        graph.start("model", [executable_path("pushlearn_models", "model_node"), "--ros-args",
                               "-p", "model:=gating", "-p", "preset:=default"])
-        graph.start("recorder", [executable("pushlearn_bag", "recorder"), "-a",
+        graph.start("recorder", [executable_path("pushlearn_bag", "recorder"), "-a",
                                  "-o", str(bag)])
         graph.wait_log("recorder", "Recording to")
         time.sleep(1.0)  # the recorder discovers the topics

@@ -13,7 +13,6 @@ Usage (after scripts/setup.sh; source scripts/env.sh):
 """
 
 import argparse
-import fcntl
 import json
 import os
 import signal
@@ -23,30 +22,10 @@ import tempfile
 import time
 from pathlib import Path
 
-LOCK_DIR = Path("/tmp/pushlearn-test-domains")
-BENCH_DOMAINS = range(200, 230)
+from bench_sim import _lock_domain
+from pushlearn_cli.ament_index import executable_path
+
 TOPICS = ("/world_state", "/actuator_command", "/prediction", "/scene_markers")
-
-
-def acquire_domain():
-    LOCK_DIR.mkdir(exist_ok=True)
-    for domain in BENCH_DOMAINS:
-        handle = open(LOCK_DIR / f"{domain}.lock", "w")
-        try:
-            fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-        except BlockingIOError:
-            handle.close()
-            continue
-        return domain, handle
-    raise RuntimeError("no free ROS_DOMAIN_ID for the benchmark")
-
-
-def recorder_executable():
-    for prefix in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep):
-        candidate = Path(prefix) / "lib" / "pushlearn_bag" / "recorder"
-        if prefix and candidate.is_file():
-            return str(candidate)
-    sys.exit("recorder not installed: run scripts/setup.sh and source scripts/env.sh")
 
 
 def traffic_messages():
@@ -107,8 +86,9 @@ def one_run(label, frames_per_s, seconds, workdir):
 
     bag_dir = Path(workdir) / label
     log = open(Path(workdir) / f"{label}.log", "wb")
-    recorder = subprocess.Popen([recorder_executable(), *TOPICS, "-o", str(bag_dir)],
-                                stdout=log, stderr=subprocess.STDOUT)
+    recorder = subprocess.Popen(
+        [executable_path("pushlearn_bag", "recorder"), *TOPICS, "-o", str(bag_dir)],
+        stdout=log, stderr=subprocess.STDOUT)
     node = rclpy.create_node("bench_recorder_publisher")
     qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
     types = (WorldState, ActuatorCommand, WorldState, MarkerArray)
@@ -155,7 +135,7 @@ def main():
     parser.add_argument("--out", default="", help="write the results as JSON to this file")
     args = parser.parse_args()
 
-    domain, lock = acquire_domain()
+    domain, lock = _lock_domain()
     os.environ["ROS_DOMAIN_ID"] = str(domain)
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     import rclpy

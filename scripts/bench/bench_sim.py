@@ -26,6 +26,8 @@ import sys
 import time
 from pathlib import Path
 
+from pushlearn_cli.ament_index import executable_path
+
 DOMAIN_LOCKS = Path("/tmp/pushlearn-test-domains")
 BENCH_DOMAINS = range(120, 200)
 
@@ -144,20 +146,10 @@ def _process_cpu_seconds(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
-def _sim_executable() -> str:
-    """lib/pushlearn_sim/sim_node on AMENT_PREFIX_PATH, where `ros2 run` finds it."""
-    for prefix in filter(None, os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep)):
-        candidate = Path(prefix) / "lib" / "pushlearn_sim" / "sim_node"
-        if candidate.is_file():
-            return str(candidate)
-    raise FileNotFoundError("pushlearn_sim/sim_node not found: run scripts/setup.sh and "
-                            "source scripts/env.sh")
-
-
 def bench_lockstep(scenario_name: str, frames: int, repeats: int, env: dict) -> dict:
     """Controller result plus the sim process's CPU time per frame answered."""
     sim = subprocess.Popen(
-        [_sim_executable(), "--ros-args", "-p",
+        [executable_path("pushlearn_sim", "sim_node"), "--ros-args", "-p",
          f"scenario:={scenario_name}", "-p", "command_timeout:=0.0", "--log-level", "warn"],
         env=env, start_new_session=True)
     try:
