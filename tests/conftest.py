@@ -112,28 +112,44 @@ def installed_executable(package, executable):
                             "(run scripts/setup.sh and source scripts/env.sh)")
 
 
-def _shm_files_in_use():
-    in_use = set()
-    for proc in Path("/proc").iterdir():
-        if not proc.name.isdigit():
+def all_pids() -> list[int]:
+    return [int(p.name) for p in Path("/proc").iterdir() if p.name.isdigit()]
+
+
+def processes_with(marker: str) -> list[int]:
+    """Pids of the live processes whose environment holds ``marker``."""
+    pids = []
+    for pid in all_pids():
+        try:
+            if marker.encode() in Path(f"/proc/{pid}/environ").read_bytes():
+                pids.append(pid)
+        except OSError:
             continue
+    return pids
+
+
+def shm_files(pids) -> set[str]:
+    """/dev/shm names the processes map or hold open."""
+    names = set()
+    for pid in pids:
+        proc = Path("/proc") / str(pid)
         try:
             for line in (proc / "maps").read_text().splitlines():
                 if "/dev/shm/" in line:
-                    in_use.add(line.split("/dev/shm/", 1)[1].strip().removesuffix(" (deleted)"))
+                    names.add(line.split("/dev/shm/", 1)[1].strip().removesuffix(" (deleted)"))
             for fd in (proc / "fd").iterdir():
                 target = os.readlink(fd)
                 if target.startswith("/dev/shm/"):
-                    in_use.add(target[len("/dev/shm/"):])
-        except (OSError, PermissionError):
+                    names.add(target[len("/dev/shm/"):])
+        except OSError:
             continue
-    return in_use
+    return names
 
 
 def pytest_sessionfinish(session, exitstatus):
     """Remove Fast DDS shared-memory segments that no live process holds any more
     (those our test processes left behind when they were killed)."""
-    in_use = _shm_files_in_use()
+    in_use = shm_files(all_pids())
     leftovers = [*Path("/dev/shm").glob("fastrtps_*"), *Path("/dev/shm").glob("sem.fastrtps_*")]
     for path in leftovers:
         if path.name not in in_use:

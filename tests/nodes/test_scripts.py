@@ -8,21 +8,7 @@ import time
 import uuid
 from pathlib import Path
 
-from conftest import REPO_ROOT
-
-
-def processes_with(marker: str) -> list[int]:
-    """Pids of the live processes whose environment holds ``marker``."""
-    pids = []
-    for proc in Path("/proc").iterdir():
-        if not proc.name.isdigit():
-            continue
-        try:
-            if marker.encode() in (proc / "environ").read_bytes():
-                pids.append(int(proc.name))
-        except OSError:
-            continue
-    return pids
+from conftest import REPO_ROOT, processes_with
 
 
 def command_lines(marker: str) -> list[str]:

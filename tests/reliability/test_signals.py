@@ -15,45 +15,16 @@ import uuid
 from pathlib import Path
 
 import pytest
-from conftest import REPO_ROOT, installed_executable
+from conftest import REPO_ROOT, all_pids, installed_executable, processes_with, shm_files
 from pushlearn_bag.reader import read_messages
 
 SHM = "/dev/shm/"
 SHARED_BY_DESIGN = ("lttng-ust-wait-",)
 
 
-def processes_with(marker: str) -> list[int]:
-    pids = []
-    for proc in Path("/proc").iterdir():
-        if proc.name.isdigit():
-            try:
-                if marker.encode() in (proc / "environ").read_bytes():
-                    pids.append(int(proc.name))
-            except OSError:
-                continue
-    return pids
-
-
-def shm_files(pids) -> set[str]:
-    """/dev/shm names the processes map or hold open."""
-    names = set()
-    for pid in pids:
-        proc = Path("/proc") / str(pid)
-        try:
-            for line in (proc / "maps").read_text().splitlines():
-                if SHM in line:
-                    names.add(line.split(SHM, 1)[1].strip().removesuffix(" (deleted)"))
-            for fd in (proc / "fd").iterdir():
-                target = os.readlink(fd)
-                if target.startswith(SHM):
-                    names.add(target[len(SHM):])
-        except OSError:
-            continue
-    return {n for n in names if not n.startswith(SHARED_BY_DESIGN)}
-
-
-def all_pids():
-    return [int(p.name) for p in Path("/proc").iterdir() if p.name.isdigit()]
+def script_shm_files(pids) -> set[str]:
+    """/dev/shm names the processes map or hold open, without those shared by design."""
+    return {n for n in shm_files(pids) if not n.startswith(SHARED_BY_DESIGN)}
 
 
 class Script:
@@ -110,7 +81,7 @@ def assert_nothing_left(script, segments, existed_before):
     processes) are not the script's."""
     time.sleep(0.5)
     assert processes_with(script.marker) == [], script.output()
-    in_use = shm_files(all_pids())
+    in_use = script_shm_files(all_pids())
     left = {n for n in segments - existed_before
             if (Path(SHM) / n).exists() and n not in in_use}
     assert not left, f"segments left behind: {sorted(left)}"
@@ -144,7 +115,7 @@ def test_signal_stops_a_node_script_cleanly(ros_domain, start_process, script, t
     time.sleep(1.0)
     pids = processes_with(s.marker)
     assert pids, "the script's processes carry the marker"
-    segments = shm_files(pids)
+    segments = script_shm_files(pids)
     assert any(n.startswith("fastrtps_") for n in segments), segments
     status, seconds = s.interrupt(signum)
     assert status in (0, 130, 143, -signum), (status, s.output())
@@ -166,7 +137,7 @@ def test_sigterm_on_demo_stops_the_graph_and_closes_the_bag(script, tmp_path):
     time.sleep(3.0)
     pids = processes_with(s.marker)
     assert len(pids) >= 5  # the script, sim, model, recorder, runner
-    segments = shm_files(pids)
+    segments = script_shm_files(pids)
     status, seconds = s.interrupt(signal.SIGTERM)
     assert status == 143, s.output()
     assert_nothing_left(s, segments, existed_before)
