@@ -34,14 +34,12 @@ from pushlearn_models.core.config import preset
 from pushlearn_models.core.model import create_model
 from pushlearn_models.core.state import (
     ACTUATOR_NAME,
-    SHAPE_BOX,
-    SHAPE_SPHERE,
     Action,
-    ObjectState,
     Target,
     WorldState,
     wrap_angle,
 )
+from pushlearn_models.evaluation.inprocess import world_state
 from pushlearn_sim.physics.scenario import load_scenario
 from pushlearn_sim.physics.world import World
 
@@ -57,32 +55,17 @@ TARGET_TRAINING = (  # §5.3.1, Fig. 5.12: actuator start -> action
 TARGETS = ((0.6, 0.7, -2.1), (-0.6, 0.7, 0.75), (-0.6, -0.7, 0.0), (0.6, -0.7, 3.1415))
 
 
-def to_world_state(world: World) -> WorldState:
-    """The physics core's snapshot as a core WorldState (planar pose and velocities)."""
-    snap = world.snapshot()
-    objects = []
-    for i, spec in enumerate(snap.objects):
-        objects.append(ObjectState(
-            name=spec.name, id=spec.id,
-            shape=SHAPE_SPHERE if spec.shape == "sphere" else SHAPE_BOX,
-            scale=spec.scale, x=float(snap.positions[i][0]), y=float(snap.positions[i][1]),
-            yaw=snap.yaw(spec.name), vx=float(snap.linear_velocities[i][0]),
-            vy=float(snap.linear_velocities[i][1]), wz=float(snap.angular_velocities[i][2]),
-            is_static=spec.is_static))
-    return WorldState(frame=snap.frame, objects=tuple(objects), run=snap.run, time=snap.time)
-
-
 def start_run(world: World, start) -> WorldState:
     world.reset()
     world.set_pose(ACTUATOR_NAME, start[0], start[1])
-    return to_world_state(world)
+    return world_state(world)
 
 
 def record_push(world: World, offset: float, action=PUSH_ACTION) -> list[WorldState]:
     states = [start_run(world, (offset, 0.0))]
     for _ in range(PUSH_FRAMES):
         world.step(action.vx, action.vy)
-        states.append(to_world_state(world))
+        states.append(world_state(world))
     return states
 
 
@@ -190,7 +173,7 @@ def train_for_targets(model, world: World):
         states = [start_run(world, (sx, sy))]
         for _ in range(PUSH_FRAMES):
             world.step(ax, ay)
-            states.append(to_world_state(world))
+            states.append(world_state(world))
         learn_run(model, states, Action(ax, ay))
 
 
@@ -202,7 +185,7 @@ def reach_target(model, world: World, target: Target, start, max_frames=3000):
     while frames < max_frames and math.hypot(*target.errors(state)) >= 0.01:
         action = model.act(state, target)
         world.step(action.vx, action.vy)
-        following = to_world_state(world)
+        following = world_state(world)
         model.learn(state, action, following)
         state = following
         frames += 1
