@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from pushlearn_models.core.config import MoveToTargetConfig
 from pushlearn_models.core.move_to_target import (
+    YawFollower,
     circling_action,
     plan_action,
     target_difference,
@@ -103,3 +104,28 @@ def test_target_difference_is_local_and_wrapped():
     turned = blue(yaw=math.pi / 2)
     assert target_difference(turned, Target("blue", 0.0, 0.35, math.pi / 2)) == \
         pytest.approx((0.1, 0.0, 0.0))
+
+
+def test_yaw_follower_keeps_the_turning_direction_across_the_seam():
+    # Target yaw 3.1415 from a block at rest: +3.1415 first; after a bump to yaw -0.001 the
+    # wrapped difference is -3.1405, but the follower keeps asking for the +3.1425 turn.
+    follower = YawFollower(margin=0.5)
+    assert follower.follow(3.1415) == pytest.approx(3.1415)
+    assert follower.follow(3.1415 + 0.001 - 2 * math.pi) == pytest.approx(3.1425)
+    # Turning on the positive way shrinks it as usual.
+    assert follower.follow(2.0) == pytest.approx(2.0)
+
+
+def test_yaw_follower_takes_the_short_way_once_turned_past_the_margin():
+    follower = YawFollower(margin=0.5)
+    follower.follow(3.0)
+    assert follower.follow(-3.0) == pytest.approx(2 * math.pi - 3.0)  # 3.28 < pi + 0.5
+    # Turned 0.7 rad the wrong way: -2.6 wrapped, its +2pi branch 3.68 > pi + 0.5.
+    assert follower.follow(-2.6) == pytest.approx(-2.6)
+
+
+def test_yaw_follower_reset_forgets_the_branch():
+    follower = YawFollower()
+    follower.follow(3.1)
+    follower.reset()
+    assert follower.follow(-3.1) == pytest.approx(-3.1)

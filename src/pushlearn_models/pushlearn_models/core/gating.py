@@ -50,6 +50,7 @@ from .features import (
 )
 from .model import PushModelBase, register
 from .move_to_target import (
+    YawFollower,
     plan_action,
     target_difference,
 )
@@ -134,6 +135,7 @@ class GatingModel(PushModelBase):
         self._predictors: dict[int, AITM] = {}
         self._inverse: dict[int, AIM] = {}
         self._group_names: dict[int, str] = {}
+        self._yaw = YawFollower()
 
     def _aitm_config(self, scale, **overrides):
         return dataclasses.replace(self.config.aitm, input_scale=tuple(scale), **overrides)
@@ -248,6 +250,12 @@ class GatingModel(PushModelBase):
 
     def _act_towards(self, world: WorldState, obj, actuator, target: Target,
                      difference: np.ndarray) -> Action:
+        if self.settings.decimals is not None:
+            rounded = self._rounded(world)
+            obj, actuator = rounded.get(obj.name), rounded.get(actuator.name)
+            difference = target_difference(obj, target)
+        difference = difference.copy()
+        difference[2] = self._yaw.follow(float(difference[2]))
         preconditions, dimension = None, None
         if obj.id in self._inverse:
             current = self._features(obj, actuator, self._displacement(actuator))
@@ -265,10 +273,14 @@ class GatingModel(PushModelBase):
             moved, step = self._predict_actuator(actuator, candidate)
             if not self._gate_says_contact(self._features(obj, moved, step)):
                 return False
-            after = target_difference(self._predict_object(obj, moved, step), target)
+            predicted = self._predict_object(obj, moved, step)
+            after = target_difference(predicted, target)
+            # the yaw on the same branch as ``difference`` (YawFollower)
+            after[2] = difference[2] - wrap_angle(predicted.yaw - obj.yaw)
             if self.settings.direct_push_rule == "dimension":
                 return abs(after[dimension]) >= abs(difference[dimension])
-            return float(np.linalg.norm(after)) >= float(np.linalg.norm(difference))
+            # the reference circles only when the push is predicted to end farther away
+            return float(np.linalg.norm(after)) > float(np.linalg.norm(difference))
 
         return plan_action(obj, actuator, preconditions, self.config.move_to_target,
                            contact_predicted=contact_predicted, rng=self._rng)
@@ -284,6 +296,7 @@ class GatingModel(PushModelBase):
                    key=lambda a: float(np.linalg.norm(a[columns] - current[columns])))
 
     def reset_episode(self) -> None:
+        self._yaw.reset()
         for inverse in self._inverse.values():
             inverse.reset_query()
 

@@ -47,6 +47,7 @@ from .interaction_state import (
 )
 from .model import PushModelBase, register
 from .move_to_target import (
+    YawFollower,
     plan_action,
 )
 from .state import ACTUATOR_NAME, Action, Target, WorldState, is_continuation
@@ -127,6 +128,7 @@ class InteractionModel(PushModelBase):
         self._inverse = AIM(N_FEATURES, self.config.aim, n_preconditions=N_PRECONDITIONS)
         # Per pair: the selector input and AC of the last learned frame (replay_switches).
         self._last_selection: dict[tuple[str, str], tuple[np.ndarray, int, int]] = {}
+        self._yaw = YawFollower()
 
     def _aitm_config(self, scale, neighbours: int | None = None, lr_out: float | None = None):
         aitm = self.config.aitm
@@ -264,6 +266,7 @@ class InteractionModel(PushModelBase):
         # §4.2.3: the target interaction state only fixes the reference object's features.
         difference = np.zeros(N_FEATURES)
         difference[list(REFERENCE_POSE_FEATURES)] = local
+        difference[REFERENCE_POSE_FEATURES[-1]] = self._yaw.follow(float(local[2]))
         state = InteractionState.from_objects(obj, actuator)
         current = self._situation(state, world, (actuator.vx, actuator.vy))
         chosen = self._inverse.query(difference, current=current[:N_PRECONDITIONS])
@@ -279,6 +282,7 @@ class InteractionModel(PushModelBase):
                            rng=self._rng)
 
     def reset_episode(self) -> None:
+        self._yaw.reset()
         self._inverse.reset_query()
 
     # -- introspection and snapshots ------------------------------------------------------

@@ -52,6 +52,34 @@ def target_difference(obj: ObjectState, target: Target) -> np.ndarray:
     return local_change(obj, obj.moved(target.x, target.y, target.yaw))
 
 
+class YawFollower:
+    """Keeps the yaw difference of one move-to-target episode continuous across the ±π seam.
+
+    The wrapped difference (§4.3.2 footnote 6 with issue 4's wrap) is ambiguous for a target
+    about half a turn away: a block resting at yaw -0.001 asks for -π+0.001 where it asked for
+    +π a frame ago, and the AIM turns to the opposite prototype (§4.4.1) and circles to its
+    other side. ``follow`` keeps the representation w, w - 2π or w + 2π nearest to the last
+    one as long as it stays within π + ``margin``; beyond that the block has been turned far
+    enough the other way that the shorter way is the wrapped one again."""
+
+    def __init__(self, margin: float = 0.5):
+        self.margin = float(margin)
+        self._last: float | None = None
+
+    def reset(self) -> None:
+        self._last = None
+
+    def follow(self, wrapped: float) -> float:
+        value = wrapped
+        if self._last is not None:
+            nearest = min((wrapped, wrapped - 2.0 * math.pi, wrapped + 2.0 * math.pi),
+                          key=lambda v: abs(v - self._last))
+            if abs(nearest) <= math.pi + self.margin:
+                value = nearest
+        self._last = value
+        return value
+
+
 def target_reached(obj: ObjectState, target: Target, tolerance: float) -> bool:
     """True when ‖[dx, dy, dyaw]‖ < tolerance (§5.3.1), with the yaw difference wrapped."""
     return float(np.linalg.norm(target_difference(obj, target))) < tolerance
