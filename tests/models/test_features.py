@@ -141,7 +141,7 @@ def test_box_sphere_shortcut_matches_the_corner_edge_search():
     for _ in range(500):
         box = blue(*rng.uniform(-0.5, 0.5, 2), rng.uniform(-math.pi, math.pi))
         ball = actuator(*rng.uniform(-0.6, 0.6, 2))
-        fast = features._box_to_sphere(box, ball)
+        fast = features.closest_distance(box, ball)  # box reference, sphere: the shortcut
         corners, _ = features.outline(box)
         d, corner, on_box = features._closest_corner_to_segment(
             ((ball.x, ball.y),), features._segments(corners))
@@ -149,6 +149,25 @@ def test_box_sphere_shortcut_matches_the_corner_edge_search():
         if d > 1e-9:
             n = ((corner[0] - on_box[0]) / d, (corner[1] - on_box[1]) / d)
             assert fast[1] == pytest.approx(n, abs=1e-9)
+
+
+def test_relative_features_equal_their_parts_bit_for_bit():
+    # relative_features shares one cos/sin of the reference yaw between distance, normal,
+    # position and velocity; the result must be exactly that of the separate functions.
+    rng = np.random.default_rng(11)
+    for other_is_box in (False, True):
+        for _ in range(300):
+            ref = blue(*rng.uniform(-0.5, 0.5, 2), rng.uniform(-math.pi, math.pi))
+            x, y = rng.uniform(-0.6, 0.6, 2)
+            other = red(x, y, rng.uniform(-math.pi, math.pi)) if other_is_box else actuator(x, y)
+            v_other, v_ref = tuple(rng.normal(0, 0.005, 2)), tuple(rng.normal(0, 0.005, 2))
+            f = relative_features(ref, other, other_velocity=v_other, ref_velocity=v_ref)
+            d, (nx, ny) = closest_distance(ref, other)
+            closing = nx * (v_other[0] - v_ref[0]) + ny * (v_other[1] - v_ref[1])
+            expected = (ref.id, other.id, d, closing,
+                        *to_local(ref.x, ref.y, ref.yaw, other.x, other.y),
+                        *vector_to_local(ref.yaw, *v_other))
+            assert f.tolist() == list(expected)
 
 
 def test_actuator_inside_the_block_measures_to_the_nearest_edge():

@@ -42,6 +42,11 @@ MODES = ("regression", "classification")
 _INITIAL_CAPACITY = 64
 
 
+def _row_norms2(rows: np.ndarray) -> np.ndarray:
+    """The squared Euclidean norm of every row."""
+    return np.einsum("ij,ij->i", rows, rows)
+
+
 def insertion_threshold(output_norm: float, zero_output_exponent: int = 3) -> float:
     """eps_ITM = 10^d of eq. 4.16 for a target output of norm ``output_norm``.
 
@@ -178,7 +183,11 @@ class AITM:
             return self._index.nearest(xs, k)
         top = self._top
         proxy = self._sq[:top] - 2.0 * (self._w_in[:top] @ xs)
-        if k <= 4:  # k arg-minima are cheaper than a partition for the usual small k
+        if k == 2:  # the usual case: two arg-minima, no partition, no sort
+            first = proxy.argmin()
+            proxy[first] = np.inf
+            rows = np.array((first, proxy.argmin()))
+        elif k <= 4:  # k arg-minima are cheaper than a partition for small k
             picked = []
             for _ in range(k - 1):
                 best = proxy.argmin()
@@ -188,8 +197,8 @@ class AITM:
             rows = np.array(picked)
         else:
             rows = proxy.argpartition(k - 1)[:k]
-        diff = self._w_in[rows] - xs
-        d2 = np.einsum("ij,ij->i", diff, diff)
+        diff = self._w_in.take(rows, axis=0) - xs
+        d2 = _row_norms2(diff)
         if k == 1:
             return rows, d2
         if k == 2:
@@ -200,16 +209,16 @@ class AITM:
     def _node_outputs(self, rows: np.ndarray, xs: np.ndarray) -> np.ndarray:
         """y^i(x) = w_out^i + A^i (x - w_in^i) for the given rows (eq. 4.8)."""
         if self._a is None:
-            return self._w_out[rows]
-        return self._bias[rows] + self._a[rows] @ xs
+            return self._w_out.take(rows, axis=0)
+        return self._bias.take(rows, axis=0) + self._a.take(rows, axis=0) @ xs
 
-    def _network_output(self, rows: np.ndarray, d2: np.ndarray, xs: np.ndarray) -> np.ndarray:
-        """eq. 4.9 over the given nearest rows, weights exp(-|x - w_in|^2 / sigma^2) (4.10),
-        computed relative to the nearest so that far queries do not underflow to 0/0."""
-        if len(rows) == 1:
-            return self._node_outputs(rows, xs)[0]
+    def _mix(self, outputs: np.ndarray, d2: np.ndarray) -> np.ndarray:
+        """eq. 4.9 over node outputs, weights exp(-|x - w_in|^2 / sigma^2) (4.10), computed
+        relative to the nearest (``d2[0]``) so that far queries do not underflow to 0/0."""
+        if len(d2) == 1:
+            return outputs[0]
         weights = np.exp((d2[0] - d2) * self._inv_sigma2)
-        return weights @ self._node_outputs(rows, xs) / weights.sum()
+        return weights @ outputs / np.add.reduce(weights)
 
     def predict_one(self, x):
         """Regression: the output vector (zeros for an empty network). Classification: the
@@ -220,7 +229,7 @@ class AITM:
         rows, d2 = self._nearest(xs, min(self._k, self._n_nodes))
         if self._classify:
             return int(self._w_out[rows[0], 0])
-        return self._network_output(rows, d2, xs)
+        return self._mix(self._node_outputs(rows, xs), d2)
 
     # -- training -------------------------------------------------------------------------
 
@@ -253,18 +262,21 @@ class AITM:
         k = max(2, self._k)
         rows, d2 = self._nearest(xs, min(k, self._n_nodes))
         n, s = int(rows[0]), int(rows[1])
+        winner_output = None
         if self._classify:
             wrong = int(self._w_out[n, 0]) != int(yv[0])
             error = abs(self._w_out[n, 0] - yv[0])
         else:
             wrong = False
-            miss = self._network_output(rows[: self._k], d2[: self._k], xs) - yv
+            mixed = len(rows) > self._k
+            outputs = self._node_outputs(rows[: self._k] if mixed else rows, xs)
+            winner_output = outputs[0]
+            miss = self._mix(outputs, d2[: self._k] if mixed else d2) - yv
             error = math.sqrt(miss @ miss)
-        gap2 = float(d2[0])
+        d2_winner, d2_second = d2[:2].tolist()
+        gap2 = d2_winner
         if self._adapts:
-            self._adapt_winner(n, xs, yv)
-            offset = xs - self._w_in[n]
-            gap2 = float(offset @ offset)
+            gap2 = self._adapt_winner(n, xs, yv, winner_output)
         self._connect(n, s)
         self._prune_edges(n, s)
         inserted = False
@@ -279,24 +291,37 @@ class AITM:
                 inserted = True
             else:
                 self._absorb(n, yv)
-        apart = self._w_in[n] - self._w_in[s]
-        if self._n_nodes > 2 and apart @ apart < self._eps_max2:
+        if self._n_nodes > 2 and self._second_too_close(n, s, gap2, d2_second):
             self._delete_second(n, s)
         return inserted
 
-    def _adapt_winner(self, n: int, xs: np.ndarray, yv: np.ndarray) -> None:
+    def _second_too_close(self, n: int, s: int, gap2: float, d2_second: float) -> bool:
+        """|w_in^n - w_in^s| < eps_max (step 5). The triangle inequality |w_n - w_s| >=
+        |x - w_s| - |x - w_n| settles most cases without touching the arrays; the margin
+        covers the rounding of the squared distances, so the answer is the exact test's."""
+        apart_bound = math.sqrt(d2_second) - math.sqrt(gap2)
+        eps_max = self.config.eps_max
+        if apart_bound > eps_max + 1e-9 * (eps_max + math.sqrt(d2_second)):
+            return False
+        apart = self._w_in[n] - self._w_in[s]
+        return apart @ apart < self._eps_max2
+
+    def _adapt_winner(self, n: int, xs: np.ndarray, yv: np.ndarray,
+                      output: np.ndarray | None = None) -> float:
         """LLM update of the winner (eq. 4.12); with ``linear_regularisation`` > 0 the A
-        step is normalised by |x - w_in|^2 + delta^2 (regularised NLMS, bounded steps)."""
+        step is normalised by |x - w_in|^2 + delta^2 (regularised NLMS, bounded steps).
+        ``output``: the winner's y^n(x) (eq. 4.8) where the caller has it. Returns
+        |x - w_in^n|^2 after the update."""
         cfg = self.config
         offset = xs - self._w_in[n]
-        if self._a is None:
-            error = yv - self._w_out[n]
-        else:
-            a = self._a[n]
-            error = yv - (self._bias[n] + a @ xs)
-            norm2 = float(offset @ offset) + cfg.linear_regularisation**2
+        gap2 = float(offset @ offset)
+        if output is None:
+            output = self._w_out[n] if self._a is None else self._bias[n] + self._a[n] @ xs
+        error = yv - output
+        if self._a is not None:
+            norm2 = gap2 + cfg.linear_regularisation**2
             if norm2 > 0:
-                a += (cfg.lr_linear / norm2) * (error[:, None] * offset)
+                self._a[n] += (cfg.lr_linear / norm2) * (error[:, None] * offset)
         if cfg.lr_out > 0 and not self._classify:  # a label is a category: never moved
             self._w_out[n] += cfg.lr_out * error
         if cfg.lr_in > 0:
@@ -307,8 +332,11 @@ class AITM:
             self._sq[n] = self._w_in[n] @ self._w_in[n]
             if self._index is not None:
                 self._index.moved(n)
+            offset = xs - self._w_in[n]
+            gap2 = float(offset @ offset)
         if self._a is not None:
             self._refresh_bias(n)
+        return gap2
 
     def _absorb(self, n: int, yv: np.ndarray) -> None:
         """The sample is too close to the winner for a new node (eq. 4.14): eq. 4.15 moves
@@ -546,7 +574,7 @@ class _CellIndex:
                 rows = np.concatenate([rows, self._recent])
             if len(rows) >= k:
                 diff = net._w_in[rows] - xs
-                d2 = np.einsum("ij,ij->i", diff, diff)
+                d2 = _row_norms2(diff)
                 best, best_d2 = _brute_force_nearest_d2(d2, k)
                 # distance from the query to the border of its block of cells
                 gap = float((np.minimum(q - cell + 1.0, cell + 2.0 - q) * self._cell).min())
@@ -554,6 +582,6 @@ class _CellIndex:
                     return rows[best], best_d2
         top = net._top
         diff = net._w_in[:top] - xs
-        d2 = np.where(net._sq[:top] < np.inf, np.einsum("ij,ij->i", diff, diff), np.inf)
+        d2 = np.where(net._sq[:top] < np.inf, _row_norms2(diff), np.inf)
         best, best_d2 = _brute_force_nearest_d2(d2, k)
         return best, best_d2

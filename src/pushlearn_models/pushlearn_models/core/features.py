@@ -33,11 +33,19 @@ FEATURE_NAMES = ("id_ref", "id_other", "distance", "closing", "rel_x", "rel_y", 
                  "rel_vy")
 
 
+def _into_frame(c: float, s: float, x: float, y: float):
+    """A vector rotated by -yaw, given c = cos(yaw) and s = sin(yaw)."""
+    return (c * x + s * y, -s * x + c * y)
+
+
+def _out_of_frame(c: float, s: float, x: float, y: float):
+    """A vector rotated by +yaw, given c = cos(yaw) and s = sin(yaw)."""
+    return (c * x - s * y, s * x + c * y)
+
+
 def to_local(ref_x: float, ref_y: float, ref_yaw: float, x: float, y: float):
     """A global point in the frame of a reference pose: T⁻¹ · p (eq. 4.1, 4.2, 4.7)."""
-    c, s = math.cos(ref_yaw), math.sin(ref_yaw)
-    dx, dy = x - ref_x, y - ref_y
-    return (c * dx + s * dy, -s * dx + c * dy)
+    return _into_frame(math.cos(ref_yaw), math.sin(ref_yaw), x - ref_x, y - ref_y)
 
 
 def to_global(ref_x: float, ref_y: float, ref_yaw: float, x: float, y: float):
@@ -48,14 +56,12 @@ def to_global(ref_x: float, ref_y: float, ref_yaw: float, x: float, y: float):
 
 def vector_to_local(ref_yaw: float, vx: float, vy: float):
     """A free vector (velocity, displacement) rotated into a frame of orientation ``ref_yaw``."""
-    c, s = math.cos(ref_yaw), math.sin(ref_yaw)
-    return (c * vx + s * vy, -s * vx + c * vy)
+    return _into_frame(math.cos(ref_yaw), math.sin(ref_yaw), vx, vy)
 
 
 def vector_to_global(ref_yaw: float, vx: float, vy: float):
     """A free vector given in a frame of orientation ``ref_yaw`` in world coordinates."""
-    c, s = math.cos(ref_yaw), math.sin(ref_yaw)
-    return (c * vx - s * vy, s * vx + c * vy)
+    return _out_of_frame(math.cos(ref_yaw), math.sin(ref_yaw), vx, vy)
 
 
 def outline(obj: ObjectState):
@@ -103,10 +109,12 @@ def _closest_corner_to_segment(corners, segments):
     return best
 
 
-def _box_to_sphere(box: ObjectState, sphere: ObjectState):
+def _box_to_sphere(box: ObjectState, sphere: ObjectState, c: float, s: float):
     """closest_distance for a box reference and a sphere: the sphere centre against the
-    box edges, computed in the box frame (the case of every gating-model feature)."""
-    px, py = to_local(box.x, box.y, box.yaw, sphere.x, sphere.y)
+    box edges, computed in the box frame (the case of every gating-model feature); ``c``,
+    ``s``: cos and sin of the box's yaw. Also returns the sphere centre in the box frame
+    (eq. 4.7), which the relative features need as well."""
+    px, py = _into_frame(c, s, sphere.x - box.x, sphere.y - box.y)
     hx, hy = 0.5 * box.scale[0], 0.5 * box.scale[1]
     if abs(px) <= hx and abs(py) <= hy:
         # Centre inside the outline: the nearest edge is still the closest corner-edge pair.
@@ -114,12 +122,13 @@ def _box_to_sphere(box: ObjectState, sphere: ObjectState):
             qx, qy = math.copysign(hx, px), py
         else:
             qx, qy = px, math.copysign(hy, py)
-    else:
-        qx, qy = min(max(px, -hx), hx), min(max(py, -hy), hy)
+    else:  # clamped to the outline (conditionals: cheaper than min/max calls)
+        qx = hx if px > hx else (-hx if px < -hx else px)
+        qy = hy if py > hy else (-hy if py < -hy else py)
     nx, ny = px - qx, py - qy
     d = math.hypot(nx, ny)
-    unit = vector_to_global(box.yaw, nx / d, ny / d) if d > 0.0 else (0.0, 0.0)
-    return d - float(sphere.scale[0]), unit
+    unit = _out_of_frame(c, s, nx / d, ny / d) if d > 0.0 else (0.0, 0.0)
+    return d - float(sphere.scale[0]), unit, (px, py)
 
 
 def closest_distance(ref: ObjectState, other: ObjectState):
@@ -131,7 +140,8 @@ def closest_distance(ref: ObjectState, other: ObjectState):
     the two points coincide.
     """
     if ref.shape == SHAPE_BOX and other.shape == SHAPE_SPHERE:
-        return _box_to_sphere(ref, other)
+        distance, unit, _ = _box_to_sphere(ref, other, math.cos(ref.yaw), math.sin(ref.yaw))
+        return distance, unit
     ref_corners, ref_radius = outline(ref)
     other_corners, other_radius = outline(other)
     d_other, corner, on_ref = _closest_corner_to_segment(other_corners, _segments(ref_corners))
@@ -153,11 +163,16 @@ def relative_features(ref: ObjectState, other: ObjectState,
     (Table 4.4, eq. 4.6, 4.7). Velocities are global vectors in the unit the caller chooses
     (the gating model passes per-frame displacements, §4.3.1). ``decimals`` rounds every
     feature like the thesis's reference implementation (3); None keeps full precision."""
-    distance, (nx, ny) = closest_distance(ref, other)
-    rvx, rvy = other_velocity[0] - ref_velocity[0], other_velocity[1] - ref_velocity[1]
+    c, s = math.cos(ref.yaw), math.sin(ref.yaw)
+    if ref.shape == SHAPE_BOX and other.shape == SHAPE_SPHERE:
+        distance, (nx, ny), (rel_x, rel_y) = _box_to_sphere(ref, other, c, s)
+    else:
+        distance, (nx, ny) = closest_distance(ref, other)
+        rel_x, rel_y = _into_frame(c, s, other.x - ref.x, other.y - ref.y)
+    ovx, ovy = other_velocity
+    rvx, rvy = ovx - ref_velocity[0], ovy - ref_velocity[1]
     closing = nx * rvx + ny * rvy
-    rel_x, rel_y = to_local(ref.x, ref.y, ref.yaw, other.x, other.y)
-    rel_vx, rel_vy = vector_to_local(ref.yaw, other_velocity[0], other_velocity[1])
+    rel_vx, rel_vy = _into_frame(c, s, ovx, ovy)
     features = np.array((ref.id, other.id, distance, closing, rel_x, rel_y, rel_vx, rel_vy),
                         dtype=float)
     if decimals is not None:
