@@ -113,3 +113,21 @@ def test_detour_goes_round_the_grown_outline_via_its_corners():
     # from that corner the way down the side is free up to the next corner
     x2, y2 = _detour(obj, actuator(x, y), (0.0, 0.1))
     assert (x2, y2) == pytest.approx((x, 0.15))
+
+
+def test_a_repeated_query_is_answered_again_after_new_transitions():
+    """The last answer is reused only until the memory grows: the actuator's move for the
+    constant action is the mean over every stored frame of it, old and new."""
+    model = NearestNeighbourModel()
+    _train(model, _scripted_push())  # 11 frames of 5 mm
+    start = _scripted_push()[0]
+    assert model.predict(start, PUSH).get("actuator").y == pytest.approx(0.005)
+    assert model.predict(start, PUSH).get("actuator").y == pytest.approx(0.005)
+    longer = world(1, actuator(0.0, 0.016), block(0.0, 0.25))
+    model.learn(start, PUSH, longer)  # one frame of 16 mm
+    assert model.predict(start, PUSH).get("actuator").y == pytest.approx((11 * 0.005 + 0.016)
+                                                                         / 12)
+    sideways = Action(0.5, 0.0)
+    model.learn(start, sideways, world(1, actuator(0.005, 0.0), block(0.0, 0.25)))
+    moved = model.predict(start, sideways).get("actuator")
+    assert (moved.x, moved.y) == pytest.approx((0.005, 0.0))  # another query, its own row

@@ -61,12 +61,17 @@ STICKY_SHARE = 0.8  # keep the current push while it makes this share of the bes
 
 class _Memory:
     """Growable array of (input, output) rows searched by brute force; rows at the same
-    smallest distance (e.g. every frame of one constant action) answer with their mean."""
+    smallest distance (e.g. every frame of one constant action) answer with their mean.
+
+    The last answer is kept until a row is added: an open-loop prediction asks the
+    actuator memory the same constant action every frame, and the scan and the mean over
+    its thousands of equal rows would be repeated for an identical result."""
 
     def __init__(self, n_in: int, n_out: int):
         self.inputs = np.empty((64, n_in))
         self.outputs = np.empty((64, n_out))
         self.size = 0
+        self._last = None  # (query bytes, answer) of the latest nearest() since add()
 
     def add(self, x, y):
         if self.size == len(self.inputs):
@@ -75,16 +80,24 @@ class _Memory:
         self.inputs[self.size] = x
         self.outputs[self.size] = y
         self.size += 1
+        self._last = None
 
     def nearest(self, x) -> np.ndarray | None:
         if self.size == 0:
             return None
-        d = self.inputs[: self.size] - np.asarray(x, dtype=float)
+        query = np.array(x, dtype=float)
+        key = query.tobytes()
+        if self._last is not None and self._last[0] == key:
+            return self._last[1]
+        d = self.inputs[: self.size] - query
         d2 = np.einsum("ij,ij->i", d, d)
         nearest = np.flatnonzero(d2 <= d2.min() + TIE)
         if len(nearest) == 1:
-            return self.outputs[nearest[0]]
-        return self.outputs[nearest].mean(axis=0)  # equally near rows (same action): average
+            answer = self.outputs[nearest[0]]
+        else:
+            answer = self.outputs[nearest].mean(axis=0)  # equally near rows: average
+        self._last = (key, answer)
+        return answer
 
     def state(self) -> dict:
         return {"inputs": self.inputs[: self.size].copy(),
