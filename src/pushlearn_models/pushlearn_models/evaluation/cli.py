@@ -4,7 +4,8 @@ Replays every bag's runs into fresh core models (train runs -> learn, test runs 
 prediction, §5.2.1), re-scores recorded predictions and move-to-target runs, evaluates the
 nearest-neighbour baseline beside the learners, and writes ``DIR/results.json``,
 ``DIR/report.md`` and PNG figures. ``--simulate`` produces the runs in process from the
-physics core instead of (or in addition to) bags.
+physics core instead of (or in addition to) bags. ``--follow LIST`` evaluates bags while
+the experiments are still recording the next ones (``evaluation.follow``).
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ import time
 from pathlib import Path
 
 from . import protocol
+from .follow import END_OF_LIST, FollowError, follow_bags
 from .offline import (
     BASELINE,
     LEARNERS,
@@ -50,6 +52,10 @@ def _int_list(text: str) -> tuple[int, ...]:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="evaluate", description=__doc__.splitlines()[0])
     parser.add_argument("bags", nargs="*", type=Path, help="rosbag2 MCAP bag directories")
+    parser.add_argument("--follow", type=Path, metavar="LIST",
+                        help="also the bag directories appended to the file LIST, one per "
+                             "line, while they are still being recorded: each is evaluated "
+                             f"as soon as it is listed, up to a line '{END_OF_LIST}'")
     parser.add_argument("--out", type=Path, required=True, help="output directory")
     parser.add_argument("--models", default=DEFAULT_MODELS,
                         help=f"comma-separated kind[/preset] list (default: {DEFAULT_MODELS})")
@@ -162,8 +168,9 @@ def run(args) -> int:
         print(f"evaluate: unknown experiment(s) to simulate: {', '.join(unknown)}",
               file=sys.stderr)
         return 2
-    if not args.bags and not simulate:
-        print("evaluate: give bag directories or --simulate EXPERIMENTS", file=sys.stderr)
+    if not args.bags and not simulate and not args.follow:
+        print("evaluate: give bag directories, --follow LIST or --simulate EXPERIMENTS",
+              file=sys.stderr)
         return 2
     models, skipped = _usable_models(parse_model_specs(args.models.split(",")))
     runs = []
@@ -174,6 +181,16 @@ def run(args) -> int:
             print(f"evaluate: {bag}: {error}", file=sys.stderr)
             return 2
         runs += bag_runs
+    bags, known = list(args.bags), {}
+    if args.follow:
+        try:
+            followed, followed_runs, known = follow_bags(args.follow, _read_bag, models, args.n,
+                                                         args.workers, plan)
+        except FollowError as err:
+            print(f"evaluate: {err}", file=sys.stderr)
+            return 2
+        bags += followed
+        runs += followed_runs
     runs += _simulated_runs([s for s in simulate if s in protocol.PUSH_EXPERIMENTS], args)
     groups = group_runs(runs)
     recorded = []
@@ -188,7 +205,8 @@ def run(args) -> int:
                 by_model.setdefault(recorded_model(run_), []).append(run_)
         recorded += [(key[0], key[1], model, recorded_push_outcomes(items))
                      for model, items in by_model.items()]
-    push_results = evaluate_push_groups(share_test_runs(groups), models, args.n, args.workers)
+    push_results = evaluate_push_groups(share_test_runs(groups), models, args.n, args.workers,
+                                        known=known)
     if {"move_to_target", "move_to_target_jitter"} & set(simulate):
         from .inprocess import evaluate_move_to_target
 
@@ -204,7 +222,7 @@ def run(args) -> int:
     rows, push_outcomes = push_rows(push_results, recorded)
     t_rows, t_outcomes = target_rows(target_results, args.max_frames)
     args.out.mkdir(parents=True, exist_ok=True)
-    meta = {"sources": [str(b) for b in args.bags] + [f"simulated: {s}" for s in simulate],
+    meta = {"sources": [str(b) for b in bags] + [f"simulated: {s}" for s in simulate],
             "models": [m.label for m in models], "skipped_models": skipped,
             "n_list": list(args.n), "commit": _git_commit(),
             "wall_time_s": None}

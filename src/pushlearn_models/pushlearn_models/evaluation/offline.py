@@ -288,13 +288,10 @@ def stream_signature(runs: list[RecordedRun]) -> str:
     return digest.hexdigest()
 
 
-def evaluate_push_groups(groups: dict, models, n_list=protocol.LEARNING_CURVE_RUNS,
-                         workers: int = 2) -> list[tuple]:
-    """(group key, model spec, points) for every push-experiment fold and model.
-
-    Folds whose recorded streams are identical (the deterministic simulator repeats a fixed
-    protocol exactly) are evaluated once; their duplicates get the same outcomes under
-    their own fold number."""
+def distinct_push_folds(groups: dict) -> tuple[dict, dict]:
+    """The push-experiment folds of ``groups`` that need evaluating: signature -> (group
+    key, runs) of the first fold with that stream, and group key -> the keys of the later
+    folds that repeat it exactly (the deterministic simulator repeats a fixed protocol)."""
     unique, duplicates = {}, defaultdict(list)
     for key, runs in groups.items():
         if key[0] not in protocol.PUSH_EXPERIMENTS:
@@ -304,18 +301,38 @@ def evaluate_push_groups(groups: dict, models, n_list=protocol.LEARNING_CURVE_RU
             duplicates[unique[signature][0]].append(key)
         else:
             unique[signature] = (key, runs)
-    tasks = [(key, runs, model, tuple(n_list)) for key, runs in unique.values()
-             for model in models]
-    if not tasks:
-        return []
+    return unique, duplicates
+
+
+def relabel_points(points: list[dict], fold: int) -> list[dict]:
+    """Points of one fold's evaluation, their outcomes relabelled with ``fold``."""
+    return [{**point, "outcomes": [dataclasses.replace(o, fold=fold) for o in point["outcomes"]]}
+            for point in points]
+
+
+def evaluate_push_groups(groups: dict, models, n_list=protocol.LEARNING_CURVE_RUNS,
+                         workers: int = 2, known: dict | None = None) -> list[tuple]:
+    """(group key, model spec, points) for every push-experiment fold and model.
+
+    Folds whose recorded streams are identical are evaluated once; their duplicates get the
+    same outcomes under their own fold number. ``known`` maps (signature, model label) to
+    the points of a fold already evaluated with that stream (``evaluation.follow`` does so
+    while bags are still being recorded); only the other folds are evaluated here."""
+    known = known or {}
+    unique, duplicates = distinct_push_folds(groups)
+    tasks = [(key, runs, model, tuple(n_list)) for signature, (key, runs) in unique.items()
+             for model in models if (signature, model.label) not in known]
+    computed = {(key, model.label): points for key, model, points in
+                (run_tasks(_push_task, tasks, "push task", workers) if tasks else [])}
     results = []
-    for key, model, points in run_tasks(_push_task, tasks, "push task", workers):
-        results.append((key, model, points))
-        for other in duplicates.get(key, []):
-            relabelled = [{**point, "outcomes": [dataclasses.replace(o, fold=other[2])
-                                                 for o in point["outcomes"]]}
-                          for point in points]
-            results.append((other, model, relabelled))
+    for signature, (key, _) in unique.items():
+        for model in models:
+            points = computed.get((key, model.label))
+            if points is None:
+                points = relabel_points(known[(signature, model.label)], key[2])
+            results.append((key, model, points))
+            results += [(other, model, relabel_points(points, other[2]))
+                        for other in duplicates.get(key, [])]
     return results
 
 
