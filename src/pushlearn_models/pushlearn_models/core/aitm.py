@@ -240,7 +240,9 @@ class AITM:
                     or label < 0):
                 raise ValueError(f"classification labels must be integers >= 0, got {y!r}")
             return np.array([float(label)])
-        yv = np.asarray(y, dtype=float).reshape(-1)
+        yv = np.asarray(y, dtype=float)
+        if yv.ndim != 1:
+            yv = yv.reshape(-1)
         if yv.shape != (self.output_dim,):
             raise ValueError(f"output must have shape ({self.output_dim},), got "
                              f"{np.shape(y)}")
@@ -321,7 +323,8 @@ class AITM:
         if self._a is not None:
             norm2 = gap2 + cfg.linear_regularisation**2
             if norm2 > 0:
-                self._a[n] += (cfg.lr_linear / norm2) * (error[:, None] * offset)
+                a = self._a[n]  # a view: += then updates in place, no write-back
+                a += (cfg.lr_linear / norm2) * np.multiply.outer(error, offset)
         if cfg.lr_out > 0 and not self._classify:  # a label is a category: never moved
             self._w_out[n] += cfg.lr_out * error
         if cfg.lr_in > 0:

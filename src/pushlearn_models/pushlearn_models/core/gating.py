@@ -130,6 +130,7 @@ class GatingModel(PushModelBase):
         # column indices as arrays, built once (a list index is converted on every call)
         self._gate_columns = np.array(self.settings.gate_inputs, dtype=np.intp)
         self._predictor_columns = np.array(self.settings.predictor_inputs, dtype=np.intp)
+        self._distance_gate = self.settings.gate == "distance"  # tested on every frame
         self._actuator_model = AITM(2, 2, config=self.config.aitm)
         self._gate = self._new_gate()
         self._predictors: dict[int, AITM] = {}
@@ -157,7 +158,7 @@ class GatingModel(PushModelBase):
                                  decimals=self.settings.decimals)
 
     def _gate_input(self, features: np.ndarray):
-        if self.settings.gate == "distance":
+        if self._distance_gate:
             return float(features[DISTANCE])
         return features[self._gate_columns]
 
