@@ -317,6 +317,31 @@ def test_cell_index_gives_the_same_network_as_brute_force(config):
         assert np.array_equal(brute.predict_one(q), indexed.predict_one(q))
 
 
+@pytest.mark.parametrize("n_nodes", [2, 3, 7, 40])
+@pytest.mark.parametrize("k", [1, 2, 4])
+def test_nearest_nodes_are_the_closest_in_order(n_nodes, k):
+    # eq. 4.11 on random networks (a two-node one takes a shortcut): the k rows of smallest
+    # |x - w_in|^2 nearest first, with their exact squared distances.
+    rng = np.random.default_rng(n_nodes * 10 + k)
+    net = AITM(3, 1, config=replace(THESIS, eps_max=0.0))
+    points = rng.uniform(-1, 1, (n_nodes, 3))
+    for p in points:
+        net._insert(p, np.zeros(1))
+    for _ in range(50):
+        x = rng.uniform(-1.2, 1.2, 3)
+        rows, d2 = net._nearest(x, min(k, n_nodes))
+        exact = ((points - x) ** 2).sum(axis=1)
+        assert rows.tolist() == np.argsort(exact)[: min(k, n_nodes)].tolist()
+        assert d2 == pytest.approx(exact[rows], rel=1e-12)
+    # equidistant from both nodes of a two-node network: either order, both returned
+    two = AITM(1, 1, config=THESIS)
+    two.learn_one([0.0], [0.0])
+    two.learn_one([1.0], [1.0])
+    rows, d2 = two._nearest(np.array([0.5]), 2)
+    assert sorted(rows.tolist()) == [0, 1] and d2.tolist() == [0.25, 0.25]
+    assert two.predict_one([0.5])[0] == pytest.approx(0.5)
+
+
 def test_same_stream_gives_same_model():
     rng = np.random.default_rng(11)
     xs, ys = rng.normal(size=(300, 4)) * 0.1, rng.normal(size=(300, 2))

@@ -38,13 +38,20 @@ import numpy as np
 
 from .config import AITMConfig, from_plain, to_plain
 
+try:  # the C function np.einsum calls (optimize=False) without its Python-level argument
+    # handling, which costs more than the sum itself on a few rows (~6 us per call measured)
+    from numpy._core.multiarray import c_einsum as _einsum
+except ImportError:
+    _einsum = np.einsum
+
 MODES = ("regression", "classification")
 _INITIAL_CAPACITY = 64
+_BOTH, _BOTH_SWAPPED = np.array((0, 1)), np.array((1, 0))  # rows of a two-node network
 
 
 def _row_norms2(rows: np.ndarray) -> np.ndarray:
     """The squared Euclidean norm of every row."""
-    return np.einsum("ij,ij->i", rows, rows)
+    return _einsum("ij,ij->i", rows, rows)
 
 
 def insertion_threshold(output_norm: float, zero_output_exponent: int = 3) -> float:
@@ -182,6 +189,10 @@ class AITM:
         if self._index is not None:
             return self._index.nearest(xs, k)
         top = self._top
+        if top == 2 and k == 2:  # two nodes, no holes (e.g. a push task's actuator model)
+            d2 = _row_norms2(self._w_in[:2] - xs)
+            if d2[0] != d2[1]:  # both are the winners, nearest first; ties as below
+                return (_BOTH, d2) if d2[0] < d2[1] else (_BOTH_SWAPPED, d2[::-1])
         proxy = self._sq[:top] - 2.0 * (self._w_in[:top] @ xs)
         if k == 2:  # the usual case: two arg-minima, no partition, no sort
             first = proxy.argmin()
