@@ -17,17 +17,16 @@ are therefore those of evaluating all bags at once.
 
 from __future__ import annotations
 
-import multiprocessing
 import time
 from pathlib import Path
 
 from . import protocol
 from .offline import (
-    _ignore_interrupts,
     _push_task,
     group_runs,
     share_test_runs,
     stream_signature,
+    worker_pool,
 )
 from .progress import Progress
 
@@ -145,9 +144,7 @@ def follow_bags(list_path: Path, read_bag, models, n_list, workers: int = 2,
     folds; ``known`` is for ``offline.evaluate_push_groups``. Raises FollowError for a bag
     that cannot be read."""
     bag_list = BagList(list_path)
-    context = multiprocessing.get_context("spawn")
-    with context.Pool(max(workers, 1), initializer=_ignore_interrupts) as pool, \
-            Progress(1, "follow bags") as bar:
+    with worker_pool(max(workers, 1)) as pool, Progress(1, "follow bags") as bar:
         evaluation = _Evaluation(pool, read_bag, models, n_list, plan)
         while not bag_list.ended or evaluation.busy:
             for bag in bag_list.new_entries():

@@ -18,13 +18,16 @@ one per core of the reference machine) and evaluates bit-identical folds only on
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import hashlib
 import json
 import math
 import multiprocessing
+import os
 import signal
 import struct
+import sys
 from collections import defaultdict
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -33,6 +36,7 @@ from pushlearn_models.conversions import InvalidMessageError, action_from_msg, w
 from pushlearn_models.core.state import CMD_NOTHING, Action, Target, WorldState
 
 from . import protocol
+from .cdr_decode import decode_actuator_command, decode_world_state
 from .metrics import (
     PushOutcome,
     TargetOutcome,
@@ -256,8 +260,7 @@ def run_tasks(function, tasks: list, label: str, workers: int = 2):
                 results.append(function(task))
                 bar.advance()
             return results
-        context = multiprocessing.get_context("spawn")
-        with context.Pool(min(workers, len(tasks)), initializer=_ignore_interrupts) as pool:
+        with worker_pool(min(workers, len(tasks))) as pool:
             pending = pool.imap(function, tasks)
             while len(results) < len(tasks):
                 try:  # short waits keep the main process responsive to Ctrl-C / SIGTERM
@@ -269,8 +272,33 @@ def run_tasks(function, tasks: list, label: str, workers: int = 2):
 
 
 def _ignore_interrupts():
-    """Workers leave Ctrl-C to the main process, which terminates the pool."""
+    """Workers leave Ctrl-C to the main process, which stops them."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+INTERRUPTED = 130  # exit status after Ctrl-C / SIGTERM
+
+
+@contextlib.contextmanager
+def worker_pool(workers: int):
+    """A pool of ``workers`` spawned processes. Ctrl-C (or SIGTERM raised as
+    KeyboardInterrupt) kills them and ends the program at once with status 130: winding the
+    pool down hangs for good when a worker dies while it sends a large result (a bag's runs)
+    through its pipe, since the pool then waits for the rest of that message."""
+    context = multiprocessing.get_context("spawn")
+    pool = context.Pool(workers, initializer=_ignore_interrupts)
+    try:
+        yield pool
+    except KeyboardInterrupt:
+        for child in multiprocessing.active_children():
+            child.kill()
+        print("evaluate: interrupted, nothing written", file=sys.stderr, flush=True)
+        os._exit(INTERRUPTED)
+    except BaseException:
+        pool.terminate()
+        raise
+    pool.close()
+    pool.join()
 
 
 def stream_signature(runs: list[RecordedRun]) -> str:
@@ -349,6 +377,9 @@ def bag_label(bag_dir) -> str:
 
 
 START_TOLERANCE = 1e-3  # m: the actuator is at a run's start position
+# Message types read straight from their bytes (evaluation.cdr_decode), the rest through rclpy.
+FAST_DECODERS = {"pushlearn_msgs/msg/WorldState": decode_world_state,
+                 "pushlearn_msgs/msg/ActuatorCommand": decode_actuator_command}
 
 
 def _first_frame(frames: dict, commands: dict, spec: protocol.RunSpec) -> int:
@@ -410,6 +441,10 @@ def runs_from_bag(bag_dir, plan: list[protocol.RunSpec] | None = None) -> list[R
     classes = {}
 
     def decode(raw):
+        fast = FAST_DECODERS.get(raw.type_name)
+        msg = fast(raw.data) if fast is not None else None
+        if msg is not None:
+            return msg
         if raw.type_name not in classes:
             classes[raw.type_name] = message_class(raw.type_name)
         return deserialize_message(raw.data, classes[raw.type_name])
@@ -483,7 +518,5 @@ def runs_from_bag(bag_dir, plan: list[protocol.RunSpec] | None = None) -> list[R
         runs.append(RecordedRun(spec=spec, worlds=tuple(states), actions=tuple(actions),
                                 predictions=predicted, source=bag_label(bag_dir)))
     if rejected:
-        import sys
-
         print(f"[evaluate] {bag_dir}: skipped {rejected} invalid messages", file=sys.stderr)
     return runs
