@@ -4,6 +4,7 @@
 #   graph_wait_log NAME TEXT [SECONDS]   wait until NAME's log contains TEXT
 #   graph_stop NAME         SIGTERM NAME's process group, SIGKILL after $GRAPH_STOP_TIMEOUT s
 #   graph_stop_all          stop everything started, newest first (installed as an EXIT trap)
+#   graph_executable PKG EXE   path of PKG's installed EXE (what `ros2 run PKG EXE` runs)
 # Every process is started with setsid, so stopping a group also stops its children and
 # nothing outlives the script, also on Ctrl-C or SIGTERM. Background processes of a
 # non-interactive shell ignore SIGINT, so they are stopped with SIGTERM, which rclpy nodes and
@@ -41,14 +42,29 @@ graph_start() {
   GRAPH_NAMES+=("$name")
 }
 
+graph_executable() {
+  # Looked up once, so that a script starting many nodes does not pay for the `ros2 run`
+  # front end (a Python start-up) every time.
+  local package="$1" name="$2" prefix prefixes
+  IFS=':' read -r -a prefixes <<< "${AMENT_PREFIX_PATH:-}"
+  for prefix in "${prefixes[@]}"; do
+    if [ -n "$prefix" ] && [ -x "$prefix/lib/$package/$name" ]; then
+      echo "$prefix/lib/$package/$name"
+      return 0
+    fi
+  done
+  graph_say "error: $package/$name is not installed (AMENT_PREFIX_PATH); run scripts/setup.sh"
+  return 1
+}
+
 graph_alive() { kill -0 "${GRAPH_PIDS[$1]}" 2>/dev/null; }
 
 graph_wait_log() {
   local name="$1" text="$2" seconds="${3:-30}" i
-  for ((i = 0; i < seconds * 10; i++)); do
+  for ((i = 0; i < seconds * 20; i++)); do
     grep -qF -- "$text" "$GRAPH_LOGS/$name.log" 2>/dev/null && return 0
     graph_alive "$name" || break
-    sleep 0.1
+    sleep 0.05
   done
   graph_say "error: $name did not report '$text' (log: $GRAPH_LOGS/$name.log)"
   tail -n 20 "$GRAPH_LOGS/$name.log" >&2 2>/dev/null || true
@@ -68,9 +84,9 @@ graph_stop() {
   pid="${GRAPH_PIDS[$name]:-}"
   [ -n "$pid" ] || return 0
   kill -TERM -- "-$pid" 2>/dev/null || true
-  for ((i = 0; i < GRAPH_STOP_TIMEOUT * 10; i++)); do
+  for ((i = 0; i < GRAPH_STOP_TIMEOUT * 20; i++)); do
     kill -0 -- "-$pid" 2>/dev/null || break
-    sleep 0.1
+    sleep 0.05
   done
   if kill -0 -- "-$pid" 2>/dev/null; then
     graph_say "$name did not stop within ${GRAPH_STOP_TIMEOUT} s: killing it"
