@@ -6,6 +6,7 @@ same displacement — a pure translation, so every push from below moves the blo
 up by 0.005 m per frame.
 """
 
+import dataclasses
 import math
 
 import numpy as np
@@ -176,16 +177,17 @@ def test_act_pushes_from_below_to_move_the_block_up(name):
     world = make_world(0, 5, (0.0, 0.25 - HALF_DEPTH - RADIUS - 0.005), (0.0, 0.25))
     action = model.act(world, Target("blue", 0.0, 0.6, 0.0))
     assert action.vx == pytest.approx(0.0, abs=0.02)
-    assert action.vy == pytest.approx(0.3, abs=0.01)
+    assert action.vy == pytest.approx(model.config.move_to_target.push_speed, abs=0.01)
 
 
 def test_act_circles_when_the_goal_point_is_far():
     model = GatingModel(preset("default"))
     learn_run(model, scripted_run(0.0))
-    # Actuator above the block; pushing up needs the actuator below: circle (0.4 m/s).
+    # Actuator above the block; pushing up needs the actuator below: circle.
     world = make_world(0, 1, (0.0, 0.25 + HALF_DEPTH + RADIUS + 0.05), (0.0, 0.25))
     action = model.act(world, Target("blue", 0.0, 0.6, 0.0))
-    assert math.hypot(action.vx, action.vy) == pytest.approx(0.4)
+    assert math.hypot(action.vx, action.vy) == \
+        pytest.approx(model.config.move_to_target.circling_speed)
 
 
 def test_target_across_pi_is_already_reached():
@@ -199,7 +201,8 @@ def test_no_preconditions_falls_back_towards_the_object():
     model = GatingModel(preset("default"))         # nothing learned yet
     world = make_world(0, 0, (0.0, -1.0), (0.0, 0.25))
     action = model.act(world, Target("blue", 0.5, 0.5, 0.0))
-    assert math.hypot(action.vx, action.vy) == pytest.approx(0.3)
+    assert math.hypot(action.vx, action.vy) == \
+        pytest.approx(model.config.move_to_target.push_speed)
     assert action.vy > 0.0
 
 
@@ -244,14 +247,18 @@ def test_corrupt_or_foreign_snapshot_is_a_clear_error(tmp_path):
 
 @pytest.mark.parametrize("name", PRESETS)
 def test_a_touching_approach_is_taken_when_the_predicted_push_helps(name):
-    model = GatingModel(preset(name))
+    # The approach to the goal point itself (no standoff behind it on the push line).
+    config = preset(name)
+    model = GatingModel(dataclasses.replace(config, move_to_target=dataclasses.replace(
+        config.move_to_target, approach_standoff=0.0)))
     for i, offset in enumerate((0.0, -0.02, 0.02)):
         learn_run(model, scripted_run(offset, run=i))
     # 2 mm below the lower face, 14 mm beside the goal point: the direct move touches the
     # block, and the gate + predictor say that push moves it up, towards the target.
     world = make_world(0, 5, (0.012, 0.25 - HALF_DEPTH - RADIUS - 0.002), (0.0, 0.25))
     action = model.act(world, Target("blue", 0.0, 0.6, 0.0))
-    assert math.hypot(action.vx, action.vy) == pytest.approx(0.3)
+    assert math.hypot(action.vx, action.vy) == \
+        pytest.approx(model.config.move_to_target.push_speed)
     assert action.vx < 0.0 < action.vy
 
 

@@ -217,23 +217,26 @@ def test_push_from_the_learned_preconditions(pusher):
     target = Target("blue", 0.0, 0.6, 0.0)
     at_goal = make_world(0, 0, (0.0, 0.25 - 0.075), (0.0, 0.25))
     action = pusher.act(at_goal, target)
-    assert (action.vx, action.vy) == pytest.approx((0.0, 0.3), abs=1e-9)
+    speed = pusher.config.move_to_target.push_speed
+    assert (action.vx, action.vy) == pytest.approx((0.0, speed), abs=1e-9)
 
 
 def test_far_from_the_preconditions_the_actuator_circles(pusher):
     # Actuator beside the block's right end, 0.05 m from its outline (within 0.04-0.06 m):
-    # it circles at 0.4 m/s along the tangent, clockwise towards the goal point behind the
-    # block (Alg. A.1), instead of heading straight through the block.
+    # it circles along the tangent, clockwise towards the goal point behind the block
+    # (Alg. A.1), instead of heading straight through the block.
     target = Target("blue", 0.0, 0.6, 0.0)
     beside = make_world(0, 0, (0.325, 0.25), (0.0, 0.25))
     action = pusher.act(beside, target)
-    assert (action.vx, action.vy) == pytest.approx((0.0, -0.4), abs=1e-9)
+    speed = pusher.config.move_to_target.circling_speed
+    assert (action.vx, action.vy) == pytest.approx((0.0, -speed), abs=1e-9)
 
 
 def test_act_without_experience_heads_for_the_object():
     model = InteractionModel(config("default"))
     action = model.act(make_world(0, 0, (0.0, 0.0), (0.0, 0.25)), Target("blue", 0.0, 0.6, 0.0))
-    assert math.hypot(action.vx, action.vy) == pytest.approx(0.3)
+    assert math.hypot(action.vx, action.vy) == \
+        pytest.approx(model.config.move_to_target.push_speed)
     assert action.vy > 0.0
 
 
@@ -241,7 +244,8 @@ def test_actuator_target_moves_straight():
     model = InteractionModel(config("default"))
     action = model.act(make_world(0, 0, (0.0, 0.0), (0.0, 0.25)),
                        Target("actuator", 0.3, -0.4, 0.0))
-    assert (action.vx, action.vy) == pytest.approx((0.18, -0.24))
+    speed = model.config.move_to_target.push_speed
+    assert (action.vx, action.vy) == pytest.approx((0.6 * speed, -0.8 * speed))
 
 
 class _TwoAlternatives:
@@ -262,18 +266,20 @@ class _TwoAlternatives:
         return self.answer
 
 
-@pytest.mark.parametrize(("name", "expected_speed"), [("thesis", 0.4), ("default", 0.3)])
+@pytest.mark.parametrize(("name", "expected_speed"),
+                         [("thesis", "circling_speed"), ("default", "push_speed")])
 def test_alternative_nearer_to_the_actuator(name, expected_speed):
     # The actuator stands at the second alternative's goal point, 0.4 m from the first:
-    # the thesis's choice (the AIM's, the first) sends it circling (0.4 m/s); the default
-    # takes the nearer alternative and pushes at once along its direction (-y, 0.3 m/s).
+    # the thesis's choice (the AIM's, the first) sends it circling; the default takes the
+    # nearer alternative and pushes at once along its direction (-y, at push speed).
     model = InteractionModel(config(name))
     model._inverse = _TwoAlternatives()
     here = make_world(0, 0, (0.2, 0.25 + 0.075), (0.0, 0.25))
     action = model.act(here, Target("blue", 0.0, 0.25, 1.0))
-    assert math.hypot(action.vx, action.vy) == pytest.approx(expected_speed)
+    speed = getattr(model.config.move_to_target, expected_speed)
+    assert math.hypot(action.vx, action.vy) == pytest.approx(speed)
     if name == "default":
-        assert (action.vx, action.vy) == pytest.approx((0.0, -0.3))
+        assert (action.vx, action.vy) == pytest.approx((0.0, -speed))
 
 
 def test_garbage_is_rejected_before_anything_is_learned():

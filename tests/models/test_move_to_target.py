@@ -1,5 +1,6 @@
 """Move-to-target planner (thesis §4.3.2, §4.2.3, Appendix A.1)."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -9,6 +10,7 @@ from pushlearn_models.core.move_to_target import (
     YawFollower,
     circling_action,
     plan_action,
+    straight_path_clear,
     target_difference,
     target_reached,
 )
@@ -129,3 +131,36 @@ def test_yaw_follower_reset_forgets_the_branch():
     follower.follow(3.1)
     follower.reset()
     assert follower.follow(-3.1) == pytest.approx(-3.1)
+
+
+def test_straight_path_is_clear_on_the_near_side_and_blocked_through_the_object():
+    # Goal point 0.02 m below the block's lower face (y = 0.2 - 0.025 - 0.02).
+    assert straight_path_clear(blue(), actuator(0.4, 0.0), 0.0, 0.155, 0.04)
+    # Goal point above the block, actuator below it: the straight path crosses the block.
+    assert not straight_path_clear(blue(), actuator(0.0, 0.0), 0.0, 0.345, 0.04)
+
+
+def test_straight_approach_heads_for_the_goal_point_instead_of_circling():
+    act = actuator(0.4, 0.0)
+    preconditions = ((0.0, -0.07), (0.0, 0.005))         # goal point (0, 0.18), push +y
+    circled = plan_action(blue(), act, preconditions, SETTINGS)
+    assert circled == circling_action(blue(), act, (0.0, -0.07), SETTINGS)
+    straight = plan_action(blue(), act, preconditions,
+                           dataclasses.replace(SETTINGS, straight_approach=True))
+    norm = math.hypot(0.4, 0.18)
+    assert straight.vx == pytest.approx(-0.4 * 0.4 / norm)
+    assert straight.vy == pytest.approx(0.18 * 0.4 / norm)
+
+
+def test_approach_standoff_pushes_from_the_push_line_and_approaches_behind_the_goal():
+    settings = dataclasses.replace(SETTINGS, approach_standoff=0.03)
+    preconditions = ((0.0, -0.07), (0.0, 0.005))         # goal point (0, 0.18), push +y
+    # On the push line 0.025 m behind the goal point: push.
+    on_line = plan_action(blue(), actuator(0.0, 0.155), preconditions, settings)
+    assert on_line.vx == pytest.approx(0.0) and on_line.vy == pytest.approx(0.3)
+    # 0.05 m beside the approach point (0, 0.15): straight there, not to the goal point.
+    beside = plan_action(blue(), actuator(0.05, 0.15), preconditions, settings)
+    assert beside.vx == pytest.approx(-0.3) and beside.vy == pytest.approx(0.0, abs=1e-12)
+    # Without the standoff the same position is 0.058 m from the goal point: towards it.
+    direct = plan_action(blue(), actuator(0.05, 0.15), preconditions, SETTINGS)
+    assert direct.vy > 0.0

@@ -270,12 +270,19 @@ class MoveToTargetConfig:
     close_enough: float = 0.01
     push_speed: float = 0.3
     circling_speed: float = 0.4
+    # Improvement "tangent approach": farther than close_distance from the goal point, move
+    # straight there when the straight path keeps clear of the object (circle otherwise).
+    straight_approach: bool = False
+    # Improvement "approach along the push" (move_to_target.plan_action): approach a point
+    # this far (m) behind the goal point on the push line; 0 = the goal point itself.
+    approach_standoff: float = 0.0
 
     def __post_init__(self):
         _check(0 <= self.circle_min_distance <= self.circle_max_distance,
                "move_to_target.circle_min_distance", "must lie in [0, circle_max_distance]")
         for name in ("close_distance", "close_enough", "push_speed", "circling_speed"):
             _check(getattr(self, name) > 0, f"move_to_target.{name}", "must be > 0")
+        _check(self.approach_standoff >= 0, "move_to_target.approach_standoff", "must be >= 0")
 
 
 @dataclass(frozen=True)
@@ -393,15 +400,18 @@ def default_config() -> ModelConfig:
     ``keep_zero_dims`` (4 targets x 3 starts jittered by 0.02 m, all reached) needed 1324
     instead of 1216 mean frames with the gating model, 1355 instead of 1364 with the
     interaction model.
-    Move-to-target speeds stay the reference's 0.3 / 0.4 m/s: 0.5 m/s for pushing and
-    circling cut the exact protocol's mean frames (gating 1211 -> 862, interaction
-    1324 -> 1009, all 4 targets reached) but with ±5 mm start jitter (4 targets x 5)
-    the gating model reached 17/20 instead of 19/20 (mean 1100 / 1330 frames), the
-    interaction model 19/20 instead of 20/20 (985 / 1334); every gating miss: target 4, the actuator
-    stalling beside the long side of the block, where Alg. A.1's bearing test flips the
-    tangent every frame). Circling along the outline instead, and ε_close 0.15 m, each
-    missed more targets; a direct approach whenever actuator and goal point share a bearing
-    (±0.05 rad) changed no run (the gate refuses that approach, so it circles again).
+    Move-to-target (``move_to_target`` below; 4 targets, exact protocol / ±5 mm start
+    jitter x 5, mean frames; before: the reference's 0.3 / 0.4 m/s and Alg. A.1 circling,
+    gating 1211 / 1239 frames (4/4, 20/20), interaction 1324 / 1406 (4/4, 20/20)). Pushing
+    and circling at 0.5 m/s alone: gating 862 / 1104 frames but 17/20 jittered, interaction
+    1072 jittered, 19/20 — the misses stall beside the long side of the block with the goal
+    point on the actuator's bearing but 0.12 m away, Alg. A.1 turning back and forth around
+    it, or alternate between a refused direct approach and circling's back-off next to a
+    goal point that lies inside the contact margin (the straight approach alone: gating
+    1/4 exact). With the straight approach and the approach along the push: gating 891 / 889
+    frames (4/4, 20/20), interaction 821 / 819 (4/4, 20/20). A standoff of 0.015 m missed
+    one exact target (gating); keeping the circling direction with hysteresis changed no
+    run.
     """
     return ModelConfig(
         name="default",
@@ -514,6 +524,17 @@ def default_config() -> ModelConfig:
             # Full precision: rounding a 0.005 m change to 0.001 m is a 10 % error per
             # frame.
             decimals=None,
+        ),
+        move_to_target=MoveToTargetConfig(
+            # Pushing at the training pushes' speed (§5.3: 0.5 m/s), the model's predictions
+            # hold there; circling as fast.
+            push_speed=0.5,
+            circling_speed=0.5,
+            # Improvement "tangent approach": straight to the goal point where that path
+            # keeps clear of the block, Alg. A.1 circling only around it.
+            straight_approach=True,
+            # Improvement "approach along the push": approach 0.03 m behind the goal point.
+            approach_standoff=0.03,
         ),
     )
 

@@ -110,13 +110,6 @@ class DistanceGate:
         return cls(float(state["contact_max"]), float(state["free_min"]))
 
 
-def _moved(obj: ObjectState, x, y, yaw, vx, vy, wz) -> ObjectState:
-    """``obj`` at another pose and velocity (a direct constructor call: dataclasses.replace
-    costs several microseconds per frame and object)."""
-    return ObjectState(obj.name, obj.id, obj.shape, obj.scale, x, y, yaw, vx, vy, wz,
-                       obj.is_static)
-
-
 @register("gating")
 class GatingModel(PushModelBase):
     """Gating model with the PushModel interface (``core.model.PushModel``)."""
@@ -199,7 +192,7 @@ class GatingModel(PushModelBase):
         errors and node counts on the PyBullet world)."""
         d = self.settings.decimals
         return world.with_objects(
-            _moved(o, round(o.x, d), round(o.y, d), round(o.yaw, d), o.vx, o.vy, o.wz)
+            o.moved(round(o.x, d), round(o.y, d), round(o.yaw, d))
             for o in world.objects)
 
     def _predictor(self, obj: ObjectState) -> AITM:
@@ -219,20 +212,20 @@ class GatingModel(PushModelBase):
         if self.settings.decimals is not None:
             step = np.round(step, self.settings.decimals)
         dx, dy = float(step[0]), float(step[1])
-        moved = _moved(actuator, actuator.x + dx, actuator.y + dy, 0.0,
-                       dx / self.frame_period, dy / self.frame_period, 0.0)
+        moved = actuator.with_motion(actuator.x + dx, actuator.y + dy, 0.0,
+                                     dx / self.frame_period, dy / self.frame_period, 0.0)
         return moved, (dx, dy)
 
     def _predict_object(self, obj: ObjectState, actuator: ObjectState, step) -> ObjectState:
         features = self._features(obj, actuator, step)
         predictor = self._predictors.get(obj.id)
         if predictor is None or not self._gate_says_contact(features):
-            return _moved(obj, obj.x, obj.y, obj.yaw, 0.0, 0.0, 0.0)
+            return obj.with_motion(obj.x, obj.y, obj.yaw, 0.0, 0.0, 0.0)
         change = predictor.predict_one(features[self._predictor_columns])
         x, y, yaw = apply_local_change(obj, change)
-        return _moved(obj, x, y, yaw, (x - obj.x) / self.frame_period,
-                      (y - obj.y) / self.frame_period,
-                      wrap_angle(yaw - obj.yaw) / self.frame_period)
+        return obj.with_motion(x, y, yaw, (x - obj.x) / self.frame_period,
+                               (y - obj.y) / self.frame_period,
+                               wrap_angle(yaw - obj.yaw) / self.frame_period)
 
     def predict(self, world: WorldState, action: Action) -> WorldState:
         actuator, step = self._predict_actuator(world.get(self.actuator), action)

@@ -18,7 +18,16 @@ into an action every frame:
 
 Pushes and approaches run at ``push_speed`` (0.3 m/s, §4.1.2), circling at
 ``circling_speed`` (0.4 m/s, the reference implementation). The thresholds and speeds are the
-``move_to_target`` section of the config (``config.MoveToTargetConfig``).
+``move_to_target`` section of the config (``config.MoveToTargetConfig``); the ``thesis``
+preset runs the steps above unchanged. The ``default`` preset adds two switches:
+
+* ``straight_approach`` (improvement "tangent approach"): in step 2 the actuator moves
+  straight to the goal point when that path keeps clear of the object
+  (``straight_path_clear``) and circles only while the object is in the way;
+* ``approach_standoff`` (improvement "approach along the push"): steps 2-4 aim at a point that
+  far behind the goal point on the push line, and the push starts anywhere on that line.
+
+``YawFollower`` keeps the wrapped yaw difference of an episode on one branch near ±π.
 """
 
 from __future__ import annotations
@@ -109,6 +118,23 @@ def circling_action(obj: ObjectState, actuator: ObjectState, goal_local,
     return _scaled(-sign * radial_y, sign * radial_x, settings.circling_speed)
 
 
+def straight_path_clear(obj: ObjectState, actuator: ObjectState, goal_x: float, goal_y: float,
+                        clearance: float) -> bool:
+    """Improvement "tangent approach" (instead of circling the whole way, Alg. A.1): True when
+    the straight path from the actuator to the goal point never comes nearer to the object's
+    outline than ``clearance`` or than the goal point itself lies (checked every 0.01 m), so
+    that moving straight there cannot push the object on the way."""
+    def gap(x: float, y: float) -> float:
+        return closest_distance(obj, actuator.moved(x, y, actuator.yaw))[0]
+
+    need = min(clearance, gap(goal_x, goal_y)) - 1e-3
+    length = math.hypot(goal_x - actuator.x, goal_y - actuator.y)
+    steps = max(1, math.ceil(length / 0.01))
+    return all(gap(actuator.x + k / steps * (goal_x - actuator.x),
+                   actuator.y + k / steps * (goal_y - actuator.y)) >= need
+               for k in range(steps))
+
+
 def plan_action(obj: ObjectState, actuator: ObjectState, preconditions,
                 settings: MoveToTargetConfig,
                 contact_predicted: Callable[[Action], bool] | None = None,
@@ -128,19 +154,40 @@ def plan_action(obj: ObjectState, actuator: ObjectState, preconditions,
         return _scaled(obj.x - actuator.x + noise[0], obj.y - actuator.y + noise[1],
                        settings.push_speed)
     goal_local, push_local = preconditions
+    push_x, push_y = vector_to_global(obj.yaw, float(push_local[0]), float(push_local[1]))
+    if push_x == 0.0 and push_y == 0.0:
+        # A precondition without motion: push through the object's centre.
+        push_x, push_y = obj.x - actuator.x, obj.y - actuator.y
+    push = _scaled(push_x, push_y, settings.push_speed)
     goal_x, goal_y = to_global(obj.x, obj.y, obj.yaw, float(goal_local[0]),
                                float(goal_local[1]))
+    if settings.approach_standoff > 0.0 and push != Action(0.0, 0.0):
+        # Improvement "approach along the push": the goal point lies where the actuator was
+        # during a push, i.e. touching (often inside) the object's outline, and no direct
+        # move reaches it without touching the object elsewhere first (the gate refuses it,
+        # circling backs off, and the two alternate). Approach a point ``approach_standoff``
+        # behind it on the push line instead, and push from anywhere on that line.
+        ux, uy = push.vx / settings.push_speed, push.vy / settings.push_speed
+        rel_x, rel_y = actuator.x - goal_x, actuator.y - goal_y
+        along = rel_x * ux + rel_y * uy
+        across = abs(rel_x * uy - rel_y * ux)
+        if (across < settings.close_enough
+                and -settings.approach_standoff - settings.close_enough <= along
+                <= settings.close_enough):
+            return push
+        goal_x -= settings.approach_standoff * ux
+        goal_y -= settings.approach_standoff * uy
+        goal_local = to_local(obj.x, obj.y, obj.yaw, goal_x, goal_y)
     to_goal_x, to_goal_y = goal_x - actuator.x, goal_y - actuator.y
     distance = math.hypot(to_goal_x, to_goal_y)
     if distance > settings.close_distance:
+        if settings.straight_approach and straight_path_clear(
+                obj, actuator, goal_x, goal_y, settings.circle_min_distance):
+            return _scaled(to_goal_x, to_goal_y, settings.circling_speed)
         return circling_action(obj, actuator, goal_local, settings)
     if distance > settings.close_enough:
         direct = _scaled(to_goal_x, to_goal_y, settings.push_speed)
         if contact_predicted is not None and contact_predicted(direct):
             return circling_action(obj, actuator, goal_local, settings)
         return direct
-    push_x, push_y = vector_to_global(obj.yaw, float(push_local[0]), float(push_local[1]))
-    if push_x == 0.0 and push_y == 0.0:
-        # A precondition without motion: push through the object's centre.
-        push_x, push_y = obj.x - actuator.x, obj.y - actuator.y
-    return _scaled(push_x, push_y, settings.push_speed)
+    return push
