@@ -228,6 +228,10 @@ class AITM:
         relative to the nearest (``d2[0]``) so that far queries do not underflow to 0/0."""
         if len(d2) == 1:
             return outputs[0]
+        if len(d2) == 2:  # the usual case, from floats (the same values, fewer numpy calls)
+            d2_first, d2_second = d2.tolist()
+            far = np.exp((d2_first - d2_second) * self._inv_sigma2)  # the nearest's is 1
+            return np.array((1.0, far)) @ outputs / (1.0 + far)
         weights = np.exp((d2[0] - d2) * self._inv_sigma2)
         return weights @ outputs / np.add.reduce(weights)
 

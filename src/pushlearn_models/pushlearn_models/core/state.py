@@ -8,7 +8,7 @@ from ``pushlearn_msgs/WorldState`` and what the offline evaluation builds from b
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 SHAPE_SPHERE = 0
 SHAPE_BOX = 1
@@ -48,7 +48,20 @@ class ObjectState:
 
     def moved(self, x: float, y: float, yaw: float) -> ObjectState:
         """The same object at another pose (velocities kept)."""
-        return replace(self, x=x, y=y, yaw=yaw)
+        return self.with_motion(x, y, yaw, self.vx, self.vy, self.wz)
+
+    def with_motion(self, x: float, y: float, yaw: float, vx: float, vy: float,
+                    wz: float) -> ObjectState:
+        """The same object at another pose and velocity. The models build one per object
+        and predicted frame, so this copies the field dict instead of running the frozen
+        dataclass __init__ (one object.__setattr__ per field; dataclasses.replace costs
+        more still): about half the time."""
+        state = object.__new__(type(self))
+        fields = state.__dict__
+        fields.update(self.__dict__)
+        fields["x"], fields["y"], fields["yaw"] = x, y, yaw
+        fields["vx"], fields["vy"], fields["wz"] = vx, vy, wz
+        return state
 
 
 @dataclass(frozen=True)
