@@ -73,3 +73,16 @@ def test_report_puts_thesis_numbers_beside_ours_and_quantifies_misses(tmp_path):
     # the target reached in all runs has no residual error: null, not NaN
     assert "NaN" not in path.read_text()
     assert data["results"][2]["metrics"]["targets"][0]["residual_position"]["mean"] == 0.2
+
+
+def test_figures_drawn_on_two_workers_are_those_drawn_in_process(tmp_path):
+    rows, outcomes = push_rows(_push_results())
+    t_rows, t_outcomes = target_rows(
+        [("", ModelSpec("gating", "default"),
+          TargetOutcome(0, 0, True, 900, 0.2, 0.1, ((0.3, 0.2),) * 3))], max_frames=3000)
+    (tmp_path / "one").mkdir()
+    (tmp_path / "two").mkdir()
+    alone = report.write_figures(tmp_path / "one", rows, outcomes, t_outcomes)
+    shared = report.write_figures(tmp_path / "two", rows, outcomes, t_outcomes, workers=2)
+    assert shared == alone and len(alone) == 4
+    assert all((tmp_path / "two" / name).stat().st_size > 1000 for name in shared)

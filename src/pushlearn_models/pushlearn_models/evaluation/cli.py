@@ -227,7 +227,7 @@ def run(args) -> int:
             "n_list": list(args.n), "commit": _git_commit(),
             "wall_time_s": None}
     figures = [] if args.no_figures else write_figures(args.out, rows, push_outcomes,
-                                                       t_outcomes)
+                                                       t_outcomes, args.workers)
     meta["wall_time_s"] = round(time.monotonic() - started, 2)
     write_results(args.out, rows + t_rows, meta)
     report = write_report(args.out, rows + t_rows, meta, figures)

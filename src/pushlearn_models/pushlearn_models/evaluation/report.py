@@ -381,9 +381,22 @@ def training_offsets(experiment: str, variant: str) -> tuple[float, ...]:
     return ()
 
 
+def _draw_figure(task) -> list[str]:
+    """One figure job of ``write_figures``: (figure function, arguments) -> file names."""
+    function, args = task
+    drawn = function(*args)
+    if isinstance(drawn, list):
+        return drawn
+    return [drawn] if drawn else []
+
+
 def write_figures(out_dir: Path, push_rows: list[dict], push_outcomes: dict,
-                  target_outcomes: dict) -> list[str]:
-    names = learning_curve_figure(out_dir, push_rows)
+                  target_outcomes: dict, workers: int = 1) -> list[str]:
+    """Every figure of the report, drawn on ``workers`` processes; their file names in the
+    report's order."""
+    from .offline import run_tasks
+
+    jobs = [(learning_curve_figure, (out_dir, push_rows))]
     largest_n = {}
     for row in push_rows:
         if row["experiment"] == "learning_curve" and row["n"] is not None:
@@ -392,17 +405,16 @@ def write_figures(out_dir: Path, push_rows: list[dict], push_outcomes: dict,
         detailed = row["experiment"] in ("fixed_training", "two_objects", "online") or (
             row["experiment"] == "learning_curve" and row["n"] == largest_n.get(row["model"]))
         if detailed:
-            names.append(per_position_figure(
-                out_dir, row, training_offsets(row["experiment"], row["variant"])))
+            jobs.append((per_position_figure, (
+                out_dir, row, training_offsets(row["experiment"], row["variant"]))))
             key = (row["experiment"], row["variant"], row["model"], row["n"])
             if row["experiment"] != "online":
-                names.append(end_configuration_figure(
+                jobs.append((end_configuration_figure, (
                     out_dir, row["model"],
                     f"{row['experiment']} {row['variant']}"
                     f"{'' if row['n'] is None else ' N=' + str(row['n'])}".replace("  ", " "),
-                    push_outcomes[key]))
+                    push_outcomes[key])))
     for (variant, label), outcomes in target_outcomes.items():
-        name = target_trace_figure(out_dir, label, variant, outcomes)
-        if name:
-            names.append(name)
-    return names
+        jobs.append((target_trace_figure, (out_dir, label, variant, outcomes)))
+    return [name for names in run_tasks(_draw_figure, jobs, "figures", workers)
+            for name in names]
