@@ -89,7 +89,7 @@ def drive_segments(frames: int, repeats: int, env: dict) -> dict:
     have passed; rates (frames/s) per window of ``frames`` frames, including the service
     round trips between pushes, and the median rate within the pushes."""
     import rclpy
-    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.experimental import EventsExecutor
     from rclpy.node import Node
     from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -115,7 +115,9 @@ def drive_segments(frames: int, repeats: int, env: dict) -> dict:
     qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
                      reliability=ReliabilityPolicy.RELIABLE)
     node.create_subscription(WorldState, "world_state", on_state, qos, raw=True)
-    executor = SingleThreadedExecutor()
+    # the nodes' own executor: a Python executor here cost ~250 us of CPU per frame, taken
+    # from the graph it measures (the 2 cores are shared by all four processes)
+    executor = EventsExecutor()
     executor.add_node(node)
 
     def spin_until(condition, timeout: float, what: str):
@@ -129,6 +131,9 @@ def drive_segments(frames: int, repeats: int, env: dict) -> dict:
         spin_until(lambda: client.service_is_ready() and latest["frame"] >= 0, 60.0,
                    "the model's start_run service and a world state")
         first = latest["frame"]
+        # the frame seen first may have waited seconds for the service to be discovered: the
+        # windows start with the first frame the first push answers
+        arrivals.clear()
         needed = frames * repeats
         segments, sign = [], 1.0
         while latest["frame"] < first + needed:

@@ -12,17 +12,23 @@ full disk ends the recorder with a one-line error and exit status 1.
 """
 
 import argparse
+import functools
+import os
 import re
+import signal
 import sys
+import threading
 import time
 
 import rclpy
 import rclpy.logging
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.exceptions import InvalidParameterTypeException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
+from rclpy.experimental import EventsExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 from rclpy.topic_or_service_is_hidden import topic_or_service_is_hidden
 
 from pushlearn_bag.cli_args import split_ros_args
@@ -31,6 +37,12 @@ from pushlearn_bag.reader import message_class
 from pushlearn_bag.writer import COMPRESSIONS, DEFAULT_CHUNK_SIZE, BagWriter
 
 STORAGE_IDS = ("mcap",)
+SPIN_TIMEOUT = 0.1  # s per executor slice
+# Fast DDS writes each message in the publishing thread instead of handing it to a sender
+# thread: in the lock-step loop every publish is on the critical path, and the hand-over cost
+# ~40 us of CPU per message (measured ping-pong: 63-68 vs 104-114 us per round trip). Set
+# before rclpy.init; an explicit RMW_FASTRTPS_PUBLICATION_MODE in the environment wins.
+PUBLICATION_MODE = ("RMW_FASTRTPS_PUBLICATION_MODE", "SYNCHRONOUS")
 
 
 def default_bag_name(now=None):
@@ -136,45 +148,46 @@ class Recorder(Node):
         digest = str(publishers[0].topic_type_hash)
         self.writer.add_topic(topic, type_name, profiles_to_yaml(offered),
                               digest if digest.startswith("RIHS") else None)
-        record = self._record
-
-        def on_message(data, info, topic=topic):
-            record(topic, data, info)
-
         self._subscriptions_by_topic[topic] = self.create_subscription(
-            cls, topic, on_message, subscription_profile(offered, self._depth), raw=True)
+            cls, topic, functools.partial(self._record, topic),
+            subscription_profile(offered, self._depth), raw=True)
         self.get_logger().info(f"Subscribed to topic '{topic}'")
 
-    def _record(self, topic, data, info):
-        """Write one message; its log time is the middleware's receive time."""
-        self.writer.write(topic, data, info["received_timestamp"] or time.time_ns())
-
-    def drain(self):
-        """Take and write every message already waiting on any subscription, without a round
-        through the executor per message (which costs far more than writing it)."""
-        record = self._record
-        for topic, subscription in self._subscriptions_by_topic.items():
-            handle, msg_type = subscription.handle, subscription.msg_type
-            with handle:
-                while (taken := handle.take_message(msg_type, True)) is not None:
-                    record(topic, *taken)
+    def _record(self, topic, data):
+        """Write one message; its log time is the time it was taken (epoch clock). The
+        EventsExecutor cannot pass the middleware's MessageInfo to a raw callback."""
+        self.writer.write(topic, data, time.time_ns())
 
 
-def spin(node):
-    """Spin the executor (timers, graph, first message of a burst) and drain the
-    subscriptions after every wake-up. A SIGINT/SIGTERM shuts the context down between two
-    rcl calls of a callback (e.g. while discovery subscribes to a new topic): the failing
-    call then ends the recording like the signal itself."""
-    executor = SingleThreadedExecutor()
+def stop_on_signals() -> threading.Event:
+    """An event that SIGINT and SIGTERM set. The recording ends between two callbacks and the
+    context goes down only after it, so discovery never subscribes in a shut-down context
+    (the EventsExecutor would log that as a fatal callback exception)."""
+    stop = threading.Event()
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda *_: stop.set())
+    return stop
+
+
+def spin(node, stop: threading.Event | None = None):
+    """Spin a C++ EventsExecutor until ``stop`` is set or the context goes down: it takes each
+    message and calls the raw callback for a fraction of the cost of a Python executor's
+    wait-set round (which took ~70% of this process's CPU in the whole-graph profile). Its
+    spin() without a timeout never runs timers in rclpy 7.1.6, so it is spun in slices. A
+    context shut down by someone else between two rcl calls of a callback (e.g. while
+    discovery subscribes to a new topic) ends the recording like a signal; other rcl errors
+    propagate."""
+    executor = EventsExecutor()
     executor.add_node(node)
     try:
-        while rclpy.ok():
+        while rclpy.ok() and not (stop is not None and stop.is_set()):
             try:
-                executor.spin_once(timeout_sec=0.1)
-                node.drain()
+                executor.spin_once(timeout_sec=SPIN_TIMEOUT)
             except _rclpy.RCLError:
                 if rclpy.ok():
                     raise
+            except ExternalShutdownException:
+                return
     finally:
         executor.remove_node(node)
 
@@ -205,13 +218,15 @@ def main(argv=None):
     bag_dir = args.output or default_bag_name()
     selection = TopicSelection(args.topics, args.all, args.regex, args.exclude_regex,
                                args.include_hidden_topics)
-    rclpy.init(args=[argv[0], *ros_args])
+    os.environ.setdefault(*PUBLICATION_MODE)
+    rclpy.init(args=[argv[0], *ros_args], signal_handler_options=SignalHandlerOptions.NO)
+    stop = stop_on_signals()
     node = None
     status = 0
     try:
         node = Recorder(selection, lambda **kw: BagWriter(
             bag_dir, compression=args.compression, **kw))
-        spin(node)
+        spin(node, stop)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (FileExistsError, ValueError, InvalidParameterTypeException) as exc:

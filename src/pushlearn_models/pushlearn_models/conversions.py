@@ -6,11 +6,24 @@ velocities, thesis §4.1.1, Table 4.1), ``pushlearn_msgs/ActuatorCommand`` ->
 predictions. Used by the model node and by the offline bag replay, so both see a frame the
 same way. Frames that no model should learn from (NaN/inf, duplicate ids, unknown shapes,
 absurd coordinates) raise ``InvalidMessageError`` with the reason.
+
+The model node's per-frame path skips message objects: ``world_from_serialized`` reads the
+serialized world state (``pushlearn_sim.cdr``) with the same checks as ``world_from_msg``;
+``WorldSerializer`` and ``serialize_action`` give the bytes of ``world_to_msg`` and
+``action_to_msg``.
 """
 
 from __future__ import annotations
 
 import math
+
+from pushlearn_sim.cdr import (
+    WorldFields,
+    WorldStateEncoder,
+    decode_world_state,
+    encode_actuator_command,
+    stamp_parts,
+)
 
 from pushlearn_models.core.state import (
     SHAPE_BOX,
@@ -55,41 +68,58 @@ def yaw_to_quaternion(yaw: float) -> tuple[float, float, float, float]:
     return (0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0))
 
 
-def object_from_msg(model) -> ObjectState:
-    """A ``pushlearn_msgs/ModelState`` as a core ``ObjectState``."""
-    name = str(model.name)
+def _first_bad_value(name: str, scale, position, orientation, linear, angular):
+    """Raise InvalidMessageError naming the first non-finite or absurd value of an object."""
+    for group, values, axes in (("scale", scale, "xyz"), ("orientation", orientation, "xyzw"),
+                                ("position", position[:2], "xy"), ("lin_vel", linear[:2], "xy"),
+                                ("ang_vel", angular[2:], "z")):
+        for value, axis in zip(values, axes, strict=True):
+            _finite(value, f"'{name}' {group}.{axis}")
+
+
+def object_from_fields(name: str, object_id: int, shape: int, scale, position, orientation,
+                       linear, angular, is_static: bool) -> ObjectState:
+    """A core ``ObjectState`` from the fields of one ``pushlearn_msgs/ModelState``
+    (``scale``, ``position``, ``linear``, ``angular``: x y z; ``orientation``: x y z w)."""
+    name = str(name)
     if not name:
         raise InvalidMessageError("object without a name")
-    shape = int(model.shape)
+    shape = int(shape)
     if shape not in KNOWN_SHAPES:
         raise InvalidMessageError(f"object '{name}' has unknown shape {shape} "
                                   f"(known: {KNOWN_SHAPES})")
-    scale = tuple(_finite(getattr(model.scale, a), f"'{name}' scale.{a}") for a in "xyz")
-    if shape == SHAPE_SPHERE:
-        scale = (scale[0],) * 3
+    # one pass over every value the model reads (NaN fails both comparisons); the reason is
+    # only looked for when something is wrong
+    used = (*scale, *orientation, position[0], position[1], linear[0], linear[1], angular[2])
+    if not all(-MAX_ABS_VALUE <= v <= MAX_ABS_VALUE for v in used):
+        _first_bad_value(name, scale, position, orientation, linear, angular)
+    scale = (float(scale[0]),) * 3 if shape == SHAPE_SPHERE else tuple(map(float, scale))
     if any(s <= 0.0 for s in (scale[:1] if shape == SHAPE_SPHERE else scale)):
         raise InvalidMessageError(f"object '{name}' has a non-positive size {scale}")
-    pose = model.pose
-    q = pose.orientation
-    quat = [_finite(getattr(q, a), f"'{name}' orientation.{a}") for a in "xyzw"]
     return ObjectState(
-        name=name, id=int(model.id), shape=shape, scale=scale,
-        x=_finite(pose.position.x, f"'{name}' position.x"),
-        y=_finite(pose.position.y, f"'{name}' position.y"),
-        yaw=quaternion_to_yaw(*quat),
-        vx=_finite(model.lin_vel.x, f"'{name}' lin_vel.x"),
-        vy=_finite(model.lin_vel.y, f"'{name}' lin_vel.y"),
-        wz=_finite(model.ang_vel.z, f"'{name}' ang_vel.z"),
-        is_static=bool(model.is_static),
+        name=name, id=int(object_id), shape=shape, scale=scale,
+        x=float(position[0]), y=float(position[1]),
+        yaw=quaternion_to_yaw(*map(float, orientation)),
+        vx=float(linear[0]), vy=float(linear[1]), wz=float(angular[2]),
+        is_static=bool(is_static),
     )
 
 
-def world_from_msg(msg) -> WorldState:
-    """A ``pushlearn_msgs/WorldState`` as a core ``WorldState`` (contacts are not used by the
-    models). Raises ``InvalidMessageError`` for frames no model may learn from."""
-    if len(msg.models) == 0:
+def object_from_msg(model) -> ObjectState:
+    """A ``pushlearn_msgs/ModelState`` as a core ``ObjectState``."""
+    pose = model.pose
+    p, q, lin, ang = pose.position, pose.orientation, model.lin_vel, model.ang_vel
+    return object_from_fields(model.name, model.id, model.shape,
+                              (model.scale.x, model.scale.y, model.scale.z),
+                              (p.x, p.y, p.z), (q.x, q.y, q.z, q.w), (lin.x, lin.y, lin.z),
+                              (ang.x, ang.y, ang.z), model.is_static)
+
+
+def _world(frame: int, run: int, sec: int, nanosec: int, objects) -> WorldState:
+    """A core ``WorldState`` of checked objects, refusing empty worlds and duplicates."""
+    objects = tuple(objects)
+    if not objects:
         raise InvalidMessageError("world state without objects")
-    objects = tuple(object_from_msg(m) for m in msg.models)
     ids = [o.id for o in objects]
     if len(set(ids)) != len(ids):
         dup = sorted({i for i in ids if ids.count(i) > 1})
@@ -98,9 +128,38 @@ def world_from_msg(msg) -> WorldState:
     if len(set(names)) != len(names):
         dup = sorted({n for n in names if names.count(n) > 1})
         raise InvalidMessageError(f"duplicate object names {dup}")
+    return WorldState(frame=int(frame), objects=objects, run=int(run),
+                      time=float(sec) + 1e-9 * float(nanosec))
+
+
+def world_from_msg(msg) -> WorldState:
+    """A ``pushlearn_msgs/WorldState`` as a core ``WorldState`` (contacts are not used by the
+    models). Raises ``InvalidMessageError`` for frames no model may learn from."""
+    if len(msg.models) == 0:
+        raise InvalidMessageError("world state without objects")
     stamp = msg.header.stamp
-    return WorldState(frame=int(msg.frame), objects=objects, run=int(msg.run),
-                      time=float(stamp.sec) + 1e-9 * float(stamp.nanosec))
+    return _world(msg.frame, msg.run, stamp.sec, stamp.nanosec,
+                  (object_from_msg(m) for m in msg.models))
+
+
+def world_from_fields(fields: WorldFields) -> WorldState:
+    """A decoded serialized world state (``pushlearn_sim.cdr.decode_world_state``) as a core
+    ``WorldState``, with the checks of ``world_from_msg``."""
+    return _world(fields.frame, fields.run, fields.sec, fields.nanosec,
+                  (object_from_fields(m.name, m.id, m.shape, m.scale, m.dynamics[0:3],
+                                      m.dynamics[3:7], m.dynamics[7:10], m.dynamics[10:13],
+                                      m.is_static) for m in fields.models))
+
+
+def world_from_serialized(data: bytes) -> WorldState:
+    """A serialized ``pushlearn_msgs/WorldState`` as a core ``WorldState``. Raises
+    ``InvalidMessageError`` for frames no model may learn from, naming frame and run, and
+    ``ValueError`` (not that subclass) for bytes that are no little-endian CDR WorldState."""
+    fields = decode_world_state(data)
+    try:
+        return world_from_fields(fields)
+    except InvalidMessageError as err:
+        raise InvalidMessageError(f"frame {fields.frame} of run {fields.run}: {err}") from None
 
 
 def action_from_msg(msg) -> Action:
@@ -113,10 +172,13 @@ def action_from_msg(msg) -> Action:
 
 
 def _set_stamp(header, time: float, frame_id: str):
-    sec = math.floor(time)
-    header.stamp.sec = int(sec)
-    header.stamp.nanosec = min(int(round((time - sec) * 1e9)), 999_999_999)
+    header.stamp.sec, header.stamp.nanosec = stamp_parts(time)
     header.frame_id = frame_id
+
+
+def resting_height(obj: ObjectState) -> float:
+    """z of an object's centre resting on the table: half a box's height, a sphere's radius."""
+    return float(obj.scale[2] / 2.0 if obj.shape == SHAPE_BOX else obj.scale[0])
 
 
 def world_to_msg(world: WorldState, frame_id: str = "world"):
@@ -137,9 +199,7 @@ def world_to_msg(world: WorldState, frame_id: str = "world"):
         model.scale.x, model.scale.y, model.scale.z = (float(s) for s in obj.scale)
         model.pose.position.x = float(obj.x)
         model.pose.position.y = float(obj.y)
-        # Resting on the table: a box's centre is half its height up, a sphere's its radius.
-        model.pose.position.z = float(obj.scale[2] / 2.0 if obj.shape == SHAPE_BOX
-                                      else obj.scale[0])
+        model.pose.position.z = resting_height(obj)
         q = yaw_to_quaternion(obj.yaw)
         (model.pose.orientation.x, model.pose.orientation.y,
          model.pose.orientation.z, model.pose.orientation.w) = q
@@ -148,6 +208,26 @@ def world_to_msg(world: WorldState, frame_id: str = "world"):
         model.ang_vel.z = float(obj.wz)
         msg.models.append(model)
     return msg
+
+
+class WorldSerializer:
+    """The bytes of ``world_to_msg(world)`` without building the message: the layout of the
+    objects (names, ids, shapes, scales) is kept from one world to the next and only laid
+    out again when it changes."""
+
+    def __init__(self, frame_id: str = "world"):
+        self.frame_id = frame_id
+        self._layout = None
+        self._encoder = None
+
+    def serialize(self, world: WorldState) -> bytes:
+        layout = tuple((o.name, o.id, o.is_static, o.shape, o.scale) for o in world.objects)
+        if layout != self._layout:
+            self._encoder = WorldStateEncoder(world.objects, frame_id=self.frame_id)
+            self._layout = layout
+        rows = [(o.x, o.y, resting_height(o), *yaw_to_quaternion(o.yaw), o.vx, o.vy, 0.0,
+                 0.0, 0.0, o.wz) for o in world.objects]
+        return self._encoder.encode_rows(world.time, world.frame, world.run, rows)
 
 
 def action_to_msg(action: Action, frame: int = 0, time: float = 0.0):
@@ -161,3 +241,9 @@ def action_to_msg(action: Action, frame: int = 0, time: float = 0.0):
     msg.direction.y = float(action.vy)
     msg.frame = int(frame)
     return msg
+
+
+def serialize_action(action: Action, frame: int = 0, time: float = 0.0) -> bytes:
+    """The bytes of ``action_to_msg(action, frame, time)``."""
+    return encode_actuator_command(int(action.cmd), float(action.vx), float(action.vy),
+                                   int(frame), time)

@@ -30,6 +30,8 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import signal
 import sys
 import threading
 import time
@@ -37,11 +39,12 @@ from pathlib import Path
 
 import rclpy
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-from rclpy.impl.implementation_singleton import rclpy_implementation
+from rclpy.executors import ExternalShutdownException
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
+from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
@@ -56,10 +59,11 @@ from pushlearn_models.action_source import (
 )
 from pushlearn_models.conversions import (
     InvalidMessageError,
+    WorldSerializer,
     action_from_msg,
-    action_to_msg,
+    serialize_action,
     world_from_msg,
-    world_to_msg,
+    world_from_serialized,
 )
 from pushlearn_models.core.config import ConfigError, preset
 from pushlearn_models.core.model import create_model, model_kinds
@@ -79,6 +83,15 @@ STATUS_PERIOD = 0.5  # s of wall time between model_status messages
 STOP = Action(0.0, 0.0, CMD_NOTHING)
 WATCHDOG_PERIOD = 0.05  # s of wall time between checks for cancels and lost commands
 RESEND_AFTER = 0.25  # s without the next frame after which the last command is sent again
+# The C++ EventsExecutor dispatches for a fraction of the Python executors' cost; its spin()
+# without a timeout never runs timers in rclpy 7.1.6, so it is spun in slices of this many s
+# (also the longest wait before a signal is acted on).
+SPIN_TIMEOUT = 0.1
+# Fast DDS writes each message in the publishing thread instead of handing it to a sender
+# thread: in the lock-step loop every publish is on the critical path, and the hand-over cost
+# ~40 us of CPU per message (measured ping-pong: 63-68 vs 104-114 us per round trip). Set
+# before rclpy.init; an explicit RMW_FASTRTPS_PUBLICATION_MODE in the environment wins.
+PUBLICATION_MODE = ("RMW_FASTRTPS_PUBLICATION_MODE", "SYNCHRONOUS")
 
 
 class ModelNode(Node):
@@ -130,7 +143,10 @@ class ModelNode(Node):
         self.prediction_pub = self.create_publisher(WorldState, "prediction", STREAM_QOS)
         self.marker_pub = self.create_publisher(MarkerArray, "prediction_markers", 10)
         self.status_pub = self.create_publisher(String, "model_status", 10)
-        self.create_subscription(WorldState, "world_state", self.on_world, STREAM_QOS)
+        self.prediction_serializer = WorldSerializer()
+        # Raw, like the commands below: the frame is read straight from its bytes.
+        self.create_subscription(WorldState, "world_state", self.on_world, STREAM_QOS,
+                                 raw=True)
         # Raw: while this node drives, every message here is its own command coming back,
         # and is dropped without being deserialised.
         self.create_subscription(ActuatorCommand, "actuator_command", self.on_command,
@@ -175,7 +191,8 @@ class ModelNode(Node):
         self.get_logger().debug(f"new episode: {reason}")
 
     # ------------------------------------------------------------------ the stream
-    def on_world(self, msg: WorldState):
+    def on_world(self, data: bytes | WorldState):
+        """A world state, serialized (from the subscription) or as a message."""
         started = time.perf_counter()
         self.world_at = time.monotonic()
         if self.silent_since is not None:
@@ -184,9 +201,9 @@ class ModelNode(Node):
             self.silent_since = None
         self.counts["frames"] += 1
         try:
-            world = world_from_msg(msg)
+            world = self.read_world(data)
         except InvalidMessageError as err:
-            self.reject(f"frame {msg.frame} of run {msg.run}: {err}")
+            self.reject(str(err))
             return
         decision = self.stream.classify(world)
         if decision.verdict is Verdict.REJECT:
@@ -227,6 +244,22 @@ class ModelNode(Node):
             self.counts["overruns"] += 1
             self.warn("overrun", f"frame {world.frame} took {elapsed * 1e3:.1f} ms > budget "
                       f"{self.frame_budget * 1e3:g} ms ({self.counts['overruns']} overruns)")
+
+    @staticmethod
+    def read_world(data: bytes | WorldState):
+        """The core world state of a world-state message or its bytes; InvalidMessageError
+        (naming frame and run) for one no model may learn from."""
+        if isinstance(data, bytes | bytearray):
+            try:
+                return world_from_serialized(data)
+            except InvalidMessageError:
+                raise
+            except ValueError:  # not little-endian CDR: rclpy's deserializer reads any
+                data = deserialize_message(data, WorldState)
+        try:
+            return world_from_msg(data)
+        except InvalidMessageError as err:
+            raise InvalidMessageError(f"frame {data.frame} of run {data.run}: {err}") from None
 
     def replace(self, world):
         """The simulator republished the frame it waits for (objects placed by set_pose).
@@ -302,7 +335,7 @@ class ModelNode(Node):
             return None
         self.commands[world.frame] = action
         self.answered = True
-        self.last_command = action_to_msg(action, world.frame, world.time)
+        self.last_command = serialize_action(action, world.frame, world.time)
         self.command_sent_at = time.monotonic()
         self.command_pub.publish(self.last_command)
         return action
@@ -318,7 +351,7 @@ class ModelNode(Node):
         if self.mode.open_loop:
             self.open_loop_state = predicted
         self.counts["predicted"] += 1
-        self.prediction_pub.publish(world_to_msg(predicted))
+        self.prediction_pub.publish(self.prediction_serializer.serialize(predicted))
         now = time.monotonic()
         if now - self.markers_at >= self.marker_period:
             self.markers_at = now
@@ -430,7 +463,7 @@ class ModelNode(Node):
             self.drive()  # answers the waiting frame with STOP and ends the goal
             return
         self.last_command = None  # no resend of the move that was sent before the cancel
-        self.command_pub.publish(action_to_msg(STOP, world.frame + 1, world.time))
+        self.command_pub.publish(serialize_action(STOP, world.frame + 1, world.time))
         self.finish_goal("canceled", self.pursuit.judge(world), "canceled")
 
     # ------------------------------------------------------------------ model services
@@ -516,8 +549,20 @@ class ModelNode(Node):
         self.status_pub.publish(String(data=json.dumps(status, sort_keys=True)))
 
 
+def stop_on_signals() -> threading.Event:
+    """An event that SIGINT and SIGTERM set. The main loop ends between two callbacks and the
+    context goes down only after it, so no callback ever publishes into a shut-down context
+    (the EventsExecutor would log that as a fatal callback exception)."""
+    stop = threading.Event()
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda *_: stop.set())
+    return stop
+
+
 def main(args=None):
-    rclpy.init(args=args)
+    os.environ.setdefault(*PUBLICATION_MODE)
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop = stop_on_signals()
     node = None
     try:
         try:
@@ -525,17 +570,13 @@ def main(args=None):
         except (ConfigError, SnapshotError, ValueError) as err:
             rclpy.logging.get_logger("model").fatal(f"cannot start: {err}")
             return 1
-        executor = SingleThreadedExecutor()
+        executor = EventsExecutor()
         executor.add_node(node)
         node.status_thread.start()
-        executor.spin()
+        while not stop.is_set():
+            executor.spin_once(timeout_sec=SPIN_TIMEOUT)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except rclpy_implementation.RCLError:
-        if rclpy.ok():
-            raise
-        # Ctrl-C / SIGTERM shut the context down while the executor was waiting or a
-        # callback was publishing: the same clean stop
     finally:
         if node is not None:
             node.stop_status()

@@ -181,8 +181,11 @@ class RunnerNode(Node):
         run on ``run_info`` and return the run's first world state (core)."""
         previous = self.world_msg.run if self.world_msg is not None else None
         self.call(self.reset_client, Trigger.Request(), "reset")
-        msg = self.wait_world(lambda m: m.run != previous and m.frame == 0,
-                              "the first frame after reset")
+        # Any frame of the new run, not only frame 0: only the newest world state is kept,
+        # and when the reset's answer reaches a loaded runner later than the simulator's
+        # command_timeout, the idle world has already stepped on (zero velocity) and frame 0
+        # is never the newest again.
+        msg = self.wait_world(lambda m: m.run != previous, "the first frame after reset")
         world = world_from_msg(msg)
         poses = {ACTUATOR_NAME: (spec.start[0], spec.start[1], 0.0)}
         for name, pose in spec.objects.items():

@@ -1,32 +1,46 @@
-"""Serialized (CDR) world states and clock messages for publishing without message objects.
+"""Serialized (CDR) messages for publishing and reading without message objects.
 
 Converting a Python WorldState message for publishing costs tens of microseconds per frame,
-most of the lock-step budget of 1 ms. The world's layout is fixed by its scenario, so
+most of the lock-step budget of 1 ms. The world's layout is fixed by its objects, so
 ``WorldStateEncoder`` lays out the serialized message once (header, names, ids, shapes,
 scales) and per frame only writes stamp, frame, run, the 13 doubles of pose and velocities
 of each object, and the contacts. The bytes are the ROS 2 serialization
 (``rclpy.serialization.serialize_message``) of the WorldState that
 ``conversions.WorldStateBuilder`` builds from the same snapshot: little-endian CDR with
 the 4-byte encapsulation header, primitives aligned to their size from the payload start.
+``decode_world_state`` reads such bytes back into plain tuples (what a model needs: no
+contacts), ``encode_actuator_command`` / ``decode_actuator_command`` do the same for the
+command that answers a frame.
+
+No physics and no rclpy here: the model node (pushlearn_models) uses this module too.
 """
 
 from __future__ import annotations
 
 import struct
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
-from .conversions import WORLD_FRAME, checked_pose_decimals, model_state
-from .physics import ObjectSpec, WorldSnapshot
+if TYPE_CHECKING:
+    from .physics import WorldSnapshot
 
+WORLD_FRAME = "world"
+# ModelState.shape of the scenario's shape names (pushlearn_msgs/ModelState constants).
+SHAPE_CODES = {"sphere": 0, "box": 1}
 ENCAPSULATION = b"\x00\x01\x00\x00"  # CDR, little endian
 _HEADER = len(ENCAPSULATION)
+_CDR_LE = ENCAPSULATION[:2]
 _STAMP = struct.Struct("<iI")
 _UINT32 = struct.Struct("<I")
 _UINT64 = struct.Struct("<Q")
 _VECTOR3 = struct.Struct("<3d")
+_RUN_AND_COUNT = struct.Struct("<II")  # WorldState.run, length of WorldState.models
 _CONTACT_VALUES = struct.Struct("<8d")  # position, normal, normal_force, distance
 _DYNAMIC_DOUBLES = 13  # position 3, orientation 4, linear velocity 3, angular velocity 3
+_DYNAMIC = struct.Struct(f"<{_DYNAMIC_DOUBLES}d")
+_OBJECT_HEAD = struct.Struct("<I?B")  # id, is_static, shape (after the name)
+_SCALE = _VECTOR3
 
 
 class CdrWriter:
@@ -54,6 +68,20 @@ class CdrWriter:
         self.buffer += data
 
 
+def checked_pose_decimals(pose_decimals: int | None) -> int | None:
+    """``pose_decimals`` if it is None or an integer >= 0; ValueError otherwise."""
+    if pose_decimals is not None and (isinstance(pose_decimals, bool)
+                                      or not isinstance(pose_decimals, int)
+                                      or pose_decimals < 0):
+        raise ValueError(f"pose_decimals must be an integer >= 0 or None, got {pose_decimals!r}")
+    return pose_decimals
+
+
+def shape_code(shape: int | str) -> int:
+    """ModelState.shape of a scenario shape name ('sphere', 'box') or of a code already."""
+    return SHAPE_CODES[shape] if isinstance(shape, str) else int(shape)
+
+
 def stamp_parts(seconds: float) -> tuple[int, int]:
     nanoseconds = int(round(seconds * 1e9))
     return nanoseconds // 1_000_000_000, nanoseconds % 1_000_000_000
@@ -67,11 +95,13 @@ def encode_clock(seconds: float) -> bytes:
 class WorldStateEncoder:
     """Serialized pushlearn_msgs/WorldState of every snapshot of one world.
 
-    ``pose_decimals`` rounds positions and orientations as in WorldStateBuilder.
+    ``objects`` are the world's objects in message order, anything with ``name``, ``id``,
+    ``is_static``, ``shape`` (scenario name or ModelState code) and ``scale``: the scenario's
+    ObjectSpecs or a model's ObjectStates. ``pose_decimals`` rounds positions and
+    orientations of snapshots as in WorldStateBuilder.
     """
 
-    def __init__(self, objects: tuple[ObjectSpec, ...], pose_decimals: int | None = None,
-                 frame_id: str = WORLD_FRAME):
+    def __init__(self, objects, pose_decimals: int | None = None, frame_id: str = WORLD_FRAME):
         self.objects = objects
         self.pose_decimals = checked_pose_decimals(pose_decimals)
         writer = CdrWriter()
@@ -81,12 +111,11 @@ class WorldStateEncoder:
         self._run_at = writer.uint32(0)
         writer.uint32(len(objects))
         self._rows_at = []
-        for spec in objects:
-            state = model_state(spec)
-            writer.string(state.name)
-            writer.uint32(state.id)
-            writer.buffer += bytes((int(state.is_static), state.shape))
-            writer.pack(_VECTOR3, *spec.scale, alignment=8)
+        for obj in objects:
+            writer.string(obj.name)
+            writer.uint32(obj.id)
+            writer.buffer += bytes((int(bool(obj.is_static)), shape_code(obj.shape)))
+            writer.pack(_VECTOR3, *obj.scale, alignment=8)
             self._rows_at.append(len(writer.buffer))
             writer.buffer += bytes(8 * _DYNAMIC_DOUBLES)
         self._template = writer.buffer
@@ -94,21 +123,37 @@ class WorldStateEncoder:
     def encode(self, snapshot: WorldSnapshot) -> bytes:
         if snapshot.objects is not self.objects and snapshot.objects != self.objects:
             raise ValueError("snapshot comes from a world with other objects than this encoder")
-        buffer = bytearray(self._template)
-        _STAMP.pack_into(buffer, self._stamp_at, *stamp_parts(snapshot.time))
-        _UINT64.pack_into(buffer, self.frame_offset, snapshot.frame)
-        _UINT32.pack_into(buffer, self._run_at, snapshot.run)
         state = snapshot.state
         if self.pose_decimals is not None:
             state = state.copy()
             state[:, :7] = np.round(state[:, :7], self.pose_decimals)
-        data = state.astype("<f8", copy=False).tobytes()
-        row = 8 * _DYNAMIC_DOUBLES
-        for i, offset in enumerate(self._rows_at):
-            buffer[offset:offset + row] = data[i * row:(i + 1) * row]
+        return self.encode_rows(snapshot.time, snapshot.frame, snapshot.run, state,
+                                snapshot.contacts)
+
+    def encode_rows(self, seconds: float, frame: int, run: int, state, contacts=()) -> bytes:
+        """The message of one frame from its rows of 13 doubles per object (position,
+        orientation quaternion x y z w, linear and angular velocity), unrounded: a numpy
+        array (copied as one block) or a sequence of tuples (packed row by row)."""
+        if len(state) != len(self._rows_at):
+            raise ValueError(f"need {len(self._rows_at)} rows of {_DYNAMIC_DOUBLES} doubles, "
+                             f"got {len(state)}")
+        buffer = bytearray(self._template)
+        _STAMP.pack_into(buffer, self._stamp_at, *stamp_parts(seconds))
+        _UINT64.pack_into(buffer, self.frame_offset, frame)
+        _UINT32.pack_into(buffer, self._run_at, run)
+        if isinstance(state, np.ndarray):
+            data = state.astype("<f8", copy=False).tobytes()
+            row = 8 * _DYNAMIC_DOUBLES
+            if len(data) != row * len(self._rows_at):
+                raise ValueError(f"need rows of {_DYNAMIC_DOUBLES} doubles, got {state.shape}")
+            for i, offset in enumerate(self._rows_at):
+                buffer[offset:offset + row] = data[i * row:(i + 1) * row]
+        else:
+            for offset, values in zip(self._rows_at, state, strict=True):
+                _DYNAMIC.pack_into(buffer, offset, *values)
         writer = CdrWriter(buffer)
-        writer.uint32(len(snapshot.contacts))
-        for contact in snapshot.contacts:
+        writer.uint32(len(contacts))
+        for contact in contacts:
             writer.string(contact.object_a)
             writer.string(contact.object_b)
             writer.pack(_CONTACT_VALUES, *contact.position, *contact.normal,
@@ -116,8 +161,88 @@ class WorldStateEncoder:
         return bytes(buffer)
 
 
+class ObjectFields(NamedTuple):
+    """One ModelState as read from a serialized WorldState (SI units, REP-103)."""
+
+    name: str
+    id: int
+    is_static: bool
+    shape: int
+    scale: tuple[float, float, float]
+    dynamics: tuple[float, ...]  # position 3, orientation x y z w, linear 3, angular 3
+
+
+class WorldFields(NamedTuple):
+    """A serialized WorldState without its contacts."""
+
+    sec: int
+    nanosec: int
+    frame: int
+    run: int
+    models: tuple[ObjectFields, ...]
+
+
+class _Reader:
+    """Reads CDR primitives of a little-endian message, aligned from the payload start."""
+
+    def __init__(self, data: bytes):
+        if len(data) < 12 or data[:2] != _CDR_LE:
+            raise ValueError("not a little-endian CDR message")
+        self.data, self.at = data, _HEADER
+
+    def unpack(self, fmt: struct.Struct, alignment: int) -> tuple:
+        self.at += -(self.at - _HEADER) % alignment
+        if self.at + fmt.size > len(self.data):
+            raise ValueError("truncated message")
+        values = fmt.unpack_from(self.data, self.at)
+        self.at += fmt.size
+        return values
+
+    def string(self) -> str:
+        (length,) = self.unpack(_UINT32, 4)
+        end = self.at + length
+        if length < 1 or end > len(self.data) or self.data[end - 1] != 0:
+            raise ValueError("malformed string")
+        text = self.data[self.at:end - 1].decode("utf-8")
+        self.at = end
+        return text
+
+
+def decode_world_state(data: bytes) -> WorldFields:
+    """Stamp, frame, run and objects of a serialized pushlearn_msgs/WorldState; contacts are
+    not read. Raises ValueError for anything but a complete little-endian CDR message
+    (values are not checked: that is the reader's business)."""
+    reader = _Reader(data)
+    sec, nanosec = reader.unpack(_STAMP, 4)
+    reader.string()  # header.frame_id
+    (frame,) = reader.unpack(_UINT64, 8)
+    run, count = reader.unpack(_RUN_AND_COUNT, 4)
+    if count * (4 + 1 + _OBJECT_HEAD.size + 8 * 16) > len(data):
+        raise ValueError(f"{count} objects cannot fit into {len(data)} bytes")
+    models = []
+    for _ in range(count):
+        name = reader.string()
+        object_id, is_static, shape = reader.unpack(_OBJECT_HEAD, 4)
+        scale = reader.unpack(_SCALE, 8)
+        models.append(ObjectFields(name, object_id, is_static, shape, scale,
+                                   reader.unpack(_DYNAMIC, 8)))
+    reader.unpack(_UINT32, 4)  # contacts: the sequence must at least have its length
+    return WorldFields(sec, nanosec, frame, run, tuple(models))
+
+
 _COMMAND_TAIL = struct.Struct("<3dQ")  # direction, frame
-_CDR_LE = b"\x00\x01"
+
+
+def encode_actuator_command(cmd: int, vx: float, vy: float, frame: int, seconds: float,
+                            frame_id: str = WORLD_FRAME) -> bytes:
+    """Serialized pushlearn_msgs/ActuatorCommand: ``cmd`` with planar velocity (vx, vy) m/s
+    answering ``frame``, stamped with the frame's time ``seconds``."""
+    writer = CdrWriter()
+    writer.pack(_STAMP, *stamp_parts(seconds), alignment=4)
+    writer.string(frame_id)
+    writer.buffer.append(cmd)
+    writer.pack(_COMMAND_TAIL, vx, vy, 0.0, frame, alignment=8)
+    return bytes(writer.buffer)
 
 
 def decode_actuator_command(data: bytes) -> tuple[int, float, float, int]:

@@ -14,10 +14,8 @@ from geometry_msgs.msg import Vector3
 
 from pushlearn_msgs.msg import Contact, ModelState, WorldState
 
+from .cdr import WORLD_FRAME, checked_pose_decimals, shape_code
 from .physics import ObjectSpec, WorldSnapshot
-
-WORLD_FRAME = "world"
-_SHAPES = {"sphere": ModelState.SHAPE_SPHERE, "box": ModelState.SHAPE_BOX}
 
 
 def stamp_from_seconds(seconds: float) -> Time:
@@ -26,20 +24,11 @@ def stamp_from_seconds(seconds: float) -> Time:
     return Time(sec=nanoseconds // 1_000_000_000, nanosec=nanoseconds % 1_000_000_000)
 
 
-def checked_pose_decimals(pose_decimals: int | None) -> int | None:
-    """``pose_decimals`` if it is None or an integer >= 0; ValueError otherwise."""
-    if pose_decimals is not None and (isinstance(pose_decimals, bool)
-                                      or not isinstance(pose_decimals, int)
-                                      or pose_decimals < 0):
-        raise ValueError(f"pose_decimals must be an integer >= 0 or None, got {pose_decimals!r}")
-    return pose_decimals
-
-
 def model_state(spec: ObjectSpec) -> ModelState:
     """A ModelState with the static fields of one scenario object; pose at the origin."""
     sx, sy, sz = spec.scale
     return ModelState(name=spec.name, id=spec.id, is_static=spec.is_static,
-                      shape=_SHAPES[spec.shape], scale=Vector3(x=sx, y=sy, z=sz))
+                      shape=shape_code(spec.shape), scale=Vector3(x=sx, y=sy, z=sz))
 
 
 class WorldStateBuilder:

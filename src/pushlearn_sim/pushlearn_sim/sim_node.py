@@ -32,16 +32,20 @@ supported (warning, stop). Non-finite velocities stop the actuator with a warnin
 from __future__ import annotations
 
 import math
+import os
+import signal
 import sys
+import threading
 import time
 
 import rclpy
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-from rclpy.impl.implementation_singleton import rclpy_implementation
+from rclpy.executors import ExternalShutdownException
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
+from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
@@ -55,11 +59,20 @@ from .physics import CommandStatus, PoseError, ScenarioError, World, load_scenar
 
 MODES = ("lockstep", "realtime")
 WATCHDOG_PERIOD = 0.05  # s of wall time between lock-step timeout / subscriber checks
-RCLError = rclpy_implementation.RCLError
 REJECTED_WARNING_PERIOD = 1.0  # s of wall time between warnings about rejected commands
 RATE_WINDOW = 2.0  # s of wall time over which realtime mode measures its achieved rate
 RATE_SHORTFALL = 0.95  # realtime mode warns below this fraction of its target rate
 LATE_FACTOR = 1.5  # a frame is late when it follows the previous one after 1.5 periods
+# The C++ EventsExecutor dispatches a message for a fraction of the Python executors' cost
+# (profile: their wait-set rebuild was ~40% of sim_node's CPU). Its spin() without a timeout
+# never runs timers in rclpy 7.1.6, so it is spun in slices of this many seconds (also the
+# longest wait before a signal is acted on).
+SPIN_TIMEOUT = 0.1
+# Fast DDS writes each message in the publishing thread instead of handing it to a sender
+# thread: in the lock-step loop every publish is on the critical path, and the hand-over cost
+# ~40 us of CPU per message (measured ping-pong: 63-68 vs 104-114 us per round trip). Set
+# before rclpy.init; an explicit RMW_FASTRTPS_PUBLICATION_MODE in the environment wins.
+PUBLICATION_MODE = ("RMW_FASTRTPS_PUBLICATION_MODE", "SYNCHRONOUS")
 
 
 class RateMonitor:
@@ -311,8 +324,20 @@ class SimNode(Node):
         return response
 
 
+def stop_on_signals() -> threading.Event:
+    """An event that SIGINT and SIGTERM set. The main loop ends between two callbacks and the
+    context goes down only after it, so no callback ever publishes into a shut-down context
+    (the EventsExecutor would log that as a fatal callback exception)."""
+    stop = threading.Event()
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, lambda *_: stop.set())
+    return stop
+
+
 def main(args=None):
-    rclpy.init(args=args)
+    os.environ.setdefault(*PUBLICATION_MODE)
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop = stop_on_signals()
     node = None
     try:
         try:
@@ -320,15 +345,12 @@ def main(args=None):
         except (ScenarioError, ValueError, ParameterException) as err:
             rclpy.logging.get_logger("sim").fatal(f"cannot start: {type(err).__name__}: {err}")
             return 1
-        executor = SingleThreadedExecutor()
+        executor = EventsExecutor()
         executor.add_node(node)
-        executor.spin()
+        while not stop.is_set():
+            executor.spin_once(timeout_sec=SPIN_TIMEOUT)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except RCLError:
-        if rclpy.ok():
-            raise
-        # Ctrl-C / SIGTERM shut the context down while a callback was publishing
     finally:
         if node is not None:
             node.destroy_node()

@@ -1,0 +1,138 @@
+"""The model node's message-free path: serialized world states in, predictions and commands
+out (pushlearn_sim.cdr through pushlearn_models.conversions) — bytes that rclpy deserializes
+into exactly the messages the message path builds (rclpy's own serializer leaves its padding
+bytes uninitialised, so bytes are compared through the deserializer)."""
+
+import math
+import struct
+
+import pytest
+from pushlearn_models.conversions import (
+    InvalidMessageError,
+    WorldSerializer,
+    action_to_msg,
+    serialize_action,
+    world_from_msg,
+    world_from_serialized,
+    world_to_msg,
+)
+from pushlearn_models.core.state import SHAPE_BOX, SHAPE_SPHERE, Action, ObjectState, WorldState
+from pushlearn_sim.cdr import (
+    SHAPE_CODES,
+    WorldStateEncoder,
+    decode_actuator_command,
+    decode_world_state,
+    encode_actuator_command,
+)
+from rclpy.serialization import deserialize_message, serialize_message
+
+from pushlearn_msgs.msg import ActuatorCommand, ModelState
+from pushlearn_msgs.msg import WorldState as WorldStateMsg
+
+
+def _world(frame=7, run=2, time=0.07, block_y=0.25, yaw=0.3, extra=()):
+    return WorldState(frame=frame, run=run, time=time, objects=(
+        ObjectState("actuator", 0, SHAPE_SPHERE, (0.025,) * 3, 0.0, 0.1, 0.0, 0.0, 0.5),
+        ObjectState("blue", 1, SHAPE_BOX, (0.1, 0.2, 0.1), 0.02, block_y, yaw, 0.01, 0.3,
+                    -0.4),
+        *extra))
+
+
+def test_shape_codes_are_the_message_constants():
+    assert SHAPE_CODES == {"sphere": ModelState.SHAPE_SPHERE, "box": ModelState.SHAPE_BOX}
+    assert (SHAPE_SPHERE, SHAPE_BOX) == (ModelState.SHAPE_SPHERE, ModelState.SHAPE_BOX)
+
+
+@pytest.mark.parametrize("time", [0.0, 0.07, 1.25, 12345.678901234])
+def test_serialized_prediction_equals_the_serialized_message(time):
+    serializer = WorldSerializer()
+    for world in (_world(time=time), _world(frame=8, time=time, block_y=0.3, yaw=-3.1)):
+        assert deserialize_message(serializer.serialize(world), WorldStateMsg) == world_to_msg(
+            world)
+
+
+def test_serializer_lays_out_again_when_the_objects_change():
+    serializer = WorldSerializer()
+    serializer.serialize(_world())
+    red = ObjectState("red", 2, SHAPE_BOX, (0.3, 0.3, 0.1), -0.6, 0.35)
+    three = _world(extra=(red,))
+    assert deserialize_message(serializer.serialize(three), WorldStateMsg) == world_to_msg(
+        three)
+    assert world_from_serialized(serializer.serialize(three)).names == ("actuator", "blue", "red")
+
+
+def test_world_read_from_bytes_equals_the_world_read_from_the_message():
+    msg = world_to_msg(_world())
+    msg.header.frame_id = "a_longer_frame_id"  # the frame id is skipped, whatever its length
+    msg.models[1].pose.position.z = 0.123
+    back = world_from_serialized(serialize_message(msg))
+    assert back == world_from_msg(msg)
+    assert (back.frame, back.run, back.time) == (7, 2, pytest.approx(0.07))
+    assert back.get("blue").yaw == pytest.approx(0.3)
+    assert back.get("blue").wz == pytest.approx(-0.4)
+
+
+def test_decoding_skips_contacts_and_reads_every_field():
+    from pushlearn_sim.physics import World, load_scenario
+
+    with World(load_scenario("thesis")) as world:
+        for _ in range(40):
+            world.step(0.0, 0.5)
+        snapshot = world.snapshot()
+        data = WorldStateEncoder(world.objects).encode(snapshot)
+    assert snapshot.contacts  # the actuator touches the block
+    fields = decode_world_state(data)
+    assert (fields.frame, fields.run) == (snapshot.frame, snapshot.run)
+    assert fields.sec * 10**9 + fields.nanosec == round(snapshot.time * 1e9)
+    for model, spec, row in zip(fields.models, snapshot.objects, snapshot.state, strict=True):
+        assert (model.name, model.id, model.is_static) == (spec.name, spec.id, spec.is_static)
+        assert model.shape == SHAPE_CODES[spec.shape] and model.scale == spec.scale
+        assert model.dynamics == tuple(row)
+
+
+@pytest.mark.parametrize("data", [b"", bytes(15), b"\x00\x00\x00\x00" + bytes(60),
+                                  serialize_message(world_to_msg(_world()))[:-5],
+                                  serialize_message(world_to_msg(_world()))[:40]])
+def test_truncated_or_foreign_bytes_are_value_errors(data):
+    with pytest.raises(ValueError) as info:
+        world_from_serialized(data)
+    assert not isinstance(info.value, InvalidMessageError)
+
+
+def test_an_absurd_object_count_is_refused_before_reading():
+    data = bytearray(serialize_message(world_to_msg(_world())))
+    count_at = WorldStateEncoder(()).frame_offset + 12
+    assert struct.unpack_from("<I", data, count_at) == (2,)
+    struct.pack_into("<I", data, count_at, 2**31)
+    with pytest.raises(ValueError, match="cannot fit"):
+        decode_world_state(bytes(data))
+
+
+def test_bad_values_in_bytes_are_invalid_messages_naming_frame_and_run():
+    msg = world_to_msg(_world(frame=11, run=4))
+    msg.models[1].lin_vel.y = math.nan
+    with pytest.raises(InvalidMessageError, match=r"frame 11 of run 4: 'blue' lin_vel.y is nan"):
+        world_from_serialized(serialize_message(msg))
+    twins = world_to_msg(_world(frame=11, run=4))
+    twins.models[1].id = 0
+    with pytest.raises(InvalidMessageError, match="duplicate object ids"):
+        world_from_serialized(serialize_message(twins))
+    with pytest.raises(InvalidMessageError, match="without objects"):
+        world_from_serialized(serialize_message(WorldStateMsg()))
+
+
+@pytest.mark.parametrize("action, frame, time", [
+    (Action(0.0, 0.5), 17, 0.17), (Action(-0.25, 0.125, 0), 2**40 + 3, 1e4 + 0.5)])
+def test_serialized_command_equals_the_serialized_message(action, frame, time):
+    data = serialize_action(action, frame, time)
+    assert deserialize_message(data, ActuatorCommand) == action_to_msg(action, frame, time)
+    assert decode_actuator_command(data) == (action.cmd, action.vx, action.vy, frame)
+
+
+def test_command_frame_id_of_any_length():
+    for frame_id in ("", "w", "odom", "a_longer_frame_id"):
+        msg = ActuatorCommand(cmd=ActuatorCommand.MOVE, frame=5)
+        msg.header.frame_id = frame_id
+        msg.direction.x, msg.direction.y = 0.5, -0.5
+        data = encode_actuator_command(1, 0.5, -0.5, 5, 0.0, frame_id)
+        assert deserialize_message(data, ActuatorCommand) == msg
