@@ -155,6 +155,19 @@ def test_node_counts_name_every_aitm():
     assert counts["gate"] >= 2 and counts["predictor:blue"] >= 1
 
 
+def test_predictor_learning_rates_override_the_shared_aitm_section():
+    base = preset("default")
+    config = dataclasses.replace(base, gating=dataclasses.replace(
+        base.gating, predictor_lr_linear=0.25, predictor_lr_out=0.04))
+    model = GatingModel(config)
+    learn_run(model, scripted_run(0.0))
+    predictor = model._predictors[next(iter(model._predictors))]
+    assert (predictor.config.lr_linear, predictor.config.lr_out) == (0.25, 0.04)
+    # the actuator model keeps the shared section's rates
+    assert (model._actuator_model.config.lr_linear, model._actuator_model.config.lr_out) == \
+        (base.aitm.lr_linear, base.aitm.lr_out)
+
+
 def test_predicted_state_carries_the_implied_velocities():
     model = GatingModel(preset("default"))
     learn_run(model, scripted_run(0.0))

@@ -156,7 +156,7 @@ class AITM:
         return row
 
     def _refresh_bias(self, row: int) -> None:
-        self._bias[row] = self._w_out[row] - self._a[row] @ self._w_in[row]
+        np.subtract(self._w_out[row], self._a[row] @ self._w_in[row], out=self._bias[row])
 
     def _delete(self, row: int) -> None:
         for other in self._edges[row]:
@@ -278,7 +278,7 @@ class AITM:
             return True
         k = max(2, self._k)
         rows, d2 = self._nearest(xs, min(k, self._n_nodes))
-        n, s = int(rows[0]), int(rows[1])
+        n, s = rows[:2].tolist()
         winner_output = None
         if self._classify:
             wrong = int(self._w_out[n, 0]) != int(yv[0])
@@ -341,7 +341,8 @@ class AITM:
                 a = self._a[n]  # a view: += then updates in place, no write-back
                 a += (cfg.lr_linear / norm2) * np.multiply.outer(error, offset)
         if cfg.lr_out > 0 and not self._classify:  # a label is a category: never moved
-            self._w_out[n] += cfg.lr_out * error
+            w_out = self._w_out[n]  # a view, updated in place
+            w_out += cfg.lr_out * error
         if cfg.lr_in > 0:
             delta_in = cfg.lr_in * offset
             if self._a is not None:

@@ -167,6 +167,7 @@ class GatingConfig:
     indices into the Table 4.4 feature vector fed to the gate / predictor AITMs;
     ``*_scale``: per-input metric weights (AITM ``input_scale``, empty = Euclidean).
     ``predictor_lr_linear``: η_A of the predictors (null = ``aitm.lr_linear``).
+    ``predictor_lr_out``: η_out of the predictors (null = ``aitm.lr_out``).
     ``decimals``: rounding of observed poses, features and changes (reference: 3, §5.1.2;
     null = full precision). ``nearest_alternative``: pursue the AIM alternative whose
     actuator position is nearest to the actuator (else the AIM's choice, §4.4.1).
@@ -182,6 +183,7 @@ class GatingConfig:
     predictor_inputs: tuple[int, ...] = ALL_RELATIVE_FEATURES
     predictor_scale: tuple[float, ...] = ()
     predictor_lr_linear: float | None = None
+    predictor_lr_out: float | None = None
     decimals: int | None = 3
     nearest_alternative: bool = False
     direct_push_rule: str = "target"
@@ -193,8 +195,10 @@ class GatingConfig:
         for name in ("gate", "predictor"):
             _check_inputs("gating", name, getattr(self, f"{name}_inputs"),
                           getattr(self, f"{name}_scale"), N_RELATIVE_FEATURES)
-        _check(self.predictor_lr_linear is None or 0 <= self.predictor_lr_linear <= 1,
-               "gating.predictor_lr_linear", "must lie in [0, 1] or be null")
+        for name in ("predictor_lr_linear", "predictor_lr_out"):
+            value = getattr(self, name)
+            _check(value is None or 0 <= value <= 1, f"gating.{name}",
+                   "must lie in [0, 1] or be null")
         _check_decimals("gating.decimals", self.decimals)
         _check(self.direct_push_rule in ("target", "dimension"), "gating.direct_push_rule",
                f"must be 'target' or 'dimension', got {self.direct_push_rule!r}")
