@@ -158,6 +158,17 @@ class Recorder(Node):
         EventsExecutor cannot pass the middleware's MessageInfo to a raw callback."""
         self.writer.write(topic, data, time.time_ns())
 
+    def drain(self):
+        """Take and write every message still waiting on any subscription (when the recording
+        stops, a recorder that lags behind the graph still holds some); their log time is
+        the middleware's receive time."""
+        for topic, subscription in self._subscriptions_by_topic.items():
+            handle, msg_type = subscription.handle, subscription.msg_type
+            with handle:
+                while (taken := handle.take_message(msg_type, True)) is not None:
+                    data, info = taken
+                    self.writer.write(topic, data, info["received_timestamp"] or time.time_ns())
+
 
 def stop_on_signals() -> threading.Event:
     """An event that SIGINT and SIGTERM set. The recording ends between two callbacks and the
@@ -176,7 +187,7 @@ def spin(node, stop: threading.Event | None = None):
     spin() without a timeout never runs timers in rclpy 7.1.6, so it is spun in slices. A
     context shut down by someone else between two rcl calls of a callback (e.g. while
     discovery subscribes to a new topic) ends the recording like a signal; other rcl errors
-    propagate."""
+    propagate. Messages still waiting when it ends are written before it returns."""
     executor = EventsExecutor()
     executor.add_node(node)
     try:
@@ -190,6 +201,7 @@ def spin(node, stop: threading.Event | None = None):
                 return
     finally:
         executor.remove_node(node)
+    node.drain()
 
 
 def _fail(message):
