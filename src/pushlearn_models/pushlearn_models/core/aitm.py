@@ -378,8 +378,8 @@ class AITM:
         if not others:
             return
         w_n, w_s = self._w_in[n], self._w_in[s]
-        dots = (self._w_in[others] - w_s) @ (w_n - w_s)
-        for c, dot in zip(others, dots, strict=True):
+        dots = (self._w_in.take(others, axis=0) - w_s) @ (w_n - w_s)
+        for c, dot in zip(others, dots.tolist(), strict=True):
             if dot < 0:
                 self._edges[n].discard(c)
                 self._edges[c].discard(n)

@@ -50,6 +50,7 @@ from .features import (
 )
 from .model import PushModelBase, register
 from .move_to_target import (
+    TurnChoice,
     YawFollower,
     plan_action,
     target_difference,
@@ -130,6 +131,7 @@ class GatingModel(PushModelBase):
         self._inverse: dict[int, AIM] = {}
         self._group_names: dict[int, str] = {}
         self._yaw = YawFollower()
+        self._turn = TurnChoice()
 
     def _aitm_config(self, scale, **overrides):
         return dataclasses.replace(self.config.aitm, input_scale=tuple(scale), **overrides)
@@ -153,7 +155,7 @@ class GatingModel(PushModelBase):
     def _gate_input(self, features: np.ndarray):
         if self._distance_gate:
             return float(features[DISTANCE])
-        return features[self._gate_columns]
+        return features.take(self._gate_columns)
 
     def _gate_says_contact(self, features: np.ndarray) -> bool:
         return self._gate.predict_one(self._gate_input(features)) == 1
@@ -182,7 +184,7 @@ class GatingModel(PushModelBase):
             changed = math.sqrt(change @ change) > self.settings.change_threshold
             self._gate.learn_one(self._gate_input(features), int(changed))
             if changed:
-                self._predictor(old).learn_one(features[self._predictor_columns],
+                self._predictor(old).learn_one(features.take(self._predictor_columns),
                                                change)
                 self._inverse[old.id].learn_one(features, change)
 
@@ -222,7 +224,7 @@ class GatingModel(PushModelBase):
         predictor = self._predictors.get(obj.id)
         if predictor is None or not self._gate_says_contact(features):
             return obj.with_motion(obj.x, obj.y, obj.yaw, 0.0, 0.0, 0.0)
-        change = predictor.predict_one(features[self._predictor_columns])
+        change = predictor.predict_one(features.take(self._predictor_columns))
         x, y, yaw = apply_local_change(obj, change)
         return obj.with_motion(x, y, yaw, (x - obj.x) / self.frame_period,
                                (y - obj.y) / self.frame_period,
@@ -256,7 +258,7 @@ class GatingModel(PushModelBase):
             current = self._features(obj, actuator, self._displacement(actuator))
             answer = self._inverse[obj.id].query(difference, current=current)
             if answer is not None:
-                values = self._alternative(answer, current)
+                values = self._alternative(answer, current, difference)
                 preconditions = (values[[REL_X, REL_Y]], values[[REL_VX, REL_VY]])
                 dimension = answer.dimension
 
@@ -280,18 +282,29 @@ class GatingModel(PushModelBase):
         return plan_action(obj, actuator, preconditions, self.config.move_to_target,
                            contact_predicted=contact_predicted, rng=self._rng)
 
-    def _alternative(self, answer, current: np.ndarray) -> np.ndarray:
+    def _alternative(self, answer, current: np.ndarray, difference: np.ndarray) -> np.ndarray:
         """The AIM alternative to pursue: the AIM's choice (closeness to the next
         dimension's preconditions, §4.4.1), or with ``nearest_alternative`` the one whose
-        actuator position is nearest to the actuator now."""
-        if not self.settings.nearest_alternative or len(answer.alternatives) == 1:
+        actuator position is nearest to the actuator now; for a turn with the move-to-target
+        switch ``turn_towards_target`` the one that also pushes towards the target
+        (``TurnChoice``)."""
+        alternatives = answer.alternatives
+        if len(alternatives) == 1:
+            return answer.values
+        if self.config.move_to_target.turn_towards_target and answer.dimension == 2:
+            pushes = [a[[REL_VX, REL_VY]] for a in alternatives]
+            index = self._turn.choose((answer.dimension, answer.direction), pushes,
+                                      difference[:2])
+            return alternatives[index]
+        if not self.settings.nearest_alternative:
             return answer.values
         columns = [REL_X, REL_Y]
-        return min(answer.alternatives,
+        return min(alternatives,
                    key=lambda a: float(np.linalg.norm(a[columns] - current[columns])))
 
     def reset_episode(self) -> None:
         self._yaw.reset()
+        self._turn.reset()
         for inverse in self._inverse.values():
             inverse.reset_query()
 

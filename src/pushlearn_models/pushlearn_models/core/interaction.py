@@ -47,6 +47,7 @@ from .interaction_state import (
 )
 from .model import PushModelBase, register
 from .move_to_target import (
+    TurnChoice,
     YawFollower,
     plan_action,
 )
@@ -96,13 +97,13 @@ class AbstractCollection:
     def learn(self, situation: np.ndarray, difference: np.ndarray) -> None:
         self.n_episodes += 1
         for features, inputs, forward in self._indices:
-            forward.learn_one(situation[inputs], difference[features])
+            forward.learn_one(situation.take(inputs), difference.take(features))
 
     def predict(self, situation: np.ndarray) -> np.ndarray:
         """The predicted difference vector d (zero outside ``features``)."""
         change = np.zeros(N_FEATURES)
         for features, inputs, forward in self._indices:
-            change[features] = forward.predict_one(situation[inputs])
+            change[features] = forward.predict_one(situation.take(inputs))
         return change
 
     def n_nodes(self) -> int:
@@ -120,7 +121,7 @@ class InteractionModel(PushModelBase):
         super().__init__(config, actuator, seed, frame_period)
         self.settings = self.config.interaction
         self._needs_contact = _needs_contact_features(self.settings)
-        self._selector_inputs = np.array(self.settings.selector_inputs)
+        self._selector_inputs = np.array(self.settings.selector_inputs, dtype=np.intp)
         self._collections: list[AbstractCollection] = []
         self._by_features: dict[tuple[int, ...], AbstractCollection] = {}
         self._selector = AITM(len(self.settings.selector_inputs), 1, mode="classification",
@@ -129,6 +130,7 @@ class InteractionModel(PushModelBase):
         # Per pair: the selector input and AC of the last learned frame (replay_switches).
         self._last_selection: dict[tuple[str, str], tuple[np.ndarray, int, int]] = {}
         self._yaw = YawFollower()
+        self._turn = TurnChoice()
 
     def _aitm_config(self, scale, neighbours: int | None = None, lr_out: float | None = None):
         aitm = self.config.aitm
@@ -223,7 +225,7 @@ class InteractionModel(PushModelBase):
             collection.learn(situation, episode.difference)
             self._inverse.learn_one(situation[:N_PRECONDITIONS], episode.difference)
             if collection.n_episodes >= self.config.interaction.min_episodes:
-                self._learn_selection(key, situation[self._selector_inputs],
+                self._learn_selection(key, situation.take(self._selector_inputs),
                                       collection.id, world.frame)
 
     def _learn_selection(self, key, inputs: np.ndarray, label: int, frame: int) -> None:
@@ -243,7 +245,7 @@ class InteractionModel(PushModelBase):
         if self._selector.n_nodes == 0:
             return None
         return self._collections[self._selector.predict_one(
-            situation[self._selector_inputs])]
+            situation.take(self._selector_inputs))]
 
     def predict(self, world: WorldState, action: Action) -> WorldState:
         predicted = {}
@@ -273,7 +275,14 @@ class InteractionModel(PushModelBase):
         preconditions = None
         if chosen is not None:
             values = chosen.values
-            if self.settings.nearest_alternative:
+            yaw = REFERENCE_POSE_FEATURES[-1]
+            if (self.config.move_to_target.turn_towards_target and chosen.dimension == yaw
+                    and len(chosen.alternatives) > 1):
+                index = self._turn.choose((chosen.dimension, chosen.direction),
+                                          [a[LOCAL_ACTION] for a in chosen.alternatives],
+                                          local[:2])
+                values = chosen.alternatives[index]
+            elif self.settings.nearest_alternative:
                 values = min(chosen.alternatives, key=lambda v: float(np.linalg.norm(
                     v[OTHER_POSITION] - current[OTHER_POSITION])))
             preconditions = (values[OTHER_POSITION], values[LOCAL_ACTION])
@@ -283,6 +292,7 @@ class InteractionModel(PushModelBase):
 
     def reset_episode(self) -> None:
         self._yaw.reset()
+        self._turn.reset()
         self._inverse.reset_query()
 
     # -- introspection and snapshots ------------------------------------------------------
