@@ -50,7 +50,6 @@ from .features import (
 )
 from .model import PushModelBase, register
 from .move_to_target import (
-    TurnChoice,
     YawFollower,
     plan_action,
     target_difference,
@@ -131,7 +130,6 @@ class GatingModel(PushModelBase):
         self._inverse: dict[int, AIM] = {}
         self._group_names: dict[int, str] = {}
         self._yaw = YawFollower()
-        self._turn = TurnChoice()
 
     def _aitm_config(self, scale, **overrides):
         return dataclasses.replace(self.config.aitm, input_scale=tuple(scale), **overrides)
@@ -258,7 +256,7 @@ class GatingModel(PushModelBase):
             current = self._features(obj, actuator, self._displacement(actuator))
             answer = self._inverse[obj.id].query(difference, current=current)
             if answer is not None:
-                values = self._alternative(answer, current, difference)
+                values = self._alternative(answer, current)
                 preconditions = (values[[REL_X, REL_Y]], values[[REL_VX, REL_VY]])
                 dimension = answer.dimension
 
@@ -282,29 +280,18 @@ class GatingModel(PushModelBase):
         return plan_action(obj, actuator, preconditions, self.config.move_to_target,
                            contact_predicted=contact_predicted, rng=self._rng)
 
-    def _alternative(self, answer, current: np.ndarray, difference: np.ndarray) -> np.ndarray:
+    def _alternative(self, answer, current: np.ndarray) -> np.ndarray:
         """The AIM alternative to pursue: the AIM's choice (closeness to the next
         dimension's preconditions, §4.4.1), or with ``nearest_alternative`` the one whose
-        actuator position is nearest to the actuator now; for a turn with the move-to-target
-        switch ``turn_towards_target`` the one that also pushes towards the target
-        (``TurnChoice``)."""
-        alternatives = answer.alternatives
-        if len(alternatives) == 1:
-            return answer.values
-        if self.config.move_to_target.turn_towards_target and answer.dimension == 2:
-            pushes = [a[[REL_VX, REL_VY]] for a in alternatives]
-            index = self._turn.choose((answer.dimension, answer.direction), pushes,
-                                      difference[:2])
-            return alternatives[index]
-        if not self.settings.nearest_alternative:
+        actuator position is nearest to the actuator now."""
+        if not self.settings.nearest_alternative or len(answer.alternatives) == 1:
             return answer.values
         columns = [REL_X, REL_Y]
-        return min(alternatives,
+        return min(answer.alternatives,
                    key=lambda a: float(np.linalg.norm(a[columns] - current[columns])))
 
     def reset_episode(self) -> None:
         self._yaw.reset()
-        self._turn.reset()
         for inverse in self._inverse.values():
             inverse.reset_query()
 

@@ -47,7 +47,6 @@ from .interaction_state import (
 )
 from .model import PushModelBase, register
 from .move_to_target import (
-    TurnChoice,
     YawFollower,
     plan_action,
 )
@@ -130,7 +129,6 @@ class InteractionModel(PushModelBase):
         # Per pair: the selector input and AC of the last learned frame (replay_switches).
         self._last_selection: dict[tuple[str, str], tuple[np.ndarray, int, int]] = {}
         self._yaw = YawFollower()
-        self._turn = TurnChoice()
 
     def _aitm_config(self, scale, neighbours: int | None = None, lr_out: float | None = None):
         aitm = self.config.aitm
@@ -275,14 +273,7 @@ class InteractionModel(PushModelBase):
         preconditions = None
         if chosen is not None:
             values = chosen.values
-            yaw = REFERENCE_POSE_FEATURES[-1]
-            if (self.config.move_to_target.turn_towards_target and chosen.dimension == yaw
-                    and len(chosen.alternatives) > 1):
-                index = self._turn.choose((chosen.dimension, chosen.direction),
-                                          [a[LOCAL_ACTION] for a in chosen.alternatives],
-                                          local[:2])
-                values = chosen.alternatives[index]
-            elif self.settings.nearest_alternative:
+            if self.settings.nearest_alternative:
                 values = min(chosen.alternatives, key=lambda v: float(np.linalg.norm(
                     v[OTHER_POSITION] - current[OTHER_POSITION])))
             preconditions = (values[OTHER_POSITION], values[LOCAL_ACTION])
@@ -292,7 +283,6 @@ class InteractionModel(PushModelBase):
 
     def reset_episode(self) -> None:
         self._yaw.reset()
-        self._turn.reset()
         self._inverse.reset_query()
 
     # -- introspection and snapshots ------------------------------------------------------
