@@ -10,7 +10,8 @@ baseline on the same stream (issue 8: "faster at equal or better accuracy").
    ``--timing-runs`` further training runs, frame by frame: ``learn(s_k, a, s_k+1)`` then
    ``predict(s_k+1, a)`` timed together (wall clock and thread CPU time). Each of
    ``--repeats`` repetitions starts from a fresh copy; the figures are the medians over the
-   repetitions of each repetition's median and p99.
+   repetitions of each repetition's median and p99 (and, less sensitive to a shared
+   machine, the median and p99 of every frame's fastest repetition).
 2. Scale: a generated world of the actuator and 1, 5, 20, 50 cubes of 0.1 m in a grid 0.3 m
    apart, the first cube centred 0.25 m ahead of the actuator. Per size: physics-core control
    frames/s (``World.step`` + snapshot, as bench_sim.py) against bare PyBullet stepping of the
@@ -92,17 +93,23 @@ def time_frames(model, runs: list[RecordedRun]) -> tuple[list[float], list[float
 
 def repeated_cost(model, runs: list[RecordedRun], repeats: int) -> dict:
     """Per-frame cost (ms) of ``repeats`` fresh copies of ``model`` on ``runs``: medians
-    over the repetitions of their median and p99, and every repetition's figures."""
-    reps = []
+    over the repetitions of their median and p99, every repetition's figures, and the
+    median and p99 of each frame's minimum over the repetitions (the same frames replayed:
+    what the model costs with other processes' interruptions filtered out)."""
+    reps, fastest = [], None
     for _ in range(repeats):
         wall, cpu = time_frames(copy.deepcopy(model), runs)
+        fastest = wall if fastest is None else [min(a, b) for a, b in zip(fastest, wall,
+                                                                           strict=True)]
         reps.append({"wall_median_ms": 1e3 * statistics.median(wall),
                      "wall_p99_ms": 1e3 * percentile(wall, 99),
                      "cpu_median_ms": 1e3 * statistics.median(cpu),
                      "cpu_p99_ms": 1e3 * percentile(cpu, 99), "frames": len(wall)})
     summary = {key: statistics.median(r[key] for r in reps)
                for key in ("wall_median_ms", "wall_p99_ms", "cpu_median_ms", "cpu_p99_ms")}
-    return {**summary, "frames_per_repetition": reps[0]["frames"], "repetitions": reps}
+    return {**summary, "min_of_repeats_median_ms": 1e3 * statistics.median(fastest),
+            "min_of_repeats_p99_ms": 1e3 * percentile(fastest, 99),
+            "frames_per_repetition": reps[0]["frames"], "repetitions": reps}
 
 
 # ---------------------------------------------------------------- 1. training runs
@@ -215,11 +222,12 @@ def bench_scale(counts, model_labels, frames: int, repeats: int, workdir: Path) 
 # ---------------------------------------------------------------- output
 def print_tables(training, scale) -> None:
     print(f"{'model':24s} {'N':>3s} {'median ms':>10s} {'p99 ms':>8s} {'cpu med':>8s} "
-          f"{'pos err m':>10s} {'ori err rad':>12s}")
+          f"{'min med':>8s} {'min p99':>8s} {'pos err m':>10s} {'ori err rad':>12s}")
     for row in training:
         cost = row["cost"]
         print(f"{row['model']:24s} {row['n']:3d} {cost['wall_median_ms']:10.3f} "
               f"{cost['wall_p99_ms']:8.3f} {cost['cpu_median_ms']:8.3f} "
+              f"{cost['min_of_repeats_median_ms']:8.3f} {cost['min_of_repeats_p99_ms']:8.3f} "
               f"{row['position_error_m']:10.4f} {row['orientation_error_rad']:12.4f}")
     if not scale:
         return
