@@ -161,13 +161,16 @@ class Recorder(Node):
     def drain(self):
         """Take and write every message still waiting on any subscription (when the recording
         stops, a recorder that lags behind the graph still holds some); their log time is
-        the middleware's receive time."""
+        the middleware's receive time. Returns how many were written."""
+        drained = 0
         for topic, subscription in self._subscriptions_by_topic.items():
             handle, msg_type = subscription.handle, subscription.msg_type
             with handle:
                 while (taken := handle.take_message(msg_type, True)) is not None:
                     data, info = taken
                     self.writer.write(topic, data, info["received_timestamp"] or time.time_ns())
+                    drained += 1
+        return drained
 
 
 def stop_on_signals() -> threading.Event:
@@ -201,7 +204,9 @@ def spin(node, stop: threading.Event | None = None):
                 return
     finally:
         executor.remove_node(node)
-    node.drain()
+    waiting = node.drain()
+    if waiting:
+        node.get_logger().info(f"wrote {waiting} messages still waiting at the stop")
 
 
 def _fail(message):
