@@ -396,9 +396,12 @@ def default_config() -> ModelConfig:
     "mean" absorption 0.013 m, eq. 4.15's halving 0.016 m; eps_max 0.005 needs 96 predictor
     nodes where 0.001 needs 150, at 0.017 vs 0.019 m; with linear maps on, mixing 2 nodes
     beat mixing 4 or 6 (0.016 / 0.017 / 0.020 m), so ``neighbours`` stays 2; sigma 0.03,
-    0.08 and 0.12 were no better than 0.05. The chosen set, 6 folds: 0.037 m after 5 runs,
-    0.014 m / 0.039 rad after 30, 58 predictor nodes. Model designs override single
-    learners where they measured better (e.g. the gating predictor's lr_linear).
+    0.08 and 0.12 were no better than 0.05. The chosen set with the gating section below,
+    learning-curve folds 0-19 (``evaluate --simulate learning_curve --folds 20``): 0.049 m /
+    0.16 rad after 5 runs, 0.0146 m / 0.031 rad after 30, 81 predictor nodes (before the
+    push-direction weight x 40 and the predictors' η_out: 0.049 m / 0.17 rad, 0.0161 m /
+    0.040 rad, 64 nodes). Model designs override single learners where they measured better
+    (e.g. the gating predictor's lr_linear and lr_out).
     The AIM switches stay off: ``prefer_nearest_alternative`` changed no move-to-target run
     of either model (8 training runs, 4 targets: same frames to every target);
     ``keep_zero_dims`` (4 targets x 3 starts jittered by 0.02 m, all reached) needed 1324
@@ -436,12 +439,19 @@ def default_config() -> ModelConfig:
             # Improvement "feature scaling / metric adaptation" (§6.1, §7.1): the predictor
             # sees the contact geometry — closing speed, relative position and the push
             # direction in the object frame (features CLOSING, REL_X, REL_Y, REL_VX, REL_VY)
-            # — with the per-frame velocities (~0.005 m) weighted x 20 to the order of the
-            # positions, so that direction and closing take part in the metric; the
-            # constant ids and the distance (redundant with the relative position) are
-            # dropped.
+            # — with the per-frame closing speed (~0.005 m) weighted x 20 to the order of the
+            # positions and the push direction x 40, so that direction and closing take
+            # part in the metric; the constant ids and the distance (redundant with the
+            # relative position) are dropped. Weights chosen on held-out training data
+            # (learning-curve folds 20-39, whose random training offsets the report's folds
+            # 0-19 do not use; mean final block error over the 21 test positions after 30 /
+            # 5 training runs): direction x 20 0.0163 m / 0.037 rad / 0.050 m, x 40
+            # 0.0150 / 0.030 / 0.046, x 60 0.0164 / 0.032 / 0.049. With direction x 20:
+            # closing x 10 0.0164 / 0.038; position x 0.5 0.0167 / 0.038 / 0.043, x 2
+            # 0.0147 / 0.045 / 0.059. With x 40: closing x 40 0.0171 / 0.037, the distance
+            # as a sixth input 0.0150 / 0.030 (no better).
             predictor_inputs=(3, 4, 5, 6, 7),
-            predictor_scale=(20.0, 1.0, 1.0, 20.0, 20.0),
+            predictor_scale=(20.0, 1.0, 1.0, 40.0, 40.0),
             # Full precision: rounding a 0.005 m change to 0.001 m is a 10 % error per
             # frame. The thesis's rounding also hid the simulator's settling jitter (a
             # resting PyBullet block moves up to 7e-6 m per frame after a reset); ε_change
@@ -454,6 +464,15 @@ def default_config() -> ModelConfig:
             # the predictors. 6 folds, 30 runs: lr_linear 0.3 -> 0.013 m / 0.033 rad,
             # 0.4 -> 0.015 m / 0.040 rad, 0.5 (shared default) -> 0.014 m / 0.039 rad.
             predictor_lr_linear=0.3,
+            # Same improvement, "nodes that actually learn" (§6.3): the winning predictor
+            # node's output follows the samples it wins (η_out of eq. 4.12), so a node
+            # created at contact onset does not keep that frame's change for good. Folds
+            # 20-39 with the weights above, after 30 / 5 runs: η_out 0 -> 0.0150 m /
+            # 0.030 rad / 0.046 m, 0.015 -> 0.0143 / 0.030 / 0.045, 0.03 -> 0.0136 /
+            # 0.030 / 0.046, 0.05 -> 0.0143 / 0.033 / 0.046, 0.1 -> 0.0144 / 0.033 / 0.048
+            # (0.1 with η_out on the actuator model as well). The actuator model keeps
+            # η_out = 0 (its linear map alone is exact).
+            predictor_lr_out=0.03,
             # Move-to-target (§6.2, problem 2: the network "might choose a bad
             # precondition"): of the two alternatives, pursue the one the actuator is nearer
             # to. The thesis's choice (closeness to the next dimension's alternatives) flips
