@@ -291,3 +291,43 @@ def test_evaluate_reads_several_bags_in_parallel(tmp_path, fixed_runs):
                           "--no-figures"]) == 0
     (row,) = json.loads((out / "results.json").read_text())["results"]
     assert row["folds"] == 2 and row["metrics"]["runs"] == 42
+
+
+def test_commands_logged_after_the_next_runs_first_frame_stay_with_their_run(tmp_path,
+                                                                              fixed_runs):
+    """A recorder that fell behind gets a burst of repaired world states before the commands
+    that answered them: the commands' stamps (the time of the world state they answer) put
+    them back into their run."""
+    from pushlearn_bag.writer import BagWriter
+    from pushlearn_models.conversions import action_to_msg, world_to_msg
+    from rclpy.serialization import serialize_message
+    from std_msgs.msg import String
+
+    first, second = fixed_runs[:2]
+    assert second.worlds[0].time > first.worlds[-1].time - 1e-9  # the clock runs on
+    late = len(first.actions) - 10
+    clock = [1_000_000_000]
+
+    def put(writer, topic, msg):
+        clock[0] += 1000
+        writer.write(topic, serialize_message(msg), clock[0])
+
+    def command(run, k):
+        return action_to_msg(run.actions[k], run.worlds[k].frame, run.worlds[k].time)
+
+    with BagWriter(tmp_path / "lagging") as writer:
+        writer.add_topic("/world_state", "pushlearn_msgs/msg/WorldState")
+        writer.add_topic("/actuator_command", "pushlearn_msgs/msg/ActuatorCommand")
+        writer.add_topic("/run_info", "std_msgs/msg/String")
+        for run in (first, second):
+            put(writer, "/run_info", String(data=run.spec.to_json()))
+            for k, state in enumerate(run.worlds):
+                put(writer, "/world_state", world_to_msg(state))
+                if run is second and k == 0:
+                    for j in range(late, len(first.actions)):
+                        put(writer, "/actuator_command", command(first, j))
+                if k < len(run.actions) and not (run is first and k >= late):
+                    put(writer, "/actuator_command", command(run, k))
+    replayed = offline.runs_from_bag(tmp_path / "lagging")
+    assert [r.actions for r in replayed] == [first.actions, second.actions]
+    assert [len(r.worlds) for r in replayed] == [len(first.worlds), len(second.worlds)]

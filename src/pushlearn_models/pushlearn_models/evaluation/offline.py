@@ -400,6 +400,19 @@ def _first_frame(frames: dict, commands: dict, spec: protocol.RunSpec) -> int:
     return commanded[0]
 
 
+STAMP_BUCKET_NS = 1_000_000  # 1 ms: a command's stamp and its world state's, rounded alike
+
+
+def _stamp_bucket(stamp) -> int | None:
+    """A header stamp in whole milliseconds, None for an unset (zero) stamp. The model node
+    stamps each command with the simulated time of the world state it answers, so (stamp,
+    frame) names that world state — and its run — also when a recorder that fell behind
+    logged the command after the next run's first world state; a command without a matching
+    world state goes to the run of the newest world state logged before it."""
+    nanoseconds = int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+    return round(nanoseconds / STAMP_BUCKET_NS) if nanoseconds else None
+
+
 def peek_run_frame(data: bytes) -> tuple[int, int] | None:
     """(run, frame) of a serialised pushlearn_msgs/WorldState without deserialising it:
     little-endian CDR, header (stamp, frame_id), then uint64 frame, uint32 run. None for
@@ -450,7 +463,8 @@ def runs_from_bag(bag_dir, plan: list[protocol.RunSpec] | None = None) -> list[R
         return deserialize_message(raw.data, classes[raw.type_name])
 
     worlds = defaultdict(dict)
-    commands = defaultdict(dict)
+    answered = {}  # (stamp bucket, frame) of the world states -> their run (None: several)
+    recorded_commands = []  # (frame, stamp bucket, run of the newest world state, action)
     predictions = {}  # (run, frame) -> raw message, decoded only where a score needs it
     infos_by_run, infos_in_order = {}, []
     current_run = None
@@ -459,13 +473,19 @@ def runs_from_bag(bag_dir, plan: list[protocol.RunSpec] | None = None) -> list[R
         topic = raw.topic
         try:
             if _topic_is(topic, WORLD_TOPIC):
-                world = world_from_msg(decode(raw))
+                msg = decode(raw)
+                world = world_from_msg(msg)
                 worlds[world.run][world.frame] = world
+                key = (_stamp_bucket(msg.header.stamp), world.frame)
+                if key[0] is not None:  # two runs at one stamp and frame: name neither
+                    answered[key] = world.run if answered.get(key, world.run) == world.run \
+                        else None
                 current_run = world.run
             elif _topic_is(topic, COMMAND_TOPIC):
                 if current_run is not None:
                     msg = decode(raw)
-                    commands[current_run][int(msg.frame)] = action_from_msg(msg)
+                    recorded_commands.append((int(msg.frame), _stamp_bucket(msg.header.stamp),
+                                              current_run, action_from_msg(msg)))
             elif _topic_is(topic, PREDICTION_TOPIC):
                 key = peek_run_frame(raw.data)
                 if key is None:
@@ -480,6 +500,10 @@ def runs_from_bag(bag_dir, plan: list[protocol.RunSpec] | None = None) -> list[R
                     infos_by_run[int(run_id)] = spec
         except (InvalidMessageError, protocol.ProtocolError):
             rejected += 1
+    commands = defaultdict(dict)
+    for frame, stamp, newest_run, action in recorded_commands:
+        run = answered.get((stamp, frame)) if stamp is not None else None
+        commands[newest_run if run is None else run][frame] = action
     run_ids = [r for r in sorted(worlds) if commands.get(r)]
     if not run_ids:
         raise BagContentError(f"{bag_dir}: no run with world states and actuator commands")
