@@ -342,6 +342,23 @@ def test_nearest_nodes_are_the_closest_in_order(n_nodes, k):
     assert two.predict_one([0.5])[0] == pytest.approx(0.5)
 
 
+def test_second_winner_test_agrees_with_the_exact_distance():
+    # Step 5 settles most pairs by the triangle inequality; the answer must be that of
+    # |w_n - w_s| < eps_max, also for pairs just inside and just outside eps_max.
+    rng = np.random.default_rng(3)
+    net = AITM(2, 1, config=replace(THESIS, eps_max=0.01))
+    for _ in range(2000):
+        w_n = rng.uniform(-1, 1, 2)
+        w_s = w_n + rng.normal(size=2) * rng.choice([0.002, 0.01, 0.1])
+        x = w_n + rng.normal(size=2) * rng.choice([0.001, 0.01, 0.3])
+        net._w_in[0], net._w_in[1] = w_n, w_s
+        d2_n, d2_s = float((x - w_n) @ (x - w_n)), float((x - w_s) @ (x - w_s))
+        if d2_n > d2_s:
+            continue  # n is the nearer by definition
+        exact = float((w_n - w_s) @ (w_n - w_s)) < 0.01**2
+        assert net._second_too_close(0, 1, d2_n, d2_s) == exact
+
+
 def test_same_stream_gives_same_model():
     rng = np.random.default_rng(11)
     xs, ys = rng.normal(size=(300, 4)) * 0.1, rng.normal(size=(300, 2))
