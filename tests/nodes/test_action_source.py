@@ -93,3 +93,17 @@ def test_scripted_run_starts_at_its_start_state_and_skips_stale_ones():
     late = ScriptedRun(Action(0.0, 0.5), 2, start=(4, 3))
     assert not late.answers(WorldState(frame=2, run=4, objects=world().objects))
     assert late.answers(WorldState(frame=5, run=4, objects=world().objects))
+
+
+def test_scripted_run_never_carries_over_into_another_run():
+    run = ScriptedRun(Action(0.0, 0.5), 5, start=(4, 0))
+    assert not run.left_behind(WorldState(frame=0, run=5, objects=world().objects))  # not begun
+    assert run.answers(WorldState(frame=0, run=4, objects=world().objects))
+    run.next_action(world())
+    after_reset = WorldState(frame=0, run=5, objects=world().objects)
+    assert not run.answers(after_reset) and run.left_behind(after_reset)
+    free = ScriptedRun(Action(0.0, 0.5), 5)  # bound to the run of the first state it sees
+    assert free.answers(WorldState(frame=7, run=2, objects=world().objects))
+    assert free.answers(WorldState(frame=8, run=2, objects=world().objects))
+    assert not free.answers(WorldState(frame=0, run=3, objects=world().objects))
+    assert free.left_behind(WorldState(frame=0, run=3, objects=world().objects))

@@ -43,7 +43,8 @@ class LearningMode:
 
 class ScriptedRun:
     """A constant action primitive for ``frames`` consecutive frames (§5.2.1), from the
-    world state ``start`` = (run, frame) on."""
+    world state ``start`` = (run, frame) on, within that run only (without ``start``: from
+    the first world state it is asked about on, within that one's run)."""
 
     def __init__(self, action: Action, frames: int, start: tuple[int, int] | None = None):
         if frames <= 0:
@@ -53,17 +54,23 @@ class ScriptedRun:
         self.action = action
         self.frames_left = int(frames)
         self.start = start
+        self.started = False
 
     def answers(self, world: WorldState) -> bool:
         """Whether ``world`` gets a command: from the first state of the start run at or
         after the start frame on (states of other runs or older frames are stale)."""
         if self.start is None:
-            return True
+            self.start = (world.run, world.frame)
         run, frame = self.start
-        if world.run != run or world.frame < frame:
+        if world.run != run or (not self.started and world.frame < frame):
             return False
-        self.start = None
+        self.started = True
         return True
+
+    def left_behind(self, world: WorldState) -> bool:
+        """Whether ``world`` comes from a later run than the one this run has started in:
+        the world was reset under it, and what is left of it must not drive the new run."""
+        return self.started and world.run != self.start[0]
 
     @property
     def done(self) -> bool:

@@ -331,6 +331,10 @@ class ModelNode(Node):
             action = self.run.next_action(world)
             if self.run.done:
                 self.run = None
+        elif self.run is not None and self.run.left_behind(world):
+            self.warn("left behind", f"run {world.run} began with {self.run.frames_left} "
+                      f"frames of the scripted run of run {self.run.start[0]} left: dropped")
+            self.run = None
         if action is None:
             return None
         self.commands[world.frame] = action
