@@ -10,7 +10,6 @@ import time
 import pytest
 import rclpy
 from conftest import installed_executable
-from rclpy.action import ActionClient
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -18,6 +17,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
+from pushlearn_models.action_client import ThreadSafeActionClient
 from pushlearn_msgs.action import MoveToTarget
 from pushlearn_msgs.msg import ActuatorCommand, WorldState
 from pushlearn_msgs.srv import Snapshot, StartRun
@@ -49,7 +49,7 @@ class GraphClient:
             "save_model": self.node.create_client(Snapshot, "save_model"),
             "load_model": self.node.create_client(Snapshot, "load_model"),
         }
-        self.goals = ActionClient(self.node, MoveToTarget, "move_to_target")
+        self.goals = ThreadSafeActionClient(self.node, MoveToTarget, "move_to_target")
         self.command_pub = self.node.create_publisher(ActuatorCommand, "actuator_command", QOS)
         self.world_pub = self.node.create_publisher(WorldState, "world_state", QOS)
         self.executor = SingleThreadedExecutor(context=self.context)

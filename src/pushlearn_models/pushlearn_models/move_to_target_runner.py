@@ -21,8 +21,8 @@ import sys
 import threading
 import time
 
-from rclpy.action import ActionClient
 
+from pushlearn_models.action_client import ThreadSafeActionClient
 from pushlearn_models.action_source import TRAIN
 from pushlearn_models.evaluation import protocol
 from pushlearn_models.evaluation.metrics import TargetOutcome, summarize_targets
@@ -56,7 +56,7 @@ class MoveToTargetRunner(RunnerNode):
         self.train_frames = declare(self, "train_frames", protocol.PUSH_FRAMES,
                                     require=POSITIVE)
         prefix = f"{self.model_ns}/" if self.model_ns else ""
-        self.goal_client = ActionClient(self, MoveToTarget, prefix + "move_to_target")
+        self.goal_client = ThreadSafeActionClient(self, MoveToTarget, prefix + "move_to_target")
         self.save_client = self.create_client(Snapshot, prefix + "save_model")
         self.load_client = self.create_client(Snapshot, prefix + "load_model")
         self.snapshot = (self.out_dir / "trained_model.npz").resolve()
