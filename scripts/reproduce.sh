@@ -189,8 +189,10 @@ stop_all() {
   wait "$pid_a" "$pid_b" 2>/dev/null || true
   graph_stop_all
 }
-trap 'graph_say "interrupted: stopping both graphs and the evaluation"; stop_all; exit 130' INT
-trap 'graph_say "terminated: stopping both graphs and the evaluation"; stop_all; exit 143' TERM
+trap 'graph_hold_signals; graph_say "interrupted: stopping both graphs and the evaluation"
+      stop_all; exit 130' INT
+trap 'graph_hold_signals; graph_say "terminated: stopping both graphs and the evaluation"
+      stop_all; exit 143' TERM
 trap 'graph_stop_all' EXIT
 status=0
 wait "$pid_a" || status=$?

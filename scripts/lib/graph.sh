@@ -3,7 +3,9 @@
 #   graph_start NAME CMD..  start CMD in its own process group, output in $GRAPH_LOGS/NAME.log
 #   graph_wait_log NAME TEXT [SECONDS]   wait until NAME's log contains TEXT
 #   graph_stop NAME         SIGTERM NAME's process group, SIGKILL after $GRAPH_STOP_TIMEOUT s
-#   graph_stop_all          stop everything started, newest first (installed as an EXIT trap)
+#   graph_stop_all          stop everything started, newest first (installed as an EXIT
+#                           trap); an INT or TERM meanwhile is acted on once all stopped
+#   graph_hold_signals      note INT and TERM instead of acting on them (first in a trap)
 #   graph_executable PKG EXE   path of PKG's installed EXE (what `ros2 run PKG EXE` runs)
 # Every process is started with setsid, so stopping a group also stops its children and
 # nothing outlives the script, also on Ctrl-C or SIGTERM. Background processes of a
@@ -96,16 +98,32 @@ graph_stop() {
   unset "GRAPH_PIDS[$name]"
 }
 
+graph_hold_signals() {
+  # From now on an INT or TERM is only noted (GRAPH_HELD_SIGNAL), not acted on: stopping must
+  # not be cut short (Ctrl-C followed by a parent script's TERM would otherwise leave the
+  # rest running). Called first thing in every trap, so that no other command leaves a window.
+  trap 'GRAPH_HELD_SIGNAL=130' INT
+  trap 'GRAPH_HELD_SIGNAL=143' TERM
+}
+
 graph_stop_all() {
+  # Stops with signals held back, then acts on one that arrived meanwhile.
+  graph_hold_signals
   local i
   for ((i = ${#GRAPH_NAMES[@]} - 1; i >= 0; i--)); do
     graph_stop "${GRAPH_NAMES[$i]}"
   done
   GRAPH_NAMES=()
+  graph_signal_traps
+  if [ -n "${GRAPH_HELD_SIGNAL:-}" ]; then exit "$GRAPH_HELD_SIGNAL"; fi
+}
+
+graph_signal_traps() {  # INT and TERM end the script; its EXIT trap stops what it started
+  trap 'graph_hold_signals; graph_say "interrupted: stopping the graph"; exit 130' INT
+  trap 'graph_hold_signals; graph_say "terminated: stopping the graph"; exit 143' TERM
 }
 
 graph_install_traps() {
   trap 'graph_stop_all' EXIT
-  trap 'graph_say "interrupted: stopping the graph"; exit 130' INT
-  trap 'graph_say "terminated: stopping the graph"; exit 143' TERM
+  graph_signal_traps
 }
