@@ -7,9 +7,15 @@ import numpy as np
 import pytest
 from pushlearn_models.core.config import MoveToTargetConfig
 from pushlearn_models.core.move_to_target import (
+    APPROACH,
+    CIRCLE,
+    EXPLORE,
+    PUSH,
+    STRAIGHT,
     YawFollower,
     circling_action,
     plan_action,
+    plan_step,
     straight_path_clear,
     target_difference,
     target_reached,
@@ -164,3 +170,56 @@ def test_approach_standoff_pushes_from_the_push_line_and_approaches_behind_the_g
     # Without the standoff the same position is 0.058 m from the goal point: towards it.
     direct = plan_action(blue(), actuator(0.05, 0.15), preconditions, SETTINGS)
     assert direct.vy > 0.0
+
+
+def test_plan_step_names_the_phase_of_every_branch():
+    straight = dataclasses.replace(SETTINGS, straight_approach=True)
+    assert plan_step(blue(), actuator(0.0, -0.75), None, SETTINGS)[0] == EXPLORE
+    # Goal point above the block, actuator below it: circle (the block is in the way).
+    far = ((0.0, 0.08), (0.0, -1.0))
+    assert plan_step(blue(), actuator(0.0, 0.0), far, straight) == \
+        (CIRCLE, circling_action(blue(), actuator(0.0, 0.0), (0.0, 0.08), straight))
+    near_side = ((0.0, -0.07), (0.0, 0.005))             # goal point (0, 0.18), push +y
+    assert plan_step(blue(), actuator(0.4, 0.0), near_side, straight)[0] == STRAIGHT
+    assert plan_step(blue(), actuator(0.05, 0.15), near_side, SETTINGS)[0] == APPROACH
+    phase, action = plan_step(blue(), actuator(0.0, 0.18), near_side, SETTINGS)
+    assert phase == PUSH and action.vy == pytest.approx(0.3)
+    assert plan_action(blue(), actuator(0.0, 0.18), near_side, SETTINGS) == action
+
+
+def test_near_the_goal_a_clear_straight_path_is_taken_although_contact_is_predicted():
+    # Goal point (0, 0.15): 0.025 m below the lower face; the actuator 0.055 m below the face
+    # and 0.058 m from the goal point, the path between them keeps >= 0.025 m from the block.
+    preconditions = ((0.0, -0.1), (0.0, 0.005))
+    act = actuator(0.05, 0.12)
+    assert straight_path_clear(blue(), act, 0.0, 0.15, SETTINGS.circle_min_distance)
+    seen = []
+
+    def touching(action):
+        seen.append(action)
+        return True
+
+    phase, action = plan_step(blue(), act, preconditions,
+                              dataclasses.replace(SETTINGS, straight_approach=True),
+                              contact_predicted=touching)
+    norm = math.hypot(0.05, 0.03)
+    assert phase == APPROACH and seen == []
+    assert action.vx == pytest.approx(-0.3 * 0.05 / norm)
+    assert action.vy == pytest.approx(0.3 * 0.03 / norm)
+    # Without the straight approach the gate decides (Alg. A.1 circling, thesis §4.3.2).
+    assert plan_step(blue(), act, preconditions, SETTINGS, contact_predicted=touching)[0] == \
+        CIRCLE
+    assert len(seen) == 1
+
+
+def test_near_the_goal_a_path_past_a_corner_still_asks_the_gate():
+    # Goal point beside the right end (local (0.285, 0)), actuator below that end: 0.096 m
+    # apart, the straight path grazes the corner (0.25, 0.2).
+    preconditions = ((0.285, 0.0), (-0.005, 0.0))
+    act = actuator(0.24, 0.165)
+    assert not straight_path_clear(blue(), act, 0.285, 0.25, SETTINGS.circle_min_distance)
+    settings = dataclasses.replace(SETTINGS, straight_approach=True)
+    assert plan_step(blue(), act, preconditions, settings,
+                     contact_predicted=lambda action: True)[0] == CIRCLE
+    assert plan_step(blue(), act, preconditions, settings,
+                     contact_predicted=lambda action: False)[0] == APPROACH

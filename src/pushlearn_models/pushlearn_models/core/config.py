@@ -418,7 +418,13 @@ def default_config() -> ModelConfig:
     1/4 exact). With the straight approach and the approach along the push: gating 891 / 889
     frames (4/4, 20/20), interaction 821 / 819 (4/4, 20/20). A standoff of 0.015 m missed
     one exact target (gating); keeping the circling direction with hysteresis changed no
-    run.
+    run. Later measurements (learners of main 8eab969; exact protocol / ±5 mm start jitter
+    x 10, mean frames with a miss counted as 3000): gating 846.5 / 936.9 (4/4, 39/40),
+    interaction 821.2 / 831.9 (4/4, 40/40); the gating miss alternated for 2100 frames
+    between an approach the gate refused 0.035 m from the block and circling's back-off,
+    0.0078 m / 0.0086 rad from the target. Taking a clear straight path within
+    close_distance without the gate (``straight_approach``): gating 842.5 / 904.0 (4/4,
+    40/40); interaction unchanged (it has no gate).
     """
     return ModelConfig(
         name="default",

@@ -23,7 +23,10 @@ preset runs the steps above unchanged. The ``default`` preset adds two switches:
 
 * ``straight_approach`` (improvement "tangent approach"): in step 2 the actuator moves
   straight to the goal point when that path keeps clear of the object
-  (``straight_path_clear``) and circles only while the object is in the way;
+  (``straight_path_clear``) and circles only while the object is in the way; in step 3 a
+  path that keeps clear is taken without asking ``contact_predicted`` (a gate that
+  predicts contact a few centimetres from the outline would refuse it, circling backs
+  off, and the two alternate for good);
 * ``approach_standoff`` (improvement "approach along the push"): steps 2-4 aim at a point that
   far behind the goal point on the push line, and the push starts anywhere on that line.
 
@@ -135,11 +138,26 @@ def straight_path_clear(obj: ObjectState, actuator: ObjectState, goal_x: float, 
                for k in range(steps))
 
 
+# The phases of ``plan_step`` (what the action of a frame does).
+EXPLORE, CIRCLE, STRAIGHT, APPROACH, PUSH = "explore", "circle", "straight", "approach", "push"
+
+
 def plan_action(obj: ObjectState, actuator: ObjectState, preconditions,
                 settings: MoveToTargetConfig,
                 contact_predicted: Callable[[Action], bool] | None = None,
                 rng: np.random.Generator | None = None) -> Action:
-    """The actuator action for one frame of move-to-target (§4.3.2, §4.2.3).
+    """The actuator action for one frame of move-to-target (§4.3.2, §4.2.3): the action of
+    ``plan_step``."""
+    return plan_step(obj, actuator, preconditions, settings, contact_predicted, rng)[1]
+
+
+def plan_step(obj: ObjectState, actuator: ObjectState, preconditions,
+              settings: MoveToTargetConfig,
+              contact_predicted: Callable[[Action], bool] | None = None,
+              rng: np.random.Generator | None = None) -> tuple[str, Action]:
+    """(phase, action) for one frame of move-to-target (§4.3.2, §4.2.3); the phase is one
+    of EXPLORE (no preconditions), CIRCLE, STRAIGHT (the straight approach from afar),
+    APPROACH (the direct move within ``close_distance``) and PUSH.
 
     ``preconditions`` is None or a pair (goal, push) of 2-vectors in the object's frame: the
     actuator position the inverse model asks for and the direction to move from there.
@@ -151,8 +169,8 @@ def plan_action(obj: ObjectState, actuator: ObjectState, preconditions,
     if preconditions is None:
         rng = rng if rng is not None else np.random.default_rng(0)
         noise = rng.random(2) - 0.5
-        return _scaled(obj.x - actuator.x + noise[0], obj.y - actuator.y + noise[1],
-                       settings.push_speed)
+        return EXPLORE, _scaled(obj.x - actuator.x + noise[0], obj.y - actuator.y + noise[1],
+                                settings.push_speed)
     goal_local, push_local = preconditions
     push_x, push_y = vector_to_global(obj.yaw, float(push_local[0]), float(push_local[1]))
     if push_x == 0.0 and push_y == 0.0:
@@ -174,20 +192,24 @@ def plan_action(obj: ObjectState, actuator: ObjectState, preconditions,
         if (across < settings.close_enough
                 and -settings.approach_standoff - settings.close_enough <= along
                 <= settings.close_enough):
-            return push
+            return PUSH, push
         goal_x -= settings.approach_standoff * ux
         goal_y -= settings.approach_standoff * uy
         goal_local = to_local(obj.x, obj.y, obj.yaw, goal_x, goal_y)
     to_goal_x, to_goal_y = goal_x - actuator.x, goal_y - actuator.y
     distance = math.hypot(to_goal_x, to_goal_y)
+
+    def path_clear() -> bool:
+        return settings.straight_approach and straight_path_clear(
+            obj, actuator, goal_x, goal_y, settings.circle_min_distance)
+
     if distance > settings.close_distance:
-        if settings.straight_approach and straight_path_clear(
-                obj, actuator, goal_x, goal_y, settings.circle_min_distance):
-            return _scaled(to_goal_x, to_goal_y, settings.circling_speed)
-        return circling_action(obj, actuator, goal_local, settings)
+        if path_clear():
+            return STRAIGHT, _scaled(to_goal_x, to_goal_y, settings.circling_speed)
+        return CIRCLE, circling_action(obj, actuator, goal_local, settings)
     if distance > settings.close_enough:
         direct = _scaled(to_goal_x, to_goal_y, settings.push_speed)
-        if contact_predicted is not None and contact_predicted(direct):
-            return circling_action(obj, actuator, goal_local, settings)
-        return direct
-    return push
+        if contact_predicted is not None and not path_clear() and contact_predicted(direct):
+            return CIRCLE, circling_action(obj, actuator, goal_local, settings)
+        return APPROACH, direct
+    return PUSH, push
