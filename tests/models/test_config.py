@@ -33,6 +33,8 @@ def test_thesis_preset_holds_table_5_3_and_reference_thresholds():
     assert (move.circle_min_distance, move.circle_max_distance) == (0.04, 0.06)
     assert (move.close_distance, move.close_enough) == (0.1, 0.01)
     assert (move.push_speed, move.circling_speed) == (0.3, 0.4)
+    assert not move.straight_approach
+    assert (move.approach_standoff, move.push_line_band) == (0.0, 0.0)
     sim = config.simulation
     assert (sim.step_size, sim.real_time_update_rate, sim.model_rate_hz, sim.decimals) == \
         (0.001, 500.0, 100.0, 3)
@@ -82,6 +84,7 @@ def test_configs_are_frozen():
     ({"aitm": {"sigma": -1.0}}, "aitm.sigma"),
     ({"aitm": {"close_update": "third"}}, "aitm.close_update"),
     ({"move_to_target": {"circle_min_distance": 0.1}}, "move_to_target.circle_min_distance"),
+    ({"move_to_target": {"push_line_band": -0.01}}, "move_to_target.push_line_band"),
 ])
 def test_bad_dicts_name_the_key(data, key):
     with pytest.raises(ConfigError, match=key):

@@ -223,3 +223,34 @@ def test_near_the_goal_a_path_past_a_corner_still_asks_the_gate():
                      contact_predicted=lambda action: True)[0] == CIRCLE
     assert plan_step(blue(), act, preconditions, settings,
                      contact_predicted=lambda action: False)[0] == APPROACH
+
+
+def test_an_actuator_drifted_beside_the_push_line_at_the_goal_point_pushes_on_and_steers_back():
+    settings = dataclasses.replace(SETTINGS, approach_standoff=0.03, push_line_band=0.02)
+    preconditions = ((0.0, -0.07), (0.0, 0.005))         # goal point (0, 0.18), push +y
+    # 0.015 m to the right of the goal point: push, with a sideways part 0.015 / 0.04
+    # of the forward part towards the line (-x).
+    phase, action = plan_step(blue(), actuator(0.015, 0.18), preconditions, settings)
+    norm = math.hypot(1.0, 0.375)
+    assert phase == PUSH
+    assert action.vx == pytest.approx(-0.3 * 0.375 / norm)
+    assert action.vy == pytest.approx(0.3 / norm)
+    # Mirrored on the left: steering to +x.
+    left = plan_step(blue(), actuator(-0.015, 0.18), preconditions, settings)[1]
+    assert left.vx == pytest.approx(0.3 * 0.375 / norm) and left.vy == pytest.approx(action.vy)
+    # The band turned off: the same actuator backs off towards the approach point (0, 0.15).
+    off = dataclasses.replace(settings, push_line_band=0.0)
+    phase, back = plan_step(blue(), actuator(0.015, 0.18), preconditions, off)
+    assert phase == APPROACH and back.vy < 0.0
+
+
+def test_steering_needs_the_actuator_at_the_goal_point_and_within_the_band():
+    settings = dataclasses.replace(SETTINGS, approach_standoff=0.03, push_line_band=0.02)
+    preconditions = ((0.0, -0.07), (0.0, 0.005))         # goal point (0, 0.18), push +y
+    # Beside the line but 0.025 m behind the goal point (not yet at the object): approach.
+    assert plan_step(blue(), actuator(0.015, 0.155), preconditions, settings)[0] == APPROACH
+    # At the goal point but 0.025 m beside the line (outside the band): approach.
+    assert plan_step(blue(), actuator(0.025, 0.18), preconditions, settings)[0] == APPROACH
+    # Within close_enough of the line the push stays straight along it.
+    phase, action = plan_step(blue(), actuator(0.005, 0.18), preconditions, settings)
+    assert phase == PUSH and action.vx == pytest.approx(0.0) and action.vy == pytest.approx(0.3)

@@ -280,6 +280,11 @@ class MoveToTargetConfig:
     # Improvement "approach along the push" (move_to_target.plan_action): approach a point
     # this far (m) behind the goal point on the push line; 0 = the goal point itself.
     approach_standoff: float = 0.0
+    # Improvement "steer along the push line" (move_to_target.plan_action, with
+    # approach_standoff > 0): an actuator within close_enough of the goal point along the
+    # push line and less than this far (m) beside it pushes on, steering back onto the
+    # line; 0 = it backs off to the approach point once close_enough beside it.
+    push_line_band: float = 0.0
 
     def __post_init__(self):
         _check(0 <= self.circle_min_distance <= self.circle_max_distance,
@@ -287,6 +292,7 @@ class MoveToTargetConfig:
         for name in ("close_distance", "close_enough", "push_speed", "circling_speed"):
             _check(getattr(self, name) > 0, f"move_to_target.{name}", "must be > 0")
         _check(self.approach_standoff >= 0, "move_to_target.approach_standoff", "must be >= 0")
+        _check(self.push_line_band >= 0, "move_to_target.push_line_band", "must be >= 0")
 
 
 @dataclass(frozen=True)
@@ -424,7 +430,23 @@ def default_config() -> ModelConfig:
     between an approach the gate refused 0.035 m from the block and circling's back-off,
     0.0078 m / 0.0086 rad from the target. Taking a clear straight path within
     close_distance without the gate (``straight_approach``): gating 842.5 / 904.0 (4/4,
-    40/40); interaction unchanged (it has no gate).
+    40/40); interaction unchanged (it has no gate). Where the frames went (gating, exact):
+    turning the block by π for target 4 took 522 push and 263 approach frames — every
+    3-5 push frames the turning goal point left the actuator close_enough beside the push
+    line, and it backed off to the approach point and came back. Steering back onto the
+    line while pushing (``push_line_band`` 0.02, sideways part beside / 0.04): gating 736.0
+    / 794.8 (4/4, 40/40; per target 623 / 484 / 625 / 1212 exact), interaction 675.0 /
+    733.9 (4/4, 40/40; 626 / 486 / 628 / 960); jitter x 20: gating 799.9 (80/80),
+    interaction 752.8 (80/80). The outcome is sensitive to the band and
+    gain: band 0.02 with sideways part beside / 0.02: gating 791.5 / 853.5, interaction
+    809.0 / 832.7 (39/40); band 0.03, beside / 0.06: gating 823.8 / 759.5, interaction
+    778.8 / 856.4; a band of 0.02-0.05 that also starts pushes off the line (not only at
+    the goal point) added 90 frames to target 3 (the block drifted sideways) and missed
+    targets. Tried and dropped (before the clear-path rule, jitter x 3): translating
+    before turning (yaw difference x 0.25 / x 0.5 in the inverse model's query; gating
+    2/4 and 3/4 exact), slowing pushes near the target (speed x sqrt(remaining /
+    0.03-0.05 m), at least x 0.2: +30 to +130 frames, gating); faster circling is capped
+    by the world (0.5 m/s, §4.1.2).
     """
     return ModelConfig(
         name="default",
@@ -564,6 +586,8 @@ def default_config() -> ModelConfig:
             straight_approach=True,
             # Improvement "approach along the push": approach 0.03 m behind the goal point.
             approach_standoff=0.03,
+            # Improvement "steer along the push line": keep pushing up to 0.02 m beside it.
+            push_line_band=0.02,
         ),
     )
 

@@ -19,7 +19,7 @@ into an action every frame:
 Pushes and approaches run at ``push_speed`` (0.3 m/s, §4.1.2), circling at
 ``circling_speed`` (0.4 m/s, the reference implementation). The thresholds and speeds are the
 ``move_to_target`` section of the config (``config.MoveToTargetConfig``); the ``thesis``
-preset runs the steps above unchanged. The ``default`` preset adds two switches:
+preset runs the steps above unchanged. The ``default`` preset adds three switches:
 
 * ``straight_approach`` (improvement "tangent approach"): in step 2 the actuator moves
   straight to the goal point when that path keeps clear of the object
@@ -28,7 +28,9 @@ preset runs the steps above unchanged. The ``default`` preset adds two switches:
   predicts contact a few centimetres from the outline would refuse it, circling backs
   off, and the two alternate for good);
 * ``approach_standoff`` (improvement "approach along the push"): steps 2-4 aim at a point that
-  far behind the goal point on the push line, and the push starts anywhere on that line.
+  far behind the goal point on the push line, and the push starts anywhere on that line;
+  with ``push_line_band`` (improvement "steer along the push line") an actuator at the goal
+  point that has drifted less than that beside the line pushes on, steering back onto it.
 
 ``YawFollower`` keeps the wrapped yaw difference of an episode on one branch near ±π.
 """
@@ -188,11 +190,19 @@ def plan_step(obj: ObjectState, actuator: ObjectState, preconditions,
         ux, uy = push.vx / settings.push_speed, push.vy / settings.push_speed
         rel_x, rel_y = actuator.x - goal_x, actuator.y - goal_y
         along = rel_x * ux + rel_y * uy
-        across = abs(rel_x * uy - rel_y * ux)
-        if (across < settings.close_enough
+        beside = rel_y * ux - rel_x * uy    # signed offset to the left of the push line
+        if (abs(beside) < settings.close_enough
                 and -settings.approach_standoff - settings.close_enough <= along
                 <= settings.close_enough):
             return PUSH, push
+        if (abs(beside) < settings.push_line_band
+                and abs(along) <= settings.close_enough):
+            # Improvement "steer along the push line": during a push that turns the object
+            # the goal point turns with it and the actuator drifts off the line; instead of
+            # backing off to the approach point and pushing again, push on with a sideways
+            # part (beside / (2 push_line_band)) that brings it back.
+            steer = 0.5 * beside / settings.push_line_band
+            return PUSH, _scaled(ux + steer * uy, uy - steer * ux, settings.push_speed)
         goal_x -= settings.approach_standoff * ux
         goal_y -= settings.approach_standoff * uy
         goal_local = to_local(obj.x, obj.y, obj.yaw, goal_x, goal_y)
