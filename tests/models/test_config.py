@@ -64,6 +64,19 @@ def test_from_dict_partial_keeps_defaults_and_converts_types():
     assert config.aitm.eps_max == 0.001
 
 
+def test_from_dict_fills_missing_keys_from_the_named_preset():
+    default = preset("default")
+    assert ModelConfig.from_dict({"name": "default"}) == default
+    config = ModelConfig.from_dict({"name": "default", "aitm": {"sigma": 0.125}})
+    assert config.aitm.sigma == 0.125
+    assert config.aitm.lr_linear == default.aitm.lr_linear > 0  # not the thesis's 0
+    assert config.gating == default.gating != preset("thesis").gating
+    with pytest.raises(ConfigError, match="aitm.sigmaa: unknown key"):
+        ModelConfig.from_dict({"name": "default", "aitm": {"sigmaa": 0.1}})
+    # a name that is no preset: the field defaults, as for a dict without a name
+    assert ModelConfig.from_dict({"name": "mine"}).aitm == preset("thesis").aitm
+
+
 def test_configs_are_frozen():
     with pytest.raises(dataclasses.FrozenInstanceError):
         preset("thesis").aitm.sigma = 1.0

@@ -322,8 +322,14 @@ class ModelConfig:
 
     @classmethod
     def from_dict(cls, data: dict) -> ModelConfig:
-        """Build from a (possibly partial) nested dict; missing keys keep their defaults.
-        Unknown keys and values of the wrong type raise ``ConfigError`` naming the key."""
+        """Build from a (possibly partial) nested dict. Missing keys take the values of the
+        preset that ``data["name"]`` names (``{"name": "default", "aitm": {"sigma": 0.1}}``
+        is the default preset with another sigma), else the field defaults (the thesis's
+        values). Unknown keys and values of the wrong type raise ``ConfigError`` naming the
+        key."""
+        name = data.get("name") if isinstance(data, dict) else None
+        if name in _PRESETS:
+            data = _overlay(to_plain(preset(name)), data)
         return from_plain(cls, data)
 
 
@@ -334,6 +340,16 @@ def to_plain(value):
     if isinstance(value, tuple):
         return [to_plain(v) for v in value]
     return value
+
+
+def _overlay(base: dict, data: dict) -> dict:
+    """``base`` with every key of ``data`` put over it, nested mappings key by key."""
+    merged = dict(base)
+    for key, value in data.items():
+        below = merged.get(key)
+        merged[key] = (_overlay(below, value) if isinstance(below, dict)
+                       and isinstance(value, dict) else value)
+    return merged
 
 
 def from_plain(cls, data, prefix: str = ""):
