@@ -10,6 +10,7 @@ import time
 import pytest
 import rclpy
 from conftest import installed_executable
+from pushlearn_models.action_client import ThreadSafeActionClient
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -17,7 +18,6 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
-from pushlearn_models.action_client import ThreadSafeActionClient
 from pushlearn_msgs.action import MoveToTarget
 from pushlearn_msgs.msg import ActuatorCommand, WorldState
 from pushlearn_msgs.srv import Snapshot, StartRun

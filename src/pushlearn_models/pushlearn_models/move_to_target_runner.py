@@ -21,7 +21,6 @@ import sys
 import threading
 import time
 
-
 from pushlearn_models.action_client import ThreadSafeActionClient
 from pushlearn_models.action_source import TRAIN
 from pushlearn_models.evaluation import protocol
