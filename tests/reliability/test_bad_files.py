@@ -141,10 +141,21 @@ def rewrite_header(data: bytes, **changes) -> bytes:
     return out.getvalue()
 
 
+def middle_of_largest_member(archive: bytes) -> int:
+    """The offset of the middle byte of the archive's largest member's stored data (a byte
+    in a zip header's extra field, such as the file's middle byte can be, is read by no one)."""
+    with zipfile.ZipFile(io.BytesIO(archive)) as zipped:
+        info = max(zipped.infolist(), key=lambda i: i.compress_size)
+    start = info.header_offset
+    name_length = int.from_bytes(archive[start + 26:start + 28], "little")
+    extra_length = int.from_bytes(archive[start + 28:start + 30], "little")
+    return start + 30 + name_length + extra_length + info.compress_size // 2
+
+
 def bad_snapshots(good: bytes) -> dict[str, tuple[bytes, str]]:
     """name -> (file content, text the error must contain)."""
     flipped = bytearray(good)
-    flipped[len(good) // 2] ^= 0xFF
+    flipped[middle_of_largest_member(good)] ^= 0xFF
     return {
         "truncated": (good[: len(good) // 2], "truncated or corrupt"),
         "empty": (b"", "truncated or corrupt"),
