@@ -152,8 +152,9 @@ def print_push(results, costs, folds, repeats):
                            ori[:, INTERACTING].ravel()):
                 m, s = mean_std(values.tolist())
                 cells.append(f"{m:7.4f}±{s:6.4f}")
-            keys = r["nodes"][0].keys()
-            nodes = ", ".join(f"{k} {statistics.fmean(c[k] for c in r['nodes']):.0f}"
+            # the interaction model's ACs differ between folds: a missing AC holds 0 nodes
+            keys = dict.fromkeys(k for c in r["nodes"] for k in c)
+            nodes = ", ".join(f"{k} {statistics.fmean(c.get(k, 0) for c in r['nodes']):.0f}"
                               for k in keys)
             print(f"{name:8} {n:>3}  {cells[0]:>15} {cells[1]:>15}  {cells[2]:>15} "
                   f"{cells[3]:>15}  {nodes}")
