@@ -473,6 +473,17 @@ def default_config() -> ModelConfig:
             # (0.1 with η_out on the actuator model as well). The actuator model keeps
             # η_out = 0 (its linear map alone is exact).
             predictor_lr_out=0.03,
+            # Measured with these values (scripts/bench/bench_models.py, 20 folds each,
+            # final block error after 30 / 5 runs): folds 0-19 0.0148 m / 0.0327 rad /
+            # 0.0475 m, 77 predictor nodes; folds 20-39 0.0138 / 0.0318 / 0.0444; folds
+            # 40-59 0.0156 / 0.0323 / 0.0451 (the spread between fold sets is as large as
+            # the margins to issue 4's 0.015 m / 0.035 rad / 0.05 m). Not taken: the
+            # predictors' η_in 0.01 with σ 0.065 (eq. 4.12, 4.10) gave 0.0142 / 0.0129 /
+            # 0.0142 m, 0.0331 / 0.0308 / 0.0320 rad, 0.0405 / 0.0448 / 0.0459 m on the
+            # three fold sets, but move-to-target (evaluate --simulate move_to_target,
+            # move_to_target_jitter) needed 934 instead of 847 mean frames exact (target 4:
+            # 1705 instead of 1354), 876 instead of 884 jittered (39/40 both); η_in alone
+            # 957 exact, σ alone 896 jittered.
             # Move-to-target (§6.2, problem 2: the network "might choose a bad
             # precondition"): of the two alternatives, pursue the one the actuator is nearer
             # to. The thesis's choice (closeness to the next dimension's alternatives) flips
