@@ -222,11 +222,13 @@ def test_push_from_the_learned_preconditions(pusher):
 
 
 def test_far_from_the_preconditions_the_actuator_circles(pusher):
-    # Actuator beside the block's right end, 0.05 m from its outline (within 0.04-0.06 m):
-    # it circles along the tangent, clockwise towards the goal point behind the block
-    # (Alg. A.1), instead of heading straight through the block.
+    # Actuator beside the block's right end, in the middle of the circling band (Alg. A.1:
+    # 0.04-0.06 m from its outline): it circles along the tangent, clockwise towards the
+    # goal point behind the block, instead of heading straight through the block.
     target = Target("blue", 0.0, 0.6, 0.0)
-    beside = make_world(0, 0, (0.325, 0.25), (0.0, 0.25))
+    settings = pusher.config.move_to_target
+    gap = 0.5 * (settings.circle_min_distance + settings.circle_max_distance)
+    beside = make_world(0, 0, (0.25 + 0.025 + gap, 0.25), (0.0, 0.25))
     action = pusher.act(beside, target)
     speed = pusher.config.move_to_target.circling_speed
     assert (action.vx, action.vy) == pytest.approx((0.0, -speed), abs=1e-9)

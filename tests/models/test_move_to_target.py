@@ -254,3 +254,14 @@ def test_steering_needs_the_actuator_at_the_goal_point_and_within_the_band():
     # Within close_enough of the line the push stays straight along it.
     phase, action = plan_step(blue(), actuator(0.005, 0.18), preconditions, settings)
     assert phase == PUSH and action.vx == pytest.approx(0.0) and action.vy == pytest.approx(0.3)
+
+
+def test_circling_keeps_to_the_configured_band():
+    # 0.035 m below the lower face: too close for Alg. A.1's 0.04-0.06 m (back off), inside
+    # the default preset's 0.03-0.05 m (circle, here towards the goal point on the right).
+    act = actuator(0.0, 0.25 - 0.05 - 0.025 - 0.035)
+    backs_off = circling_action(blue(), act, (0.35, 0.0), SETTINGS)
+    assert backs_off.vx == pytest.approx(0.0) and backs_off.vy == pytest.approx(-0.4)
+    narrow = dataclasses.replace(SETTINGS, circle_min_distance=0.03, circle_max_distance=0.05)
+    circles = circling_action(blue(), act, (0.35, 0.0), narrow)
+    assert circles.vx == pytest.approx(0.4) and circles.vy == pytest.approx(0.0, abs=1e-12)

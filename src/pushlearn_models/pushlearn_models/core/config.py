@@ -453,7 +453,12 @@ def default_config() -> ModelConfig:
     line while pushing (``push_line_band`` 0.02, sideways part beside / 0.04): gating 736.0
     / 794.8 (4/4, 40/40; per target 623 / 484 / 625 / 1212 exact), interaction 675.0 /
     733.9 (4/4, 40/40; 626 / 486 / 628 / 960); jitter x 20: gating 799.9 (80/80),
-    interaction 752.8 (80/80). The outcome is sensitive to the band and
+    interaction 752.8 (80/80). Circling 0.03-0.05 m from the block (Alg. A.1:
+    0.04-0.06 m) on top: gating 715.5 exact (per target 610 / 478 / 615 / 1159), 756.3
+    jittered x 20 (80/80); interaction 691.8 (718 / 475 / 618 / 956), 742.0 (80/80); with
+    jitter x 10 gating 764.1, interaction 728.3 (40/40 each). An approach standoff of
+    0.025 m instead of 0.03 (band 0.04-0.06): gating 1016.0 exact / 837.6 jittered x 10,
+    interaction 768.0 / 777.0. The outcome is sensitive to the band and
     gain: band 0.02 with sideways part beside / 0.02: gating 791.5 / 853.5, interaction
     809.0 / 832.7 (39/40); band 0.03, beside / 0.06: gating 823.8 / 759.5, interaction
     778.8 / 856.4; a band of 0.02-0.05 that also starts pushes off the line (not only at
@@ -615,6 +620,10 @@ def default_config() -> ModelConfig:
             approach_standoff=0.03,
             # Improvement "steer along the push line": keep pushing up to 0.02 m beside it.
             push_line_band=0.02,
+            # Circling (Alg. A.1) 0.03-0.05 m from the block instead of 0.04-0.06 m: a
+            # shorter way round.
+            circle_min_distance=0.03,
+            circle_max_distance=0.05,
         ),
     )
 
