@@ -274,13 +274,15 @@ class MoveToTargetConfig:
     close_enough: float = 0.01
     push_speed: float = 0.3
     circling_speed: float = 0.4
-    # Improvement "tangent approach": farther than close_distance from the goal point, move
-    # straight there when the straight path keeps clear of the object (circle otherwise).
+    # Improvement "tangent approach" (§6.2: the circling decision costs the most steps):
+    # farther than close_distance from the goal point, move straight there when the
+    # straight path keeps clear of the object (circle otherwise); nearer, such a path is
+    # taken without asking contact_predicted.
     straight_approach: bool = False
     # Improvement "approach along the push" (move_to_target.plan_action): approach a point
     # this far (m) behind the goal point on the push line; 0 = the goal point itself.
     approach_standoff: float = 0.0
-    # Improvement "steer along the push line" (move_to_target.plan_action, with
+    # Improvement "steer along the push line" (§6.2, move_to_target.plan_action, with
     # approach_standoff > 0): an actuator within close_enough of the goal point along the
     # push line and less than this far (m) beside it pushes on, steering back onto the
     # line; 0 = it backs off to the approach point once close_enough beside it.

@@ -197,10 +197,11 @@ def plan_step(obj: ObjectState, actuator: ObjectState, preconditions,
             return PUSH, push
         if (abs(beside) < settings.push_line_band
                 and abs(along) <= settings.close_enough):
-            # Improvement "steer along the push line": during a push that turns the object
-            # the goal point turns with it and the actuator drifts off the line; instead of
-            # backing off to the approach point and pushing again, push on with a sideways
-            # part (beside / (2 push_line_band)) that brings it back.
+            # Improvement "steer along the push line" (§6.2, the steps a target takes):
+            # during a push that turns the object the goal point turns with it and the
+            # actuator drifts off the line; instead of backing off to the approach point
+            # and pushing again, push on with a sideways part (beside / (2
+            # push_line_band)) that brings it back.
             steer = 0.5 * beside / settings.push_line_band
             return PUSH, _scaled(ux + steer * uy, uy - steer * ux, settings.push_speed)
         goal_x -= settings.approach_standoff * ux
