@@ -10,9 +10,11 @@
   <exec_depend>pushlearn_msgs</exec_depend>
   <exec_depend>pushlearn_bag</exec_depend>
   <exec_depend>pushlearn_sim</exec_depend>
+  <exec_depend>action_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>unique_identifier_msgs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
   <export>
     <build_type>ament_python</build_type>

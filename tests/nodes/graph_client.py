@@ -9,8 +9,8 @@ import time
 
 import pytest
 import rclpy
+from action_client import ThreadSafeActionClient
 from conftest import installed_executable
-from pushlearn_models.action_client import ThreadSafeActionClient
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node

@@ -77,6 +77,26 @@ def test_runner_stops_with_a_clear_error_when_the_simulator_is_killed(sim, start
     assert "timed out after 5 s waiting for" in output or "did not answer within 5 s" in output
 
 
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+def test_runner_stops_at_once_and_cleanly_on_a_signal(sim, start_model, start_process,
+                                                      tmp_path, signum):
+    start_model("model:=gating")
+    runner = start_process([installed_executable("pushlearn_models", "push_task_runner"),
+                            "--ros-args", "-p", f"out:={tmp_path}", "-p", "train_runs:=[30]"],
+                           name="runner")
+    assert sim.wait_for_output("run 3 started", 60), sim.output() + runner.output()
+    os.killpg(runner.proc.pid, signum)
+    assert runner.proc.wait(10) == 130, runner.output()
+    output = runner.output()
+    assert "Traceback" not in output and "FATAL" not in output, output
+    assert not (tmp_path / "results.json").exists()
+    # the graph it leaves behind still serves the next runner
+    after = run_runner(start_process, "push_task_runner", tmp_path / "after",
+                       "train_runs:=[1]", "test_offsets:=[0.0]")
+    assert after.proc.returncode == 0, after.output()
+    assert json.loads((tmp_path / "after" / "results.json").read_text())["frames"] == 300
+
+
 @pytest.mark.parametrize("exe, param, says", [
     ("push_task_runner", "test_offsets:=[0]", "parameter test_offsets must be a list of doubles"),
     ("push_task_runner", "folds:=0", "parameter folds must be finite and > 0, got 0"),

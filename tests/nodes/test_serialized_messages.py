@@ -17,12 +17,14 @@ from pushlearn_models.conversions import (
     world_to_msg,
 )
 from pushlearn_models.core.state import SHAPE_BOX, SHAPE_SPHERE, Action, ObjectState, WorldState
+from pushlearn_models.runner_common import WorldSample
 from pushlearn_sim.cdr import (
     SHAPE_CODES,
     WorldStateEncoder,
     decode_actuator_command,
     decode_world_state,
     encode_actuator_command,
+    frame_and_run,
 )
 from rclpy.serialization import deserialize_message, serialize_message
 
@@ -88,6 +90,26 @@ def test_decoding_skips_contacts_and_reads_every_field():
         assert (model.name, model.id, model.is_static) == (spec.name, spec.id, spec.is_static)
         assert model.shape == SHAPE_CODES[spec.shape] and model.scale == spec.scale
         assert model.dynamics == tuple(row)
+
+
+@pytest.mark.parametrize("frame_id", ["", "world", "a_longer_frame_id"])
+def test_frame_and_run_are_read_from_the_head_alone(frame_id):
+    msg = world_to_msg(_world(frame=2**40 + 9, run=12))
+    msg.header.frame_id = frame_id
+    data = serialize_message(msg)
+    assert frame_and_run(data) == (2**40 + 9, 12)
+    head = WorldStateEncoder((), frame_id=frame_id).frame_offset + 16  # frame, run, count
+    assert frame_and_run(data[:head]) == (2**40 + 9, 12)  # the objects are not read
+    with pytest.raises(ValueError, match="little-endian"):
+        frame_and_run(b"\x00\x00\x00\x00" + data[4:])
+
+
+def test_a_runner_sample_reads_run_and_frame_and_decodes_the_world_once():
+    data = WorldSerializer().serialize(_world(frame=31, run=5))
+    sample = WorldSample(data)
+    assert (sample.frame, sample.run) == (31, 5)
+    assert sample.world == world_from_serialized(data)
+    assert sample.world is sample.world
 
 
 @pytest.mark.parametrize("data", [b"", bytes(15), b"\x00\x00\x00\x00" + bytes(60),

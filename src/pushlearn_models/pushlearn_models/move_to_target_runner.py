@@ -5,7 +5,9 @@ Fig. 5.12 (block reset to (0, 0.25, 0) before each; run once, the trained model 
 its snapshot ``<out>/trained_model.npz`` for every goal), then the actuator at the origin
 (optionally jittered) and a ``move_to_target`` goal to the model node, which answers every
 frame with its inverse model's action until the block is within tolerance or the frame
-limit is spent.
+limit is spent. The goal is sent and its result fetched through the action's own services
+(``move_to_target/_action/send_goal`` and ``get_result``): the runner needs no feedback, and
+an rclpy ActionClient would take every frame's feedback message and every status change.
 Every run is announced on ``run_info``; the outcomes go to ``<out>/results.json``
 (Tables 5.6/5.7).
 
@@ -18,10 +20,12 @@ Parameters: ``targets`` (indices 0-3 of Fig. 5.14), ``repetitions`` (thesis: 5),
 from __future__ import annotations
 
 import sys
-import threading
 import time
+import uuid
 
-from pushlearn_models.action_client import ThreadSafeActionClient
+from action_msgs.msg import GoalStatus
+from unique_identifier_msgs.msg import UUID
+
 from pushlearn_models.action_source import TRAIN
 from pushlearn_models.evaluation import protocol
 from pushlearn_models.evaluation.metrics import TargetOutcome, summarize_targets
@@ -35,6 +39,8 @@ from pushlearn_models.runner_common import (
 from pushlearn_msgs.action import MoveToTarget
 from pushlearn_msgs.srv import Snapshot
 
+SendGoal = MoveToTarget.Impl.SendGoalService
+GetResult = MoveToTarget.Impl.GetResultService
 GOAL_SLACK = 30.0  # s of wall time a goal may take beyond its frame budget at 100 frames/s
 
 
@@ -55,17 +61,12 @@ class MoveToTargetRunner(RunnerNode):
         self.train_frames = declare(self, "train_frames", protocol.PUSH_FRAMES,
                                     require=POSITIVE)
         prefix = f"{self.model_ns}/" if self.model_ns else ""
-        self.goal_client = ThreadSafeActionClient(self, MoveToTarget, prefix + "move_to_target")
+        action = prefix + "move_to_target/_action/"
+        self.goal_client = self.create_client(SendGoal, action + "send_goal")
+        self.result_client = self.create_client(GetResult, action + "get_result")
         self.save_client = self.create_client(Snapshot, prefix + "save_model")
         self.load_client = self.create_client(Snapshot, prefix + "load_model")
         self.snapshot = (self.out_dir / "trained_model.npz").resolve()
-
-    def wait_future(self, future, what: str, timeout: float):
-        done = threading.Event()
-        future.add_done_callback(lambda _: done.set())
-        if not done.wait(timeout):
-            raise RunnerError(f"timed out after {timeout:g} s waiting for {what}")
-        return future.result()
 
     def pursue(self, spec) -> TargetOutcome:
         start = self.prepare_run(spec)
@@ -73,17 +74,18 @@ class MoveToTargetRunner(RunnerNode):
         goal = MoveToTarget.Goal(object=resolve_name(protocol.TARGET_OBJECT, start.names),
                                  x=float(x), y=float(y), yaw=float(yaw),
                                  tolerance=self.tolerance, max_frames=self.max_frames)
-        if not self.goal_client.wait_for_server(timeout_sec=self.timeout):
-            raise RunnerError("action server move_to_target not available")
         self.wait_model_at(start)  # the goal starts from the newest state the model has
-        handle = self.wait_future(self.goal_client.send_goal_async(goal), "goal acceptance",
-                                  self.timeout)
-        if not handle.accepted:
+        goal_id = UUID(uuid=list(uuid.uuid4().bytes))
+        answer = self.request(self.goal_client, SendGoal.Request(goal_id=goal_id, goal=goal),
+                              "goal acceptance")
+        if not answer.accepted:
             raise RunnerError("the model node refused the move_to_target goal")
         driving = time.monotonic()
-        wrapped = self.wait_future(handle.get_result_async(), "the move_to_target result",
-                                   self.max_frames / 100.0 + GOAL_SLACK)
-        result = wrapped.result
+        answer = self.request(self.result_client, GetResult.Request(goal_id=goal_id),
+                              "the move_to_target result", self.max_frames / 100.0 + GOAL_SLACK)
+        result = answer.result
+        if answer.status == GoalStatus.STATUS_UNKNOWN:
+            raise RunnerError("move_to_target: the model node does not know the goal")
         if result.message.startswith("goal rejected"):
             raise RunnerError(f"move_to_target: {result.message}")
         self.count_frames(result.frames, time.monotonic() - driving)

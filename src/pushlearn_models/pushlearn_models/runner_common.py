@@ -4,42 +4,92 @@ services, watching ``world_state`` / ``prediction``, and announcing every run on
 a bag of the experiment can be evaluated offline (thesis §5.2, §5.3).
 
 A runner's experiment logic runs in the main thread and blocks on service answers and on
-world states; a background executor thread receives them.
+world states. Service answers and ``model_status`` come through a C++ EventsExecutor spun in
+a background thread; world states and predictions are not delivered to any callback: the
+runner takes the newest one from its subscription when it looks (it needs a few per run of
+the ~1,000 a second the lock-step loop publishes).
 """
 
 from __future__ import annotations
 
 import json
+import signal
 import threading
 import time
 from pathlib import Path
 
 import rclpy
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from pushlearn_sim.cdr import frame_and_run
+from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.serialization import deserialize_message
+from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
-from pushlearn_models.conversions import world_from_msg, yaw_to_quaternion
+from pushlearn_models.conversions import world_from_serialized, yaw_to_quaternion
 from pushlearn_models.core.state import ACTUATOR_NAME, CMD_MOVE, CMD_NOTHING
 from pushlearn_models.parameters import POSITIVE, declare
 from pushlearn_msgs.msg import WorldState
 from pushlearn_msgs.srv import SetPose, StartRun
 
-STREAM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+# Only the newest message is ever looked at; reliable, so that the last frame of a run (after
+# which the lock-step loop waits) is never lost.
+NEWEST_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1,
                         reliability=ReliabilityPolicy.RELIABLE)
 INFO_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
                       reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
 POLL_PERIOD = 0.002  # s between looks at the newest world state while waiting
 POSE_TOLERANCE = 1e-6  # m / rad: a pose within this counts as already in place
+# The C++ EventsExecutor dispatches for a fraction of a Python executor's cost (py-spy of a
+# move_to_target_runner under the MultiThreadedExecutor: 24% of a core, almost all in its
+# wait-set rounds); its spin() without a timeout never runs timers in rclpy 7.1.6, so it is
+# spun in slices of this many s (also the longest wait for the thread to end).
+SPIN_TIMEOUT = 0.1
 
 
 class RunnerError(RuntimeError):
     """The experiment cannot go on (a node is missing, silent or refuses); the text says
     which and why."""
+
+
+class WorldSample:
+    """One serialized world state (or prediction): run and frame read from its head, the core
+    world state decoded on first use."""
+
+    __slots__ = ("data", "frame", "run", "_world")
+
+    def __init__(self, data: bytes):
+        self.data = data
+        self.frame, self.run = frame_and_run(data)
+        self._world = None
+
+    @property
+    def world(self):
+        if self._world is None:
+            self._world = world_from_serialized(self.data)
+        return self._world
+
+
+class NewestWorldState:
+    """The newest WorldState message of one topic, taken from a subscription of ``node`` when
+    asked for. ``node`` is spun by no executor, so no message reaches a callback: the DDS
+    reader keeps the newest sample and the rest never leave the middleware."""
+
+    def __init__(self, node: Node, topic: str):
+        self._subscription = node.create_subscription(WorldState, topic, lambda _: None,
+                                                      NEWEST_QOS, raw=True)
+        self.sample: WorldSample | None = None
+
+    def newest(self) -> WorldSample | None:
+        """The newest sample received so far, or None."""
+        handle = self._subscription.handle
+        with handle:
+            taken = handle.take_message(WorldState, True)
+        if taken is not None:
+            self.sample = WorldSample(taken[0])
+        return self.sample
 
 
 def resolve_name(name: str, names) -> str:
@@ -66,52 +116,27 @@ class RunnerNode(Node):
         self.run_client = self.create_client(StartRun, prefix + "start_run")
         self.model_reset_client = self.create_client(Trigger, prefix + "reset_model")
         self.info_pub = self.create_publisher(String, "run_info", INFO_QOS)
-        # World states and predictions arrive at the lock-step rate; they are kept raw and
-        # deserialised only when a waiting runner looks at the newest one.
-        self.create_subscription(WorldState, "world_state", self._on_world, STREAM_QOS,
-                                 raw=True)
-        self.create_subscription(WorldState, prefix + "prediction", self._on_prediction,
-                                 STREAM_QOS, raw=True)
         self.create_subscription(String, prefix + "model_status", self._on_status, 10)
-        self._lock = threading.Lock()
-        self._raw = {"world": None, "prediction": None}
-        self._decoded = {"world": (None, None), "prediction": (None, None)}
+        # World states and predictions come at the lock-step rate: taken when looked at, from
+        # a node that no executor spins.
+        self.stream_node = Node(f"{name}_streams", namespace=self.get_namespace(),
+                                enable_rosout=False, start_parameter_services=False)
+        self.worlds = NewestWorldState(self.stream_node, "world_state")
+        self.predictions = NewestWorldState(self.stream_node, prefix + "prediction")
         self.status = {}
         self.frames_driven = 0
         self.driving_time = 0.0
 
+    def destroy_node(self):
+        self.stream_node.destroy_node()
+        return super().destroy_node()
+
     # ------------------------------------------------------------------ receiving
-    def _on_world(self, data: bytes):
-        self._raw["world"] = data
-
-    def _on_prediction(self, data: bytes):
-        self._raw["prediction"] = data
-
     def _on_status(self, msg):
         try:
             self.status = json.loads(msg.data)
         except json.JSONDecodeError:
             pass
-
-    def _latest(self, kind: str):
-        """The newest message of ``kind`` (deserialised once per message), or None."""
-        data = self._raw[kind]
-        if data is None:
-            return None
-        with self._lock:
-            raw, msg = self._decoded[kind]
-            if raw is not data:
-                msg = deserialize_message(data, WorldState)
-                self._decoded[kind] = (data, msg)
-            return msg
-
-    @property
-    def world_msg(self):
-        return self._latest("world")
-
-    @property
-    def prediction_msg(self):
-        return self._latest("prediction")
 
     def wait_until(self, predicate, what: str, timeout: float | None = None):
         """Poll ``predicate()`` every POLL_PERIOD s until it is true; RunnerError naming
@@ -119,38 +144,49 @@ class RunnerNode(Node):
         timeout = self.timeout if timeout is None else timeout
         deadline = time.monotonic() + timeout
         while not predicate():
-            if not rclpy.ok():
-                raise ExternalShutdownException()
             if time.monotonic() > deadline:
                 raise RunnerError(f"timed out after {timeout:g} s waiting for {what}")
             time.sleep(POLL_PERIOD)
 
-    def wait_world(self, predicate, what: str, timeout: float | None = None):
-        """The first world state message seen for which ``predicate(msg)`` holds."""
+    def wait_sample(self, stream: NewestWorldState, predicate, what: str,
+                    timeout: float | None = None) -> WorldSample:
+        """The first newest sample of ``stream`` for which ``predicate(sample)`` holds."""
         found = []
 
         def check():
-            msg = self.world_msg
-            if msg is not None and predicate(msg):
-                found.append(msg)
+            sample = stream.newest()
+            if sample is not None and predicate(sample):
+                found.append(sample)
                 return True
             return False
 
         self.wait_until(check, what, timeout)
         return found[0]
 
+    def wait_world(self, predicate, what: str, timeout: float | None = None) -> WorldSample:
+        """The first newest world state for which ``predicate(sample)`` holds."""
+        return self.wait_sample(self.worlds, predicate, what, timeout)
+
     # ------------------------------------------------------------------ calling
-    def call(self, client, request, what: str):
+    def request(self, client, request, what: str, timeout: float | None = None):
+        """The answer of ``client``'s service to ``request`` within ``timeout`` s (default:
+        parameter ``timeout``); RunnerError naming ``what`` when there is none."""
+        timeout = self.timeout if timeout is None else timeout
         if not client.wait_for_service(timeout_sec=self.timeout):
             raise RunnerError(f"service {client.srv_name} not available after "
                               f"{self.timeout:g} s ({what})")
         future = client.call_async(request)
         done = threading.Event()
         future.add_done_callback(lambda _: done.set())
-        if not done.wait(self.timeout):
+        if not done.wait(timeout):
             raise RunnerError(f"service {client.srv_name} did not answer within "
-                              f"{self.timeout:g} s ({what})")
-        response = future.result()
+                              f"{timeout:g} s ({what})")
+        return future.result()
+
+    def call(self, client, request, what: str):
+        """``request`` for a service answering with ``success`` and ``message``; RunnerError
+        when it refuses."""
+        response = self.request(client, request, what)
         if not response.success:
             raise RunnerError(f"{client.srv_name} refused ({what}): {response.message}")
         return response
@@ -179,14 +215,15 @@ class RunnerNode(Node):
     def prepare_run(self, spec):
         """Reset the world, place the actuator and the objects as ``spec`` says, publish the
         run on ``run_info`` and return the run's first world state (core)."""
-        previous = self.world_msg.run if self.world_msg is not None else None
+        newest = self.worlds.newest()
+        previous = newest.run if newest is not None else None
         self.call(self.reset_client, Trigger.Request(), "reset")
         # Any frame of the new run, not only frame 0: only the newest world state is kept,
         # and when the reset's answer reaches a loaded runner later than the simulator's
         # command_timeout, the idle world has already stepped on (zero velocity) and frame 0
         # is never the newest again.
-        msg = self.wait_world(lambda m: m.run != previous, "the first frame after reset")
-        world = world_from_msg(msg)
+        first = self.wait_world(lambda m: m.run != previous, "the first frame after reset")
+        world = first.world
         poses = {ACTUATOR_NAME: (spec.start[0], spec.start[1], 0.0)}
         for name, pose in spec.objects.items():
             poses[resolve_name(name, world.names)] = tuple(pose)
@@ -198,7 +235,7 @@ class RunnerNode(Node):
                 self.set_pose(name, x, y, yaw)
                 placed.append((name, x, y))
         if placed:
-            world = self.await_placement(msg, placed)
+            world = self.await_placement(first, placed)
         self.info_pub.publish(String(data=spec.to_json(run=world.run)))
         return world
 
@@ -218,11 +255,10 @@ class RunnerNode(Node):
         def shows_placement(m):
             if m.run != before.run or m.frame < before.frame:
                 return False
-            world = world_from_msg(m)
-            return all(abs(world.get(n).x - x) < 1e-3 and abs(world.get(n).y - y) < 1e-3
+            return all(abs(m.world.get(n).x - x) < 1e-3 and abs(m.world.get(n).y - y) < 1e-3
                        for n, x, y in placed)
 
-        return world_from_msg(self.wait_world(shows_placement, "the placed objects"))
+        return self.wait_world(shows_placement, "the placed objects").world
 
     def wait_model_at(self, world):
         """Wait until the model node reports that it has seen ``world``'s run and frame."""
@@ -233,16 +269,13 @@ class RunnerNode(Node):
 
     def wait_frame(self, run: int, frame: int):
         """The world state of ``frame`` in ``run`` (core)."""
-        return world_from_msg(self.wait_world(
-            lambda m: m.run == run and m.frame >= frame, f"frame {frame} of run {run}"))
+        return self.wait_world(lambda m: m.run == run and m.frame >= frame,
+                               f"frame {frame} of run {run}").world
 
     def wait_prediction(self, run: int, frame: int):
         """The model's prediction of ``frame`` in ``run`` (core)."""
-        self.wait_until(lambda: self.prediction_msg is not None
-                        and self.prediction_msg.run == run
-                        and self.prediction_msg.frame >= frame,
-                        f"the prediction of frame {frame} of run {run}")
-        return world_from_msg(self.prediction_msg)
+        return self.wait_sample(self.predictions, lambda m: m.run == run and m.frame >= frame,
+                                f"the prediction of frame {frame} of run {run}").world
 
     def count_frames(self, frames: int, seconds: float):
         """Account ``frames`` lock-step frames driven in ``seconds`` of wall time."""
@@ -266,35 +299,58 @@ class RunnerNode(Node):
         return path
 
 
+def interrupt_on_signals():
+    """SIGINT and SIGTERM raise KeyboardInterrupt in the main thread, once: the experiment
+    stops where it waits, and the clean-up after it is not cut short by a second signal. The
+    context stays up until the executor thread has ended (the EventsExecutor logs a callback
+    that hits a shut-down context as a fatal exception)."""
+
+    def interrupt(signum, frame):
+        for each in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(each, signal.SIG_IGN)
+        raise KeyboardInterrupt
+
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, interrupt)
+
+
+def spin_until(executor, stop: threading.Event):
+    while not stop.is_set():
+        executor.spin_once(timeout_sec=SPIN_TIMEOUT)
+
+
 def run_experiment(node_factory, experiment) -> int:
     """Spin ``node_factory()`` in a background thread, run ``experiment(node)`` in this one;
-    exit status 0 on success, 1 on a RunnerError, 130 on Ctrl-C."""
-    rclpy.init()
-    node = executor = thread = None
+    exit status 0 on success, 1 on a RunnerError, 130 on SIGINT (Ctrl-C) or SIGTERM."""
+    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+    node = thread = None
+    stop = threading.Event()
     status = 0
     try:
+        interrupt_on_signals()
         try:
             node = node_factory()
         except ValueError as err:
             rclpy.logging.get_logger("runner").fatal(f"cannot start: {err}")
             return 1
-        executor = MultiThreadedExecutor(num_threads=2)
+        executor = EventsExecutor()
         executor.add_node(node)
-        thread = threading.Thread(target=executor.spin, daemon=True)
+        thread = threading.Thread(target=spin_until, args=(executor, stop), daemon=True)
         thread.start()
         try:
             experiment(node)
         except RunnerError as err:
             node.get_logger().error(str(err))
             status = 1
-    except (KeyboardInterrupt, ExternalShutdownException):
+    except KeyboardInterrupt:
         status = 130
     finally:
-        # Stop the executor thread before the node and the context go away under it.
-        if executor is not None:
-            executor.shutdown(timeout_sec=2.0)
+        for signum in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(signum, signal.SIG_IGN)
+        # The executor thread ends before the node and the context go away under it.
+        stop.set()
         if thread is not None:
-            thread.join(timeout=2.0)
+            thread.join()
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()

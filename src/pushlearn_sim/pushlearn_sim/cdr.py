@@ -208,15 +208,28 @@ class _Reader:
         return text
 
 
+def _read_head(reader: _Reader) -> tuple[int, int, int, int, int]:
+    """Stamp (sec, nanosec), frame, run and object count of a WorldState."""
+    sec, nanosec = reader.unpack(_STAMP, 4)
+    reader.string()  # header.frame_id
+    (frame,) = reader.unpack(_UINT64, 8)
+    run, count = reader.unpack(_RUN_AND_COUNT, 4)
+    return sec, nanosec, frame, run, count
+
+
+def frame_and_run(data: bytes) -> tuple[int, int]:
+    """(frame, run) of a serialized pushlearn_msgs/WorldState, read from its head alone.
+    Raises ValueError for anything but a little-endian CDR message."""
+    _, _, frame, run, _ = _read_head(_Reader(data))
+    return frame, run
+
+
 def decode_world_state(data: bytes) -> WorldFields:
     """Stamp, frame, run and objects of a serialized pushlearn_msgs/WorldState; contacts are
     not read. Raises ValueError for anything but a complete little-endian CDR message
     (values are not checked: that is the reader's business)."""
     reader = _Reader(data)
-    sec, nanosec = reader.unpack(_STAMP, 4)
-    reader.string()  # header.frame_id
-    (frame,) = reader.unpack(_UINT64, 8)
-    run, count = reader.unpack(_RUN_AND_COUNT, 4)
+    sec, nanosec, frame, run, count = _read_head(reader)
     if count * (4 + 1 + _OBJECT_HEAD.size + 8 * 16) > len(data):
         raise ValueError(f"{count} objects cannot fit into {len(data)} bytes")
     models = []

@@ -1,5 +1,5 @@
 """An rclpy ActionClient that may send requests from one thread while an executor spins it
-on another.
+on another (the node tests' GraphClient: goals from the test, its executor in a thread).
 
 rclpy's ActionClient (Jazzy, rclpy 7.1) sends a goal, cancel or result request first and
 registers the sequence number only afterwards. When the executor thread takes the response
