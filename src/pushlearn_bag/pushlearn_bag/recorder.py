@@ -17,7 +17,6 @@ import os
 import re
 import signal
 import sys
-import threading
 import time
 
 import rclpy
@@ -29,6 +28,7 @@ from rclpy.experimental import EventsExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
 from rclpy.topic_or_service_is_hidden import topic_or_service_is_hidden
 
 from pushlearn_bag.cli_args import split_ros_args
@@ -173,18 +173,25 @@ class Recorder(Node):
         return drained
 
 
-def stop_on_signals() -> threading.Event:
-    """An event that SIGINT and SIGTERM set. The recording ends between two callbacks and the
-    context goes down only after it, so discovery never subscribes in a shut-down context
-    (the EventsExecutor would log that as a fatal callback exception)."""
-    stop = threading.Event()
+def stop_on_signals() -> Future:
+    """A future that SIGINT and SIGTERM complete. The recording ends between two callbacks
+    (spin_until_future_complete returns once it is done; a timeout alone does not end it while
+    messages keep coming) and the context goes down only after it, so discovery never
+    subscribes in a shut-down context (the EventsExecutor would log that as a fatal callback
+    exception)."""
+    stop = Future()
+
+    def complete(signum, frame):
+        if not stop.done():
+            stop.set_result(signum)
+
     for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, lambda *_: stop.set())
+        signal.signal(signum, complete)
     return stop
 
 
-def spin(node, stop: threading.Event | None = None):
-    """Spin a C++ EventsExecutor until ``stop`` is set or the context goes down: it takes each
+def spin(node, stop: Future | None = None):
+    """Spin a C++ EventsExecutor until ``stop`` is done or the context goes down: it takes each
     message and calls the raw callback for a fraction of the cost of a Python executor's
     wait-set round (which took ~70% of this process's CPU in the whole-graph profile). Its
     spin() without a timeout never runs timers in rclpy 7.1.6, so it is spun in slices. A
@@ -193,10 +200,11 @@ def spin(node, stop: threading.Event | None = None):
     propagate. Messages still waiting when it ends are written before it returns."""
     executor = EventsExecutor()
     executor.add_node(node)
+    stop = Future() if stop is None else stop
     try:
-        while rclpy.ok() and not (stop is not None and stop.is_set()):
+        while rclpy.ok() and not stop.done():
             try:
-                executor.spin_once(timeout_sec=SPIN_TIMEOUT)
+                executor.spin_until_future_complete(stop, timeout_sec=SPIN_TIMEOUT)
             except _rclpy.RCLError:
                 if rclpy.ok():
                     raise

@@ -85,7 +85,7 @@ WATCHDOG_PERIOD = 0.05  # s of wall time between checks for cancels and lost com
 RESEND_AFTER = 0.25  # s without the next frame after which the last command is sent again
 # The C++ EventsExecutor dispatches for a fraction of the Python executors' cost; its spin()
 # without a timeout never runs timers in rclpy 7.1.6, so it is spun in slices of this many s
-# (also the longest wait before a signal is acted on).
+# (a signal ends a slice at once: see stop_on_signals).
 SPIN_TIMEOUT = 0.1
 # Fast DDS writes each message in the publishing thread instead of handing it to a sender
 # thread: in the lock-step loop every publish is on the critical path, and the hand-over cost
@@ -553,13 +553,20 @@ class ModelNode(Node):
         self.status_pub.publish(String(data=json.dumps(status, sort_keys=True)))
 
 
-def stop_on_signals() -> threading.Event:
-    """An event that SIGINT and SIGTERM set. The main loop ends between two callbacks and the
-    context goes down only after it, so no callback ever publishes into a shut-down context
-    (the EventsExecutor would log that as a fatal callback exception)."""
-    stop = threading.Event()
+def stop_on_signals() -> Future:
+    """A future that SIGINT and SIGTERM complete. The executor's
+    spin_until_future_complete returns between two callbacks once it is done (a timeout alone
+    does not end it while callbacks keep coming) and the context goes down only after it, so
+    no callback ever publishes into a shut-down context (the EventsExecutor would log that as
+    a fatal callback exception)."""
+    stop = Future()
+
+    def complete(signum, frame):
+        if not stop.done():
+            stop.set_result(signum)
+
     for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, lambda *_: stop.set())
+        signal.signal(signum, complete)
     return stop
 
 
@@ -577,8 +584,8 @@ def main(args=None):
         executor = EventsExecutor()
         executor.add_node(node)
         node.status_thread.start()
-        while not stop.is_set():
-            executor.spin_once(timeout_sec=SPIN_TIMEOUT)
+        while not stop.done():
+            executor.spin_until_future_complete(stop, timeout_sec=SPIN_TIMEOUT)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

@@ -24,6 +24,7 @@ from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
@@ -45,7 +46,7 @@ POSE_TOLERANCE = 1e-6  # m / rad: a pose within this counts as already in place
 # The C++ EventsExecutor dispatches for a fraction of a Python executor's cost (py-spy of a
 # move_to_target_runner under the MultiThreadedExecutor: 24% of a core, almost all in its
 # wait-set rounds); its spin() without a timeout never runs timers in rclpy 7.1.6, so it is
-# spun in slices of this many s (also the longest wait for the thread to end).
+# spun in slices of this many s (spin_until ends a slice at once when stopped).
 SPIN_TIMEOUT = 0.1
 
 
@@ -314,9 +315,11 @@ def interrupt_on_signals():
         signal.signal(signum, interrupt)
 
 
-def spin_until(executor, stop: threading.Event):
-    while not stop.is_set():
-        executor.spin_once(timeout_sec=SPIN_TIMEOUT)
+def spin_until(executor, stop: Future):
+    """Spin ``executor`` until ``stop`` is done (spin_until_future_complete returns between
+    two callbacks then; a timeout alone does not end it while callbacks keep coming)."""
+    while not stop.done():
+        executor.spin_until_future_complete(stop, timeout_sec=SPIN_TIMEOUT)
 
 
 def run_experiment(node_factory, experiment) -> int:
@@ -324,7 +327,7 @@ def run_experiment(node_factory, experiment) -> int:
     exit status 0 on success, 1 on a RunnerError, 130 on SIGINT (Ctrl-C) or SIGTERM."""
     rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     node = thread = None
-    stop = threading.Event()
+    stop = Future()
     status = 0
     try:
         interrupt_on_signals()
@@ -348,7 +351,7 @@ def run_experiment(node_factory, experiment) -> int:
         for signum in (signal.SIGINT, signal.SIGTERM):
             signal.signal(signum, signal.SIG_IGN)
         # The executor thread ends before the node and the context go away under it.
-        stop.set()
+        stop.set_result(True)
         if thread is not None:
             thread.join()
         if node is not None:

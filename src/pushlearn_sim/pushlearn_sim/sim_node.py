@@ -35,7 +35,6 @@ import math
 import os
 import signal
 import sys
-import threading
 import time
 
 import rclpy
@@ -46,6 +45,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
@@ -65,8 +65,8 @@ RATE_SHORTFALL = 0.95  # realtime mode warns below this fraction of its target r
 LATE_FACTOR = 1.5  # a frame is late when it follows the previous one after 1.5 periods
 # The C++ EventsExecutor dispatches a message for a fraction of the Python executors' cost
 # (profile: their wait-set rebuild was ~40% of sim_node's CPU). Its spin() without a timeout
-# never runs timers in rclpy 7.1.6, so it is spun in slices of this many seconds (also the
-# longest wait before a signal is acted on).
+# never runs timers in rclpy 7.1.6, so it is spun in slices of this many seconds (a signal
+# ends a slice at once: see stop_on_signals).
 SPIN_TIMEOUT = 0.1
 # Fast DDS writes each message in the publishing thread instead of handing it to a sender
 # thread: in the lock-step loop every publish is on the critical path, and the hand-over cost
@@ -324,13 +324,20 @@ class SimNode(Node):
         return response
 
 
-def stop_on_signals() -> threading.Event:
-    """An event that SIGINT and SIGTERM set. The main loop ends between two callbacks and the
-    context goes down only after it, so no callback ever publishes into a shut-down context
-    (the EventsExecutor would log that as a fatal callback exception)."""
-    stop = threading.Event()
+def stop_on_signals() -> Future:
+    """A future that SIGINT and SIGTERM complete. The executor's
+    spin_until_future_complete returns between two callbacks once it is done (a timeout alone
+    does not end it while callbacks keep coming) and the context goes down only after it, so
+    no callback ever publishes into a shut-down context (the EventsExecutor would log that as
+    a fatal callback exception)."""
+    stop = Future()
+
+    def complete(signum, frame):
+        if not stop.done():
+            stop.set_result(signum)
+
     for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, lambda *_: stop.set())
+        signal.signal(signum, complete)
     return stop
 
 
@@ -347,8 +354,8 @@ def main(args=None):
             return 1
         executor = EventsExecutor()
         executor.add_node(node)
-        while not stop.is_set():
-            executor.spin_once(timeout_sec=SPIN_TIMEOUT)
+        while not stop.done():
+            executor.spin_until_future_complete(stop, timeout_sec=SPIN_TIMEOUT)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
