@@ -255,9 +255,7 @@ class InteractionModel(PushModelBase):
             else:
                 change = collection.predict(situation)
                 predicted[key] = state.with_features(state.features + change)
-        result = finalize(world, predicted, self.actuator)
-        return WorldState(frame=world.frame + 1, objects=result.objects, run=world.run,
-                          time=world.time + self.frame_period)
+        return finalize(world, predicted, self.actuator, time=world.time + self.frame_period)
 
     # -- acting (§3.2.3, §4.2.3) ----------------------------------------------------------
 

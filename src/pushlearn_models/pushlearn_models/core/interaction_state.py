@@ -38,24 +38,32 @@ ORIENTATION_FEATURES = (REF_YAW, OTHER_YAW)
 REFERENCE_POSE_FEATURES = (2, 3, 4)
 
 
+def _rigid(c: float, s: float, x: float, y: float) -> np.ndarray:
+    """The homogeneous transform of a rotation (c = cos, s = sin) and a translation."""
+    return np.array(((c, -s, x), (s, c, y), (0.0, 0.0, 1.0)))
+
+
+def _inverse_translation(c: float, s: float, x: float, y: float) -> tuple[float, float]:
+    """The translation -R^T p of T^-1 for T = (R(c, s), p = (x, y))."""
+    return -(c * x + s * y), s * x - c * y
+
+
 def frame_transform(x: float, y: float, yaw: float) -> np.ndarray:
     """Homogeneous transform T from a frame at (x, y, yaw) to the world frame (eq. 4.1)."""
-    c, s = math.cos(yaw), math.sin(yaw)
-    return np.array([[c, -s, x], [s, c, y], [0.0, 0.0, 1.0]])
+    return _rigid(math.cos(yaw), math.sin(yaw), x, y)
 
 
 def invert_transform(transform: np.ndarray) -> np.ndarray:
     """T^-1 of a rigid planar transform, in closed form (R^T, -R^T p)."""
-    c, s = transform[0, 0], transform[1, 0]
-    x, y = transform[0, 2], transform[1, 2]
-    return np.array([[c, s, -(c * x + s * y)], [-s, c, s * x - c * y], [0.0, 0.0, 1.0]])
+    (c, _, x), (s, _, y), _ = transform.tolist()
+    return _rigid(c, -s, *_inverse_translation(c, s, x, y))
 
 
 def _apply(transform: np.ndarray, x: float, y: float) -> tuple[float, float]:
-    """Transform the point (x, y) with homogeneous coordinates (eqs. 4.2, 4.3)."""
-    px = transform[0, 0] * x + transform[0, 1] * y + transform[0, 2]
-    py = transform[1, 0] * x + transform[1, 1] * y + transform[1, 2]
-    return float(px), float(py)
+    """Transform the point (x, y) with homogeneous coordinates (eqs. 4.2, 4.3). Plain
+    floats: the same products and sums as on the array's elements, without numpy scalars."""
+    (a, b, tx), (c, d, ty), _ = transform.tolist()
+    return a * x + b * y + tx, c * x + d * y + ty
 
 
 @dataclass(frozen=True, eq=False)
@@ -80,15 +88,16 @@ class InteractionState:
     @classmethod
     def from_objects(cls, reference: ObjectState, other: ObjectState) -> InteractionState:
         """The interaction state of ``other`` relative to ``reference`` (eqs. 4.1, 4.2)."""
-        transform = frame_transform(reference.x, reference.y, reference.yaw)
-        inverse = invert_transform(transform)
-        features = np.zeros(N_FEATURES)
-        features[0] = reference.id
-        features[1] = other.id
-        features[OTHER_POSITION] = _apply(inverse, other.x, other.y)
-        features[OTHER_YAW] = wrap_angle(other.yaw - reference.yaw)
-        return cls(reference.name, other.name, features, transform, inverse,
-                   float(reference.yaw))
+        # frame_transform, invert_transform and _apply(inverse, ...) on the same floats
+        c, s = math.cos(reference.yaw), math.sin(reference.yaw)
+        x, y = float(reference.x), float(reference.y)
+        ix, iy = _inverse_translation(c, s, x, y)
+        ox, oy = float(other.x), float(other.y)
+        features = np.array((reference.id, other.id, 0.0, 0.0, 0.0, c * ox + s * oy + ix,
+                             -s * ox + c * oy + iy, wrap_angle(other.yaw - reference.yaw)),
+                            dtype=float)
+        return cls(reference.name, other.name, features, _rigid(c, s, x, y),
+                   _rigid(c, -s, ix, iy), float(reference.yaw))
 
     def with_features(self, features: np.ndarray) -> InteractionState:
         """The same pair and frame holding other (e.g. predicted) features."""
@@ -110,13 +119,13 @@ class InteractionState:
 
     def reference_pose(self) -> tuple[float, float, float]:
         """Global (x, y, yaw) of the reference object held in the features (eq. 4.3)."""
-        x, y = _apply(self.transform, *self.features[REF_POSITION])
-        return x, y, wrap_angle(self.features[REF_YAW] + self.yaw)
+        _, _, ref_x, ref_y, ref_yaw, _, _, _ = self.features.tolist()
+        return (*_apply(self.transform, ref_x, ref_y), wrap_angle(ref_yaw + self.yaw))
 
     def other_pose(self) -> tuple[float, float, float]:
         """Global (x, y, yaw) of the second object held in the features (eq. 4.3)."""
-        x, y = _apply(self.transform, *self.features[OTHER_POSITION])
-        return x, y, wrap_angle(self.features[OTHER_YAW] + self.yaw)
+        _, _, _, _, _, other_x, other_y, other_yaw = self.features.tolist()
+        return (*_apply(self.transform, other_x, other_y), wrap_angle(other_yaw + self.yaw))
 
 
 def episode_difference(pre: InteractionState, post: InteractionState) -> np.ndarray:
@@ -129,13 +138,14 @@ def episode_difference(pre: InteractionState, post: InteractionState) -> np.ndar
     if pre.key != post.key:
         raise ValueError(f"episode between different pairs: {pre.key} and {post.key}")
     relative = pre.inverse @ post.transform
+    pre_values, post_values = pre.features.tolist(), post.features.tolist()
     post_star = post.features.copy()
-    post_star[REF_POSITION] = _apply(relative, *post.features[REF_POSITION])
-    post_star[OTHER_POSITION] = _apply(relative, *post.features[OTHER_POSITION])
+    post_star[REF_POSITION] = _apply(relative, *post_values[REF_POSITION])
+    post_star[OTHER_POSITION] = _apply(relative, *post_values[OTHER_POSITION])
     difference = post_star - pre.features
     for index in ORIENTATION_FEATURES:
         difference[index] = wrap_angle(
-            post.features[index] + post.yaw - pre.yaw - pre.features[index])
+            post_values[index] + post.yaw - pre.yaw - pre_values[index])
     return difference
 
 
@@ -176,8 +186,9 @@ def interaction_states(world: WorldState, actuator: str) -> dict[tuple[str, str]
 
 
 def finalize(world: WorldState, predicted: dict[tuple[str, str], InteractionState],
-             actuator: str, frame: int | None = None) -> WorldState:
-    """Object states extracted from predicted interaction states (§4.2.1, eq. 4.3).
+             actuator: str, frame: int | None = None, time: float | None = None) -> WorldState:
+    """Object states extracted from predicted interaction states (§4.2.1, eq. 4.3), as the
+    world of ``frame`` (default: the next) at ``time`` (default: the world's).
 
     An object is taken from the states in which it is the reference — from its state with
     the actuator where there is one: in the thesis's world only the actuator moves objects,
@@ -190,19 +201,29 @@ def finalize(world: WorldState, predicted: dict[tuple[str, str], InteractionStat
     """
     as_reference: dict[str, list[tuple[float, float, float]]] = {}
     with_actuator: dict[str, list[tuple[float, float, float]]] = {}
-    as_other: dict[str, list[tuple[float, float, float]]] = {}
     for state in predicted.values():
         pose = state.reference_pose()
         as_reference.setdefault(state.reference, []).append(pose)
         if state.other == actuator:
             with_actuator.setdefault(state.reference, []).append(pose)
-        as_other.setdefault(state.other, []).append(state.other_pose())
+    never_reference = {obj.name for obj in world.objects if obj.name not in as_reference}
+    as_other: dict[str, list[tuple[float, float, float]]] = {}
+    if never_reference:
+        for state in predicted.values():
+            if state.other in never_reference:
+                as_other.setdefault(state.other, []).append(state.other_pose())
     objects = []
     for obj in world.objects:
         poses = (with_actuator.get(obj.name) or as_reference.get(obj.name)
                  or as_other.get(obj.name))
-        objects.append(obj.moved(*_largest_change(obj, poses)) if poses else obj)
-    return world.with_objects(objects, frame=world.frame + 1 if frame is None else frame)
+        if not poses:
+            objects.append(obj)
+        else:
+            objects.append(obj.moved(*(poses[0] if len(poses) == 1 else
+                                       _largest_change(obj, poses))))
+    return WorldState(frame=world.frame + 1 if frame is None else frame,
+                      objects=tuple(objects), run=world.run,
+                      time=world.time if time is None else time)
 
 
 def _largest_change(obj: ObjectState, poses: list[tuple[float, float, float]]):
