@@ -342,6 +342,26 @@ def test_nearest_nodes_are_the_closest_in_order(n_nodes, k):
     assert two.predict_one([0.5])[0] == pytest.approx(0.5)
 
 
+@pytest.mark.parametrize("index_min_nodes", [10**9, 50], ids=["brute", "indexed"])
+def test_winner_is_the_first_of_the_nearest_and_answers_one_neighbour_queries(
+        index_min_nodes):
+    # Queries with one output neighbour (classifiers, the thesis's ACs) take the winner
+    # without measuring its distance: the same row as _nearest(x, 1), and a one-neighbour
+    # regression answers that node's output exactly.
+    rng = np.random.default_rng(11)
+    config = replace(THESIS, neighbours=1, eps_max=0.0, index_min_nodes=index_min_nodes)
+    net = AITM(3, 2, config=config)
+    points, outputs = rng.uniform(-1, 1, (120, 3)), rng.normal(size=(120, 2))
+    for p, y in zip(points, outputs, strict=True):
+        net._insert(p, y)
+    assert (net._index is not None) == (index_min_nodes == 50)
+    for x in rng.uniform(-1.2, 1.2, (100, 3)):
+        winner = net._winner(x)
+        assert winner == net._nearest(x, 1)[0][0]
+        assert winner == int(np.argmin(((points - x) ** 2).sum(axis=1)))
+        assert net.predict_one(x).tolist() == outputs[winner].tolist()
+
+
 def test_second_winner_test_agrees_with_the_exact_distance():
     # Step 5 settles most pairs by the triangle inequality; the answer must be that of
     # |w_n - w_s| < eps_max, also for pairs just inside and just outside eps_max.

@@ -193,7 +193,7 @@ class AITM:
             d2 = _row_norms2(self._w_in[:2] - xs)
             if d2[0] != d2[1]:  # both are the winners, nearest first; ties as below
                 return (_BOTH, d2) if d2[0] < d2[1] else (_BOTH_SWAPPED, d2[::-1])
-        proxy = self._sq[:top] - 2.0 * (self._w_in[:top] @ xs)
+        proxy = self._proxy(xs)
         if k == 2:  # the usual case: two arg-minima, no partition, no sort
             first = proxy.argmin()
             proxy[first] = np.inf
@@ -216,6 +216,18 @@ class AITM:
             return (rows, d2) if d2[0] <= d2[1] else (rows[::-1], d2[::-1])
         order = np.argsort(d2, kind="stable")
         return rows[order], d2[order]
+
+    def _proxy(self, xs: np.ndarray) -> np.ndarray:
+        """|w|^2 - 2 w.x for every row in use: |x - w|^2 - |x|^2, ranks like the distance."""
+        top = self._top
+        return self._sq[:top] - 2.0 * (self._w_in[:top] @ xs)
+
+    def _winner(self, xs: np.ndarray) -> int:
+        """Row of the nearest node, for the queries that need no distance (one output
+        neighbour): what ``_nearest(xs, 1)`` ranks first, without measuring it."""
+        if self._index is not None:
+            return int(self._index.nearest(xs, 1)[0][0])
+        return int(self._proxy(xs).argmin())
 
     def _node_outputs(self, rows: np.ndarray, xs: np.ndarray) -> np.ndarray:
         """y^i(x) = w_out^i + A^i (x - w_in^i) for the given rows (eq. 4.8)."""
@@ -241,9 +253,11 @@ class AITM:
         xs = self._prepare_input(x)
         if self._n_nodes == 0:
             return 0 if self._classify else np.zeros(self.output_dim)
-        rows, d2 = self._nearest(xs, min(self._k, self._n_nodes))
         if self._classify:
-            return int(self._w_out[rows[0], 0])
+            return int(self._w_out[self._winner(xs), 0])
+        if self._k == 1:  # the nearest node's output: the weight of eq. 4.10 is 1
+            return self._node_outputs(np.array((self._winner(xs),)), xs)[0]
+        rows, d2 = self._nearest(xs, min(self._k, self._n_nodes))
         return self._mix(self._node_outputs(rows, xs), d2)
 
     # -- training -------------------------------------------------------------------------
