@@ -168,7 +168,7 @@ class GatingModel(PushModelBase):
         if next_world.time > world.time:
             self.frame_period = next_world.time - world.time
         if self.settings.decimals is not None:
-            world, next_world = self._rounded(world), self._rounded(next_world)
+            world, next_world = self._rounded_pair(world, next_world)
         old_actuator = world.get(self.actuator)
         new_actuator = next_world.get(self.actuator)
         step = (new_actuator.x - old_actuator.x, new_actuator.y - old_actuator.y)

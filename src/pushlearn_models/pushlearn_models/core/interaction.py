@@ -128,6 +128,9 @@ class InteractionModel(PushModelBase):
         self._inverse = AIM(N_FEATURES, self.config.aim, n_preconditions=N_PRECONDITIONS)
         # Per pair: the selector input and AC of the last learned frame (replay_switches).
         self._last_selection: dict[tuple[str, str], tuple[np.ndarray, int, int]] = {}
+        # (observed world, its interaction states) of the last transition's next world: the
+        # pre states of the transition that follows it
+        self._last_states: tuple[WorldState, dict] | None = None
         self._yaw = YawFollower()
 
     def _aitm_config(self, scale, neighbours: int | None = None, lr_out: float | None = None):
@@ -211,9 +214,13 @@ class InteractionModel(PushModelBase):
             raise ValueError(f"non-finite action {action.vector}: nothing learned")
         if next_world.time > world.time:
             self.frame_period = next_world.time - world.time
-        world, next_world = self._rounded(world), self._rounded(next_world)
+        world, next_world = self._rounded_pair(world, next_world)
+        last = self._last_states
+        pre_states = (last[1] if last is not None and last[0] is world
+                      else interaction_states(world, self.actuator))
         post_states = interaction_states(next_world, self.actuator)
-        for key, pre in interaction_states(world, self.actuator).items():
+        self._last_states = (next_world, post_states)
+        for key, pre in pre_states.items():
             post = post_states.get(key)
             if post is None:
                 continue

@@ -66,6 +66,8 @@ class PushModelBase:
         self.seed = int(seed)
         self.frame_period = float(frame_period)
         self._rng = np.random.default_rng(self.seed)
+        # (next world, its ``_rounded`` copy) of the last transition learned
+        self._last_rounded: tuple[WorldState, WorldState] | None = None
 
     def act(self, world: WorldState, target: Target) -> Action:
         """A target for the actuator itself is approached straight; a target already
@@ -80,6 +82,21 @@ class PushModelBase:
         if math.sqrt(difference @ difference) < TARGET_REACHED:
             return Action(0.0, 0.0)
         return self._act_towards(world, obj, actuator, target, difference)
+
+    def _rounded(self, world: WorldState) -> WorldState:
+        """The world as the model observes it (poses rounded where its config says so)."""
+        raise NotImplementedError
+
+    def _rounded_pair(self, world: WorldState,
+                      next_world: WorldState) -> tuple[WorldState, WorldState]:
+        """``_rounded`` of both worlds of a transition. A stream of transitions shares one
+        world between two of them (the next world of one is the world of the next): its
+        rounded copy is kept, not rounded again."""
+        last = self._last_rounded
+        rounded = last[1] if last is not None and last[0] is world else self._rounded(world)
+        rounded_next = self._rounded(next_world)
+        self._last_rounded = (next_world, rounded_next)
+        return rounded, rounded_next
 
     def _act_towards(self, world: WorldState, obj, actuator, target: Target,
                      difference: np.ndarray) -> Action:
