@@ -320,3 +320,26 @@ def test_thesis_preset_rounds_observed_poses_like_the_reference_parser():
     assert "predictor:blue" in thesis.node_counts()
     inputs, outputs = thesis._predictors[1].nodes()
     assert outputs[0] == pytest.approx((0.0, 0.001, 0.0))
+
+
+def test_the_kept_actuator_step_follows_what_the_actuator_model_learns():
+    # The actuator model's answer is kept per action between learns (an open-loop run asks
+    # it every frame): after a learn the prediction is the changed model's (thesis: the
+    # winner's output moves halfway to a sample within eps_max, eq. 4.15, and eq. 4.9 mixes
+    # it with the other node at the same input: (0.005 + 0.0065) / 2, rounded to 0.006).
+    model = GatingModel(preset("thesis"))
+    far = (0.0, 5.0)  # the block out of reach: only the actuator moves
+    steps = [make_world(k, 0, (0.0, 0.005 * k), far) for k in range(3)]
+    learn_run(model, steps)
+    assert model.predict(steps[-1], PUSH).get("actuator").y == pytest.approx(0.015)
+    assert model.predict(steps[-1], PUSH).get("actuator").y == pytest.approx(0.015)
+    faster = [make_world(k, 1, (0.0, 0.008 * k), far) for k in range(2)]
+    learn_run(model, faster)
+    moved = model.predict(steps[-1], PUSH).get("actuator").y
+    assert moved == pytest.approx(0.01 + 0.006)
+    # the same value as the actuator model's own answer, for every sign of a zero
+    for action in (Action(0.0, 0.5), Action(-0.0, 0.5), Action(0.0, 0.5)):
+        step = model._actuator_model.predict_one(action.vector)
+        predicted = model.predict(steps[-1], action).get("actuator")
+        assert (predicted.x, predicted.y) == (0.0 + float(np.round(step[0], 3)),
+                                              0.01 + float(np.round(step[1], 3)))
