@@ -167,6 +167,8 @@ def test_a_dict_fully_describes_a_model():
     ({"gating": {"direct_push_rule": "any"}}, "gating.direct_push_rule"),
     ({"gating": {"predictor_lr_linear": 1.5}}, "gating.predictor_lr_linear"),
     ({"gating": {"predictor_lr_out": -0.1}}, "gating.predictor_lr_out"),
+    ({"gating": {"predictor_lr_in": 1.2}}, "gating.predictor_lr_in"),
+    ({"gating": {"predictor_sigma": 0.0}}, "gating.predictor_sigma"),
     ({"interaction": {"selector_inputs": []}}, "interaction.selector_inputs"),
     ({"interaction": {"other_inputs": [12]}}, "interaction.other_inputs"),
     ({"interaction": {"forward_neighbours": 0}}, "interaction.forward_neighbours"),

@@ -158,14 +158,17 @@ def test_node_counts_name_every_aitm():
 def test_predictor_learning_rates_override_the_shared_aitm_section():
     base = preset("default")
     config = dataclasses.replace(base, gating=dataclasses.replace(
-        base.gating, predictor_lr_linear=0.25, predictor_lr_out=0.04))
+        base.gating, predictor_lr_linear=0.25, predictor_lr_out=0.04, predictor_lr_in=0.02,
+        predictor_sigma=0.07))
     model = GatingModel(config)
     learn_run(model, scripted_run(0.0))
     predictor = model._predictors[next(iter(model._predictors))]
-    assert (predictor.config.lr_linear, predictor.config.lr_out) == (0.25, 0.04)
-    # the actuator model keeps the shared section's rates
-    assert (model._actuator_model.config.lr_linear, model._actuator_model.config.lr_out) == \
-        (base.aitm.lr_linear, base.aitm.lr_out)
+    assert (predictor.config.lr_linear, predictor.config.lr_out, predictor.config.lr_in,
+            predictor.config.sigma) == (0.25, 0.04, 0.02, 0.07)
+    # the actuator model keeps the shared section's rates and sigma
+    actuator = model._actuator_model.config
+    assert (actuator.lr_linear, actuator.lr_out, actuator.lr_in, actuator.sigma) == \
+        (base.aitm.lr_linear, base.aitm.lr_out, base.aitm.lr_in, base.aitm.sigma)
 
 
 def test_predicted_state_carries_the_implied_velocities():

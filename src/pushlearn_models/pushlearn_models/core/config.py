@@ -168,6 +168,9 @@ class GatingConfig:
     ``*_scale``: per-input metric weights (AITM ``input_scale``, empty = Euclidean).
     ``predictor_lr_linear``: η_A of the predictors (null = ``aitm.lr_linear``).
     ``predictor_lr_out``: η_out of the predictors (null = ``aitm.lr_out``).
+    ``predictor_lr_in``: η_in of the predictors (null = ``aitm.lr_in``).
+    ``predictor_sigma``: σ of the predictors' output weights (eq. 4.10; null =
+    ``aitm.sigma``).
     ``decimals``: rounding of observed poses, features and changes (reference: 3, §5.1.2;
     null = full precision). ``nearest_alternative``: pursue the AIM alternative whose
     actuator position is nearest to the actuator (else the AIM's choice, §4.4.1).
@@ -184,6 +187,8 @@ class GatingConfig:
     predictor_scale: tuple[float, ...] = ()
     predictor_lr_linear: float | None = None
     predictor_lr_out: float | None = None
+    predictor_lr_in: float | None = None
+    predictor_sigma: float | None = None
     decimals: int | None = 3
     nearest_alternative: bool = False
     direct_push_rule: str = "target"
@@ -195,10 +200,13 @@ class GatingConfig:
         for name in ("gate", "predictor"):
             _check_inputs("gating", name, getattr(self, f"{name}_inputs"),
                           getattr(self, f"{name}_scale"), N_RELATIVE_FEATURES)
-        for name in ("predictor_lr_linear", "predictor_lr_out"):
+        for name in ("predictor_lr_linear", "predictor_lr_out", "predictor_lr_in"):
             value = getattr(self, name)
             _check(value is None or 0 <= value <= 1, f"gating.{name}",
                    "must lie in [0, 1] or be null")
+        _check(self.predictor_sigma is None
+               or (self.predictor_sigma > 0 and math.isfinite(self.predictor_sigma)),
+               "gating.predictor_sigma", "must be > 0 or null")
         _check_decimals("gating.decimals", self.decimals)
         _check(self.direct_push_rule in ("target", "dimension"), "gating.direct_push_rule",
                f"must be 'target' or 'dimension', got {self.direct_push_rule!r}")
@@ -524,17 +532,22 @@ def default_config() -> ModelConfig:
             # (0.1 with η_out on the actuator model as well). The actuator model keeps
             # η_out = 0 (its linear map alone is exact).
             predictor_lr_out=0.03,
-            # Measured with these values (scripts/bench/bench_models.py, 20 folds each,
-            # final block error after 30 / 5 runs): folds 0-19 0.0148 m / 0.0327 rad /
-            # 0.0475 m, 77 predictor nodes; folds 20-39 0.0138 / 0.0318 / 0.0444; folds
-            # 40-59 0.0156 / 0.0323 / 0.0451 (the spread between fold sets is as large as
-            # the margins to issue 4's 0.015 m / 0.035 rad / 0.05 m). Not taken: the
-            # predictors' η_in 0.01 with σ 0.065 (eq. 4.12, 4.10) gave 0.0142 / 0.0129 /
-            # 0.0142 m, 0.0331 / 0.0308 / 0.0320 rad, 0.0405 / 0.0448 / 0.0459 m on the
-            # three fold sets, but move-to-target (evaluate --simulate move_to_target,
-            # move_to_target_jitter) needed 934 instead of 847 mean frames exact (target 4:
-            # 1705 instead of 1354), 876 instead of 884 jittered (39/40 both); η_in alone
-            # 957 exact, σ alone 896 jittered.
+            # Same improvement, node inputs that learn (η_in of eq. 4.12, with w_out moved
+            # along A so that the node's map stays where it was) and a wider output
+            # interpolation of the predictors (σ of eq. 4.10, "output interpolation", §6.3).
+            # Three sets of 20 learning-curve folds (0-19, 20-39, 40-59), mean final block
+            # error over the 21 test positions after 30 / 5 runs: before 0.0148 / 0.0138 /
+            # 0.0156 m, 0.0327 / 0.0318 / 0.0323 rad, 0.0475 / 0.0444 / 0.0451 m; η_in 0.01
+            # with σ 0.065: 0.0142 / 0.0129 / 0.0142 m, 0.0331 / 0.0308 / 0.0320 rad,
+            # 0.0405 / 0.0448 / 0.0459 m, 79 predictor nodes instead of 77. η_in 0.01 alone:
+            # 0.0137 / 0.0134 / 0.0142 m but 0.0326 / 0.0335 / 0.0345 rad; σ 0.08 alone:
+            # 0.0151 / 0.0138 / 0.0149 m, 0.0354 / 0.0297 / 0.0284 rad; η_in 0.02 (folds
+            # 0-19, 20-39): 0.0146 / 0.0123 m, 0.0387 / 0.0293 rad. Move to target
+            # (evaluate --simulate move_to_target,move_to_target_jitter, 10 jittered
+            # repetitions): 715.8 / 762.6 mean frames, 20/20 and 40/40, against 715.5 /
+            # 764.1 without.
+            predictor_lr_in=0.01,
+            predictor_sigma=0.065,
             # Move-to-target (§6.2, problem 2: the network "might choose a bad
             # precondition"): of the two alternatives, pursue the one the actuator is nearer
             # to. The thesis's choice (closeness to the next dimension's alternatives) flips

@@ -199,7 +199,9 @@ class GatingModel(PushModelBase):
         if obj.id not in self._predictors:
             overrides = {key: value for key, value in
                          (("lr_linear", self.settings.predictor_lr_linear),
-                          ("lr_out", self.settings.predictor_lr_out)) if value is not None}
+                          ("lr_out", self.settings.predictor_lr_out),
+                          ("lr_in", self.settings.predictor_lr_in),
+                          ("sigma", self.settings.predictor_sigma)) if value is not None}
             config = self._aitm_config(self.settings.predictor_scale, **overrides)
             self._predictors[obj.id] = AITM(len(self.settings.predictor_inputs), 3, config=config)
             self._inverse[obj.id] = AIM(3, self.config.aim, n_preconditions=N_FEATURES)
