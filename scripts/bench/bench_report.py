@@ -39,7 +39,9 @@ PIECES = ("sim", "model_cost", "aitm", "recorder", "graph")
 SETTINGS = {
     "sim": ("bench_sim.py", ["--frames", "1000", "--repeats", "5"],
             ["--frames", "300", "--repeats", "2"]),
-    "model_cost": ("bench_model_cost.py", ["--repeats", "5", "--timing-runs", "1",
+    # five timing runs: a p99 over 750 frames (over one run's 150 frames it is the second
+    # slowest frame)
+    "model_cost": ("bench_model_cost.py", ["--repeats", "5", "--timing-runs", "5",
                                            "--scale-frames", "500"],
                    ["--repeats", "1", "--timing-runs", "1", "--objects", "1", "5",
                     "--scale-frames", "200"]),
