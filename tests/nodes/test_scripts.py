@@ -1,6 +1,7 @@
 """scripts/demo.sh and scripts/reproduce.sh stop every process they started when interrupted
 (Ctrl-C), closing the bag; nothing is left behind."""
 
+import contextlib
 import os
 import signal
 import subprocess
@@ -21,41 +22,56 @@ def command_lines(marker: str) -> list[str]:
     return lines
 
 
-def test_ctrl_c_on_demo_leaves_no_orphans_and_a_closed_bag(tmp_path):
+@contextlib.contextmanager
+def marked_script(args: list[str], log_path: Path):
+    """Run a script in its own session with a unique marker in its environment (so that
+    every process it starts can be found) and yield (process, marker); whatever it or its
+    nodes leave running is killed afterwards, so a failed test leaves nothing behind."""
     marker = f"PUSHLEARN_TEST_MARK={uuid.uuid4().hex}"
     env = dict(os.environ, **dict([marker.split("=", 1)]))
-    log = open(tmp_path / "demo.log", "wb")
-    demo = subprocess.Popen([str(REPO_ROOT / "scripts" / "demo.sh"), "--out", str(tmp_path)],
-                            stdout=log, stderr=subprocess.STDOUT, env=env,
+    log = open(log_path, "wb")
+    proc = subprocess.Popen(args, stdout=log, stderr=subprocess.STDOUT, env=env,
                             start_new_session=True)
     try:
+        yield proc, marker
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGINT)
+            try:
+                proc.wait(30)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+        for pid in processes_with(marker):
+            os.kill(pid, signal.SIGKILL)
+        log.close()
+
+
+def ctrl_c(proc, marker: str) -> list[str]:
+    """Send what Ctrl-C sends to the foreground group; the script must end with status 130.
+    Returns the command lines of the marked processes still running half a second later."""
+    os.killpg(proc.pid, signal.SIGINT)
+    assert proc.wait(60) == 130
+    time.sleep(0.5)
+    return command_lines(marker)
+
+
+def test_ctrl_c_on_demo_leaves_no_orphans_and_a_closed_bag(tmp_path):
+    log_path = tmp_path / "demo.log"
+    with marked_script([str(REPO_ROOT / "scripts" / "demo.sh"), "--out", str(tmp_path)],
+                       log_path) as (demo, marker):
         deadline = time.monotonic() + 180
-        while b"running 5 training" not in (tmp_path / "demo.log").read_bytes():
-            assert demo.poll() is None and time.monotonic() < deadline, \
-                (tmp_path / "demo.log").read_text()
+        while b"running 5 training" not in log_path.read_bytes():
+            assert demo.poll() is None and time.monotonic() < deadline, log_path.read_text()
             time.sleep(0.2)
         started = ("sim_node", "model_node", "recorder", "push_task_runner")
         deadline = time.monotonic() + 30
         while not all(any(name in line for line in command_lines(marker)) for name in started):
             assert time.monotonic() < deadline, command_lines(marker)
             time.sleep(0.2)
-        os.killpg(demo.pid, signal.SIGINT)  # what Ctrl-C sends to the foreground group
-        assert demo.wait(60) == 130
-        time.sleep(0.5)
-        leftovers = processes_with(marker)
-    finally:
-        if demo.poll() is None:
-            os.killpg(demo.pid, signal.SIGINT)
-            try:
-                demo.wait(30)
-            except subprocess.TimeoutExpired:
-                os.killpg(demo.pid, signal.SIGKILL)
-        for pid in processes_with(marker):  # a failed test must not leave its nodes behind
-            os.kill(pid, signal.SIGKILL)
-        log.close()
+        leftovers = ctrl_c(demo, marker)
     assert leftovers == []
     assert (tmp_path / "bag" / "metadata.yaml").is_file()
-    assert "interrupted: stopping the graph" in (tmp_path / "demo.log").read_text()
+    assert "interrupted: stopping the graph" in log_path.read_text()
 
 
 def test_reproduce_rejects_bad_arguments():
@@ -68,14 +84,10 @@ def test_reproduce_rejects_bad_arguments():
 
 
 def test_ctrl_c_on_reproduce_stops_both_graphs_and_the_evaluation(tmp_path):
-    marker = f"PUSHLEARN_TEST_MARK={uuid.uuid4().hex}"
-    env = dict(os.environ, **dict([marker.split("=", 1)]))
     log_path = tmp_path / "reproduce.log"
-    log = open(log_path, "wb")
-    script = str(REPO_ROOT / "scripts" / "reproduce.sh")
-    run = subprocess.Popen([script, "--out", str(tmp_path), "--folds", "2", "--repetitions", "1"],
-                           stdout=log, stderr=subprocess.STDOUT, env=env, start_new_session=True)
-    try:
+    args = [str(REPO_ROOT / "scripts" / "reproduce.sh"), "--out", str(tmp_path),
+            "--folds", "2", "--repetitions", "1"]
+    with marked_script(args, log_path) as (run, marker):
         # both graphs with their four nodes each, and the evaluation following the bags
         wanted = {"sim_node": 2, "model_node": 2, "recorder": 2, "push_task_runner": 2,
                   "--follow": 1}
@@ -84,20 +96,7 @@ def test_ctrl_c_on_reproduce_stops_both_graphs_and_the_evaluation(tmp_path):
                       for name, count in wanted.items()):
             assert run.poll() is None and time.monotonic() < deadline, log_path.read_text()
             time.sleep(0.2)
-        os.killpg(run.pid, signal.SIGINT)  # what Ctrl-C sends to the foreground group
-        assert run.wait(60) == 130
-        time.sleep(0.5)
-        leftovers = command_lines(marker)
-    finally:
-        if run.poll() is None:
-            os.killpg(run.pid, signal.SIGINT)
-            try:
-                run.wait(30)
-            except subprocess.TimeoutExpired:
-                os.killpg(run.pid, signal.SIGKILL)
-        for pid in processes_with(marker):  # a failed test must not leave its nodes behind
-            os.kill(pid, signal.SIGKILL)
-        log.close()
+        leftovers = ctrl_c(run, marker)
     assert leftovers == []
     text = log_path.read_text()
     assert "interrupted: stopping both graphs and the evaluation" in text
