@@ -31,13 +31,13 @@ from __future__ import annotations
 import json
 import math
 import os
-import signal
 import sys
 import threading
 import time
 from pathlib import Path
 
 import rclpy
+from pushlearn_sim.executor_loop import PUBLICATION_MODE, spin_until, stop_on_signals
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
@@ -83,15 +83,6 @@ STATUS_PERIOD = 0.5  # s of wall time between model_status messages
 STOP = Action(0.0, 0.0, CMD_NOTHING)
 WATCHDOG_PERIOD = 0.05  # s of wall time between checks for cancels and lost commands
 RESEND_AFTER = 0.25  # s without the next frame after which the last command is sent again
-# The C++ EventsExecutor dispatches for a fraction of the Python executors' cost; its spin()
-# without a timeout never runs timers in rclpy 7.1.6, so it is spun in slices of this many s
-# (a signal ends a slice at once: see stop_on_signals).
-SPIN_TIMEOUT = 0.1
-# Fast DDS writes each message in the publishing thread instead of handing it to a sender
-# thread: in the lock-step loop every publish is on the critical path, and the hand-over cost
-# ~40 us of CPU per message (measured ping-pong: 63-68 vs 104-114 us per round trip). Set
-# before rclpy.init; an explicit RMW_FASTRTPS_PUBLICATION_MODE in the environment wins.
-PUBLICATION_MODE = ("RMW_FASTRTPS_PUBLICATION_MODE", "SYNCHRONOUS")
 
 
 class ModelNode(Node):
@@ -553,23 +544,6 @@ class ModelNode(Node):
         self.status_pub.publish(String(data=json.dumps(status, sort_keys=True)))
 
 
-def stop_on_signals() -> Future:
-    """A future that SIGINT and SIGTERM complete. The executor's
-    spin_until_future_complete returns between two callbacks once it is done (a timeout alone
-    does not end it while callbacks keep coming) and the context goes down only after it, so
-    no callback ever publishes into a shut-down context (the EventsExecutor would log that as
-    a fatal callback exception)."""
-    stop = Future()
-
-    def complete(signum, frame):
-        if not stop.done():
-            stop.set_result(signum)
-
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, complete)
-    return stop
-
-
 def main(args=None):
     os.environ.setdefault(*PUBLICATION_MODE)
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
@@ -584,8 +558,7 @@ def main(args=None):
         executor = EventsExecutor()
         executor.add_node(node)
         node.status_thread.start()
-        while not stop.done():
-            executor.spin_until_future_complete(stop, timeout_sec=SPIN_TIMEOUT)
+        spin_until(executor, stop)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

@@ -20,6 +20,7 @@ from pathlib import Path
 
 import rclpy
 from pushlearn_sim.cdr import frame_and_run
+from pushlearn_sim.executor_loop import spin_until
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -43,11 +44,6 @@ INFO_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
 POLL_PERIOD = 0.002  # s between looks at the newest world state while waiting
 POSE_TOLERANCE = 1e-6  # m / rad: a pose within this counts as already in place
-# The C++ EventsExecutor dispatches for a fraction of a Python executor's cost (py-spy of a
-# move_to_target_runner under the MultiThreadedExecutor: 24% of a core, almost all in its
-# wait-set rounds); its spin() without a timeout never runs timers in rclpy 7.1.6, so it is
-# spun in slices of this many s (spin_until ends a slice at once when stopped).
-SPIN_TIMEOUT = 0.1
 
 
 class RunnerError(RuntimeError):
@@ -313,13 +309,6 @@ def interrupt_on_signals():
 
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, interrupt)
-
-
-def spin_until(executor, stop: Future):
-    """Spin ``executor`` until ``stop`` is done (spin_until_future_complete returns between
-    two callbacks then; a timeout alone does not end it while callbacks keep coming)."""
-    while not stop.done():
-        executor.spin_until_future_complete(stop, timeout_sec=SPIN_TIMEOUT)
 
 
 def run_experiment(node_factory, experiment) -> int:

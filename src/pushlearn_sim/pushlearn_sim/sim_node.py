@@ -33,7 +33,6 @@ from __future__ import annotations
 
 import math
 import os
-import signal
 import sys
 import time
 
@@ -45,7 +44,6 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
-from rclpy.task import Future
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
@@ -54,6 +52,7 @@ from pushlearn_msgs.msg import ActuatorCommand, WorldState
 from pushlearn_msgs.srv import SetPose
 
 from .cdr import WorldStateEncoder, decode_actuator_command, encode_clock
+from .executor_loop import PUBLICATION_MODE, spin_until, stop_on_signals
 from .markers import SceneMarkers
 from .physics import CommandStatus, PoseError, ScenarioError, World, load_scenario
 
@@ -63,16 +62,6 @@ REJECTED_WARNING_PERIOD = 1.0  # s of wall time between warnings about rejected 
 RATE_WINDOW = 2.0  # s of wall time over which realtime mode measures its achieved rate
 RATE_SHORTFALL = 0.95  # realtime mode warns below this fraction of its target rate
 LATE_FACTOR = 1.5  # a frame is late when it follows the previous one after 1.5 periods
-# The C++ EventsExecutor dispatches a message for a fraction of the Python executors' cost
-# (profile: their wait-set rebuild was ~40% of sim_node's CPU). Its spin() without a timeout
-# never runs timers in rclpy 7.1.6, so it is spun in slices of this many seconds (a signal
-# ends a slice at once: see stop_on_signals).
-SPIN_TIMEOUT = 0.1
-# Fast DDS writes each message in the publishing thread instead of handing it to a sender
-# thread: in the lock-step loop every publish is on the critical path, and the hand-over cost
-# ~40 us of CPU per message (measured ping-pong: 63-68 vs 104-114 us per round trip). Set
-# before rclpy.init; an explicit RMW_FASTRTPS_PUBLICATION_MODE in the environment wins.
-PUBLICATION_MODE = ("RMW_FASTRTPS_PUBLICATION_MODE", "SYNCHRONOUS")
 
 
 class RateMonitor:
@@ -324,23 +313,6 @@ class SimNode(Node):
         return response
 
 
-def stop_on_signals() -> Future:
-    """A future that SIGINT and SIGTERM complete. The executor's
-    spin_until_future_complete returns between two callbacks once it is done (a timeout alone
-    does not end it while callbacks keep coming) and the context goes down only after it, so
-    no callback ever publishes into a shut-down context (the EventsExecutor would log that as
-    a fatal callback exception)."""
-    stop = Future()
-
-    def complete(signum, frame):
-        if not stop.done():
-            stop.set_result(signum)
-
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, complete)
-    return stop
-
-
 def main(args=None):
     os.environ.setdefault(*PUBLICATION_MODE)
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
@@ -354,8 +326,7 @@ def main(args=None):
             return 1
         executor = EventsExecutor()
         executor.add_node(node)
-        while not stop.done():
-            executor.spin_until_future_complete(stop, timeout_sec=SPIN_TIMEOUT)
+        spin_until(executor, stop)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

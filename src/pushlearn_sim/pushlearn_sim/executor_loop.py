@@ -1,0 +1,45 @@
+"""How pushlearn's nodes spin and stop (sim_node, model_node, the experiment runners; rclpy
+only, no physics, so that any node may import it).
+
+The C++ EventsExecutor dispatches a message for a fraction of the Python executors' cost
+(profiles: their wait-set rebuild was ~40% of sim_node's CPU, and 24% of a core of a
+move_to_target_runner went into the MultiThreadedExecutor's wait-set rounds). Its spin()
+without a timeout never runs timers in rclpy 7.1.6, so it is spun in slices of SPIN_TIMEOUT
+seconds, until a future is done that SIGINT and SIGTERM complete.
+"""
+
+from __future__ import annotations
+
+import signal
+
+from rclpy.task import Future
+
+SPIN_TIMEOUT = 0.1  # s per executor slice; a completed future ends a slice at once
+# Fast DDS writes each message in the publishing thread instead of handing it to a sender
+# thread: in the lock-step loop every publish is on the critical path, and the hand-over cost
+# ~40 us of CPU per message (measured ping-pong: 63-68 vs 104-114 us per round trip). Set
+# before rclpy.init; an explicit RMW_FASTRTPS_PUBLICATION_MODE in the environment wins.
+PUBLICATION_MODE = ("RMW_FASTRTPS_PUBLICATION_MODE", "SYNCHRONOUS")
+
+
+def stop_on_signals() -> Future:
+    """A future that SIGINT and SIGTERM complete. ``spin_until`` returns between two callbacks
+    once it is done and the context goes down only after it, so no callback ever publishes
+    into a shut-down context (the EventsExecutor would log that as a fatal callback
+    exception)."""
+    stop = Future()
+
+    def complete(signum, frame):
+        if not stop.done():
+            stop.set_result(signum)
+
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, complete)
+    return stop
+
+
+def spin_until(executor, stop: Future):
+    """Spin ``executor`` until ``stop`` is done (spin_until_future_complete returns between
+    two callbacks then; a timeout alone does not end it while callbacks keep coming)."""
+    while not stop.done():
+        executor.spin_until_future_complete(stop, timeout_sec=SPIN_TIMEOUT)
