@@ -36,7 +36,7 @@ def test_sign_keys_prototypes_and_weighted_sums():
     aim.learn_one([0.05, -0.0005, -0.2], [0.01, -0.001, -0.003])
     # |d| > 0.002 on dims 0 (+) and 2 (-); dim 1 (0.001) is below the change threshold
     assert aim.prototype_keys() == [(0, 1), (2, -1)]
-    # sign 0 where |x| < 0.001: key (+, 0, -)
+    # sign 0 where |x| <= 0.001: key (+, 0, -)
     combos = aim.combinations(0, 1)
     assert list(combos) == [(1, 0, -1)]
     weight, total, count = combos[(1, 0, -1)]
@@ -44,6 +44,22 @@ def test_sign_keys_prototypes_and_weighted_sums():
     assert total == pytest.approx([0.0005, -0.000005, -0.002])
     weight, _, _ = aim.combinations(2, -1)[(1, 0, -1)]
     assert weight == pytest.approx(0.003)
+
+
+def test_a_value_at_the_zero_threshold_has_sign_zero():
+    # Features rounded to 3 decimals are often exactly ±0.001 = ε_Node; the reference
+    # implementation gives them sign 0 (a sign only above the threshold), so a push with a
+    # 1 mm/frame sideways component lands in the combination of the straight push.
+    aim = AIM(3, THESIS)
+    aim.learn_one([0.001, -0.001, 0.0011], [0.0, 0.005, 0.0])
+    aim.learn_one([0.0, 0.0, 0.0011], [0.0, 0.005, 0.0])
+    aim.learn_one([-0.0011, 0.0, 0.0011], [0.0, 0.005, 0.0])
+    combos = aim.combinations(1, 1)
+    assert sorted(combos) == [(-1, 0, 1), (0, 0, 1)]
+    assert combos[(0, 0, 1)][2] == 2
+    # the same boundary for the signs of a difference: |d| = 0.001 is no direction
+    assert aim.query([0.0, 0.001, 0.0]) is None
+    assert aim.query([0.0, 0.0011, 0.0]).dimension == 1
 
 
 def test_change_at_threshold_does_not_count():
@@ -189,7 +205,7 @@ def test_missing_prototype_falls_back_to_next_dimension_or_none():
     aim = trained(BELOW_CENTRE)  # only (dy, +)
     assert aim.query([0.9, 0.5, 0.3]).dimension == 1
     assert aim.query([0.9, -0.5, 0.3]) is None
-    assert aim.query([0.0, 0.0005, 0.0]) is None  # |difference| < 0.001 has no sign
+    assert aim.query([0.0, 0.0005, 0.0]) is None  # |difference| <= 0.001 has no sign
     assert AIM(3).query([1.0, 1.0, 1.0]) is None
 
 

@@ -142,8 +142,16 @@ class _Prototype:
 
 
 def _sign_key(values: np.ndarray, zero_threshold: float) -> tuple[int, ...]:
-    """Signs -1/0/+1, 0 where |x| < zero_threshold (ε_Node, footnote 10)."""
-    signs = (values >= zero_threshold).astype(np.int8) - (values <= -zero_threshold)
+    """Signs -1/0/+1, 0 where |x| <= zero_threshold (ε_Node, footnote 10).
+
+    The boundary follows the reference implementation (a sign only above the threshold);
+    the printed footnote 10 reads "0 if ‖f‖ < ε_Node". With features rounded to 3 decimals
+    (Table 5.3) a value of exactly ±0.001 = ε_Node is common — a closing speed or velocity
+    component of one millimetre per frame — and the printed reading gives those samples
+    combinations of their own, which pass the count filter of Alg. 4.3 during a long run
+    and offer off-centre pushes as alternatives (gating model, move-to-target target 2:
+    the block is turned away while its position is pursued)."""
+    signs = (values > zero_threshold).astype(np.int8) - (values < -zero_threshold)
     return tuple(signs.tolist())
 
 

@@ -92,7 +92,8 @@ class AIMConfig:
     """Averaging Inverse Model (§3.4, §4.4.1, Alg. 4.3/4.4, Table 5.3, reference thresholds).
 
     ``change_threshold``: a change dimension trains its prototype when |d_i| > it.
-    ``zero_threshold``: a value's sign is 0 when |x| < it (ε_Node, footnote 10).
+    ``zero_threshold``: a value's sign is 0 when |x| <= it (ε_Node, footnote 10; the
+    reference implementation's boundary, the printed footnote has |x| < it).
     ``sticky_threshold``: the query keeps its dimension until the sign flips or
     |difference| < it (ε_Index, footnote 9). ``max_differing_dims``: combinations merge
     when they differ in at most this many dimensions (Table 5.3). ``alternative_ratio``:
