@@ -134,6 +134,17 @@ def test_apply_local_change_inverts_local_change():
     assert np.all(np.isfinite(local_change(old, new)))
 
 
+def test_apply_local_change_rounds_the_world_displacement_to_decimals():
+    # Block turned by 90°: the local change (0.0012, 0.0034) is (-0.0034, 0.0012) in the
+    # world, rounded to (-0.003, 0.001); the yaw change is added as it is.
+    old = blue(0.1, 0.2, math.pi / 2)
+    x, y, yaw = apply_local_change(old, (0.0012, 0.0034, 0.0101), decimals=3)
+    assert (x, y, yaw) == pytest.approx((0.1 - 0.003, 0.2 + 0.001, math.pi / 2 + 0.0101),
+                                        abs=1e-12)
+    x, y, _ = apply_local_change(old, (0.0012, 0.0034, 0.0101))
+    assert (x, y) == pytest.approx((0.1 - 0.0034, 0.2 + 0.0012), abs=1e-12)
+
+
 def test_box_sphere_shortcut_matches_the_corner_edge_search():
     from pushlearn_models.core import features
 

@@ -325,6 +325,41 @@ def test_thesis_preset_rounds_observed_poses_like_the_reference_parser():
     assert outputs[0] == pytest.approx((0.0, 0.001, 0.0))
 
 
+def turned(world, yaw, centre):
+    """``world`` rotated by ``yaw`` about ``centre``: poses, velocities and orientations."""
+    c, s = math.cos(yaw), math.sin(yaw)
+
+    def turn(x, y):
+        return c * x - s * y, s * x + c * y
+
+    objects = []
+    for o in world.objects:
+        x, y = turn(o.x - centre[0], o.y - centre[1])
+        vx, vy = turn(o.vx, o.vy)
+        objects.append(o.with_motion(centre[0] + x, centre[1] + y, o.yaw + yaw, vx, vy, o.wz))
+    return dataclasses.replace(world, objects=tuple(objects))
+
+
+@pytest.mark.parametrize("name, expected", [("thesis", (-0.004, 0.004)),
+                                            ("default", (-0.00354, 0.00354))])
+def test_predicted_displacement_is_rounded_in_world_coordinates(name, expected):
+    # The reference implementation turns a predicted change into world coordinates and
+    # rounds it to 3 decimals before adding it: the learned 5 mm push along a block turned
+    # by 45° moves it by (-0.0035, 0.0035) m, which the thesis preset predicts as
+    # (-0.004, 0.004); the default preset (full precision) keeps it.
+    model = GatingModel(preset(name))
+    for run in range(2):
+        learn_run(model, scripted_run(0.0, run=run))
+    before, after = scripted_run(0.0, run=2)[100:102]
+    centre = (before.get("blue").x, before.get("blue").y)
+    before, after = turned(before, math.pi / 4, centre), turned(after, math.pi / 4, centre)
+    old, new = before.get("actuator"), after.get("actuator")
+    block = before.get("blue")
+    predicted = model._predict_object(block, new, (new.x - old.x, new.y - old.y))
+    assert (predicted.x - block.x, predicted.y - block.y) == \
+        pytest.approx(expected, abs=1e-5 if name == "default" else 1e-12)
+
+
 def test_the_kept_actuator_step_follows_what_the_actuator_model_learns():
     # The actuator model's answer is kept per action between learns (an open-loop run asks
     # it every frame): after a learn the prediction is the changed model's (thesis: the

@@ -187,8 +187,13 @@ def local_change(old: ObjectState, new: ObjectState) -> np.ndarray:
     return np.array((dx, dy, wrap_angle(new.yaw - old.yaw)))
 
 
-def apply_local_change(obj: ObjectState, change) -> tuple[float, float, float]:
+def apply_local_change(obj: ObjectState, change,
+                       decimals: int | None = None) -> tuple[float, float, float]:
     """The pose (x, y, yaw) reached from ``obj`` by a change given in its own frame — the
-    inverse of :func:`local_change`; the yaw is wrapped to (−π, π]."""
+    inverse of :func:`local_change`; the yaw is wrapped to (−π, π]. With ``decimals`` the
+    displacement is rounded in world coordinates (numpy's round half to even), as the
+    thesis's reference implementation rounds a predicted change before adding it."""
     gx, gy = vector_to_global(obj.yaw, float(change[0]), float(change[1]))
+    if decimals is not None:
+        gx, gy = float(np.round(gx, decimals)), float(np.round(gy, decimals))
     return obj.x + gx, obj.y + gy, wrap_angle(obj.yaw + float(change[2]))

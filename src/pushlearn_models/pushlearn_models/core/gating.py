@@ -242,7 +242,7 @@ class GatingModel(PushModelBase):
         if predictor is None or not self._gate_says_contact(features):
             return obj.with_motion(obj.x, obj.y, obj.yaw, 0.0, 0.0, 0.0)
         change = predictor.predict_one(features.take(self._predictor_columns))
-        x, y, yaw = apply_local_change(obj, change)
+        x, y, yaw = apply_local_change(obj, change, self.settings.decimals)
         return obj.with_motion(x, y, yaw, (x - obj.x) / self.frame_period,
                                (y - obj.y) / self.frame_period,
                                wrap_angle(yaw - obj.yaw) / self.frame_period)
