@@ -355,9 +355,50 @@ def test_predicted_displacement_is_rounded_in_world_coordinates(name, expected):
     before, after = turned(before, math.pi / 4, centre), turned(after, math.pi / 4, centre)
     old, new = before.get("actuator"), after.get("actuator")
     block = before.get("blue")
-    predicted = model._predict_object(block, new, (new.x - old.x, new.y - old.y))
+    predicted = model._predict_object(block, new, (new.x - old.x, new.y - old.y),
+                                      model._displacement(block))
     assert (predicted.x - block.x, predicted.y - block.y) == \
         pytest.approx(expected, abs=1e-5 if name == "default" else 1e-12)
+
+
+def pushed_without_velocities():
+    """Three frames of a push from below, the block carried 5 mm per frame, while the world
+    states report both objects at rest (vx = vy = 0)."""
+    touching = 0.25 - HALF_DEPTH - RADIUS + 0.001
+    return [make_world(frame, 0, (0.0, touching + 0.005 * frame), (0.0, 0.25 + 0.005 * frame))
+            for frame in range(3)]
+
+
+def test_observed_steps_are_the_displacements_into_the_last_learned_world():
+    from pushlearn_models.core.gating import ObservedSteps
+
+    w0, w1, w2 = pushed_without_velocities()
+    steps = ObservedSteps()
+    assert steps.into(w0) == {}
+    steps.observe(w0, w1)
+    into = steps.into(w1)
+    assert sorted(into) == ["actuator", "blue"]
+    assert into["actuator"] == pytest.approx((0.0, 0.005))
+    assert into["blue"] == pytest.approx((0.0, 0.005))
+    assert steps.into(w2) == {}                                     # not observed yet
+    assert steps.into(dataclasses.replace(w1, run=1)) == {}         # another run
+
+
+@pytest.mark.parametrize("observed, closing_signs", [(True, [(-1, 1), (0, 1)]),
+                                                     (False, [(-1, 2)])])
+def test_thesis_features_take_the_block_velocity_from_its_observed_poses(observed,
+                                                                         closing_signs):
+    # §4.3.1: the velocity is "the finite difference of the current and last position".
+    # The second transition's block moved 5 mm in the frame before, as fast as the actuator
+    # now: closing 0 (the first, from a resting block, -0.005). Taken from the world states
+    # (which report rest) both transitions close at -0.005.
+    config = preset("thesis")
+    config = dataclasses.replace(config, gating=dataclasses.replace(
+        config.gating, observed_velocity=observed))
+    model = GatingModel(config)
+    learn_run(model, pushed_without_velocities())
+    combos = model._inverse[1].combinations(1, 1)          # (dy, +) of the blue block
+    assert sorted((key[3], count) for key, (_, _, count) in combos.items()) == closing_signs
 
 
 def test_the_kept_actuator_step_follows_what_the_actuator_model_learns():

@@ -173,7 +173,10 @@ class GatingConfig:
     ``predictor_sigma``: σ of the predictors' output weights (eq. 4.10; null =
     ``aitm.sigma``).
     ``decimals``: rounding of observed poses, features and changes (reference: 3, §5.1.2;
-    null = full precision). ``nearest_alternative``: pursue the AIM alternative whose
+    null = full precision). ``observed_velocity``: an observed object's velocity in the
+    features is the displacement between its last two observed poses (§4.3.1, "the finite
+    difference of the current and last position", the reference implementation); false =
+    the velocity its world state carries. ``nearest_alternative``: pursue the AIM alternative whose
     actuator position is nearest to the actuator (else the AIM's choice, §4.4.1).
     ``direct_push_rule``: when a direct approach that the gate says touches the object is
     still taken (§4.3.2) — "target": the predicted push reduces ‖difference‖ (reference
@@ -191,6 +194,7 @@ class GatingConfig:
     predictor_lr_in: float | None = None
     predictor_sigma: float | None = None
     decimals: int | None = 3
+    observed_velocity: bool = True
     nearest_alternative: bool = False
     direct_push_rule: str = "target"
 
@@ -519,6 +523,10 @@ def default_config() -> ModelConfig:
             # learns contact from jitter.
             decimals=None,
             change_threshold=1e-4,
+            # The block's velocity in the features is the one its world state carries (the
+            # simulator's), not the finite difference of its last two observed poses
+            # (§4.3.1): every figure of this section was measured with it.
+            observed_velocity=False,
             # Improvement "local linear maps that actually learn, made stable" (§6.3): the
             # shared default (2 neighbours, A regularisation 0.02) with a slower A rate for
             # the predictors. 6 folds, 30 runs: lr_linear 0.3 -> 0.013 m / 0.033 rad,

@@ -110,6 +110,28 @@ class DistanceGate:
         return cls(float(state["contact_max"]), float(state["free_min"]))
 
 
+class ObservedSteps:
+    """Object velocities as §4.3.1 estimates them, "by the finite difference of the current
+    and last position": per object the displacement into the last world a learned
+    transition led to, from the poses the model observed (``gating.observed_velocity``,
+    the reference implementation's velocity of the objects it learns on and acts for).
+    Any other world — the first of a run — has no steps: its objects count as resting."""
+
+    def __init__(self):
+        self._run_frame: tuple[int, int] | None = None
+        self._steps: dict[str, tuple[float, float]] = {}
+
+    def into(self, world: WorldState) -> dict[str, tuple[float, float]]:
+        """Per object name the step into ``world`` (empty unless it is the last observed)."""
+        return self._steps if (world.run, world.frame) == self._run_frame else {}
+
+    def observe(self, world: WorldState, next_world: WorldState) -> None:
+        """Remember the steps of the transition ``world`` -> ``next_world``."""
+        self._steps = {o.name: (o.x - world.get(o.name).x, o.y - world.get(o.name).y)
+                       for o in next_world.objects if o.name in world}
+        self._run_frame = (next_world.run, next_world.frame)
+
+
 @register("gating")
 class GatingModel(PushModelBase):
     """Gating model with the PushModel interface (``core.model.PushModel``)."""
@@ -132,6 +154,7 @@ class GatingModel(PushModelBase):
         self._inverse: dict[int, AIM] = {}
         self._group_names: dict[int, str] = {}
         self._yaw = YawFollower()
+        self._observed = ObservedSteps() if self.settings.observed_velocity else None
 
     def _aitm_config(self, scale, **overrides):
         return dataclasses.replace(self.config.aitm, input_scale=tuple(scale), **overrides)
@@ -145,12 +168,23 @@ class GatingModel(PushModelBase):
     # -- features -------------------------------------------------------------------------
 
     def _displacement(self, obj: ObjectState):
+        """The velocity the state carries as a per-frame displacement (predicted states carry
+        the one their predicted change implies)."""
         return (obj.vx * self.frame_period, obj.vy * self.frame_period)
 
-    def _features(self, obj: ObjectState, actuator: ObjectState, actuator_step):
+    def _observed_steps(self, world: WorldState):
+        """What ``_object_step`` takes for the objects of an observed ``world``: the steps
+        into it (``observed_velocity``), else None (the states' velocities)."""
+        return None if self._observed is None else self._observed.into(world)
+
+    def _object_step(self, obj: ObjectState, steps) -> tuple[float, float]:
+        if steps is None:
+            return self._displacement(obj)
+        return steps.get(obj.name, (0.0, 0.0))
+
+    def _features(self, obj: ObjectState, actuator: ObjectState, actuator_step, obj_step):
         return relative_features(obj, actuator, other_velocity=actuator_step,
-                                 ref_velocity=self._displacement(obj),
-                                 decimals=self.settings.decimals)
+                                 ref_velocity=obj_step, decimals=self.settings.decimals)
 
     def _gate_input(self, features: np.ndarray):
         if self._distance_gate:
@@ -169,6 +203,7 @@ class GatingModel(PushModelBase):
             self.frame_period = next_world.time - world.time
         if self.settings.decimals is not None:
             world, next_world = self._rounded_pair(world, next_world)
+        steps = self._observed_steps(world)
         old_actuator = world.get(self.actuator)
         new_actuator = next_world.get(self.actuator)
         step = (new_actuator.x - old_actuator.x, new_actuator.y - old_actuator.y)
@@ -177,7 +212,7 @@ class GatingModel(PushModelBase):
             if new.name == self.actuator or new.is_static or new.name not in world:
                 continue
             old = world.get(new.name)
-            features = self._features(old, new_actuator, step)
+            features = self._features(old, new_actuator, step, self._object_step(old, steps))
             change = local_change(old, new)
             if self.settings.decimals is not None:
                 change = np.round(change, self.settings.decimals)
@@ -187,6 +222,8 @@ class GatingModel(PushModelBase):
                 self._predictor(old).learn_one(features.take(self._predictor_columns),
                                                change)
                 self._inverse[old.id].learn_one(features, change)
+        if self._observed is not None:
+            self._observed.observe(world, next_world)
 
     def _rounded(self, world: WorldState) -> WorldState:
         """The observed poses rounded like the reference implementation's world-state parser
@@ -236,8 +273,9 @@ class GatingModel(PushModelBase):
                                      dx / self.frame_period, dy / self.frame_period, 0.0)
         return moved, (dx, dy)
 
-    def _predict_object(self, obj: ObjectState, actuator: ObjectState, step) -> ObjectState:
-        features = self._features(obj, actuator, step)
+    def _predict_object(self, obj: ObjectState, actuator: ObjectState, step,
+                        obj_step) -> ObjectState:
+        features = self._features(obj, actuator, step, obj_step)
         predictor = self._predictors.get(obj.id)
         if predictor is None or not self._gate_says_contact(features):
             return obj.with_motion(obj.x, obj.y, obj.yaw, 0.0, 0.0, 0.0)
@@ -256,7 +294,8 @@ class GatingModel(PushModelBase):
             elif obj.is_static:
                 objects.append(obj)
             else:
-                objects.append(self._predict_object(obj, actuator, step))
+                objects.append(self._predict_object(obj, actuator, step,
+                                                    self._displacement(obj)))
         return WorldState(frame=world.frame + 1, objects=tuple(objects), run=world.run,
                           time=world.time + self.frame_period)
 
@@ -270,9 +309,12 @@ class GatingModel(PushModelBase):
             difference = target_difference(obj, target)
         difference = difference.copy()
         difference[2] = self._yaw.follow(float(difference[2]))
+        steps = self._observed_steps(world)
+        obj_step = self._object_step(obj, steps)
         preconditions, dimension = None, None
         if obj.id in self._inverse:
-            current = self._features(obj, actuator, self._displacement(actuator))
+            current = self._features(obj, actuator, self._object_step(actuator, steps),
+                                     obj_step)
             answer = self._inverse[obj.id].query(difference, current=current)
             if answer is not None:
                 values = self._alternative(answer, current)
@@ -285,9 +327,9 @@ class GatingModel(PushModelBase):
             # (otherwise a goal point on the object's outline could never be reached: every
             # approach to it touches the object).
             moved, step = self._predict_actuator(actuator, candidate)
-            if not self._gate_says_contact(self._features(obj, moved, step)):
+            if not self._gate_says_contact(self._features(obj, moved, step, obj_step)):
                 return False
-            predicted = self._predict_object(obj, moved, step)
+            predicted = self._predict_object(obj, moved, step, obj_step)
             after = target_difference(predicted, target)
             # the yaw on the same branch as ``difference`` (YawFollower)
             after[2] = difference[2] - wrap_angle(predicted.yaw - obj.yaw)
