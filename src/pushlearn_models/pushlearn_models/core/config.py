@@ -176,8 +176,9 @@ class GatingConfig:
     null = full precision). ``observed_velocity``: an observed object's velocity in the
     features is the displacement between its last two observed poses (§4.3.1, "the finite
     difference of the current and last position", the reference implementation); false =
-    the velocity its world state carries. ``nearest_alternative``: pursue the AIM alternative whose
-    actuator position is nearest to the actuator (else the AIM's choice, §4.4.1).
+    the velocity its world state carries. ``nearest_alternative``: pursue the AIM
+    alternative whose actuator position is nearest to the actuator (else the AIM's choice,
+    §4.4.1).
     ``direct_push_rule``: when a direct approach that the gate says touches the object is
     still taken (§4.3.2) — "target": the predicted push reduces ‖difference‖ (reference
     implementation); "dimension": it reduces the difference in the AIM's dimension.

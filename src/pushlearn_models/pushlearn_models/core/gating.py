@@ -15,12 +15,15 @@ Training pairs the OLD object state with the NEW actuator state (§4.3: predicti
 predicted actuator, so training uses the actuator that resulted from the action). Prediction
 chains actuator → gate → predictor (§3.3.1, Fig. 3.6). Velocities in the features are
 per-frame displacements (§4.3.1): the actuator's from its two states, an object's from its
-velocity times the frame period (predicted states carry the velocity they imply, so an
-open-loop chain sees the same quantities as training).
+velocity times the frame period or, with ``observed_velocity``, from its last two observed
+poses (predicted states carry the velocity they imply, so an open-loop chain sees the same
+quantities as training).
 
 The ``thesis`` preset is Alg. 4.2 as the reference implementation runs it: observed poses,
-features and changes rounded to 3 decimals, the gate and the predictor on the full 8-vector
-of Table 4.4, unscaled, and its move-to-target rules. The ``default`` preset (its
+features and changes rounded to 3 decimals, an observed object's velocity taken from its
+last two observed poses (§4.3.1, ``ObservedSteps``), a predicted displacement rounded in
+world coordinates before it is added, the gate and the predictor on the full 8-vector of
+Table 4.4, unscaled, and its move-to-target rules. The ``default`` preset (its
 ``gating`` section, ``config.default_config``) learns a contact boundary instead of
 memorising the gate, feeds the predictor scaled contact geometry with stronger local linear
 maps, and chooses and approaches preconditions so that it does not deadlock; each value
