@@ -297,6 +297,43 @@ def test_regularised_linear_map_steps_stay_bounded():
     assert abs(net.state_dict()["linear_maps"][0, 0, 0]) == pytest.approx(4e-4, rel=1e-3)
 
 
+def _two_node_net(config):
+    """Nodes at x = 0 (output 1) and x = 1 (output 0): at x = 0 the second's eq. 4.10
+    weight is exp(-1 / 0.0025) ~ 1e-174, so the network answers 1.0 there."""
+    net = AITM(1, 1, config=config)
+    net.learn_one([0.0], [1.0])
+    net.learn_one([1.0], [0.0])
+    return net
+
+
+@pytest.mark.parametrize(("tolerance", "adapted_output"), [
+    (0.0, 1.025),   # eq. 4.12 on every sample: w_out += 0.5 * (1.05 - 1.0)
+    (0.01, 1.025),  # the error 0.05 is above the tolerance
+    (0.1, 1.0),     # ... and below this one: the winner stays as it was
+])
+def test_adaptation_dead_zone(tolerance, adapted_output):
+    net = _two_node_net(replace(THESIS, lr_out=0.5, adapt_tolerance=tolerance))
+    version = net.version
+    # |y| = 1.05 -> eps_ITM = 0.1 > the error 0.05: no node either way
+    assert not net.learn_one([0.0], [1.05])
+    assert net.n_nodes == 2 and net.n_updates == 3
+    assert net.predict_one([0.0])[0] == pytest.approx(adapted_output, abs=1e-12)
+    assert (net.version == version) == (adapted_output == 1.0)
+
+
+def test_repeated_queries_of_an_unchanged_network_give_its_current_answer():
+    net = _two_node_net(replace(THESIS, lr_out=0.5))
+    first = net.predict_one([0.0])
+    first[0] = 7.0  # the caller owns what it got: the next answer is unaffected
+    version = net.version
+    assert net.predict_one([0.0])[0] == 1.0 and net.version == version
+    assert not net.learn_one([0.0], [1.05])  # adapts the winner: the version moves on
+    assert net.version != version
+    assert net.predict_one([0.0])[0] == pytest.approx(1.025, abs=1e-12)
+    assert net.learn_one([0.5], [3.0])       # an insertion as well
+    assert net.predict_one([0.5])[0] == pytest.approx(3.0, abs=1e-9)
+
+
 @pytest.mark.parametrize("config", [
     DEFAULT,
     replace(THESIS, lr_in=0.2, eps_max=0.05),  # moving winners and deletions

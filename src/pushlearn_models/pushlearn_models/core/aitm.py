@@ -104,6 +104,9 @@ class AITM:
         self._allocate(_INITIAL_CAPACITY)
         self._n_updates = 0
         self._index: _CellIndex | None = None
+        self._version = 0  # counts the changes that can change an answer (``version``)
+        # (version, scaled input bytes, answer of ``_query``) of the last regression query
+        self._last_query: tuple[int, bytes, tuple] | None = None
 
     # -- storage --------------------------------------------------------------------------
 
@@ -149,6 +152,7 @@ class AITM:
             self._refresh_bias(row)
         self._absorbed[row] = 1.0
         self._n_nodes += 1
+        self._version += 1
         if self._index is not None:
             self._index.moved(row)
         elif self._n_nodes >= self.config.index_min_nodes:
@@ -166,6 +170,7 @@ class AITM:
         self._sq[row] = np.inf
         self._free.append(row)
         self._n_nodes -= 1
+        self._version += 1
         if self._index is not None:
             self._index.deleted(row)
 
@@ -247,6 +252,22 @@ class AITM:
         weights = np.exp((d2[0] - d2) * self._inv_sigma2)
         return weights @ outputs / np.add.reduce(weights)
 
+    def _query(self, xs: np.ndarray) -> tuple:
+        """Regression at xs (n_nodes >= 1): the rows of the max(2, k) nearest nodes and their
+        squared distances, the outputs y^i(x) (eq. 4.8) of the k nearest and the network
+        output (eq. 4.9). An unchanged network (same ``version``) asked at the same input
+        gives the last answer again without searching."""
+        key = xs.tobytes()
+        last = self._last_query
+        if last is not None and last[0] == self._version and last[1] == key:
+            return last[2]
+        rows, d2 = self._nearest(xs, min(max(2, self._k), self._n_nodes))
+        mixed = len(rows) > self._k
+        outputs = self._node_outputs(rows[: self._k] if mixed else rows, xs)
+        answer = (rows, d2, outputs, self._mix(outputs, d2[: self._k] if mixed else d2))
+        self._last_query = (self._version, key, answer)
+        return answer
+
     def predict_one(self, x):
         """Regression: the output vector (zeros for an empty network). Classification: the
         label of the nearest node (0 for an empty network)."""
@@ -257,8 +278,7 @@ class AITM:
             return int(self._w_out[self._winner(xs), 0])
         if self._k == 1:  # the nearest node's output: the weight of eq. 4.10 is 1
             return self._node_outputs(np.array((self._winner(xs),)), xs)[0]
-        rows, d2 = self._nearest(xs, min(self._k, self._n_nodes))
-        return self._mix(self._node_outputs(rows, xs), d2)
+        return self._query(xs)[3].copy()
 
     # -- training -------------------------------------------------------------------------
 
@@ -290,23 +310,22 @@ class AITM:
                 self._connect(row, next(r for r in range(self._top)
                                         if r != row and self._sq[r] < np.inf))
             return True
-        k = max(2, self._k)
-        rows, d2 = self._nearest(xs, min(k, self._n_nodes))
-        n, s = rows[:2].tolist()
         winner_output = None
         if self._classify:
+            rows, d2 = self._nearest(xs, 2)
+            n, s = rows.tolist()
             wrong = int(self._w_out[n, 0]) != int(yv[0])
             error = abs(self._w_out[n, 0] - yv[0])
         else:
+            rows, d2, outputs, net_output = self._query(xs)
+            n, s = rows[:2].tolist()
             wrong = False
-            mixed = len(rows) > self._k
-            outputs = self._node_outputs(rows[: self._k] if mixed else rows, xs)
             winner_output = outputs[0]
-            miss = self._mix(outputs, d2[: self._k] if mixed else d2) - yv
+            miss = net_output - yv
             error = math.sqrt(miss @ miss)
         d2_winner, d2_second = d2[:2].tolist()
         gap2 = d2_winner
-        if self._adapts:
+        if self._adapts and not error < self.config.adapt_tolerance:
             gap2 = self._adapt_winner(n, xs, yv, winner_output)
         self._connect(n, s)
         self._prune_edges(n, s)
@@ -344,6 +363,7 @@ class AITM:
         ``output``: the winner's y^n(x) (eq. 4.8) where the caller has it. Returns
         |x - w_in^n|^2 after the update."""
         cfg = self.config
+        self._version += 1
         offset = xs - self._w_in[n]
         gap2 = float(offset @ offset)
         if output is None:
@@ -375,6 +395,7 @@ class AITM:
         """The sample is too close to the winner for a new node (eq. 4.14): eq. 4.15 moves
         the winner's output halfway ("half"), "mean" keeps the running mean, a classifier
         takes the new label."""
+        self._version += 1
         if self._classify:
             self._w_out[n] = yv
         elif self.config.close_update == "mean":
@@ -418,6 +439,13 @@ class AITM:
     @property
     def n_updates(self) -> int:
         return self._n_updates
+
+    @property
+    def version(self) -> int:
+        """Changes whenever a node is inserted, deleted, adapted or absorbs a sample — every
+        change that can change an answer (edges alone cannot); equal versions of one network
+        answer every query alike."""
+        return self._version
 
     def _alive_rows(self) -> np.ndarray:
         return np.flatnonzero(self._sq[: self._top] < np.inf)

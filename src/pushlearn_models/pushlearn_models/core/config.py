@@ -70,6 +70,11 @@ class AITMConfig:
     # over the ``index_dims`` input dimensions of largest spread (sublinear query cost).
     index_min_nodes: int = 8192
     index_dims: int = 3
+    # Adaptation dead zone: the winner adapts (eq. 4.12) only when the network's error
+    # |y_net(x) - y| is at least this; 0 = on every sample, as eq. 4.12. An error at rounding
+    # level (a kinematic actuator repeats its displacement to 1e-16 m) then leaves the network
+    # unchanged, so a repeated query is answered from the last one (``AITM.version``).
+    adapt_tolerance: float = 0.0
 
     def __post_init__(self):
         _check(self.sigma > 0 and math.isfinite(self.sigma), "aitm.sigma", "must be > 0")
@@ -85,6 +90,7 @@ class AITMConfig:
                f"must be 'half' or 'mean', got {self.close_update!r}")
         _check(self.index_min_nodes >= 2, "aitm.index_min_nodes", "must be >= 2")
         _check(1 <= self.index_dims <= 4, "aitm.index_dims", "must lie in 1..4")
+        _check(self.adapt_tolerance >= 0, "aitm.adapt_tolerance", "must be >= 0")
 
 
 @dataclass(frozen=True)
@@ -489,6 +495,7 @@ def default_config() -> ModelConfig:
             close_update="mean",
             eps_max=0.005,
             label_insertion=True,
+            adapt_tolerance=1e-9,
         ),
         gating=GatingConfig(
             # Improvement "a gate that generalises" (§6.1.2, §6.1.4): the DistanceGate learns

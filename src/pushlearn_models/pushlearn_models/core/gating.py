@@ -125,7 +125,7 @@ class GatingModel(PushModelBase):
         self._predictor_columns = np.array(self.settings.predictor_inputs, dtype=np.intp)
         self._distance_gate = self.settings.gate == "distance"  # tested on every frame
         self._actuator_model = AITM(2, 2, config=self.config.aitm)
-        # (model, its n_updates, action key, displacement) of the last actuator query
+        # (model, its version, action key, displacement) of the last actuator query
         self._last_step: tuple[AITM, int, tuple, tuple[float, float]] | None = None
         self._gate = self._new_gate()
         self._predictors: dict[int, AITM] = {}
@@ -215,19 +215,19 @@ class GatingModel(PushModelBase):
     def _actuator_step(self, action: Action) -> tuple[float, float]:
         """The actuator model's per-frame displacement for the action (§4.3). An open-loop
         run or a move-to-target search asks for the same action frame after frame: the
-        answer is kept until the model learns again (``n_updates``) or is replaced."""
+        answer is kept until the model changes (``AITM.version``) or is replaced."""
         model, (vx, vy) = self._actuator_model, action.vector
         # the signs as well: 0.0 == -0.0, but the sign of a zero can reach the output
         key = (vx, vy, math.copysign(1.0, vx), math.copysign(1.0, vy))
         cached = self._last_step
-        if (cached is not None and cached[0] is model and cached[1] == model.n_updates
+        if (cached is not None and cached[0] is model and cached[1] == model.version
                 and cached[2] == key):
             return cached[3]
         step = model.predict_one((vx, vy))
         if self.settings.decimals is not None:
             step = np.round(step, self.settings.decimals)
         displacement = (float(step[0]), float(step[1]))
-        self._last_step = (model, model.n_updates, key, displacement)
+        self._last_step = (model, model.version, key, displacement)
         return displacement
 
     def _predict_actuator(self, actuator: ObjectState, action: Action):
