@@ -215,16 +215,17 @@ class AIM:
         if self.n_preconditions is None:
             self._set_precondition_length(len(pre))
         self._n_updates += 1
-        changed = np.flatnonzero(np.abs(d) > self.config.change_threshold)
-        if not len(changed):
+        threshold = self.config.change_threshold
+        changed = [(i, value) for i, value in enumerate(d.tolist()) if abs(value) > threshold]
+        if not changed:
             return
         key = _sign_key(pre, self.config.zero_threshold)
-        for i in changed:
-            prototype_key = (int(i), 1 if d[i] > 0 else -1)
+        for i, value in changed:
+            prototype_key = (i, 1 if value > 0 else -1)
             proto = self._prototypes.get(prototype_key)
             if proto is None:
                 proto = self._prototypes[prototype_key] = _Prototype(len(pre))
-            proto.add(key, float(abs(d[i])), pre)
+            proto.add(key, abs(value), pre)
 
     def reset_query(self) -> None:
         """Forget the sticky dimension (new target or episode)."""
