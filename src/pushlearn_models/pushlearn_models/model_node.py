@@ -30,14 +30,13 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import sys
 import threading
 import time
 from pathlib import Path
 
 import rclpy
-from pushlearn_sim.executor_loop import PUBLICATION_MODE, spin_until, stop_on_signals
+from pushlearn_sim.executor_loop import spin_until, stop_on_signals, use_middleware_defaults
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
@@ -545,7 +544,7 @@ class ModelNode(Node):
 
 
 def main(args=None):
-    os.environ.setdefault(*PUBLICATION_MODE)
+    use_middleware_defaults()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     stop = stop_on_signals()
     node = None

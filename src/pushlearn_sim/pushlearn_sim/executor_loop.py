@@ -1,5 +1,5 @@
-"""How pushlearn's nodes spin and stop (sim_node, model_node, the experiment runners; rclpy
-only, no physics, so that any node may import it).
+"""How pushlearn's nodes set up the middleware, spin and stop (sim_node, model_node, the
+experiment runners; rclpy only, no physics, so that any node may import it).
 
 The C++ EventsExecutor dispatches a message for a fraction of the Python executors' cost
 (profiles: their wait-set rebuild was ~40% of sim_node's CPU, and 24% of a core of a
@@ -10,16 +10,29 @@ seconds, until a future is done that SIGINT and SIGTERM complete.
 
 from __future__ import annotations
 
+import os
 import signal
+from pathlib import Path
 
 from rclpy.task import Future
 
 SPIN_TIMEOUT = 0.1  # s per executor slice; a completed future ends a slice at once
 # Fast DDS writes each message in the publishing thread instead of handing it to a sender
 # thread: in the lock-step loop every publish is on the critical path, and the hand-over cost
-# ~40 us of CPU per message (measured ping-pong: 63-68 vs 104-114 us per round trip). Set
-# before rclpy.init; an explicit RMW_FASTRTPS_PUBLICATION_MODE in the environment wins.
+# ~40 us of CPU per message (measured ping-pong: 63-68 vs 104-114 us per round trip).
 PUBLICATION_MODE = ("RMW_FASTRTPS_PUBLICATION_MODE", "SYNCHRONOUS")
+# Fast DDS profile of the lock-step nodes (the file says what each setting saves and why it
+# changes no message): no matching of a process's own endpoints, and one event-thread
+# wake-up per 3 ms instead of one per sample sent to a reliable reader.
+PROFILES_FILE = ("FASTRTPS_DEFAULT_PROFILES_FILE",
+                 str(Path(__file__).with_name("lockstep_fastdds.xml")))
+
+
+def use_middleware_defaults():
+    """Set PUBLICATION_MODE and PROFILES_FILE in the environment, before rclpy.init; a value
+    already there wins (a user's own profile file replaces this one)."""
+    for name, value in (PUBLICATION_MODE, PROFILES_FILE):
+        os.environ.setdefault(name, value)
 
 
 def stop_on_signals() -> Future:

@@ -32,7 +32,6 @@ supported (warning, stop). Non-finite velocities stop the actuator with a warnin
 from __future__ import annotations
 
 import math
-import os
 import sys
 import time
 
@@ -52,7 +51,7 @@ from pushlearn_msgs.msg import ActuatorCommand, WorldState
 from pushlearn_msgs.srv import SetPose
 
 from .cdr import WorldStateEncoder, decode_actuator_command, encode_clock
-from .executor_loop import PUBLICATION_MODE, spin_until, stop_on_signals
+from .executor_loop import spin_until, stop_on_signals, use_middleware_defaults
 from .markers import SceneMarkers
 from .physics import CommandStatus, PoseError, ScenarioError, World, load_scenario
 
@@ -314,7 +313,7 @@ class SimNode(Node):
 
 
 def main(args=None):
-    os.environ.setdefault(*PUBLICATION_MODE)
+    use_middleware_defaults()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     stop = stop_on_signals()
     node = None
