@@ -9,6 +9,7 @@ import struct
 import pytest
 from pushlearn_models.conversions import (
     InvalidMessageError,
+    WorldReader,
     WorldSerializer,
     action_to_msg,
     serialize_action,
@@ -22,12 +23,14 @@ from pushlearn_sim.cdr import (
     SHAPE_CODES,
     WorldStateEncoder,
     decode_actuator_command,
+    decode_world_layout,
     decode_world_state,
     encode_actuator_command,
     frame_and_run,
 )
 from rclpy.serialization import deserialize_message, serialize_message
 
+from pushlearn_models import conversions
 from pushlearn_msgs.msg import ActuatorCommand, ModelState
 from pushlearn_msgs.msg import WorldState as WorldStateMsg
 
@@ -141,6 +144,101 @@ def test_bad_values_in_bytes_are_invalid_messages_naming_frame_and_run():
         world_from_serialized(serialize_message(twins))
     with pytest.raises(InvalidMessageError, match="without objects"):
         world_from_serialized(serialize_message(WorldStateMsg()))
+
+
+@pytest.fixture
+def layouts_read(monkeypatch):
+    """How often a WorldReader has read a frame's layout (the slow path) so far."""
+    calls = []
+
+    def counting(data):
+        calls.append(len(data))
+        return decode_world_layout(data)
+
+    monkeypatch.setattr(conversions, "decode_world_layout", counting)
+    return calls
+
+
+def _pushed_stream(frames=120):
+    """Serialized frames of the actuator pushing the block: velocities, yaw and contacts
+    (and with them the message length) change from frame to frame."""
+    from pushlearn_sim.physics import World, load_scenario
+
+    with World(load_scenario("thesis")) as world:
+        encoder = WorldStateEncoder(world.objects)
+        stream = []
+        for _ in range(frames):
+            world.step(0.0, 0.5)
+            stream.append(encoder.encode(world.snapshot()))
+    return stream
+
+
+def test_reader_gives_the_worlds_of_world_from_serialized_reading_one_layout(layouts_read):
+    stream = _pushed_stream()
+    assert len({len(data) for data in stream}) > 1  # contacts come and go
+    reader = WorldReader()
+    for data in stream:
+        assert reader.read(data) == world_from_serialized(data)
+    assert len(layouts_read) == 1
+    assert reader.read(stream[-1]).get("blue").vy > 0.1  # the block was pushed
+
+
+def test_reader_reads_the_layout_again_when_objects_or_frame_id_change(layouts_read):
+    red = ObjectState("red", 2, SHAPE_BOX, (0.3, 0.3, 0.1), -0.6, 0.35)
+    renamed = ObjectState("green", 2, SHAPE_BOX, (0.3, 0.3, 0.1), -0.6, 0.35)
+    resized = ObjectState("green", 2, SHAPE_BOX, (0.3, 0.4, 0.1), -0.6, 0.35)
+    worlds = [_world(frame=1), _world(frame=2, extra=(red,)), _world(frame=3, extra=(red,)),
+              _world(frame=4, extra=(renamed,)), _world(frame=5, extra=(resized,))]
+    messages = [serialize_message(world_to_msg(world)) for world in worlds]
+    longer = world_to_msg(_world(frame=6, extra=(resized,)))
+    longer.header.frame_id = "a_longer_frame_id"
+    messages.append(serialize_message(longer))
+    reader = WorldReader()
+    for data in messages:
+        assert reader.read(data) == world_from_serialized(data)
+    # frames 1, 2, 4, 5 and 6 have a layout of their own; frame 3 repeats the one of frame 2
+    assert len(layouts_read) == 5
+
+
+def test_reader_refuses_what_world_from_serialized_refuses_and_keeps_its_layout(layouts_read):
+    reader = WorldReader()
+    reader.read(serialize_message(world_to_msg(_world(frame=10, run=4))))
+    bad = []
+    for field, value in (("lin_vel.y", math.nan), ("pose.position.x", 1e6),
+                         ("ang_vel.z", -math.inf)):
+        msg = world_to_msg(_world(frame=11, run=4))
+        group, axis = field.rsplit(".", 1)
+        target = msg.models[1]
+        for name in group.split("."):
+            target = getattr(target, name)
+        setattr(target, axis, value)
+        bad.append(serialize_message(msg))
+    not_a_rotation = world_to_msg(_world(frame=11, run=4))
+    orientation = not_a_rotation.models[0].pose.orientation
+    orientation.x = orientation.y = orientation.z = orientation.w = 0.0
+    bad.append(serialize_message(not_a_rotation))
+    twins = world_to_msg(_world(frame=11, run=4))
+    twins.models[1].id = 0
+    bad.append(serialize_message(twins))  # another layout, refused while it is read
+    for data in bad:
+        with pytest.raises(InvalidMessageError) as expected:
+            world_from_serialized(data)
+        with pytest.raises(InvalidMessageError) as got:
+            reader.read(data)
+        assert str(got.value) == str(expected.value)
+        assert str(got.value).startswith("frame 11 of run 4: ")
+    good = serialize_message(world_to_msg(_world(frame=12, run=4)))
+    assert reader.read(good) == world_from_serialized(good)
+    assert len(layouts_read) == 2  # the first frame and the twins; frame 12 fits the first
+
+
+def test_reader_refuses_truncated_bytes_of_its_layout():
+    data = serialize_message(world_to_msg(_world()))
+    reader = WorldReader()
+    reader.read(data)
+    with pytest.raises(ValueError) as info:
+        reader.read(data[:-1])  # the length of the contacts is cut
+    assert not isinstance(info.value, InvalidMessageError)
 
 
 @pytest.mark.parametrize("action, frame, time", [

@@ -58,11 +58,11 @@ from pushlearn_models.action_source import (
 )
 from pushlearn_models.conversions import (
     InvalidMessageError,
+    WorldReader,
     WorldSerializer,
     action_from_msg,
     serialize_action,
     world_from_msg,
-    world_from_serialized,
 )
 from pushlearn_models.core.config import ConfigError, preset
 from pushlearn_models.core.model import create_model, model_kinds
@@ -134,6 +134,7 @@ class ModelNode(Node):
         self.marker_pub = self.create_publisher(MarkerArray, "prediction_markers", 10)
         self.status_pub = self.create_publisher(String, "model_status", 10)
         self.prediction_serializer = WorldSerializer()
+        self.world_reader = WorldReader()
         # Raw, like the commands below: the frame is read straight from its bytes.
         self.create_subscription(WorldState, "world_state", self.on_world, STREAM_QOS,
                                  raw=True)
@@ -235,13 +236,12 @@ class ModelNode(Node):
             self.warn("overrun", f"frame {world.frame} took {elapsed * 1e3:.1f} ms > budget "
                       f"{self.frame_budget * 1e3:g} ms ({self.counts['overruns']} overruns)")
 
-    @staticmethod
-    def read_world(data: bytes | WorldState):
+    def read_world(self, data: bytes | WorldState):
         """The core world state of a world-state message or its bytes; InvalidMessageError
         (naming frame and run) for one no model may learn from."""
         if isinstance(data, bytes | bytearray):
             try:
-                return world_from_serialized(data)
+                return self.world_reader.read(data)
             except InvalidMessageError:
                 raise
             except ValueError:  # not little-endian CDR: rclpy's deserializer reads any

@@ -190,8 +190,13 @@ class _Reader:
             raise ValueError("not a little-endian CDR message")
         self.data, self.at = data, _HEADER
 
-    def unpack(self, fmt: struct.Struct, alignment: int) -> tuple:
+    def align(self, alignment: int) -> int:
+        """Skip the padding before a primitive of ``alignment`` bytes; its offset."""
         self.at += -(self.at - _HEADER) % alignment
+        return self.at
+
+    def unpack(self, fmt: struct.Struct, alignment: int) -> tuple:
+        self.align(alignment)
         if self.at + fmt.size > len(self.data):
             raise ValueError("truncated message")
         values = fmt.unpack_from(self.data, self.at)
@@ -224,23 +229,65 @@ def frame_and_run(data: bytes) -> tuple[int, int]:
     return frame, run
 
 
+class WorldLayout(NamedTuple):
+    """Where the serialized WorldStates of one world keep what changes from frame to frame,
+    and the bytes that all of them repeat: encapsulation, frame id, object count and each
+    object's name, id, is_static, shape and scale (padding left out: rclpy's serializer
+    leaves it uninitialised)."""
+
+    repeated: tuple[tuple[int, bytes], ...]  # (offset, bytes)
+    frame_at: int
+    run_at: int
+    dynamics_at: tuple[int, ...]  # each object's 13 doubles
+    size: int  # bytes up to and with the length of the contacts
+
+    def fits(self, data: bytes) -> bool:
+        """Whether ``data`` is a complete WorldState of this layout."""
+        return len(data) >= self.size and all(
+            data[at:at + len(repeated)] == repeated for at, repeated in self.repeated)
+
+    def frame_values(self, data: bytes) -> tuple[int, int, int, int, tuple[tuple, ...]]:
+        """(sec, nanosec, frame, run, each object's 13 doubles) of a WorldState that fits."""
+        sec, nanosec = _STAMP.unpack_from(data, _HEADER)
+        (frame,) = _UINT64.unpack_from(data, self.frame_at)
+        (run,) = _UINT32.unpack_from(data, self.run_at)
+        return sec, nanosec, frame, run, tuple(_DYNAMIC.unpack_from(data, at)
+                                               for at in self.dynamics_at)
+
+
+def decode_world_layout(data: bytes) -> tuple[WorldFields, WorldLayout]:
+    """``decode_world_state`` and the layout of the message."""
+    reader = _Reader(data)
+    sec, nanosec, frame, run, count = _read_head(reader)
+    frame_id_at = _HEADER + _STAMP.size
+    frame_id_end = frame_id_at + _UINT32.size + _UINT32.unpack_from(data, frame_id_at)[0]
+    run_at = reader.at - _RUN_AND_COUNT.size
+    repeated = [(0, data[:2]), (frame_id_at, data[frame_id_at:frame_id_end]),
+                (run_at + 4, data[run_at + 4:reader.at])]
+    if count * (4 + 1 + _OBJECT_HEAD.size + 8 * 16) > len(data):
+        raise ValueError(f"{count} objects cannot fit into {len(data)} bytes")
+    models, dynamics_at = [], []
+    for _ in range(count):
+        name_at = reader.align(4)
+        name = reader.string()
+        object_id, is_static, shape = reader.unpack(_OBJECT_HEAD, 4)
+        repeated.append((name_at, data[name_at:reader.at]))
+        scale = reader.unpack(_SCALE, 8)
+        repeated.append((reader.at - _SCALE.size, data[reader.at - _SCALE.size:reader.at]))
+        dynamics_at.append(reader.at)
+        models.append(ObjectFields(name, object_id, is_static, shape, scale,
+                                   reader.unpack(_DYNAMIC, 8)))
+    reader.unpack(_UINT32, 4)  # contacts: the sequence must at least have its length
+    layout = WorldLayout(tuple(repeated), run_at - _UINT64.size, run_at, tuple(dynamics_at),
+                         reader.at)
+    return WorldFields(sec, nanosec, frame, run, tuple(models)), layout
+
+
 def decode_world_state(data: bytes) -> WorldFields:
     """Stamp, frame, run and objects of a serialized pushlearn_msgs/WorldState; contacts are
     not read. Raises ValueError for anything but a complete little-endian CDR message
     (values are not checked: that is the reader's business)."""
-    reader = _Reader(data)
-    sec, nanosec, frame, run, count = _read_head(reader)
-    if count * (4 + 1 + _OBJECT_HEAD.size + 8 * 16) > len(data):
-        raise ValueError(f"{count} objects cannot fit into {len(data)} bytes")
-    models = []
-    for _ in range(count):
-        name = reader.string()
-        object_id, is_static, shape = reader.unpack(_OBJECT_HEAD, 4)
-        scale = reader.unpack(_SCALE, 8)
-        models.append(ObjectFields(name, object_id, is_static, shape, scale,
-                                   reader.unpack(_DYNAMIC, 8)))
-    reader.unpack(_UINT32, 4)  # contacts: the sequence must at least have its length
-    return WorldFields(sec, nanosec, frame, run, tuple(models))
+    return decode_world_layout(data)[0]
 
 
 _COMMAND_TAIL = struct.Struct("<3dQ")  # direction, frame
