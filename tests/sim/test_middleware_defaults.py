@@ -85,7 +85,9 @@ def test_nack_supression_ends_before_any_reader_can_answer_a_heartbeat():
 
 def test_defaults_are_set_unless_the_environment_has_its_own(monkeypatch, tmp_path):
     assert Path(executor_loop.PROFILES_FILE[1]).is_file()  # installed with the package
-    monkeypatch.delenv("RMW_FASTRTPS_PUBLICATION_MODE", raising=False)
+    # set first, so that the teardown restores the variables the test environment had
+    monkeypatch.setenv("RMW_FASTRTPS_PUBLICATION_MODE", "ASYNCHRONOUS")
+    monkeypatch.delenv("RMW_FASTRTPS_PUBLICATION_MODE")
     monkeypatch.setenv("FASTRTPS_DEFAULT_PROFILES_FILE", str(tmp_path / "mine.xml"))
     executor_loop.use_middleware_defaults()
     assert os.environ["RMW_FASTRTPS_PUBLICATION_MODE"] == "SYNCHRONOUS"
