@@ -36,14 +36,11 @@ import time
 from pathlib import Path
 
 import rclpy
-from pushlearn_sim.executor_loop import spin_until, stop_on_signals, use_middleware_defaults
+from pushlearn_sim.executor_loop import run_node
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
-from rclpy.executors import ExternalShutdownException
-from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
-from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
@@ -543,34 +540,18 @@ class ModelNode(Node):
         self.status_pub.publish(String(data=json.dumps(status, sort_keys=True)))
 
 
-def main(args=None):
-    use_middleware_defaults()
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    stop = stop_on_signals()
-    node = None
-    try:
+def _final_snapshot(node: ModelNode) -> None:
+    node.stop_status()
+    if node.snapshot_path and node.snapshot_every:
         try:
-            node = ModelNode()
-        except (ConfigError, SnapshotError, ValueError) as err:
-            rclpy.logging.get_logger("model").fatal(f"cannot start: {err}")
-            return 1
-        executor = EventsExecutor()
-        executor.add_node(node)
-        node.status_thread.start()
-        spin_until(executor, stop)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.stop_status()
-            if node.snapshot_path and node.snapshot_every:
-                try:
-                    node.model.save(node.snapshot_path)
-                except (SnapshotError, OSError) as err:
-                    node.get_logger().warning(f"final snapshot failed: {err}")
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+            node.model.save(node.snapshot_path)
+        except (SnapshotError, OSError) as err:
+            node.get_logger().warning(f"final snapshot failed: {err}")
+
+
+def main(args=None):
+    return run_node(ModelNode, (ConfigError, SnapshotError, ValueError), "model", args,
+                    started=lambda node: node.status_thread.start(), stopping=_final_snapshot)
 
 
 if __name__ == "__main__":

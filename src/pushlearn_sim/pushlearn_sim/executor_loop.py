@@ -12,8 +12,13 @@ from __future__ import annotations
 
 import os
 import signal
+from collections.abc import Callable
 from pathlib import Path
 
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.experimental import EventsExecutor
+from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 
 SPIN_TIMEOUT = 0.1  # s per executor slice; a completed future ends a slice at once
@@ -56,3 +61,37 @@ def spin_until(executor, stop: Future):
     two callbacks then; a timeout alone does not end it while callbacks keep coming)."""
     while not stop.done():
         executor.spin_until_future_complete(stop, timeout_sec=SPIN_TIMEOUT)
+
+
+def run_node(create: Callable, startup_errors: tuple[type[Exception], ...], logger_name: str,
+             args=None, *, describe: Callable[[Exception], str] = str,
+             started: Callable | None = None, stopping: Callable | None = None) -> int:
+    """A node's whole life as its ``main`` runs it: the middleware defaults, rclpy.init with
+    pushlearn's own SIGINT / SIGTERM handling, ``create()``, the EventsExecutor spun until a
+    signal, then ``destroy_node`` and shutdown. A startup error of ``startup_errors`` is
+    logged as fatal (``describe(err)``) and ends it with 1, else it returns 0. ``started(node)``
+    runs before the first spin, ``stopping(node)`` after the last (nothing spins any more)."""
+    use_middleware_defaults()
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop = stop_on_signals()
+    node = None
+    try:
+        try:
+            node = create()
+        except startup_errors as err:
+            rclpy.logging.get_logger(logger_name).fatal(f"cannot start: {describe(err)}")
+            return 1
+        executor = EventsExecutor()
+        executor.add_node(node)
+        if started is not None:
+            started(node)
+        spin_until(executor, stop)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            if stopping is not None:
+                stopping(node)
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0

@@ -35,14 +35,10 @@ import math
 import sys
 import time
 
-import rclpy
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
-from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
-from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
@@ -51,7 +47,7 @@ from pushlearn_msgs.msg import ActuatorCommand, WorldState
 from pushlearn_msgs.srv import SetPose
 
 from .cdr import WorldStateEncoder, decode_actuator_command, encode_clock
-from .executor_loop import spin_until, stop_on_signals, use_middleware_defaults
+from .executor_loop import run_node
 from .markers import SceneMarkers
 from .physics import CommandStatus, PoseError, ScenarioError, World, load_scenario
 
@@ -313,27 +309,9 @@ class SimNode(Node):
 
 
 def main(args=None):
-    use_middleware_defaults()
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    stop = stop_on_signals()
-    node = None
-    try:
-        try:
-            node = SimNode()
-        except (ScenarioError, ValueError, ParameterException) as err:
-            rclpy.logging.get_logger("sim").fatal(f"cannot start: {type(err).__name__}: {err}")
-            return 1
-        executor = EventsExecutor()
-        executor.add_node(node)
-        spin_until(executor, stop)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-            node.world.close()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(SimNode, (ScenarioError, ValueError, ParameterException), "sim", args,
+                    describe=lambda err: f"{type(err).__name__}: {err}",
+                    stopping=lambda node: node.world.close())
 
 
 if __name__ == "__main__":
