@@ -5,11 +5,18 @@ import contextlib
 import os
 import signal
 import subprocess
+import sys
 import time
 import uuid
 from pathlib import Path
 
 from conftest import REPO_ROOT, processes_with
+
+# Runs argv[1:] with SIGINT at its default, as in a terminal: a test process started in the
+# background of a non-interactive shell ignores SIGINT, its children inherit that, and bash
+# can neither trap nor reset a signal ignored on entry.
+WITH_DEFAULT_SIGINT = ("import os, signal, sys; signal.signal(signal.SIGINT, signal.SIG_DFL); "
+                       "os.execv(sys.argv[1], sys.argv[1:])")
 
 
 def command_lines(marker: str) -> list[str]:
@@ -30,8 +37,8 @@ def marked_script(args: list[str], log_path: Path):
     marker = f"PUSHLEARN_TEST_MARK={uuid.uuid4().hex}"
     env = dict(os.environ, **dict([marker.split("=", 1)]))
     log = open(log_path, "wb")
-    proc = subprocess.Popen(args, stdout=log, stderr=subprocess.STDOUT, env=env,
-                            start_new_session=True)
+    proc = subprocess.Popen([sys.executable, "-c", WITH_DEFAULT_SIGINT, *args], stdout=log,
+                            stderr=subprocess.STDOUT, env=env, start_new_session=True)
     try:
         yield proc, marker
     finally:
