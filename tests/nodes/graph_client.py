@@ -37,6 +37,12 @@ class GraphClient:
         self.node.create_subscription(WorldState, "world_state", self.worlds.append, QOS)
         self.node.create_subscription(ActuatorCommand, "actuator_command",
                                       self.commands.append, QOS)
+        # the action's feedback topic itself: rclpy's ActionClient drops a goal's feedback
+        # that it takes after the goal's result, so its callback may miss the last frames
+        self.goal_feedback = []
+        self.node.create_subscription(MoveToTarget.Impl.FeedbackMessage,
+                                      "move_to_target/_action/feedback",
+                                      self.goal_feedback.append, QOS)
         self.node.create_subscription(WorldState, "prediction", self.predictions.append, QOS)
         self.node.create_subscription(String, "model_status",
                                       lambda m: self.status.append(json.loads(m.data)), 10)

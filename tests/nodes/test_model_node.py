@@ -87,14 +87,23 @@ def test_move_to_target_bad_goals_max_frames_and_cancel(client, sim, start_model
         result = client.result(send(client, request).get_result_async()).result
         assert not result.reached and reason in result.message, result.message
 
-    feedback = []
-    handle = send(client, goal(max_frames=15), feedback.append)
+    handle = send(client, goal(max_frames=15))
     result = client.result(handle.get_result_async()).result
     assert not result.reached and result.frames == 15 and "within 15 frames" in result.message
-    client.wait(lambda: max(f.feedback.frame for f in feedback) == 15, what="last feedback")
+    goal_id = bytes(handle.goal_id.uuid)
+
+    def frames_fed_back():
+        return [m.feedback.frame for m in client.goal_feedback
+                if bytes(m.goal_id.uuid) == goal_id]
+
+    # one per world state of the goal, in order: the commands sent so far (1 ... 15), then
+    # the errors of the world the 15th command led to
+    expected = [*range(1, 16), 15]
+    client.wait(lambda: len(frames_fed_back()) >= len(expected), what="last feedback")
+    assert frames_fed_back() == expected
     assert result.position_error > 0.4
 
-    feedback.clear()
+    feedback = []
     handle = send(client, goal(max_frames=3000), feedback.append)
     client.wait(lambda: len(feedback) >= 5, what="feedback of a running goal")
     client.result(handle.cancel_goal_async())
