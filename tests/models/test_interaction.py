@@ -9,6 +9,7 @@ import pytest
 from pushlearn_models.core.aim import Preconditions
 from pushlearn_models.core.config import preset
 from pushlearn_models.core.interaction import InteractionModel
+from pushlearn_models.core.interaction_state import interaction_states
 from pushlearn_models.core.model import create_model
 from pushlearn_models.core.snapshot import SnapshotError
 from pushlearn_models.core.state import (
@@ -86,6 +87,40 @@ def test_thesis_collections_are_the_changed_feature_sets():
     # Contact once the actuator (radius 0.025) reaches the front face at 0.2: 35 frames.
     assert episodes[(6,)] == 35 and episodes[(3, 6)] == 115
     assert set(model.node_counts()) == {"selector", "ac[other_y]", "ac[ref_y,other_y]"}
+
+
+def turning_run(frames=20, turn=0.01):
+    """The block turns by ``turn`` rad per frame about its centre, where the actuator rests
+    (its position relative to the block does not change, its orientation does)."""
+    return [make_world(frame, 0, (0.0, 0.25), (0.0, 0.25), yaw=round(frame * turn, 9))
+            for frame in range(frames + 1)]
+
+
+def _predicted_change(model, world):
+    state = interaction_states(world, "actuator")[("blue", "actuator")]
+    return model._collections[0].predict(model._situation(state, world, PUSH.vector))
+
+
+def test_thesis_turn_changes_the_relative_yaw_of_the_second_object():
+    # Reference implementation: the actuator's orientation relative to the turning block
+    # changes by -0.01 per frame, so S = {ref_yaw, other_yaw} and the AC
+    # learns d_7 = -d_4; predicted open loop, the actuator keeps its yaw 0.
+    model = InteractionModel(config("thesis"))
+    learn_run(model, turning_run())
+    assert [features for features, _ in model.collections()] == [(4, 7)]
+    start = turning_run()[0]
+    assert _predicted_change(model, start)[[4, 7]] == pytest.approx([0.01, -0.01])
+    end = rollout(model, start, 5)[-1]
+    assert end.get("blue").yaw == pytest.approx(0.05)
+    assert end.get("actuator").yaw == pytest.approx(0.0, abs=1e-12)
+
+
+def test_default_turn_keeps_the_own_yaw_of_the_second_object():
+    model = InteractionModel(config("default"))
+    learn_run(model, turning_run())
+    change = _predicted_change(model, turning_run()[0])
+    assert change[4] == pytest.approx(0.01)
+    assert change[7] == pytest.approx(0.0, abs=1e-12)
 
 
 def test_default_collections_are_per_object():

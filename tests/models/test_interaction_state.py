@@ -84,6 +84,43 @@ def test_orientation_difference_is_wrapped():
     assert d[7] == pytest.approx(0.0, abs=1e-12)
 
 
+@pytest.mark.parametrize("yaw", [0.0, 2.0])
+def test_relative_other_yaw_is_compared_as_it_is(yaw):
+    # The block turns by 0.1 rad and moves 0.01 m; the actuator (yaw 0) stays put. The
+    # reference implementation's episode compares the actuator's orientation relative to
+    # the block in each state: -(yaw + 0.1) - (-yaw) = -0.1, so feature 7 changed as well.
+    pre = InteractionState.from_objects(block(0.0, 0.5, yaw), actuator(0.0, 0.3))
+    post = InteractionState.from_objects(block(0.0, 0.51, yaw + 0.1), actuator(0.0, 0.3))
+    relative = episode_difference(pre, post, relative_other_yaw=True)
+    own = episode_difference(pre, post)
+    assert relative[4] == pytest.approx(0.1) and own[4] == pytest.approx(0.1)
+    assert relative[7] == pytest.approx(-0.1)
+    assert own[7] == pytest.approx(0.0, abs=1e-12)
+    np.testing.assert_allclose(relative[:7], own[:7], atol=1e-15)
+    assert changed_features(relative, 0.001)[-2:] == (4, 7)
+    assert 7 not in changed_features(own, 0.001)
+    # Wrapped like every orientation difference: relative yaw from -pi+0.05 to pi-0.05.
+    pre = InteractionState.from_objects(block(0.0, 0.5, math.pi - 0.05), actuator(0.0, 0.3))
+    post = InteractionState.from_objects(block(0.0, 0.5, -math.pi + 0.05), actuator(0.0, 0.3))
+    assert episode_difference(pre, post, relative_other_yaw=True)[7] == pytest.approx(-0.1)
+
+
+def test_relative_other_yaw_is_extracted_from_the_predicted_reference():
+    # Predicted from a block at yaw 0.5: it turns by 0.1 and the actuator's relative
+    # orientation by -0.1 (from -0.5 to -0.6): the actuator keeps its yaw 0 only when its
+    # orientation is read relative to the block's predicted yaw 0.6.
+    world = WorldState(0, (actuator(0.0, 0.3), block(0.0, 0.5, 0.5)))
+    state = interaction_states(world, "actuator")[("blue", "actuator")]
+    predicted = state.features.copy()
+    predicted[[4, 7]] += [0.1, -0.1]
+    predicted_state = state.with_features(predicted)
+    assert predicted_state.other_pose(relative_yaw=True)[2] == pytest.approx(0.0, abs=1e-12)
+    assert predicted_state.other_pose()[2] == pytest.approx(-0.1)
+    result = finalize(world, {state.key: predicted_state}, "actuator", relative_other_yaw=True)
+    assert result.get("actuator").yaw == pytest.approx(0.0, abs=1e-12)
+    assert result.get("blue").yaw == pytest.approx(0.6)
+
+
 def test_changed_features_rejects_bad_threshold():
     with pytest.raises(ValueError, match="noise"):
         changed_features(np.zeros(8), float("nan"))

@@ -248,6 +248,10 @@ class InteractionConfig:
     before the switch once more. ``nearest_alternative``: of the AIM's two alternatives the
     one whose actuator position is nearer to the actuator. ``decimals``: rounding of
     observed poses (reference: 3, §5.1.2; null = full precision).
+    ``relative_other_yaw``: an episode's second-object orientation change is that of its
+    orientation relative to the reference object, as the reference implementation computes
+    episodes (``interaction_state.episode_difference``); false = the change of its own
+    orientation.
     """
 
     noise_threshold: float = 0.001
@@ -264,6 +268,7 @@ class InteractionConfig:
     replay_switches: bool = False
     nearest_alternative: bool = False
     decimals: int | None = 3
+    relative_other_yaw: bool = True
 
     def __post_init__(self):
         _check(self.noise_threshold >= 0, "interaction.noise_threshold", "must be >= 0")
@@ -639,6 +644,10 @@ def default_config() -> ModelConfig:
             # Full precision: rounding a 0.005 m change to 0.001 m is a 10 % error per
             # frame.
             decimals=None,
+            # With S closed over each object (object_changes), the actuator's part would
+            # otherwise have to learn the block's turn (d_7 = -d_4) from the action alone;
+            # its own orientation does not change.
+            relative_other_yaw=False,
         ),
         move_to_target=MoveToTargetConfig(
             # Pushing at the training pushes' speed (§5.3: 0.5 m/s), the model's predictions

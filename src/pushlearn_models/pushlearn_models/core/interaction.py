@@ -224,7 +224,7 @@ class InteractionModel(PushModelBase):
             post = post_states.get(key)
             if post is None:
                 continue
-            episode = Episode.observe(pre, action.vector, post)
+            episode = Episode.observe(pre, action.vector, post, self.settings.relative_other_yaw)
             collection = self._collection(self._changed_set(episode.difference))
             situation = self._situation(pre, world, action.vector)
             collection.learn(situation, episode.difference)
@@ -262,7 +262,8 @@ class InteractionModel(PushModelBase):
             else:
                 change = collection.predict(situation)
                 predicted[key] = state.with_features(state.features + change)
-        return finalize(world, predicted, self.actuator, time=world.time + self.frame_period)
+        return finalize(world, predicted, self.actuator, time=world.time + self.frame_period,
+                        relative_other_yaw=self.settings.relative_other_yaw)
 
     # -- acting (§3.2.3, §4.2.3) ----------------------------------------------------------
 

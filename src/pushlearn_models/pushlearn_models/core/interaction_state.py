@@ -122,18 +122,32 @@ class InteractionState:
         _, _, ref_x, ref_y, ref_yaw, _, _, _ = self.features.tolist()
         return (*_apply(self.transform, ref_x, ref_y), wrap_angle(ref_yaw + self.yaw))
 
-    def other_pose(self) -> tuple[float, float, float]:
-        """Global (x, y, yaw) of the second object held in the features (eq. 4.3)."""
-        _, _, _, _, _, other_x, other_y, other_yaw = self.features.tolist()
-        return (*_apply(self.transform, other_x, other_y), wrap_angle(other_yaw + self.yaw))
+    def other_pose(self, relative_yaw: bool = False) -> tuple[float, float, float]:
+        """Global (x, y, yaw) of the second object held in the features (eq. 4.3).
+
+        ``relative_yaw``: the orientation feature is relative to the reference object's
+        (predicted) orientation, as ``episode_difference`` with ``relative_other_yaw``
+        learns it; else relative to the frame's orientation ``yaw``."""
+        _, _, _, _, ref_yaw, other_x, other_y, other_yaw = self.features.tolist()
+        frame_yaw = self.yaw + ref_yaw if relative_yaw else self.yaw
+        return (*_apply(self.transform, other_x, other_y), wrap_angle(other_yaw + frame_yaw))
 
 
-def episode_difference(pre: InteractionState, post: InteractionState) -> np.ndarray:
+def episode_difference(pre: InteractionState, post: InteractionState,
+                       relative_other_yaw: bool = False) -> np.ndarray:
     """The difference vector d = Post* - Pre of an episode (eqs. 4.4, 4.5).
 
     ``Post`` is first brought into the frame of ``Pre``: positions via T_pre^-1 T_post,
     orientations by adding Post's and subtracting Pre's reference yaw (§4.2.2); orientation
     differences are wrapped to (-pi, pi].
+
+    ``relative_other_yaw``: the second object's orientation (Table 4.2: "relative
+    orientation of the second object") is compared as it is, relative to the reference
+    object in each state, as the thesis's reference implementation computes its episodes
+    (only the reference object's own orientation is brought into Pre's frame). A block
+    turning by a pushes the actuator's relative orientation by -a, so d_7 = -d_4. Else the
+    second object's orientation is brought into Pre's frame like the reference's, and
+    d_7 is the change of its own orientation.
     """
     if pre.key != post.key:
         raise ValueError(f"episode between different pairs: {pre.key} and {post.key}")
@@ -144,8 +158,11 @@ def episode_difference(pre: InteractionState, post: InteractionState) -> np.ndar
     post_star[OTHER_POSITION] = _apply(relative, *post_values[OTHER_POSITION])
     difference = post_star - pre.features
     for index in ORIENTATION_FEATURES:
-        difference[index] = wrap_angle(
-            post_values[index] + post.yaw - pre.yaw - pre_values[index])
+        if relative_other_yaw and index == OTHER_YAW:
+            difference[index] = wrap_angle(post_values[index] - pre_values[index])
+        else:
+            difference[index] = wrap_angle(
+                post_values[index] + post.yaw - pre.yaw - pre_values[index])
     return difference
 
 
@@ -167,8 +184,8 @@ class Episode:
 
     @classmethod
     def observe(cls, pre: InteractionState, action: tuple[float, float],
-                post: InteractionState) -> Episode:
-        return cls(pre, action, post, episode_difference(pre, post))
+                post: InteractionState, relative_other_yaw: bool = False) -> Episode:
+        return cls(pre, action, post, episode_difference(pre, post, relative_other_yaw))
 
 
 def interaction_states(world: WorldState, actuator: str) -> dict[tuple[str, str], InteractionState]:
@@ -186,9 +203,12 @@ def interaction_states(world: WorldState, actuator: str) -> dict[tuple[str, str]
 
 
 def finalize(world: WorldState, predicted: dict[tuple[str, str], InteractionState],
-             actuator: str, frame: int | None = None, time: float | None = None) -> WorldState:
+             actuator: str, frame: int | None = None, time: float | None = None,
+             relative_other_yaw: bool = False) -> WorldState:
     """Object states extracted from predicted interaction states (§4.2.1, eq. 4.3), as the
-    world of ``frame`` (default: the next) at ``time`` (default: the world's).
+    world of ``frame`` (default: the next) at ``time`` (default: the world's);
+    ``relative_other_yaw``: the states' second-object orientation is relative to the
+    predicted reference orientation (``episode_difference``).
 
     An object is taken from the states in which it is the reference — from its state with
     the actuator where there is one: in the thesis's world only the actuator moves objects,
@@ -211,7 +231,7 @@ def finalize(world: WorldState, predicted: dict[tuple[str, str], InteractionStat
     if never_reference:
         for state in predicted.values():
             if state.other in never_reference:
-                as_other.setdefault(state.other, []).append(state.other_pose())
+                as_other.setdefault(state.other, []).append(state.other_pose(relative_other_yaw))
     objects = []
     for obj in world.objects:
         poses = (with_actuator.get(obj.name) or as_reference.get(obj.name)
