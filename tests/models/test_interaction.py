@@ -269,6 +269,19 @@ def test_far_from_the_preconditions_the_actuator_circles(pusher):
     assert (action.vx, action.vy) == pytest.approx((0.0, -speed), abs=1e-9)
 
 
+def test_thesis_plans_from_the_rounded_observation():
+    # Reference implementation: it plans from its observed states, poses rounded to 3
+    # decimals. The actuator at (0.0304, 0.1454) is observed at (0.030, 0.145), 0.03 m to
+    # the right of and below the goal point (0, 0.175) behind the block: it approaches it
+    # along (-1, 1) (not along the unrounded offset (-0.0304, 0.0296)).
+    model = InteractionModel(config("thesis"))
+    learn_run(model, push_run())
+    near = make_world(0, 0, (0.0304, 0.1454), (0.0, 0.25))
+    action = model.act(near, Target("blue", 0.0, 0.6, 0.0))
+    speed = model.config.move_to_target.push_speed / math.sqrt(2.0)
+    assert (action.vx, action.vy) == pytest.approx((-speed, speed), abs=1e-6)
+
+
 def test_act_without_experience_heads_for_the_object():
     model = InteractionModel(config("default"))
     action = model.act(make_world(0, 0, (0.0, 0.0), (0.0, 0.25)), Target("blue", 0.0, 0.6, 0.0))

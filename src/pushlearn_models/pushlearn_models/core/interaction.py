@@ -19,7 +19,9 @@ Move-to-target (§4.2.3): AIM preconditions in the object frame -> ``move_to_tar
 The ``thesis`` preset runs the reference implementation's choices: the full 10-vector
 [Table 4.2 features, local action] unscaled for the ACs and the ACS, the ACs answering with
 their nearest node (reference ``aCTestMode = WINNER``), observed poses rounded to 3 decimals
-(§5.1.2). The ``default`` preset changes the representation (its ``interaction`` section,
+(§5.1.2) for learning and for planning, an episode's second-object orientation compared
+relative to the reference object (``interaction_state.episode_difference``). The
+``default`` preset changes the representation (its ``interaction`` section,
 ``config.default_config``, names the idea behind every value).
 """
 
@@ -49,6 +51,7 @@ from .model import PushModelBase, register
 from .move_to_target import (
     YawFollower,
     plan_action,
+    target_difference,
 )
 from .state import ACTUATOR_NAME, Action, Target, WorldState, is_continuation
 
@@ -269,6 +272,12 @@ class InteractionModel(PushModelBase):
 
     def _act_towards(self, world: WorldState, obj, actuator, target: Target,
                      local: np.ndarray) -> Action:
+        if self.settings.decimals is not None:
+            # The reference implementation plans from its observed interaction states, the
+            # poses rounded to ``decimals`` (§5.1.2) as for learning.
+            world = self._rounded(world)
+            obj, actuator = world.get(obj.name), world.get(actuator.name)
+            local = target_difference(obj, target)
         # §4.2.3: the target interaction state only fixes the reference object's features.
         difference = np.zeros(N_FEATURES)
         difference[list(REFERENCE_POSE_FEATURES)] = local
