@@ -227,6 +227,20 @@ def test_classification_too_close_sample_takes_new_label():
     assert net.n_nodes == 2 and net.predict_one([0.0]) == 2
 
 
+def test_classification_too_close_sample_moves_the_label_halfway_in_the_reference():
+    net = AITM(1, 1, mode="classification", config=THESIS)
+    net.learn_one([0.0], 0)
+    net.learn_one([1.0], 1)
+    # 0.0004 from the winner (eps_max 0.001), error |0 - 1| above eps_ITM(1) = 0.1: eq. 4.15
+    # moves the stored label to 0.5, 0.75, 0.875, 0.9375; then the error 0.0625 is below
+    # eps_ITM and nothing moves. Read back truncated, the label stays 0 throughout.
+    for stored in (0.5, 0.75, 0.875, 0.9375, 0.9375):
+        assert not net.learn_one([0.0004], 1)
+        assert net.nodes()[1][0, 0] == pytest.approx(stored)
+        assert net.predict_one([0.0]) == 0
+    assert net.n_nodes == 2
+
+
 def test_k_neighbour_interpolation_mixes_three_nodes():
     net = AITM(1, 1, config=replace(THESIS, neighbours=3))
     for x, y in ((0.0, 0.0), (0.1, 1.0), (0.2, 2.0)):

@@ -97,6 +97,7 @@ def test_configs_are_frozen():
     ({"aitm": {"sigma": -1.0}}, "aitm.sigma"),
     ({"aitm": {"close_update": "third"}}, "aitm.close_update"),
     ({"aitm": {"adapt_tolerance": -1e-9}}, "aitm.adapt_tolerance"),
+    ({"aitm": {"label_absorption": "average"}}, "aitm.label_absorption"),
     ({"move_to_target": {"circle_min_distance": 0.1}}, "move_to_target.circle_min_distance"),
     ({"move_to_target": {"push_line_band": -0.01}}, "move_to_target.push_line_band"),
 ])

@@ -18,9 +18,10 @@ Training a sample (x, y), in this order:
    the printed eq. 4.17 has the inequality reversed).
 
 The first two samples always become nodes (an ITM needs a winner and a second), and the
-network never deletes below two nodes. Classification stores the label as a 1-D output,
-answers the nearest node's label (no interpolation, §6.3) and, because a class label has
-no halfway point, overwrites the winner's label where eq. 4.15 would average.
+network never deletes below two nodes. Classification stores the label as a 1-D output and
+answers the nearest node's label truncated to an integer (no interpolation, §6.3); where
+eq. 4.15 would average, the label moves halfway as in the reference implementation, or
+(``label_absorption="replace"``) the winner takes the new label.
 
 Node inputs live in a preallocated array that doubles when full, next to their squared
 norms; deleted rows become holes (squared norm +inf, never a nearest node) that later
@@ -393,12 +394,12 @@ class AITM:
 
     def _absorb(self, n: int, yv: np.ndarray) -> None:
         """The sample is too close to the winner for a new node (eq. 4.14): eq. 4.15 moves
-        the winner's output halfway ("half"), "mean" keeps the running mean, a classifier
-        takes the new label."""
+        the winner's output halfway ("half"), "mean" keeps the running mean; a classifier
+        moves its label halfway too or takes the new one (``label_absorption``)."""
         self._version += 1
-        if self._classify:
+        if self._classify and self.config.label_absorption == "replace":
             self._w_out[n] = yv
-        elif self.config.close_update == "mean":
+        elif self.config.close_update == "mean" and not self._classify:
             self._absorbed[n] += 1.0
             self._w_out[n] += (yv - self._w_out[n]) / self._absorbed[n]
         else:

@@ -66,6 +66,11 @@ class AITMConfig:
     # Classification (§4.4.2): True = insert whenever the predicted label is wrong. False =
     # the reference rule (error > eps_ITM of eq. 4.16), which cannot insert for labels >= 10.
     label_insertion: bool = False
+    # Classification, a sample too close to the winner (eq. 4.14): "half" = eq. 4.15 on the
+    # label, read back truncated to an integer (the reference implementation: the winner of
+    # label 0 taught label 1 holds 0.5 and still answers 0); "replace" = the winner takes the
+    # sample's label (a class label has no halfway point).
+    label_absorption: str = "half"
     # Nearest-node search: below ``index_min_nodes`` nodes brute force, above it a cell hash
     # over the ``index_dims`` input dimensions of largest spread (sublinear query cost).
     index_min_nodes: int = 8192
@@ -88,6 +93,8 @@ class AITMConfig:
                "every weight must be finite and > 0")
         _check(self.close_update in ("half", "mean"), "aitm.close_update",
                f"must be 'half' or 'mean', got {self.close_update!r}")
+        _check(self.label_absorption in ("half", "replace"), "aitm.label_absorption",
+               f"must be 'half' or 'replace', got {self.label_absorption!r}")
         _check(self.index_min_nodes >= 2, "aitm.index_min_nodes", "must be >= 2")
         _check(1 <= self.index_dims <= 4, "aitm.index_dims", "must lie in 1..4")
         _check(self.adapt_tolerance >= 0, "aitm.adapt_tolerance", "must be >= 0")
@@ -506,6 +513,7 @@ def default_config() -> ModelConfig:
             close_update="mean",
             eps_max=0.005,
             label_insertion=True,
+            label_absorption="replace",
             adapt_tolerance=1e-9,
         ),
         gating=GatingConfig(
