@@ -179,3 +179,8 @@ def test_a_dict_fully_describes_a_model():
 def test_bad_model_sections_name_the_key(data, key):
     with pytest.raises(ConfigError, match=key):
         ModelConfig.from_dict(data)
+
+
+def test_only_the_thesis_interaction_model_stops_on_a_zero_push():
+    assert preset("thesis").interaction.zero_push_stops
+    assert not preset("default").interaction.zero_push_stops

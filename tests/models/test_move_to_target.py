@@ -20,7 +20,7 @@ from pushlearn_models.core.move_to_target import (
     target_difference,
     target_reached,
 )
-from pushlearn_models.core.state import SHAPE_BOX, SHAPE_SPHERE, ObjectState, Target
+from pushlearn_models.core.state import SHAPE_BOX, SHAPE_SPHERE, Action, ObjectState, Target
 
 SETTINGS = MoveToTargetConfig()
 
@@ -265,3 +265,30 @@ def test_circling_keeps_to_the_configured_band():
     narrow = dataclasses.replace(SETTINGS, circle_min_distance=0.03, circle_max_distance=0.05)
     circles = circling_action(blue(), act, (0.35, 0.0), narrow)
     assert circles.vx == pytest.approx(0.4) and circles.vy == pytest.approx(0.0, abs=1e-12)
+
+
+def test_rounded_circling_distance_reads_0_0396_m_as_inside_the_band():
+    # Actuator 0.0396 m below the block's lower face (y = 0.2): below the 0.04 m band it
+    # backs off radially; rounded to 3 decimals (the reference implementation) it reads
+    # 0.040 and circles counter-clockwise towards the goal point on the block's +x side.
+    act = actuator(0.0, 0.2 - 0.025 - 0.0396)
+    backs_off = circling_action(blue(), act, (0.35, 0.0), SETTINGS)
+    assert backs_off.vx == pytest.approx(0.0) and backs_off.vy == pytest.approx(-0.4)
+    circles = circling_action(blue(), act, (0.35, 0.0), SETTINGS, distance_decimals=3)
+    assert circles.vx == pytest.approx(0.4) and circles.vy == pytest.approx(0.0)
+    assert plan_action(blue(), act, ((0.35, 0.0), (-1.0, 0.0)), SETTINGS,
+                       distance_decimals=3) == circles
+
+
+def test_a_precondition_without_motion_stops_at_the_goal_point_when_asked():
+    # At the goal point 0.1 m below the block's centre with a zero push direction.
+    act = actuator(0.0, 0.15)
+    through_centre = plan_action(blue(), act, ((0.0, -0.1), (0.0, 0.0)), SETTINGS)
+    assert through_centre.vx == pytest.approx(0.0) and through_centre.vy == pytest.approx(0.3)
+    assert plan_step(blue(), act, ((0.0, -0.1), (0.0, 0.0)), SETTINGS,
+                     zero_push_stops=True) == (PUSH, Action(0.0, 0.0))
+    # Farther away the actuator still approaches the goal point.
+    phase, approach = plan_step(blue(), actuator(0.0, 0.1), ((0.0, -0.1), (0.0, 0.0)),
+                                SETTINGS, zero_push_stops=True)
+    assert phase == APPROACH
+    assert approach.vx == pytest.approx(0.0) and approach.vy == pytest.approx(0.3)

@@ -258,7 +258,9 @@ class InteractionConfig:
     ``relative_other_yaw``: an episode's second-object orientation change is that of its
     orientation relative to the reference object, as the reference implementation computes
     episodes (``interaction_state.episode_difference``); false = the change of its own
-    orientation.
+    orientation. ``zero_push_stops``: a precondition without motion is the zero action at the
+    goal point, as the reference implementation's interaction model acts (false = push
+    through the object's centre).
     """
 
     noise_threshold: float = 0.001
@@ -276,6 +278,7 @@ class InteractionConfig:
     nearest_alternative: bool = False
     decimals: int | None = 3
     relative_other_yaw: bool = True
+    zero_push_stops: bool = True
 
     def __post_init__(self):
         _check(self.noise_threshold >= 0, "interaction.noise_threshold", "must be >= 0")
@@ -656,6 +659,9 @@ def default_config() -> ModelConfig:
             # otherwise have to learn the block's turn (d_7 = -d_4) from the action alone;
             # its own orientation does not change.
             relative_other_yaw=False,
+            # A zero push cannot move the block; the default keeps pushing through its
+            # centre.
+            zero_push_stops=False,
         ),
         move_to_target=MoveToTargetConfig(
             # Pushing at the training pushes' speed (§5.3: 0.5 m/s), the model's predictions

@@ -19,8 +19,10 @@ Move-to-target (§4.2.3): AIM preconditions in the object frame -> ``move_to_tar
 The ``thesis`` preset runs the reference implementation's choices: the full 10-vector
 [Table 4.2 features, local action] unscaled for the ACs and the ACS, the ACs answering with
 their nearest node (reference ``aCTestMode = WINNER``), observed poses rounded to 3 decimals
-(§5.1.2) for learning and for planning, an episode's second-object orientation compared
-relative to the reference object (``interaction_state.episode_difference``). The
+(§5.1.2) for learning and for planning (the circling distance of Alg. A.1 rounded as well),
+an episode's second-object orientation compared relative to the reference object
+(``interaction_state.episode_difference``), a precondition without motion answered with
+the zero action at the goal point (``zero_push_stops``). The
 ``default`` preset changes the representation (its ``interaction`` section,
 ``config.default_config``, names the idea behind every value).
 """
@@ -294,7 +296,8 @@ class InteractionModel(PushModelBase):
             preconditions = (values[OTHER_POSITION], values[LOCAL_ACTION])
 
         return plan_action(obj, actuator, preconditions, self.config.move_to_target,
-                           rng=self._rng)
+                           rng=self._rng, zero_push_stops=self.settings.zero_push_stops,
+                           distance_decimals=self.settings.decimals)
 
     def reset_episode(self) -> None:
         self._yaw.reset()

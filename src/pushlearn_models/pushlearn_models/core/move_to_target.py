@@ -107,10 +107,14 @@ def _scaled(vx: float, vy: float, speed: float) -> Action:
 
 
 def circling_action(obj: ObjectState, actuator: ObjectState, goal_local,
-                    settings: MoveToTargetConfig) -> Action:
+                    settings: MoveToTargetConfig, distance_decimals: int | None = None) -> Action:
     """Alg. A.1: keep the actuator 0.04–0.06 m from the object and move along the tangent that
-    turns it the shorter way round towards the goal point (angles in the object frame)."""
+    turns it the shorter way round towards the goal point (angles in the object frame).
+    ``distance_decimals`` rounds the distance before it is compared, as the reference
+    implementation rounds every distance it computes (§5.1.2: 3 decimals)."""
     distance, _ = closest_distance(obj, actuator)
+    if distance_decimals is not None:
+        distance = round(distance, distance_decimals)
     radial_x, radial_y = actuator.x - obj.x, actuator.y - obj.y   # object -> actuator
     if distance < settings.circle_min_distance:
         return _scaled(radial_x, radial_y, settings.circling_speed)
@@ -147,16 +151,19 @@ EXPLORE, CIRCLE, STRAIGHT, APPROACH, PUSH = "explore", "circle", "straight", "ap
 def plan_action(obj: ObjectState, actuator: ObjectState, preconditions,
                 settings: MoveToTargetConfig,
                 contact_predicted: Callable[[Action], bool] | None = None,
-                rng: np.random.Generator | None = None) -> Action:
+                rng: np.random.Generator | None = None, *, zero_push_stops: bool = False,
+                distance_decimals: int | None = None) -> Action:
     """The actuator action for one frame of move-to-target (§4.3.2, §4.2.3): the action of
     ``plan_step``."""
-    return plan_step(obj, actuator, preconditions, settings, contact_predicted, rng)[1]
+    return plan_step(obj, actuator, preconditions, settings, contact_predicted, rng,
+                     zero_push_stops=zero_push_stops, distance_decimals=distance_decimals)[1]
 
 
 def plan_step(obj: ObjectState, actuator: ObjectState, preconditions,
               settings: MoveToTargetConfig,
               contact_predicted: Callable[[Action], bool] | None = None,
-              rng: np.random.Generator | None = None) -> tuple[str, Action]:
+              rng: np.random.Generator | None = None, *, zero_push_stops: bool = False,
+              distance_decimals: int | None = None) -> tuple[str, Action]:
     """(phase, action) for one frame of move-to-target (§4.3.2, §4.2.3); the phase is one
     of EXPLORE (no preconditions), CIRCLE, STRAIGHT (the straight approach from afar),
     APPROACH (the direct move within ``close_distance``) and PUSH.
@@ -167,6 +174,9 @@ def plan_step(obj: ObjectState, actuator: ObjectState, preconditions,
     object; when it does, the actuator circles instead (without it, the direct move is
     always taken, as in the interaction model, §6.2). ``rng`` draws the random component of
     the no-precondition fallback (a fixed default seed keeps runs reproducible).
+    A precondition without motion pushes through the object's centre, or with
+    ``zero_push_stops`` is the zero action (the reference interaction model's push step).
+    ``distance_decimals`` rounds the circling distance (``circling_action``).
     """
     if preconditions is None:
         rng = rng if rng is not None else np.random.default_rng(0)
@@ -175,7 +185,7 @@ def plan_step(obj: ObjectState, actuator: ObjectState, preconditions,
                                 settings.push_speed)
     goal_local, push_local = preconditions
     push_x, push_y = vector_to_global(obj.yaw, float(push_local[0]), float(push_local[1]))
-    if push_x == 0.0 and push_y == 0.0:
+    if push_x == 0.0 and push_y == 0.0 and not zero_push_stops:
         # A precondition without motion: push through the object's centre.
         push_x, push_y = obj.x - actuator.x, obj.y - actuator.y
     push = _scaled(push_x, push_y, settings.push_speed)
@@ -217,10 +227,10 @@ def plan_step(obj: ObjectState, actuator: ObjectState, preconditions,
     if distance > settings.close_distance:
         if path_clear():
             return STRAIGHT, _scaled(to_goal_x, to_goal_y, settings.circling_speed)
-        return CIRCLE, circling_action(obj, actuator, goal_local, settings)
+        return CIRCLE, circling_action(obj, actuator, goal_local, settings, distance_decimals)
     if distance > settings.close_enough:
         direct = _scaled(to_goal_x, to_goal_y, settings.push_speed)
         if contact_predicted is not None and not path_clear() and contact_predicted(direct):
-            return CIRCLE, circling_action(obj, actuator, goal_local, settings)
+            return CIRCLE, circling_action(obj, actuator, goal_local, settings, distance_decimals)
         return APPROACH, direct
     return PUSH, push
