@@ -170,3 +170,17 @@ def test_finalize_prefers_the_state_with_the_actuator():
     # Without an actuator state, the state that moves the object most wins.
     del predicted[("red", "actuator")]
     assert finalize(world, predicted, "actuator").get("red").yaw == pytest.approx(0.1)
+
+
+def test_relative_position_rounded_to_3_decimals_as_the_reference_computes_it():
+    # Block at (0, 0.25) turned by pi/2: the actuator at (0.01234, 0.05678) lies at
+    # (-0.19322, -0.01234) in the block's frame.
+    ref, other = block(0.0, 0.25, math.pi / 2), actuator(0.01234, 0.05678)
+    exact = InteractionState.from_objects(ref, other)
+    assert exact.features[5:7] == pytest.approx([-0.19322, -0.01234], abs=1e-12)
+    rounded = InteractionState.from_objects(ref, other, decimals=3)
+    assert rounded.features[5:7].tolist() == [-0.193, -0.012]
+    assert rounded.features[7] == exact.features[7]
+    world = WorldState(frame=0, objects=(ref, other))
+    states = interaction_states(world, "actuator", decimals=3)
+    assert states[("blue", "actuator")].features[5:7].tolist() == [-0.193, -0.012]

@@ -254,7 +254,8 @@ class InteractionConfig:
     ``replay_switches``: when a pair's AC changes between frames, the ACS learns the frame
     before the switch once more. ``nearest_alternative``: of the AIM's two alternatives the
     one whose actuator position is nearer to the actuator. ``decimals``: rounding of
-    observed poses (reference: 3, §5.1.2; null = full precision).
+    observed poses, of the second object's position relative to the reference object and
+    of the circling distance (reference: 3, §5.1.2; null = full precision).
     ``relative_other_yaw``: an episode's second-object orientation change is that of its
     orientation relative to the reference object, as the reference implementation computes
     episodes (``interaction_state.episode_difference``); false = the change of its own

@@ -19,7 +19,8 @@ Move-to-target (§4.2.3): AIM preconditions in the object frame -> ``move_to_tar
 The ``thesis`` preset runs the reference implementation's choices: the full 10-vector
 [Table 4.2 features, local action] unscaled for the ACs and the ACS, the ACs answering with
 their nearest node (reference ``aCTestMode = WINNER``), observed poses rounded to 3 decimals
-(§5.1.2) for learning and for planning (the circling distance of Alg. A.1 rounded as well),
+(§5.1.2) for learning and for planning (the relative positions of the interaction states
+and the circling distance of Alg. A.1 rounded as well),
 an episode's second-object orientation compared relative to the reference object
 (``interaction_state.episode_difference``), a precondition without motion answered with
 the zero action at the goal point (``zero_push_stops``). The
@@ -222,8 +223,8 @@ class InteractionModel(PushModelBase):
         world, next_world = self._rounded_pair(world, next_world)
         last = self._last_states
         pre_states = (last[1] if last is not None and last[0] is world
-                      else interaction_states(world, self.actuator))
-        post_states = interaction_states(next_world, self.actuator)
+                      else interaction_states(world, self.actuator, self.settings.decimals))
+        post_states = interaction_states(next_world, self.actuator, self.settings.decimals)
         self._last_states = (next_world, post_states)
         for key, pre in pre_states.items():
             post = post_states.get(key)
@@ -259,7 +260,8 @@ class InteractionModel(PushModelBase):
 
     def predict(self, world: WorldState, action: Action) -> WorldState:
         predicted = {}
-        for key, state in interaction_states(world, self.actuator).items():
+        for key, state in interaction_states(world, self.actuator,
+                                             self.settings.decimals).items():
             situation = self._situation(state, world, action.vector)
             collection = self._select(situation)
             if collection is None:
@@ -284,7 +286,7 @@ class InteractionModel(PushModelBase):
         difference = np.zeros(N_FEATURES)
         difference[list(REFERENCE_POSE_FEATURES)] = local
         difference[REFERENCE_POSE_FEATURES[-1]] = self._yaw.follow(float(local[2]))
-        state = InteractionState.from_objects(obj, actuator)
+        state = InteractionState.from_objects(obj, actuator, self.settings.decimals)
         current = self._situation(state, world, (actuator.vx, actuator.vy))
         chosen = self._inverse.query(difference, current=current[:N_PRECONDITIONS])
         preconditions = None

@@ -86,8 +86,11 @@ class InteractionState:
         return (self.reference, self.other)
 
     @classmethod
-    def from_objects(cls, reference: ObjectState, other: ObjectState) -> InteractionState:
-        """The interaction state of ``other`` relative to ``reference`` (eqs. 4.1, 4.2)."""
+    def from_objects(cls, reference: ObjectState, other: ObjectState,
+                     decimals: int | None = None) -> InteractionState:
+        """The interaction state of ``other`` relative to ``reference`` (eqs. 4.1, 4.2);
+        ``decimals`` rounds the relative position, as the reference implementation rounds
+        every transformed position (§5.1.2: 3 decimals)."""
         # frame_transform, invert_transform and _apply(inverse, ...) on the same floats
         c, s = math.cos(reference.yaw), math.sin(reference.yaw)
         x, y = float(reference.x), float(reference.y)
@@ -96,6 +99,8 @@ class InteractionState:
         features = np.array((reference.id, other.id, 0.0, 0.0, 0.0, c * ox + s * oy + ix,
                              -s * ox + c * oy + iy, wrap_angle(other.yaw - reference.yaw)),
                             dtype=float)
+        if decimals is not None:
+            np.round(features[OTHER_POSITION], decimals, out=features[OTHER_POSITION])
         return cls(reference.name, other.name, features, _rigid(c, s, x, y),
                    _rigid(c, -s, ix, iy), float(reference.yaw))
 
@@ -188,16 +193,18 @@ class Episode:
         return cls(pre, action, post, episode_difference(pre, post, relative_other_yaw))
 
 
-def interaction_states(world: WorldState, actuator: str) -> dict[tuple[str, str], InteractionState]:
+def interaction_states(world: WorldState, actuator: str,
+                       decimals: int | None = None) -> dict[tuple[str, str], InteractionState]:
     """All interaction states of a world: every object but the actuator is a reference object,
-    paired with every other object, the actuator included (§4.2.1)."""
+    paired with every other object, the actuator included (§4.2.1); ``decimals`` as in
+    ``InteractionState.from_objects``."""
     states = {}
     for reference in world.objects:
         if reference.name == actuator:
             continue
         for other in world.objects:
             if other.name != reference.name:
-                state = InteractionState.from_objects(reference, other)
+                state = InteractionState.from_objects(reference, other, decimals)
                 states[state.key] = state
     return states
 
