@@ -48,6 +48,12 @@ class InvalidMessageError(ValueError):
     """A message that must not reach a model; the text says why."""
 
 
+def _all_in_range(values) -> bool:
+    """Whether every value lies within ±MAX_ABS_VALUE, in one pass (NaN fails both
+    comparisons); the reason is only looked for when something is wrong."""
+    return all(-MAX_ABS_VALUE <= v <= MAX_ABS_VALUE for v in values)
+
+
 def _finite(value, what: str, limit: float = MAX_ABS_VALUE) -> float:
     value = float(value)
     if not math.isfinite(value):
@@ -91,10 +97,9 @@ def object_from_fields(name: str, object_id: int, shape: int, scale, position, o
     if shape not in KNOWN_SHAPES:
         raise InvalidMessageError(f"object '{name}' has unknown shape {shape} "
                                   f"(known: {KNOWN_SHAPES})")
-    # one pass over every value the model reads (NaN fails both comparisons); the reason is
-    # only looked for when something is wrong
+    # every value the model reads
     used = (*scale, *orientation, position[0], position[1], linear[0], linear[1], angular[2])
-    if not all(-MAX_ABS_VALUE <= v <= MAX_ABS_VALUE for v in used):
+    if not _all_in_range(used):
         _first_bad_value(name, scale, position, orientation, linear, angular)
     scale = (float(scale[0]),) * 3 if shape == SHAPE_SPHERE else tuple(map(float, scale))
     if any(s <= 0.0 for s in (scale[:1] if shape == SHAPE_SPHERE else scale)):
@@ -191,8 +196,7 @@ class WorldReader:
         for obj, row in zip(self._objects, rows, strict=True):
             x, y, _, qx, qy, qz, qw, vx, vy, _, _, _, wz = row
             # the values object_from_fields checks, but the scale (checked with the layout)
-            if not all(-MAX_ABS_VALUE <= v <= MAX_ABS_VALUE
-                       for v in (qx, qy, qz, qw, x, y, vx, vy, wz)):
+            if not _all_in_range((qx, qy, qz, qw, x, y, vx, vy, wz)):
                 return world_from_serialized(data)
             try:
                 yaw = quaternion_to_yaw(qx, qy, qz, qw)
