@@ -7,6 +7,7 @@
   <maintainer email="dev@pushlearn.invalid">pushlearn developers</maintainer>
   <license>Apache-2.0</license>
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>pushlearn_common</exec_depend>
   <exec_depend>pushlearn_msgs</exec_depend>
   <exec_depend>pushlearn_bag</exec_depend>
   <exec_depend>pushlearn_sim</exec_depend>
