@@ -1,13 +1,13 @@
-"""A recorded push stream and the exact outputs the models produced on it (regression
-fixture: any change of the models' arithmetic shows as a changed bit).
+"""A recorded push stream and the outputs the models produced on it (regression fixture: a
+change of the models' arithmetic shows as a changed prediction or node count).
 
 ``data/golden_stream.npz`` holds world states simulated on the physics core (full precision):
 learning-curve fold 0, its first two training runs and three test runs (§5.2.4), and
-two-object fold 0 (§5.2.5), two training runs and two test runs. ``data/golden_outputs.json``
-holds, for gating / interaction x thesis / default, the node counts after training, a
-SHA-256 over every open-loop predicted frame (§5.2.1) of every test run and the exact final
-poses (``float.hex``), and the same for the online variant (§5.2.4: learning while it
-predicts) on the first test run.
+two-object fold 0 (§5.2.5), two training runs and two test runs. ``data/golden_outputs.npz``
+holds, for gating / interaction x thesis / default, the node counts after training and every
+open-loop predicted frame (§5.2.1: x, y, yaw, vx, vy, wz of every object) of every test run,
+and the same for the online variant (§5.2.4: learning while it predicts) on the first test
+run — except the parts listed in ``KERNEL_DEPENDENT``, which no stored value can pin down.
 
     python tests/models/golden_stream.py record   # simulate the stream anew (needs PyBullet)
     python tests/models/golden_stream.py outputs  # write the outputs of the current models
@@ -15,9 +15,9 @@ predicts) on the first test run.
 
 from __future__ import annotations
 
-import hashlib
 import json
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -29,10 +29,34 @@ from pushlearn_models.evaluation.offline import RecordedRun, predict_open_loop, 
 
 DATA = Path(__file__).parent / "data"
 STREAM = DATA / "golden_stream.npz"
-OUTPUTS = DATA / "golden_outputs.json"
+OUTPUTS = DATA / "golden_outputs.npz"
 MODELS = tuple((kind, name) for kind in ("gating", "interaction")
                for name in ("thesis", "default"))
 _MOTION = ("x", "y", "yaw", "vx", "vy", "wz")
+# |got - want| <= RTOL * max(1, |want|) for every predicted value (m, rad, m/s, rad/s). The
+# same stream gives predictions that differ by up to 3e-14 relative between OpenBLAS kernel
+# sets (FMA kernels such as Haswell and SkylakeX vs SSE ones such as Sandybridge, Nehalem,
+# Prescott: the dot products behind numpy's ``@`` and ``linalg.norm`` sum in another order);
+# 1e-9 is 30,000 times that and still a nanometre, far below anything that matters, while a
+# relative change of 1e-6 in one learning rate moves predictions by far more (tested).
+RTOL = 1e-9
+# Parts of the fixture that depend on the BLAS kernel, measured with OPENBLAS_CORETYPE on one
+# CPU (Haswell vs Sandybridge / Nehalem / Prescott): a discrete decision is taken on an exact
+# tie that only rounding breaks, so a last-bit difference becomes another model. The thesis
+# presets observe poses rounded to 1 mm, so two AITM nodes are often exactly equidistant
+# from a sample; the nearest is ranked by |w|^2 - 2 w.x (a BLAS matrix-vector product) and
+# the winner that learns is whichever rounds lower (gating/thesis: another gate node from
+# the 167th training frame on, 8 vs 7 gate nodes; two objects 38 vs 36 predictor nodes;
+# interaction/thesis: 22 vs 21 AC nodes, predictions within 2e-15). In the interaction model
+# ``finalize`` keeps the state that moves an object most (a norm, BLAS), where two states
+# predict nearly the same motion: interaction/default two-object test run 0 jumps by 3e-4 m
+# at frame 54 after agreeing to 2e-15. These parts are checked for determinism only.
+KERNEL_DEPENDENT = {
+    "gating/thesis/learning_curve": {"node_counts", "open_loop0", "open_loop1", "open_loop2"},
+    "gating/thesis/two_objects": {"node_counts"},
+    "interaction/thesis/learning_curve": {"node_counts"},
+    "interaction/default/two_objects": {"open_loop0"},
+}
 
 
 def _plans() -> list[list[protocol.RunSpec]]:
@@ -89,8 +113,8 @@ def _motion(world: WorldState) -> np.ndarray:
     return np.array([[getattr(o, f) for f in _MOTION] for o in world.objects])
 
 
-def _rollout(model, run: RecordedRun, learn: bool) -> dict:
-    """Every predicted frame of ``predict_open_loop`` (digest) and the final poses."""
+def _rollout(model, run: RecordedRun, learn: bool) -> np.ndarray:
+    """Every predicted frame of ``predict_open_loop``: (frames, objects, x y yaw vx vy wz)."""
     frames = []
     original = model.predict
 
@@ -99,39 +123,88 @@ def _rollout(model, run: RecordedRun, learn: bool) -> dict:
         return frames[-1]
 
     model.predict = recording
-    end = predict_open_loop(model, run, learn=learn)
+    predict_open_loop(model, run, learn=learn)
     del model.predict
-    digest = hashlib.sha256(b"".join(_motion(w).tobytes() for w in frames)).hexdigest()
-    return {"frames_sha256": digest,
-            "end": [[float(v).hex() for v in row] for row in _motion(end).tolist()]}
+    return np.array([_motion(w) for w in frames])
 
 
-def model_outputs(runs: list[RecordedRun]) -> dict:
-    """The outputs of every model (see the module docstring)."""
+def model_outputs(runs: list[RecordedRun], models=MODELS,
+                  configure: Callable | None = None) -> dict[str, dict]:
+    """``{"kind/preset/experiment": {part: value}}`` with the parts ``node_counts``,
+    ``open_loop0`` ... (predicted frames of each test run), ``online`` (the online variant on
+    the first test run) and ``online_node_counts``; ``configure`` maps each preset's config
+    to the one used (a perturbed learner)."""
     experiments: dict[str, list[RecordedRun]] = {}
     for run in runs:
         experiments.setdefault(run.spec.experiment, []).append(run)
     outputs = {}
-    for kind, name in MODELS:
+    for kind, name in models:
+        config = preset(name) if configure is None else configure(preset(name))
         for experiment, stream in experiments.items():
-            model = create_model(kind, preset(name))
+            model = create_model(kind, config)
             for run in stream:
                 if run.spec.role == protocol.TRAIN:
                     train(model, run)
             tests = [r for r in stream if r.spec.role == protocol.TEST]
-            entry = {"node_counts": model.node_counts(),
-                     "open_loop": [_rollout(model, r, learn=False) for r in tests]}
-            online = create_model(kind, preset(name))
+            entry = {"node_counts": model.node_counts()}
+            for i, test in enumerate(tests):
+                entry[f"open_loop{i}"] = _rollout(model, test, learn=False)
+            online = create_model(kind, config)
             entry["online"] = _rollout(online, tests[0], learn=True)
             entry["online_node_counts"] = online.node_counts()
             outputs[f"{kind}/{name}/{experiment}"] = entry
     return outputs
 
 
+def save_outputs(outputs: dict[str, dict], path: Path = OUTPUTS) -> None:
+    """The parts not in KERNEL_DEPENDENT: node counts as JSON, predictions as arrays."""
+    counts, arrays = {}, {}
+    for key, entry in outputs.items():
+        for part, value in entry.items():
+            if part in KERNEL_DEPENDENT.get(key, ()):
+                continue
+            if isinstance(value, dict):
+                counts.setdefault(key, {})[part] = value
+            else:
+                arrays[f"{key}/{part}"] = value
+    np.savez_compressed(path, node_counts=json.dumps(counts, sort_keys=True), **arrays)
+
+
+def load_outputs(path: Path = OUTPUTS) -> dict[str, dict]:
+    with np.load(path) as data:
+        outputs = {key: dict(parts) for key, parts in json.loads(str(data["node_counts"])).items()}
+        for name in data.files:
+            if name != "node_counts":
+                key, part = name.rsplit("/", 1)
+                outputs.setdefault(key, {})[part] = data[name]
+    return outputs
+
+
+def mismatches(got: dict, want: dict) -> list[str]:
+    """Every stored part of one entry that ``got`` does not reproduce: node counts exactly,
+    predictions within RTOL (see there)."""
+    found = []
+    for part, expected in want.items():
+        value = got[part]
+        if isinstance(expected, dict):
+            if value != expected:
+                found.append(f"{part}: {value} != {expected}")
+        elif value.shape != expected.shape:
+            found.append(f"{part}: shape {value.shape} != {expected.shape}")
+        else:
+            excess = np.abs(value - expected) - RTOL * np.maximum(1.0, np.abs(expected))
+            if (excess > 0).any():
+                frame, obj, field = np.unravel_index(excess.argmax(), excess.shape)
+                found.append(f"{part}: {(excess > 0).sum()} values off, e.g. frame {frame} "
+                             f"object {obj} {_MOTION[field]} {value[frame, obj, field]!r} != "
+                             f"{expected[frame, obj, field]!r}")
+    return found
+
+
 if __name__ == "__main__":
     if sys.argv[1:] == ["record"]:
         record()
     elif sys.argv[1:] == ["outputs"]:
-        OUTPUTS.write_text(json.dumps(model_outputs(load_stream()), indent=1) + "\n")
+        save_outputs(model_outputs(load_stream()))
     else:
         sys.exit(__doc__)

@@ -1,45 +1,99 @@
-"""The models reproduce, bit for bit, what they predicted on a recorded stream (both models,
-both presets): speed work on the learners must not change a single result."""
+"""The models reproduce what they predicted on a recorded stream (both models, both presets):
+speed work on the learners must not change a result. Predictions are compared within
+``golden_stream.RTOL`` (the reason is given there), node counts exactly; only "two runs on
+this machine" are compared bit for bit. ``scripts/test.sh`` runs these tests a second time
+with other numpy / OpenBLAS kernels (marker ``cpu_kernels``)."""
 
 import dataclasses
-import json
 
+import numpy as np
 import pytest
-from golden_stream import OUTPUTS, load_stream, model_outputs
+from golden_stream import (
+    KERNEL_DEPENDENT,
+    MODELS,
+    OUTPUTS,
+    load_outputs,
+    load_stream,
+    mismatches,
+    model_outputs,
+)
 from pushlearn_models.core.config import preset
 from pushlearn_models.core.model import create_model
 
+pytestmark = pytest.mark.cpu_kernels
+
+KEYS = sorted(f"{kind}/{name}/{experiment}" for kind, name in MODELS
+              for experiment in ("learning_curve", "two_objects"))
+
 
 @pytest.fixture(scope="module")
-def outputs():
-    return model_outputs(load_stream())
+def stream():
+    return load_stream()
+
+
+@pytest.fixture(scope="module")
+def outputs(stream):
+    return model_outputs(stream)
 
 
 @pytest.fixture(scope="module")
 def expected():
-    return json.loads(OUTPUTS.read_text())
+    return load_outputs(OUTPUTS)
 
 
 def test_the_fixture_covers_every_model_and_experiment(expected):
-    assert sorted(expected) == sorted(
-        f"{kind}/{name}/{experiment}" for kind in ("gating", "interaction")
-        for name in ("thesis", "default") for experiment in ("learning_curve", "two_objects"))
-    # the stream makes every model learn something and move the blocks in its predictions
-    for entry in expected.values():
-        assert sum(entry["node_counts"].values()) > 4
-        assert len({run["frames_sha256"] for run in entry["open_loop"]}) == len(
-            entry["open_loop"])
+    assert sorted(expected) == KEYS
+    for key, entry in expected.items():
+        stored = set(entry) | KERNEL_DEPENDENT.get(key, set())
+        assert stored == {"node_counts", "online_node_counts", "online", "open_loop0",
+                          "open_loop1", *(["open_loop2"] if "learning_curve" in key else [])}
+        # the stream makes every model learn something and move the blocks in its predictions
+        if "node_counts" in entry:
+            assert sum(entry["node_counts"].values()) > 4
+        runs = [v for part, v in entry.items() if part.startswith(("open_loop", "online"))
+                and not part.endswith("counts")]
+        assert all(np.ptp(run[:, :, :2], axis=0).max() > 0.01 for run in runs)
+    # every model is pinned down by predictions of some part of the stream
+    for kind, name in MODELS:
+        assert any(part.startswith("open_loop") for key, entry in expected.items()
+                   if key.startswith(f"{kind}/{name}/") for part in entry)
 
 
-@pytest.mark.parametrize("key", sorted(json.loads(OUTPUTS.read_text())))
+@pytest.mark.parametrize("key", KEYS)
 def test_predictions_and_node_counts_are_unchanged(outputs, expected, key):
-    got, want = outputs[key], expected[key]
-    assert got["node_counts"] == want["node_counts"]
-    assert got["online_node_counts"] == want["online_node_counts"]
-    for run_got, run_want in zip(got["open_loop"], want["open_loop"], strict=True):
-        assert run_got["end"] == run_want["end"]
-        assert run_got["frames_sha256"] == run_want["frames_sha256"]
-    assert got["online"] == want["online"]
+    assert mismatches(outputs[key], expected[key]) == []
+
+
+def test_two_runs_in_one_process_agree_bit_for_bit(stream, outputs):
+    # the kernel-dependent parts included: the models are deterministic on one machine
+    again = model_outputs(stream)
+    for key, entry in outputs.items():
+        for part, value in entry.items():
+            if isinstance(value, dict):
+                assert again[key][part] == value, (key, part)
+            else:
+                assert again[key][part].tobytes() == value.tobytes(), (key, part)
+
+
+def _scaled(config, section: str, field: str, factor: float):
+    values = getattr(config, section)
+    return dataclasses.replace(
+        config, **{section: dataclasses.replace(values, **{field: getattr(values, field)
+                                                            * factor})})
+
+
+@pytest.mark.parametrize(("kind", "name", "section", "field"), [
+    ("gating", "default", "gating", "predictor_lr_linear"),
+    ("interaction", "default", "aitm", "lr_linear"),
+    ("gating", "thesis", "aitm", "sigma"),
+])
+def test_the_tolerance_catches_a_learner_parameter_changed_by_one_millionth(
+        stream, expected, kind, name, section, field):
+    changed = model_outputs(stream, models=[(kind, name)],
+                            configure=lambda c: _scaled(c, section, field, 1 + 1e-6))
+    for key, entry in changed.items():
+        found = mismatches(entry, expected[key])
+        assert any(f.startswith(("open_loop", "online:")) for f in found), (key, found)
 
 
 @pytest.mark.parametrize("kind", ["gating", "interaction"])
