@@ -69,6 +69,19 @@ def goal(obj="blue", x=0.6, y=0.7, yaw=0.0, tolerance=0.01, max_frames=3000):
                              max_frames=max_frames)
 
 
+def wait_for_stop(client, since):
+    """Index of the first stop (NOTHING) command at or after ``client.commands[since]``, once
+    it has arrived. A goal's result and its commands come on different topics, and this
+    client may take the result first: under load it was 90-160 commands behind the node when
+    the result of a canceled goal came."""
+    def first():
+        return next((i for i in range(since, len(client.commands))
+                     if client.commands[i].cmd == ActuatorCommand.NOTHING), None)
+
+    client.wait(lambda: first() is not None, what="a goal's stop command")
+    return first()
+
+
 def send(client, request, feedback=None):
     assert client.goals.wait_for_server(timeout_sec=20)
     handle = client.result(client.goals.send_goal_async(request, feedback_callback=feedback))
@@ -102,6 +115,7 @@ def test_move_to_target_bad_goals_max_frames_and_cancel(client, sim, start_model
     client.wait(lambda: len(frames_fed_back()) >= len(expected), what="last feedback")
     assert frames_fed_back() == expected
     assert result.position_error > 0.4
+    since = wait_for_stop(client, 0) + 1
 
     feedback = []
     handle = send(client, goal(max_frames=3000), feedback.append)
@@ -109,23 +123,36 @@ def test_move_to_target_bad_goals_max_frames_and_cancel(client, sim, start_model
     client.result(handle.cancel_goal_async())
     outcome = client.result(handle.get_result_async())
     assert outcome.result.message == "canceled"
-    stop = client.commands[-1]
-    assert stop.cmd == ActuatorCommand.NOTHING and stop.direction.x == stop.direction.y == 0.0
-    client.wait(lambda: client.world_frame() > stop.frame, what="the frame after the stop")
-    after = next(w for w in client.worlds if w.frame == stop.frame + 1)
-    actuator = {m.name: m for m in after.models}["actuator"]
-    assert math.hypot(actuator.lin_vel.x, actuator.lin_vel.y) < 1e-6
+    first_stop = wait_for_stop(client, since)
+    stop = client.commands[first_stop]
+    assert stop.direction.x == stop.direction.y == 0.0
+    assert all(c.cmd == ActuatorCommand.MOVE for c in client.commands[since:first_stop])
+    # Nothing drives after the stop: the simulator waits its command_timeout (1 s) for each
+    # frame, then steps with zero velocity. No MOVE follows the stop (the node publishes its
+    # commands in order) and the actuator stands still in the two frames after it.
+    client.wait(lambda: client.world_frame() > stop.frame + 1, timeout=30,
+                what="two frames after the stop")
+    assert [c for c in client.commands[first_stop:] if c.cmd == ActuatorCommand.MOVE] == []
+    after_stop = [w for w in client.worlds if stop.frame < w.frame <= stop.frame + 2]
+    assert {w.frame for w in after_stop} == {stop.frame + 1, stop.frame + 2}
+    for after in after_stop:
+        actuator = {m.name: m for m in after.models}["actuator"]
+        assert math.hypot(actuator.lin_vel.x, actuator.lin_vel.y) < 1e-6, after.frame
 
     # Passive: another controller answers the frames; the model learns and predicts.
     learned = client.fresh_status()["learned"]
-    predictions = len(client.predictions)
+    passive = set()
     for _ in range(10):
         frame = client.world_frame()
+        passive.add(frame)
         client.command(frame)
         client.wait(lambda f=frame: client.world_frame() > f, what=f"the frame after {frame}")
-    assert client.fresh_status()["learned"] >= learned + 9
-    # (a prediction is skipped when the next frame overtakes the command: it would be late)
-    assert len(client.predictions) > predictions
+    # (status and predictions come on other topics than the world states: waited for; a
+    # prediction is skipped when the next frame overtakes the command: it would be late)
+    client.wait(lambda: client.status[-1]["learned"] >= learned + 9,
+                what="status: the passive frames learned")
+    client.wait(lambda: any(p.frame - 1 in passive for p in client.predictions),
+                what="a prediction of a passive frame")
 
 
 def test_silent_stream_is_reported_aborts_the_goal_and_is_served_again(client, sim,
