@@ -31,7 +31,7 @@ from itertools import pairwise
 
 import numpy as np
 from pushlearn_models.core.config import preset
-from pushlearn_models.core.model import create_model
+from pushlearn_models.core.registry import create_model
 from pushlearn_models.core.state import (
     ACTUATOR_NAME,
     Action,

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 from pushlearn_models.core.config import preset
-from pushlearn_models.core.model import create_model
+from pushlearn_models.core.registry import create_model
 from pushlearn_models.core.state import Action, ObjectState, WorldState
 from pushlearn_models.evaluation import protocol
 from pushlearn_models.evaluation.offline import RecordedRun, predict_open_loop, train

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from pushlearn_models.core.config import preset
 from pushlearn_models.core.gating import GatingModel
-from pushlearn_models.core.model import create_model
+from pushlearn_models.core.registry import create_model
 from pushlearn_models.core.snapshot import SnapshotError, save_snapshot
 from pushlearn_models.core.state import (
     Action,

@@ -7,7 +7,7 @@ import json
 import pytest
 from golden_stream import OUTPUTS, load_stream, model_outputs
 from pushlearn_models.core.config import preset
-from pushlearn_models.core.model import create_model
+from pushlearn_models.core.registry import create_model
 
 
 @pytest.fixture(scope="module")

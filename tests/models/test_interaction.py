@@ -10,7 +10,7 @@ from pushlearn_models.core.aim import Preconditions
 from pushlearn_models.core.config import preset
 from pushlearn_models.core.interaction import InteractionModel
 from pushlearn_models.core.interaction_state import interaction_states
-from pushlearn_models.core.model import create_model
+from pushlearn_models.core.registry import create_model
 from pushlearn_models.core.snapshot import SnapshotError
 from pushlearn_models.core.state import (
     SHAPE_BOX,

@@ -150,7 +150,7 @@ def test_bad_save_arguments(tmp_path, model_type, state, message):
 
 @pytest.mark.parametrize("kind", ["gating", "interaction"])
 def test_state_that_does_not_fit_the_model_names_the_file(tmp_path, kind):
-    from pushlearn_models.core.model import create_model
+    from pushlearn_models.core.registry import create_model
 
     model = create_model(kind, preset("default"))
     path = tmp_path / "misfit.plsnap"

@@ -18,7 +18,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from model_state import assert_same_state
 from pushlearn_models.conversions import action_to_msg, world_to_msg
-from pushlearn_models.core.model import create_model
+from pushlearn_models.core.registry import create_model
 from pushlearn_models.core.snapshot import SnapshotError
 from pushlearn_models.core.state import Action
 from pushlearn_models.evaluation.inprocess import make_world, world_state

@@ -24,7 +24,7 @@ import yaml
 from conftest import installed_executable
 from pushlearn_bag.reader import read_messages
 from pushlearn_models.conversions import world_from_msg
-from pushlearn_models.core.model import create_model
+from pushlearn_models.core.registry import create_model
 from pushlearn_models.core.state import Action
 from pushlearn_models.evaluation.inprocess import world_state
 from pushlearn_sim.physics import World, parse_scenario

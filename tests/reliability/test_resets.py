@@ -7,7 +7,7 @@ one by one. The stream goes through ``FrameStream`` the way the model node feeds
 import numpy as np
 import pytest
 from model_state import assert_same_state, states_differ
-from pushlearn_models.core.model import create_model
+from pushlearn_models.core.registry import create_model
 from pushlearn_models.core.state import Action
 from pushlearn_models.evaluation.inprocess import make_world, world_state
 from pushlearn_models.frame_stream import FrameStream, Verdict

@@ -62,7 +62,7 @@ from pushlearn_models.conversions import (
     world_from_msg,
 )
 from pushlearn_models.core.config import ConfigError, preset
-from pushlearn_models.core.model import create_model, model_kinds
+from pushlearn_models.core.registry import create_model, model_kinds
 from pushlearn_models.core.snapshot import SnapshotError
 from pushlearn_models.core.state import CMD_MOVE, CMD_NOTHING, Action, Target
 from pushlearn_models.frame_stream import FrameStream, JumpLimits, Verdict

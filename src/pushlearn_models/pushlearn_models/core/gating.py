@@ -51,7 +51,7 @@ from .features import (
     local_change,
     relative_features,
 )
-from .model import PushModelBase, register
+from .model import PushModelBase
 from .move_to_target import (
     YawFollower,
     plan_action,
@@ -135,7 +135,6 @@ class ObservedSteps:
         self._run_frame = (next_world.run, next_world.frame)
 
 
-@register("gating")
 class GatingModel(PushModelBase):
     """Gating model with the PushModel interface (``core.model.PushModel``)."""
 

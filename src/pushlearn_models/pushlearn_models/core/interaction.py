@@ -50,7 +50,7 @@ from .interaction_state import (
     finalize,
     interaction_states,
 )
-from .model import PushModelBase, register
+from .model import PushModelBase
 from .move_to_target import (
     YawFollower,
     plan_action,
@@ -115,7 +115,6 @@ class AbstractCollection:
         return sum(forward.n_nodes for _, _, forward in self.parts)
 
 
-@register("interaction")
 class InteractionModel(PushModelBase):
     """Interaction-state model with the PushModel interface (``core.model.PushModel``)."""
 

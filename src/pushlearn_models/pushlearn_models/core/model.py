@@ -1,4 +1,5 @@
-"""The interface every pushlearn model offers, and the registry that creates them by name.
+"""The interface every pushlearn model offers and the base class the built-in models share
+(``core.registry`` creates them by name).
 
 Thesis §3.1, Fig. 3.1: on every frame the model is updated with the transition it has just
 observed, predicts the next world state for an action, and proposes the action that brings
@@ -9,7 +10,6 @@ interaction-state model (§3.2, §4.2) implement this protocol.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
 from typing import Protocol
 
 import numpy as np
@@ -149,36 +149,3 @@ class PushModelBase:
                 f"{path}: the snapshot's state does not fit a {cls.kind} model ({err})"
             ) from err
 
-
-_REGISTRY: dict[str, Callable[..., PushModel]] = {}
-
-
-def register(kind: str):
-    """Class decorator: make a model creatable by ``create_model(kind, ...)``."""
-
-    def _register(factory):
-        _REGISTRY[kind] = factory
-        return factory
-
-    return _register
-
-
-def model_kinds() -> tuple[str, ...]:
-    _import_builtin_models()
-    return tuple(sorted(_REGISTRY))
-
-
-def create_model(kind: str, config=None, **options) -> PushModel:
-    """A fresh model of the given kind ("gating" or "interaction")."""
-    _import_builtin_models()
-    try:
-        factory = _REGISTRY[kind]
-    except KeyError:
-        raise ValueError(
-            f"unknown model kind '{kind}' (known: {', '.join(sorted(_REGISTRY))})"
-        ) from None
-    return factory(config=config, **options)
-
-
-def _import_builtin_models():
-    from . import gating, interaction  # noqa: F401  (registers the built-in kinds)

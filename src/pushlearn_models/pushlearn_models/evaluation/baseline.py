@@ -31,7 +31,7 @@ from pushlearn_models.core.features import (
     vector_to_global,
     vector_to_local,
 )
-from pushlearn_models.core.model import register
+from pushlearn_models.core.registry import register
 from pushlearn_models.core.state import (
     ACTUATOR_NAME,
     CMD_MOVE,

@@ -101,7 +101,7 @@ class ModelSpec:
 
             return NearestNeighbourModel()
         from pushlearn_models.core.config import preset
-        from pushlearn_models.core.model import create_model
+        from pushlearn_models.core.registry import create_model
 
         if self.preset is None:
             return create_model(self.kind)
