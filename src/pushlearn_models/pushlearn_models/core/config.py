@@ -448,67 +448,13 @@ def thesis_config() -> ModelConfig:
 
 
 def default_config() -> ModelConfig:
-    """pushlearn's improved learners (issue 4 "Better learners").
-
-    AITM switches chosen on the gating model's push task (scripts/bench/bench_models.py
-    protocol, default gating design; mean final block error over the 21 test positions
-    after 30 training runs, 3 folds unless noted): linear maps on 0.017 m, off 0.028 m;
-    "mean" absorption 0.013 m, eq. 4.15's halving 0.016 m; eps_max 0.005 needs 96 predictor
-    nodes where 0.001 needs 150, at 0.017 vs 0.019 m; with linear maps on, mixing 2 nodes
-    beat mixing 4 or 6 (0.016 / 0.017 / 0.020 m), so ``neighbours`` stays 2; sigma 0.03,
-    0.08 and 0.12 were no better than 0.05. The chosen set with the gating section below,
-    learning-curve folds 0-19 (``evaluate --simulate learning_curve --folds 20``): 0.049 m /
-    0.16 rad after 5 runs, 0.0146 m / 0.031 rad after 30, 81 predictor nodes (before the
-    push-direction weight x 40 and the predictors' η_out: 0.049 m / 0.17 rad, 0.0161 m /
-    0.040 rad, 64 nodes). Model designs override single learners where they measured better
-    (e.g. the gating predictor's lr_linear and lr_out).
-    The AIM switches stay off: ``prefer_nearest_alternative`` changed no move-to-target run
-    of either model (8 training runs, 4 targets: same frames to every target);
-    ``keep_zero_dims`` (4 targets x 3 starts jittered by 0.02 m, all reached) needed 1324
-    instead of 1216 mean frames with the gating model, 1355 instead of 1364 with the
-    interaction model.
-    Move-to-target (``move_to_target`` below; 4 targets, exact protocol / ±5 mm start
-    jitter x 5, mean frames; before: the reference's 0.3 / 0.4 m/s and Alg. A.1 circling,
-    gating 1211 / 1239 frames (4/4, 20/20), interaction 1324 / 1406 (4/4, 20/20)). Pushing
-    and circling at 0.5 m/s alone: gating 862 / 1104 frames but 17/20 jittered, interaction
-    1072 jittered, 19/20 — the misses stall beside the long side of the block with the goal
-    point on the actuator's bearing but 0.12 m away, Alg. A.1 turning back and forth around
-    it, or alternate between a refused direct approach and circling's back-off next to a
-    goal point that lies inside the contact margin (the straight approach alone: gating
-    1/4 exact). With the straight approach and the approach along the push: gating 891 / 889
-    frames (4/4, 20/20), interaction 821 / 819 (4/4, 20/20). A standoff of 0.015 m missed
-    one exact target (gating); keeping the circling direction with hysteresis changed no
-    run. Later measurements (learners of main 8eab969; exact protocol / ±5 mm start jitter
-    x 10, mean frames with a miss counted as 3000): gating 846.5 / 936.9 (4/4, 39/40),
-    interaction 821.2 / 831.9 (4/4, 40/40); the gating miss alternated for 2100 frames
-    between an approach the gate refused 0.035 m from the block and circling's back-off,
-    0.0078 m / 0.0086 rad from the target. Taking a clear straight path within
-    close_distance without the gate (``straight_approach``): gating 842.5 / 904.0 (4/4,
-    40/40); interaction unchanged (it has no gate). Where the frames went (gating, exact):
-    turning the block by π for target 4 took 522 push and 263 approach frames — every
-    3-5 push frames the turning goal point left the actuator close_enough beside the push
-    line, and it backed off to the approach point and came back. Steering back onto the
-    line while pushing (``push_line_band`` 0.02, sideways part beside / 0.04): gating 736.0
-    / 794.8 (4/4, 40/40; per target 623 / 484 / 625 / 1212 exact), interaction 675.0 /
-    733.9 (4/4, 40/40; 626 / 486 / 628 / 960); jitter x 20: gating 799.9 (80/80),
-    interaction 752.8 (80/80). Circling 0.03-0.05 m from the block (Alg. A.1:
-    0.04-0.06 m) on top: gating 715.5 exact (per target 610 / 478 / 615 / 1159), 756.3
-    jittered x 20 (80/80); interaction 691.8 (718 / 475 / 618 / 956), 742.0 (80/80); with
-    jitter x 10 gating 764.1, interaction 728.3 (40/40 each). An approach standoff of
-    0.025 m instead of 0.03 (band 0.04-0.06): gating 1016.0 exact / 837.6 jittered x 10,
-    interaction 768.0 / 777.0. The outcome is sensitive to the band and
-    gain: band 0.02 with sideways part beside / 0.02: gating 791.5 / 853.5, interaction
-    809.0 / 832.7 (39/40); band 0.03, beside / 0.06: gating 823.8 / 759.5, interaction
-    778.8 / 856.4; a band of 0.02-0.05 that also starts pushes off the line (not only at
-    the goal point) added 90 frames to target 3 (the block drifted sideways) and missed
-    targets. Tried and dropped (before the clear-path rule, jitter x 3): translating
-    before turning (yaw difference x 0.25 / x 0.5 in the inverse model's query; gating
-    2/4 and 3/4 exact), slowing pushes near the target (speed x sqrt(remaining /
-    0.03-0.05 m), at least x 0.2: +30 to +130 frames, gating); faster circling is capped
-    by the world (0.5 m/s, §4.1.2).
-    """
+    """pushlearn's improved learners (issue 4 "Better learners"). docs/tuning.md holds, per
+    switch, the measurement that chose its value, the command that reproduces it and the
+    commit; the comments below name the idea and the section there."""
     return ModelConfig(
         name="default",
+        # tuning.md "AITM section": linear maps, mean absorption, eps_max, neighbours,
+        # sigma (kept), label rules, the adaptation dead zone.
         aitm=AITMConfig(
             neighbours=2,
             lr_linear=0.5,
@@ -521,163 +467,82 @@ def default_config() -> ModelConfig:
             adapt_tolerance=1e-9,
         ),
         gating=GatingConfig(
-            # Improvement "a gate that generalises" (§6.1.2, §6.1.4): the DistanceGate learns
-            # the contact boundary on the distance feature from one push instead of
-            # memorising nodes.
+            # A gate that generalises (§6.1.2): tuning.md "gating.gate".
             gate="distance",
-            # Improvement "feature scaling / metric adaptation" (§6.1, §7.1): the predictor
-            # sees the contact geometry — closing speed, relative position and the push
-            # direction in the object frame (features CLOSING, REL_X, REL_Y, REL_VX, REL_VY)
-            # — with the per-frame closing speed (~0.005 m) weighted x 20 to the order of the
-            # positions and the push direction x 40, so that direction and closing take
-            # part in the metric; the constant ids and the distance (redundant with the
-            # relative position) are dropped. Weights chosen on held-out training data
-            # (learning-curve folds 20-39, whose random training offsets the report's folds
-            # 0-19 do not use; mean final block error over the 21 test positions after 30 /
-            # 5 training runs): direction x 20 0.0163 m / 0.037 rad / 0.050 m, x 40
-            # 0.0150 / 0.030 / 0.046, x 60 0.0164 / 0.032 / 0.049. With direction x 20:
-            # closing x 10 0.0164 / 0.038; position x 0.5 0.0167 / 0.038 / 0.043, x 2
-            # 0.0147 / 0.045 / 0.059. With x 40: closing x 40 0.0171 / 0.037, the distance
-            # as a sixth input 0.0150 / 0.030 (no better).
+            # Predictor metric on the contact geometry, closing x 20, push direction x 40
+            # (§6.1, §7.1): tuning.md "gating.predictor_inputs, gating.predictor_scale".
             predictor_inputs=(3, 4, 5, 6, 7),
             predictor_scale=(20.0, 1.0, 1.0, 40.0, 40.0),
-            # Full precision: rounding a 0.005 m change to 0.001 m is a 10 % error per
-            # frame. The thesis's rounding also hid the simulator's settling jitter (a
-            # resting PyBullet block moves up to 7e-6 m per frame after a reset); ε_change
-            # "set according to the noise level" (§4.3) has to do that instead, or the gate
-            # learns contact from jitter.
+            # Full precision; ε_change above the simulator's settling jitter (§4.3):
+            # tuning.md "gating.decimals = null, gating.change_threshold = 1e-4".
             decimals=None,
             change_threshold=1e-4,
-            # The block's velocity in the features is the one its world state carries (the
-            # simulator's), not the finite difference of its last two observed poses
-            # (§4.3.1): every figure of this section was measured with it.
+            # The block's velocity as its world state carries it (not §4.3.1's finite
+            # difference): tuning.md "gating.observed_velocity = false".
             observed_velocity=False,
-            # Improvement "local linear maps that actually learn, made stable" (§6.3): the
-            # shared default (2 neighbours, A regularisation 0.02) with a slower A rate for
-            # the predictors. 6 folds, 30 runs: lr_linear 0.3 -> 0.013 m / 0.033 rad,
-            # 0.4 -> 0.015 m / 0.040 rad, 0.5 (shared default) -> 0.014 m / 0.039 rad.
+            # Local linear maps, a slower A rate for the predictors (§6.3): tuning.md
+            # "gating.predictor_lr_linear = 0.3".
             predictor_lr_linear=0.3,
-            # Same improvement, "nodes that actually learn" (§6.3): the winning predictor
-            # node's output follows the samples it wins (η_out of eq. 4.12), so a node
-            # created at contact onset does not keep that frame's change for good. Folds
-            # 20-39 with the weights above, after 30 / 5 runs: η_out 0 -> 0.0150 m /
-            # 0.030 rad / 0.046 m, 0.015 -> 0.0143 / 0.030 / 0.045, 0.03 -> 0.0136 /
-            # 0.030 / 0.046, 0.05 -> 0.0143 / 0.033 / 0.046, 0.1 -> 0.0144 / 0.033 / 0.048
-            # (0.1 with η_out on the actuator model as well). The actuator model keeps
-            # η_out = 0 (its linear map alone is exact).
+            # Predictor nodes whose outputs learn (η_out, §6.3): tuning.md
+            # "gating.predictor_lr_out = 0.03".
             predictor_lr_out=0.03,
-            # Same improvement, node inputs that learn (η_in of eq. 4.12, with w_out moved
-            # along A so that the node's map stays where it was) and a wider output
-            # interpolation of the predictors (σ of eq. 4.10, "output interpolation", §6.3).
-            # Three sets of 20 learning-curve folds (0-19, 20-39, 40-59), mean final block
-            # error over the 21 test positions after 30 / 5 runs: before 0.0148 / 0.0138 /
-            # 0.0156 m, 0.0327 / 0.0318 / 0.0323 rad, 0.0475 / 0.0444 / 0.0451 m; η_in 0.01
-            # with σ 0.065: 0.0142 / 0.0129 / 0.0142 m, 0.0331 / 0.0308 / 0.0320 rad,
-            # 0.0405 / 0.0448 / 0.0459 m, 79 predictor nodes instead of 77. η_in 0.01 alone:
-            # 0.0137 / 0.0134 / 0.0142 m but 0.0326 / 0.0335 / 0.0345 rad; σ 0.08 alone:
-            # 0.0151 / 0.0138 / 0.0149 m, 0.0354 / 0.0297 / 0.0284 rad; η_in 0.02 (folds
-            # 0-19, 20-39): 0.0146 / 0.0123 m, 0.0387 / 0.0293 rad. Move to target
-            # (evaluate --simulate move_to_target,move_to_target_jitter, 10 jittered
-            # repetitions): 715.8 / 762.6 mean frames, 20/20 and 40/40, against 715.5 /
-            # 764.1 without.
+            # Node inputs that learn (η_in) and wider output interpolation (σ, §6.3):
+            # tuning.md "gating.predictor_lr_in = 0.01, gating.predictor_sigma = 0.065".
             predictor_lr_in=0.01,
             predictor_sigma=0.065,
-            # Move-to-target (§6.2, problem 2: the network "might choose a bad
-            # precondition"): of the two alternatives, pursue the one the actuator is nearer
-            # to. The thesis's choice (closeness to the next dimension's alternatives) flips
-            # whenever two differences swap their order, and an actuator circling towards
-            # the side chosen a moment ago never arrives; the nearest alternative stays the
-            # nearest while the actuator approaches it.
+            # The AIM alternative nearer to the actuator (§6.2, problem 2): tuning.md
+            # "gating.nearest_alternative = true".
             nearest_alternative=True,
-            # Same section: the AIM picked the preconditions to reduce one dimension; a push
-            # towards them is wanted when it reduces that dimension, even if it costs
-            # another one for a while (the whole-norm rule deadlocks: circling backs off,
-            # the approach is refused).
+            # A direct push that reduces the AIM's dimension is taken (§6.2): tuning.md
+            # "gating.direct_push_rule".
             direct_push_rule="dimension",
         ),
         interaction=InteractionConfig(
-            # Improvement "combine both concepts" (§7.1: a gating function reduces the
-            # number of ACs): S is taken per object — nothing / the actuator / the block /
-            # both moved — so the ACS chooses between at most four ACs instead of ~16
-            # feature subsets, most of them slight variants of the same push (§6.1.1: a
-            # wrong AC ruins an open-loop run).
+            # S per object, at most four ACs (§7.1 "combine both concepts"): tuning.md
+            # "interaction.object_changes = true".
             object_changes=True,
-            # Improvement "the ACS gets the information the gate has" (§6.1.1, §6.1.2):
-            # distance and closing speed (per frame, like a distance) decide contact; the
-            # actuator position in the block frame (weight 0.3 relative to them) and the
-            # action (0.02: 0.5 m/s -> 0.01) only refine it; the always-zero reference pose
-            # and the actuator's yaw are dropped. The ids (integers, weight 1 relative) keep
-            # pairs of different objects apart, like the gating model's object groups
-            # (§4.3). All weights are x10 so that the last free frame before contact (gap
-            # ~0.003 m) lies farther than the AITM's eps_max from the first contact frame:
-            # within eps_max a classifier overwrites the winner's label (eq. 4.15) and the
-            # two would keep relabelling one node. Inputs: id_ref, id_other, other_x,
-            # other_y, distance, closing, action_x, action_y.
+            # The ACS gets the information the gate has (§6.1.1, §6.1.2): tuning.md
+            # "interaction.selector_inputs, interaction.selector_scale".
             selector_inputs=(0, 1, 5, 6, 10, 11, 8, 9),
             selector_scale=(10.0, 10.0, 3.0, 3.0, 10.0, 10.0, 0.2, 0.2),
-            # Improvement "local feature selection in the ACs" (§3.2.1, §7.1) with feature
-            # scaling (§6.1): the block's change is learned from the contact geometry — the
-            # actuator's position in the block frame (weight 3) and the push direction in
-            # that frame (the action, m/s) — and the actuator's own change from the local
-            # action alone (weight 10), like the gating model's actuator model (§4.3). With
-            # the linear maps of the default AITM the latter is learned exactly
-            # (d = A · action · dt). Inputs: id_ref, id_other, other_x, other_y, action_x,
-            # action_y; other: id_ref, id_other, action_x, action_y.
+            # Local feature selection in the ACs with feature scaling (§3.2.1, §6.1):
+            # tuning.md "interaction.forward_inputs, forward_scale, other_inputs, other_scale".
             forward_inputs=(0, 1, 5, 6, 8, 9),
             forward_scale=(1.0, 1.0, 3.0, 3.0, 1.0, 1.0),
             other_inputs=(0, 1, 8, 9),
             other_scale=(1.0, 1.0, 10.0, 10.0),
-            # Improvement "output interpolation over more neighbours" (§6.3): the AC outputs
-            # mix the 4 nearest nodes (eq. 4.9/4.10) instead of the nearest only (push task,
-            # 3 folds, after 30 runs: 4 nodes 0.020 m / 0.057 rad, 2 nodes 0.021 m /
-            # 0.065 rad).
+            # AC outputs mix the 4 nearest nodes (§6.3): tuning.md
+            # "interaction.forward_neighbours = 4".
             forward_neighbours=4,
-            # Improvement "nodes that actually learn" (§6.3): the winner's output follows
-            # the samples it wins (η_out = 0.1, eq. 4.12). With η_out = 0 a node keeps the
-            # change of the first sample that created it — at contact onset 0.0046 m
-            # instead of the 0.0050 m of the steady push that follows, which no later
-            # sample corrects because its error stays below ε_ITM (eq. 4.13): 0.025 m after
-            # one centre push. The actuator's part keeps η_out = 0: its linear map alone is
-            # exact there.
+            # AC nodes whose outputs learn (η_out, §6.3): tuning.md
+            # "interaction.forward_lr_out = 0.1".
             forward_lr_out=0.1,
-            # Improvement "a selector that generalises" (§6.1.3, §6.3: the classifier
-            # inserts only on errors, so after the first contact sample its boundary lies
-            # midway between that node and the last free-motion node, tens of frames too
-            # early): the sample before a change of AC is learned again and, now
-            # misclassified, becomes a node; the boundary then lies between two consecutive
-            # frames.
+            # A selector that generalises (§6.1.3): tuning.md
+            # "interaction.replay_switches = true".
             replay_switches=True,
-            # Improvement of the alternative choice (§6.2, problem 2): the AIM picks the
-            # alternative that suits the next biggest difference, which flips as the block
-            # moves; the actuator then circles the 0.5 m block from one alternative to the
-            # other and back (~250 frames each way) for a few frames of pushing. Taking the
-            # nearer one avoids the detour.
+            # The AIM alternative nearer to the actuator (§6.2, problem 2): tuning.md
+            # "interaction.nearest_alternative = true".
             nearest_alternative=True,
-            # Full precision: rounding a 0.005 m change to 0.001 m is a 10 % error per
-            # frame.
+            # Full precision: tuning.md "interaction.decimals = null".
             decimals=None,
-            # With S closed over each object (object_changes), the actuator's part would
-            # otherwise have to learn the block's turn (d_7 = -d_4) from the action alone;
-            # its own orientation does not change.
+            # The second object's own orientation change: tuning.md
+            # "interaction.relative_other_yaw = false".
             relative_other_yaw=False,
-            # A zero push cannot move the block; the default keeps pushing through its
-            # centre.
+            # Push through the object's centre: tuning.md "interaction.zero_push_stops".
             zero_push_stops=False,
         ),
+        # tuning.md "Move-to-target section": one subsection per switch below.
         move_to_target=MoveToTargetConfig(
-            # Pushing at the training pushes' speed (§5.3: 0.5 m/s), the model's predictions
-            # hold there; circling as fast.
+            # At the training pushes' speed (§5.3), circling as fast.
             push_speed=0.5,
             circling_speed=0.5,
-            # Improvement "tangent approach": straight to the goal point where that path
-            # keeps clear of the block, Alg. A.1 circling only around it.
+            # Tangent approach (§6.2).
             straight_approach=True,
-            # Improvement "approach along the push": approach 0.03 m behind the goal point.
+            # Approach 0.03 m behind the goal point on the push line.
             approach_standoff=0.03,
-            # Improvement "steer along the push line": keep pushing up to 0.02 m beside it.
+            # Steer along the push line up to 0.02 m beside it.
             push_line_band=0.02,
-            # Circling (Alg. A.1) 0.03-0.05 m from the block instead of 0.04-0.06 m: a
-            # shorter way round.
+            # Circling (Alg. A.1) 0.03-0.05 m from the block instead of 0.04-0.06 m.
             circle_min_distance=0.03,
             circle_max_distance=0.05,
         ),
