@@ -1,4 +1,4 @@
-"""The Fast DDS defaults of the lock-step nodes (pushlearn_sim.executor_loop): the profile's
+"""The Fast DDS defaults of the lock-step nodes (pushlearn_common.executor_loop): the profile's
 settings, the environment they come through, and — over DDS — that a process using them no
 longer receives its own messages while other processes' endpoints still match."""
 
@@ -15,8 +15,8 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
+from pushlearn_common import executor_loop
 from pushlearn_msgs.msg import ActuatorCommand
-from pushlearn_sim import executor_loop
 
 NS = {"dds": "http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"}
 READER_HEARTBEAT_RESPONSE_DELAY = 0.005  # s, Fast DDS default (ReaderTimes)
@@ -25,7 +25,7 @@ PROBE_MESSAGES = 20
 # listener is matched, publishes, and reports how many of its own messages came back.
 PROBE = """
 import json, sys, time
-from pushlearn_sim.executor_loop import use_middleware_defaults
+from pushlearn_common.executor_loop import use_middleware_defaults
 if sys.argv[1] == "defaults":
     use_middleware_defaults()
 import rclpy

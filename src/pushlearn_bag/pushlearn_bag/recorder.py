@@ -15,12 +15,12 @@ import argparse
 import functools
 import os
 import re
-import signal
 import sys
 import time
 
 import rclpy
 import rclpy.logging
+from pushlearn_common.executor_loop import PUBLICATION_MODE, SPIN_TIMEOUT, stop_on_signals
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.exceptions import InvalidParameterTypeException
 from rclpy.executors import ExternalShutdownException
@@ -37,12 +37,6 @@ from pushlearn_bag.reader import message_class
 from pushlearn_bag.writer import COMPRESSIONS, DEFAULT_CHUNK_SIZE, BagWriter
 
 STORAGE_IDS = ("mcap",)
-SPIN_TIMEOUT = 0.1  # s per executor slice
-# Fast DDS writes each message in the publishing thread instead of handing it to a sender
-# thread: in the lock-step loop every publish is on the critical path, and the hand-over cost
-# ~40 us of CPU per message (measured ping-pong: 63-68 vs 104-114 us per round trip). Set
-# before rclpy.init; an explicit RMW_FASTRTPS_PUBLICATION_MODE in the environment wins.
-PUBLICATION_MODE = ("RMW_FASTRTPS_PUBLICATION_MODE", "SYNCHRONOUS")
 
 
 def default_bag_name(now=None):
@@ -171,23 +165,6 @@ class Recorder(Node):
                     self.writer.write(topic, data, info["received_timestamp"] or time.time_ns())
                     drained += 1
         return drained
-
-
-def stop_on_signals() -> Future:
-    """A future that SIGINT and SIGTERM complete. The recording ends between two callbacks
-    (spin_until_future_complete returns once it is done; a timeout alone does not end it while
-    messages keep coming) and the context goes down only after it, so discovery never
-    subscribes in a shut-down context (the EventsExecutor would log that as a fatal callback
-    exception)."""
-    stop = Future()
-
-    def complete(signum, frame):
-        if not stop.done():
-            stop.set_result(signum)
-
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, complete)
-    return stop
 
 
 def spin(node, stop: Future | None = None):

@@ -36,7 +36,7 @@ import time
 from pathlib import Path
 
 import rclpy
-from pushlearn_sim.executor_loop import run_node
+from pushlearn_common.executor_loop import run_node
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy

@@ -19,8 +19,8 @@ import time
 from pathlib import Path
 
 import rclpy
+from pushlearn_common.executor_loop import spin_until
 from pushlearn_sim.cdr import frame_and_run
-from pushlearn_sim.executor_loop import spin_until
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy

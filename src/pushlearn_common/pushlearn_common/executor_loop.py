@@ -1,5 +1,5 @@
 """How pushlearn's nodes set up the middleware, spin and stop (sim_node, model_node, the
-experiment runners; rclpy only, no physics, so that any node may import it).
+experiment runners, the recorder; rclpy only, so that any node may import it).
 
 The C++ EventsExecutor dispatches a message for a fraction of the Python executors' cost
 (profiles: their wait-set rebuild was ~40% of sim_node's CPU, and 24% of a core of a
@@ -43,8 +43,8 @@ def use_middleware_defaults():
 def stop_on_signals() -> Future:
     """A future that SIGINT and SIGTERM complete. ``spin_until`` returns between two callbacks
     once it is done and the context goes down only after it, so no callback ever publishes
-    into a shut-down context (the EventsExecutor would log that as a fatal callback
-    exception)."""
+    or subscribes (the recorder's discovery) into a shut-down context (the EventsExecutor
+    would log that as a fatal callback exception)."""
     stop = Future()
 
     def complete(signum, frame):
