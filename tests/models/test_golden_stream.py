@@ -18,7 +18,7 @@ from golden_stream import (
     model_outputs,
 )
 from pushlearn_models.core.config import preset
-from pushlearn_models.core.model import create_model
+from pushlearn_models.core.registry import create_model
 
 pytestmark = pytest.mark.cpu_kernels
 

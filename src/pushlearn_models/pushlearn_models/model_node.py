@@ -36,7 +36,7 @@ import time
 from pathlib import Path
 
 import rclpy
-from pushlearn_sim.executor_loop import run_node
+from pushlearn_common.executor_loop import run_node
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -62,7 +62,7 @@ from pushlearn_models.conversions import (
     world_from_msg,
 )
 from pushlearn_models.core.config import ConfigError, preset
-from pushlearn_models.core.model import create_model, model_kinds
+from pushlearn_models.core.registry import create_model, model_kinds
 from pushlearn_models.core.snapshot import SnapshotError
 from pushlearn_models.core.state import CMD_MOVE, CMD_NOTHING, Action, Target
 from pushlearn_models.frame_stream import FrameStream, JumpLimits, Verdict
