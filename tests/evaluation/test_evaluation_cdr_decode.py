@@ -66,5 +66,5 @@ def test_what_the_decoders_do_not_read_is_left_to_rclpy():
 def test_a_corrupt_frame_is_still_rejected_by_the_conversion():
     msg = _message()
     msg.models[1].pose.position.x = math.nan
-    with pytest.raises(InvalidMessageError, match="position.x is nan"):
+    with pytest.raises(InvalidMessageError, match=r"position.x must be in \[-10, 10\] m, got nan"):
         world_from_msg(decode_world_state(serialize_message(msg)))

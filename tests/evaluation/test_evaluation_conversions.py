@@ -49,6 +49,9 @@ def test_quaternion_to_yaw_known_values():
     assert quaternion_to_yaw(*yaw_to_quaternion(3.0)) == pytest.approx(3.0)
     # non-normalised input is normalised first
     assert quaternion_to_yaw(0, 0, 2.0, 2.0) == pytest.approx(math.pi / 2)
+    # ... with a norm that neither overflows nor underflows
+    assert quaternion_to_yaw(0, 0, 1e200, 1e200) == pytest.approx(math.pi / 2)
+    assert quaternion_to_yaw(0, 0, 1e-200, 1e-200) == pytest.approx(math.pi / 2)
     with pytest.raises(InvalidMessageError, match="not a rotation"):
         quaternion_to_yaw(0, 0, 0, 0)
 
@@ -62,7 +65,8 @@ def test_action_round_trip_and_bad_commands():
         action_from_msg(msg)
     msg.cmd = 1
     msg.direction.x = math.nan
-    with pytest.raises(InvalidMessageError, match="direction.x is nan"):
+    with pytest.raises(InvalidMessageError,
+                       match=r"direction.x must be in \[-1000, 1000\] m/s, got nan"):
         action_from_msg(msg)
 
 
@@ -79,13 +83,16 @@ def _msg_with(**changes):
 
 
 @pytest.mark.parametrize("changes, reason", [
-    ({"m1__pose__position__x": math.inf}, "position.x is inf"),
-    ({"m0__lin_vel__y": math.nan}, "lin_vel.y is nan"),
-    ({"m1__pose__position__y": 1e9}, "beyond"),
+    ({"m1__pose__position__x": math.inf}, r"position.x must be in \[-10, 10\] m, got inf"),
+    ({"m0__lin_vel__y": math.nan}, r"lin_vel.y must be in \[-100, 100\] m/s, got nan"),
+    ({"m1__pose__position__y": 1e9}, r"position.y must be in \[-10, 10\] m, got 1e\+09"),
+    ({"m1__pose__position__x": -10.5}, r"position.x must be in \[-10, 10\] m, got -10.5"),
+    ({"m0__ang_vel__z": 1e4}, r"ang_vel.z must be in \[-1000, 1000\] rad/s, got 10000"),
     ({"m1__id": 0}, "duplicate object ids"),
     ({"m1__name": "actuator"}, "duplicate object names"),
     ({"m1__shape": 7}, "unknown shape 7"),
-    ({"m1__scale__x": -0.5}, "non-positive size"),
+    ({"m1__scale__x": -0.5}, r"'blue_block' scale.x must be in \[0.001, 10\] m, got -0.5"),
+    ({"m1__pose__orientation__z": math.nan}, r"'blue_block' orientation must be 4 finite"),
     ({"m1__pose__orientation__w": 0.0, "m1__pose__orientation__z": 0.0}, "not a rotation"),
 ])
 def test_corrupted_world_states_are_rejected_with_a_reason(changes, reason):
@@ -123,7 +130,9 @@ def test_any_corrupted_field_gives_a_clean_world_or_a_reason(index, field, value
     except InvalidMessageError as err:
         assert str(err)
         return
-    values = [v for o in world.objects for v in (o.x, o.y, o.yaw, o.vx, o.vy, o.wz, *o.scale)]
-    assert all(math.isfinite(v) and abs(v) <= 1000.0 for v in values)
+    for o in world.objects:  # the bounds of pushlearn_common.plausibility
+        assert abs(o.x) <= 10.0 and abs(o.y) <= 10.0 and abs(o.yaw) <= math.pi
+        assert abs(o.vx) <= 100.0 and abs(o.vy) <= 100.0 and abs(o.wz) <= 1000.0
+        assert all(0.001 <= s <= 10.0 for s in o.scale)
     assert len({o.id for o in world.objects}) == 2
     assert all(o.shape in (SHAPE_SPHERE, SHAPE_BOX) for o in world.objects)

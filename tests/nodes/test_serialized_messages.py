@@ -136,7 +136,8 @@ def test_an_absurd_object_count_is_refused_before_reading():
 def test_bad_values_in_bytes_are_invalid_messages_naming_frame_and_run():
     msg = world_to_msg(_world(frame=11, run=4))
     msg.models[1].lin_vel.y = math.nan
-    with pytest.raises(InvalidMessageError, match=r"frame 11 of run 4: 'blue' lin_vel.y is nan"):
+    with pytest.raises(InvalidMessageError,
+                       match=r"frame 11 of run 4: 'blue' lin_vel.y must be in \[-100, 100\]"):
         world_from_serialized(serialize_message(msg))
     twins = world_to_msg(_world(frame=11, run=4))
     twins.models[1].id = 0

@@ -1,5 +1,6 @@
 """Bad files (issue 6, "Bad input"): scenario and parameter files with missing fields, wrong
-types or negative sizes refuse to start with a message naming the field (and, for scenario
+types, negative sizes, values beyond the plausibility bounds or overlapping objects (issue 13)
+refuse to start with a message naming the field (and, for scenario
 files, the file); snapshot files that are truncated, of another format version, of another
 model type or with a broken state give a clear error and leave the running model as it
 was."""
@@ -32,6 +33,8 @@ from pushlearn_msgs.srv import Snapshot
 THESIS = yaml.safe_load(resolve_scenario_path("thesis").read_text())
 OBJECT_FIELDS = ("name", "id", "shape", "size", "mass", "friction", "start")
 WRONG_TYPES = ("ten", [1, 2], {"x": 1}, None, True)
+IMPLAUSIBLE_FIELDS = ("start.x", "start.y", "start.yaw", "mass", "friction", "size", "id")
+IMPLAUSIBLE_VALUES = (1e300, -1e300, 1e6, 5_000_000_000, -12.0)
 
 mutations = st.one_of(
     st.tuples(st.just("missing"), st.integers(0, 1), st.sampled_from(OBJECT_FIELDS)),
@@ -42,6 +45,11 @@ mutations = st.one_of(
     st.tuples(st.just("negative size"), st.integers(0, 1), st.integers(0, 2),
               st.floats(-1e6, 0.0)),
     st.tuples(st.just("no objects"), st.sampled_from(([], None, "blue", {}))),
+    # beyond the plausibility bounds of pushlearn_common.plausibility (issue 13)
+    st.tuples(st.just("implausible"), st.integers(0, 1), st.sampled_from(IMPLAUSIBLE_FIELDS),
+              st.sampled_from(IMPLAUSIBLE_VALUES)),
+    st.tuples(st.just("implausible gravity"), st.sampled_from((1e300, -1e300, 9.81, -1000.0))),
+    st.tuples(st.just("overlap"), st.floats(-0.2, 0.2), st.floats(-0.04, 0.04)),
 )
 
 
@@ -52,9 +60,26 @@ def mutate(data, mutation):
     if kind == "no objects":
         bad["objects"] = mutation[1]
         return bad, "objects"
+    if kind == "implausible gravity":
+        bad["gravity"] = mutation[1]
+        return bad, "gravity"
+    if kind == "overlap":  # a copy of blue (another name and id) within its footprint
+        twin = copy.deepcopy(bad["objects"][1])
+        twin.update(name="twin", id=2, start={"x": mutation[1], "y": 0.25 + mutation[2]})
+        bad["objects"].append(twin)
+        return bad, "objects[2].start puts 'twin'"
     index = mutation[1]
     obj = bad["objects"][index]
     field = f"objects[{index}]"
+    if kind == "implausible":
+        name, value = mutation[2], mutation[3]
+        if name.startswith("start."):
+            obj["start"][name[6:]] = value
+        elif name == "size":
+            obj["size"][0], name = value, "size[0]"
+        else:
+            obj[name] = value
+        return bad, f"{field}.{name}"
     if kind == "missing":
         del obj[mutation[2]]
         return bad, f"{field}.{mutation[2]}"
@@ -97,6 +122,10 @@ def params_file(tmp_path, node, **params):
 @pytest.mark.parametrize("package, executable, node, params, field", [
     ("pushlearn_sim", "sim_node", "sim", {"steps_per_frame": "ten"}, "steps_per_frame"),
     ("pushlearn_sim", "sim_node", "sim", {"max_speed": -1.0}, "max_speed"),
+    ("pushlearn_sim", "sim_node", "sim", {"physics_step": 1.0e300},
+     "physics_step must be in [1e-05, 0.1] s, got 1e+300"),
+    ("pushlearn_sim", "sim_node", "sim", {"steps_per_frame": 100_000_000},
+     "steps_per_frame must be an integer in [1, 1000], got 100000000"),
     ("pushlearn_models", "model_node", "model", {"max_jump": -1.0}, "jump limits"),
     ("pushlearn_models", "model_node", "model", {"frame_budget": "fast"}, "frame_budget"),
 ])
@@ -107,7 +136,7 @@ def test_bad_parameter_files_refuse_to_start_naming_the_field(start_process, tmp
     proc = start_process(args, name=executable)
     assert proc.proc.wait(timeout=30) != 0
     output = proc.output()
-    assert "cannot start" in output and field in output, output
+    assert output.count("cannot start:") == 1 and field in output, output
     assert "Traceback" not in output, output
 
 

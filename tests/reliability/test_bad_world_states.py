@@ -62,8 +62,9 @@ def set_field(model, path, value):
 corruptions = st.one_of(
     st.tuples(st.just("non-finite"), st.integers(0, 1), st.sampled_from(NUMERIC_FIELDS),
               st.sampled_from([math.nan, math.inf, -math.inf])),
+    # beyond the workspace of pushlearn_common.plausibility (|x|, |y| <= 10 m)
     st.tuples(st.just("absurd"), st.integers(0, 1), st.sampled_from(NUMERIC_FIELDS[:2]),
-              st.sampled_from([1e9, -1e9, 1e12])),
+              st.sampled_from([10.5, -10.001, 1e6, 1e9, -1e9, 1e12])),
     st.tuples(st.just("empty")),
     st.tuples(st.just("duplicate id")),
     st.tuples(st.just("unknown shape"), st.integers(2, 255)),

@@ -269,26 +269,131 @@ def test_command_timeout_steps_with_zero_velocity_and_warns_once_per_run(start_p
     stop_cleanly(sim)
 
 
+def all_finite(state):
+    values = [v for m in state.models for v in (
+        m.pose.position.x, m.pose.position.y, m.pose.position.z, m.pose.orientation.x,
+        m.pose.orientation.y, m.pose.orientation.z, m.pose.orientation.w, m.lin_vel.x,
+        m.lin_vel.y, m.lin_vel.z, m.ang_vel.x, m.ang_vel.y, m.ang_vel.z)]
+    return all(math.isfinite(v) for v in values)
+
+
+def test_implausible_poses_never_reach_the_world_and_reset_restores_the_scenario(
+        start_process, client):
+    """Issue 13: a quaternion whose norm overflows, a pose beyond the workspace and an
+    actuator driven out of it leave no NaN in any world state, and after ``reset`` a centre
+    push is bit-identical to one in a fresh world."""
+    sim = start_sim(start_process, "command_timeout:=0.0")
+    client.follow_states()
+    assert client.spin_until(lambda: client.states)
+
+    def push(frames, vx=0.0, vy=0.5):
+        for _ in range(frames):
+            frame = client.states[-1].frame
+            client.command(frame, vx, vy)
+            assert client.spin_until(lambda f=frame: client.states[-1].frame == f + 1), \
+                sim.output()
+
+    def set_pose(name, x, y, quaternion=(0.0, 0.0, 0.0, 1.0)):
+        request = SetPose.Request(name=name, pose=pose(x, y))
+        o = request.pose.orientation
+        o.x, o.y, o.z, o.w = quaternion
+        seen = len(client.states)
+        reply = client.call(SetPose, "set_pose", request)
+        if reply.success:  # lock-step: the awaited frame again, with the new pose
+            assert client.spin_until(lambda: len(client.states) > seen)
+        return reply
+
+    reply = set_pose("blue", 0.0, 0.25, (1e200,) * 4)
+    assert reply.success and "orientation (0.5, 0.5, 0.5, 0.5)" in reply.message, reply.message
+    o = model(client.states[-1], "blue").pose.orientation
+    assert (o.x, o.y, o.z, o.w) == (0.5, 0.5, 0.5, 0.5)
+    push(51)
+
+    reply = set_pose("blue", 1e6, 0.25)
+    assert not reply.success
+    assert reply.message == "pose of 'blue': position.x must be in [-10, 10] m, got 1e+06"
+    assert sim.wait_for_output("set_pose refused: pose of 'blue': position.x")
+
+    assert set_pose("actuator", 9.999, 0.0).success
+    push(3, vx=0.5, vy=0.0)  # would leave the workspace: the last plausible state stays
+    assert [model(s, "actuator").pose.position.x for s in client.states[-3:]] == [9.999] * 3
+    assert sim.wait_for_output("gave an implausible state: 'actuator' position.x must be in")
+    assert sim.output().count("gave an implausible state") == 1, sim.output()  # once per run
+
+    assert client.call(Trigger, "reset", Trigger.Request()).success
+    assert client.spin_until(lambda: client.states[-1].run == 1)
+    blue = model(client.states[-1], "blue").pose
+    assert (blue.position.x, blue.position.y, blue.position.z) == (0.0, 0.25, 0.05)
+    assert (blue.orientation.x, blue.orientation.y, blue.orientation.z,
+            blue.orientation.w) == (0.0, 0.0, 0.0, 1.0)
+    push(150)
+    with World(load_scenario("thesis")) as fresh:
+        for _ in range(150):
+            fresh.step(0.0, 0.5)
+        expected = fresh.snapshot()
+    last = client.states[-1]
+    for i, spec in enumerate(expected.objects):
+        p, q = model(last, spec.name).pose.position, model(last, spec.name).pose.orientation
+        assert [p.x, p.y, p.z, q.x, q.y, q.z, q.w] == expected.state[i, :7].tolist()
+    assert all(all_finite(s) for s in client.states)
+    stop_cleanly(sim)
+
+
+ACTUATOR_LINE = ("  - {name: actuator, id: 0, shape: sphere, size: [0.025], mass: 10, "
+                 "friction: 0.01,\n     start: {x: 0, y: 0}}\n")
+
+
+def scenario_text(blue="size: [0.5, 0.1, 0.1], mass: 1, start: {x: 0, y: 0.25}", extra="",
+                  top=""):
+    """A scenario file: the actuator and a blue box with the given fields."""
+    return (f"{top}objects:\n{ACTUATOR_LINE}"
+            f"  - {{name: blue, id: 1, shape: box, friction: 0.9, {blue}}}\n{extra}")
+
+
+BAD_SCENARIOS = {
+    "bad": scenario_text("size: [-0.5, 0.1, 0.1], mass: 1, start: {x: 0, y: 0.25}"),
+    "far": scenario_text("size: [0.5, 0.1, 0.1], mass: 1, start: {x: 1.0e+300, y: 0.25}"),
+    "heavy": scenario_text("size: [0.5, 0.1, 0.1], mass: 1.0e+300, start: {x: 0, y: 0.25}"),
+    "gravity": scenario_text(top="gravity: 1.0e+300\n"),
+    "big_id": scenario_text(extra="  - {name: red, id: 5000000000, shape: box, size: [0.3, 0.3, "
+                                  "0.1], mass: 1, friction: 0.9, start: {x: -0.6, y: 0.35}}\n"),
+    "twins": scenario_text(extra="  - {name: red, id: 2, shape: box, size: [0.5, 0.1, 0.1], "
+                                 "mass: 1, friction: 0.9, start: {x: 0, y: 0.25}}\n"),
+}
+
+
 @pytest.mark.parametrize("params, message", [
-    (["scenario:={bad}"], "bad.yaml: objects[1].size[0] must be > 0"),
+    (["scenario:={bad}"], "bad.yaml: objects[1].size[0] must be in [0.001, 10] m, got -0.5"),
+    (["scenario:={far}"], "far.yaml: objects[1].start.x must be in [-10, 10] m, got 1e+300"),
+    (["scenario:={heavy}"], "heavy.yaml: objects[1].mass must be in [0.001, 1000] kg, got 1e+300"),
+    (["scenario:={gravity}"], "gravity.yaml: gravity must be in [-100, 0] m/s^2, got 1e+300"),
+    (["scenario:={big_id}"],
+     "big_id.yaml: objects[2].id must be an integer in [0, 4294967295], got 5000000000"),
+    (["scenario:={twins}"], "twins.yaml: objects[2].start puts 'red' 0.1 m into 'blue' "
+                            "(objects[1]); objects must not overlap at their start poses"),
     (["scenario:=no_such_world"], "no_such_world: no such scenario file"),
     (["mode:=fast"], "parameter mode must be one of lockstep, realtime"),
-    (["steps_per_frame:=0"], "steps_per_frame must be an integer >= 1"),
+    (["steps_per_frame:=0"], "steps_per_frame must be an integer in [1, 1000], got 0"),
+    (["steps_per_frame:=100000000"],
+     "steps_per_frame must be an integer in [1, 1000], got 100000000"),
+    (["physics_step:=1.0e+300"], "physics_step must be in [1e-05, 0.1] s, got 1e+300"),
+    (["max_speed:=999.0"], "max_speed must be in (0, 10] m/s, got 999"),
+    (["command_timeout:=1.0e+300"],
+     "parameter command_timeout must be in [0, 3600] s, got 1e+300"),
 ])
 def test_bad_configuration_refuses_to_start(start_process, tmp_path, params, message):
-    bad = tmp_path / "bad.yaml"
-    bad.write_text(
-        "objects:\n"
-        "  - {name: actuator, id: 0, shape: sphere, size: [0.025], mass: 10, friction: 0.01,\n"
-        "     start: {x: 0, y: 0}}\n"
-        "  - {name: blue, id: 1, shape: box, size: [-0.5, 0.1, 0.1], mass: 1, friction: 0.9,\n"
-        "     start: {x: 0, y: 0.25}}\n")
+    files = {}
+    for name, text in BAD_SCENARIOS.items():
+        files[name] = tmp_path / f"{name}.yaml"
+        files[name].write_text(text)
     args = [installed_executable("pushlearn_sim", "sim_node"), "--ros-args"]
     for param in params:
-        args += ["-p", param.format(bad=bad)]
+        args += ["-p", param.format(**files)]
     sim = start_process(args, name="sim_node")
     assert sim.proc.wait(timeout=30) == 1
-    assert message in sim.output() and "Traceback" not in sim.output(), sim.output()
+    output = sim.output()
+    assert message in output and "Traceback" not in output, output
+    assert output.count("cannot start:") == 1, output
 
 
 def test_sigterm_while_free_running_exits_cleanly(start_process, client):

@@ -2,9 +2,12 @@
 sanitising (§4.1.2) and bad input."""
 
 import math
+import re
 
 import numpy as np
+import pybullet
 import pytest
+from pushlearn_common.plausibility import PlausibilityError
 from pushlearn_sim.physics import CommandStatus, PoseError, World, load_scenario
 
 THESIS = load_scenario("thesis")
@@ -157,29 +160,40 @@ def test_the_actuator_keeps_orientation_zero(world):
 @pytest.mark.parametrize("kwargs, message", [
     ({"name": "green", "x": 0, "y": 0}, "unknown object 'green'; known objects: actuator, blue"),
     ({"name": "blue", "x": 0, "y": 0, "quaternion": (0, 0, 0, 0)}, "zero quaternion"),
-    ({"name": "blue", "x": math.nan, "y": 0}, "must be finite"),
+    ({"name": "blue", "x": math.nan, "y": 0},
+     "pose of 'blue': position.x must be in [-10, 10] m, got nan"),
+    ({"name": "blue", "x": 1e6, "y": 0},
+     "pose of 'blue': position.x must be in [-10, 10] m, got 1e+06"),
+    ({"name": "actuator", "x": 0, "y": -10.01}, "position.y must be in [-10, 10] m, got -10.01"),
+    ({"name": "blue", "x": 0, "y": 0, "z": 1e300}, "position.z must be in [-1, 10] m"),
     ({"name": "blue", "x": 0, "y": 0, "quaternion": (0, 0, math.inf, 1)}, "4 finite numbers"),
-    ({"name": "blue", "x": 0, "y": 0, "quaternion": (0, 1)}, "4 finite numbers"),
-    ({"name": "blue", "x": "left", "y": 0}, "not numeric"),
+    ({"name": "blue", "x": 0, "y": 0, "quaternion": (0, 1)}, "must be 4 numbers"),
+    ({"name": "blue", "x": 0, "y": 0, "quaternion": 5}, "must be 4 numbers"),
+    ({"name": "blue", "x": "left", "y": 0}, "position.x must be a number"),
 ])
 def test_bad_poses_are_refused_and_leave_the_world_unchanged(world, kwargs, message):
     before = world.snapshot().state
-    with pytest.raises(PoseError, match=message.replace("(", r"\(")):
+    with pytest.raises(PoseError, match=re.escape(message)):
         world.set_pose(**kwargs)
     assert np.array_equal(world.snapshot().state, before)
 
 
 @pytest.mark.parametrize("kwargs, message", [
-    ({"physics_step": 0.0}, "physics_step must be a finite number > 0"),
-    ({"physics_step": math.nan}, "physics_step must be a finite number > 0"),
-    ({"steps_per_frame": 0}, "steps_per_frame must be an integer >= 1"),
-    ({"steps_per_frame": 2.5}, "steps_per_frame must be an integer >= 1"),
-    ({"max_speed": -1.0}, "max_speed must be a finite number > 0"),
-    ({"command_jitter_steps": 11}, "command_jitter_steps must be an integer in"),
-    ({"seed": -3}, "seed must be an integer >= 0"),
+    ({"physics_step": 0.0}, "physics_step must be in [1e-05, 0.1] s, got 0"),
+    ({"physics_step": math.nan}, "physics_step must be in [1e-05, 0.1] s, got nan"),
+    ({"physics_step": 1e300}, "physics_step must be in [1e-05, 0.1] s, got 1e+300"),
+    ({"steps_per_frame": 0}, "steps_per_frame must be an integer in [1, 1000], got 0"),
+    ({"steps_per_frame": 2.5}, "steps_per_frame must be an integer in [1, 1000], got 2.5"),
+    ({"steps_per_frame": 100_000_000}, "steps_per_frame must be an integer in [1, 1000]"),
+    ({"max_speed": -1.0}, "max_speed must be in (0, 10] m/s, got -1"),
+    ({"max_speed": 999.0}, "max_speed must be in (0, 10] m/s, got 999"),
+    ({"solver_iterations": 10**6}, "solver_iterations must be an integer in [1, 1000]"),
+    ({"command_jitter_steps": 11},
+     "command_jitter_steps (at most steps_per_frame) must be an integer in [0, 10], got 11"),
+    ({"seed": -3}, "seed must be an integer in [0, 9223372036854775807], got -3"),
 ])
 def test_bad_world_settings_are_clear_errors(kwargs, message):
-    with pytest.raises(ValueError, match=message):
+    with pytest.raises(PlausibilityError, match=re.escape(message)):
         World(THESIS, **kwargs)
 
 
@@ -222,3 +236,72 @@ def test_many_objects_world_reports_contacts_between_objects():
         assert {"cube_04", "cube_10"} in [set(pair) for pair in touching]  # pushed onto row 2
         assert snapshot.positions[snapshot.index("cube_01")] == pytest.approx(
             [-0.75, 0.25, 0.05], abs=1e-3)
+
+
+# ---------------------------------------------------------------- plausibility (issue 13)
+def test_a_quaternion_whose_norm_overflows_is_normalised_and_the_world_stays_finite(world):
+    # the plain norm of (1e200, ...) is inf: normalised by it, the pose was (0, 0, 0, 0) and
+    # every later state NaN
+    assert world.set_pose("blue", 0.0, 0.25, quaternion=(1e200,) * 4) == (0.5, 0.5, 0.5, 0.5)
+    assert world.snapshot().orientations[1].tolist() == [0.5, 0.5, 0.5, 0.5]
+    for _ in range(60):
+        world.step(*PUSH)
+        assert np.isfinite(world.snapshot().state).all()
+    assert world.restores == 0 and world.last_restore is None
+
+
+def inject_zero_quaternion(world):
+    """A pose no World method accepts, put straight into the engine: the next step is NaN."""
+    pybullet.resetBasePositionAndOrientation(world.body_id("blue"), (0.0, 0.25, 0.05),
+                                             (0.0, 0.0, 0.0, 0.0),
+                                             physicsClientId=world.client_id)
+
+
+def test_an_implausible_step_restores_the_last_plausible_state_and_reports_it(world):
+    for _ in range(5):
+        world.step(*PUSH)
+    before = world.snapshot()
+    inject_zero_quaternion(world)
+    world.step(*PUSH)
+    after = world.snapshot()
+    assert world.restores == 1
+    assert world.last_restore.startswith("the step to frame 6 (run 0) gave an implausible "
+                                         "state: 'blue' position.x must be in [-10, 10] m, "
+                                         "got nan; the last plausible state was restored")
+    assert after.frame == 6 and np.array_equal(after.state, before.state)
+    assert after.contacts == before.contacts
+    for _ in range(100):  # the push goes on from the restored state
+        world.step(*PUSH)
+        assert np.isfinite(world.snapshot().state).all()
+    assert world.restores == 1
+    assert world.snapshot().positions[1][1] > 0.3  # the block is being pushed
+
+
+@pytest.mark.parametrize("frames_after_the_bad_pose", [0, 1, 50])
+def test_reset_after_an_implausible_world_is_bit_identical_to_a_fresh_world(
+        frames_after_the_bad_pose):
+    with World(THESIS) as used, World(THESIS) as fresh:
+        _drive(used, 20)
+        inject_zero_quaternion(used)
+        for _ in range(frames_after_the_bad_pose):
+            used.step(*PUSH)
+        used.reset()
+        assert np.array_equal(used.snapshot().state, fresh.snapshot().state)
+        used_push, fresh_push = push_run(used, 0.0, 200), push_run(fresh, 0.0, 200)
+        assert np.array_equal(used_push[0].state, fresh_push[0].state)
+        assert used_push[1] == fresh_push[1] == 36
+        assert used_push[0].positions[1][2] == pytest.approx(0.05, abs=1e-3)  # on the table
+        assert np.array_equal(_drive(used), _drive(fresh))
+
+
+def test_leaving_the_workspace_is_refused_by_restoring_the_last_plausible_state(world):
+    world.set_pose("actuator", 9.999, 0.0)
+    world.step(0.5, 0.0)  # to x = 10.004
+    assert world.restores == 1 and "'actuator' position.x must be in [-10, 10] m, got 10.004" \
+        in world.last_restore
+    assert world.snapshot().positions[0].tolist() == [9.999, 0.0, 0.025]
+    world.step(-0.5, 0.0)  # back into the workspace: moves as commanded
+    assert world.snapshot().positions[0][0] == pytest.approx(9.994)
+    assert world.restores == 1
+    world.reset()
+    assert world.snapshot().positions[0].tolist() == [0.0, 0.0, 0.025]

@@ -5,7 +5,9 @@ velocities, thesis §4.1.1, Table 4.1), ``pushlearn_msgs/ActuatorCommand`` ->
 ``core.state.Action`` (§4.1.2), and a core world state -> message for publishing
 predictions. Used by the model node and by the offline bag replay, so both see a frame the
 same way. Frames that no model should learn from (NaN/inf, duplicate ids, unknown shapes,
-absurd coordinates) raise ``InvalidMessageError`` with the reason.
+values beyond the plausibility bounds that the simulator also holds,
+``pushlearn_common.plausibility``: positions within the workspace, velocities, sizes,
+normalisable quaternions) raise ``InvalidMessageError`` with the reason.
 
 The model node's per-frame path skips message objects: ``world_from_serialized`` reads the
 serialized world state (``pushlearn_sim.cdr``) with the same checks as ``world_from_msg``,
@@ -18,6 +20,16 @@ from __future__ import annotations
 
 import math
 
+from pushlearn_common.plausibility import (
+    COMMAND_VELOCITY,
+    SIZE,
+    PlausibilityError,
+    Range,
+    check_motion,
+    check_number,
+    motion_within_bounds,
+    normalised_quaternion,
+)
 from pushlearn_sim.cdr import (
     WorldFields,
     WorldLayout,
@@ -39,36 +51,31 @@ from pushlearn_models.core.state import (
 KNOWN_SHAPES = (SHAPE_SPHERE, SHAPE_BOX)
 # ActuatorCommand: NOTHING, MOVE, GRAB, RELEASE.
 KNOWN_COMMANDS = (0, 1, 2, 3)
-# Anything farther than this from the origin (m), faster (m/s, rad/s) or larger (m) is not a
-# table-top world but a corrupted frame.
-MAX_ABS_VALUE = 1000.0
 
 
 class InvalidMessageError(ValueError):
     """A message that must not reach a model; the text says why."""
 
 
-def _all_in_range(values) -> bool:
-    """Whether every value lies within ±MAX_ABS_VALUE, in one pass (NaN fails both
-    comparisons); the reason is only looked for when something is wrong."""
-    return all(-MAX_ABS_VALUE <= v <= MAX_ABS_VALUE for v in values)
+def _checked(value, what: str, bound: Range) -> float:
+    try:
+        return check_number(value, what, bound)
+    except PlausibilityError as err:
+        raise InvalidMessageError(str(err)) from None
 
 
-def _finite(value, what: str, limit: float = MAX_ABS_VALUE) -> float:
-    value = float(value)
-    if not math.isfinite(value):
-        raise InvalidMessageError(f"{what} is {value}")
-    if abs(value) > limit:
-        raise InvalidMessageError(f"{what} = {value:g} is beyond ±{limit:g}")
-    return value
+def _sizes_within_bounds(scale) -> bool:
+    return all(SIZE.low <= s <= SIZE.high for s in scale)
 
 
-def quaternion_to_yaw(x: float, y: float, z: float, w: float) -> float:
-    """Rotation about z of the quaternion (x, y, z, w), in (-pi, pi] (REP-103, ZYX order)."""
-    norm = math.sqrt(x * x + y * y + z * z + w * w)
-    if not math.isfinite(norm) or norm < 1e-9:
-        raise InvalidMessageError(f"orientation quaternion ({x}, {y}, {z}, {w}) is not a rotation")
-    x, y, z, w = x / norm, y / norm, z / norm, w / norm
+def quaternion_to_yaw(x: float, y: float, z: float, w: float,
+                      field: str = "orientation") -> float:
+    """Rotation about z of the quaternion (x, y, z, w), normalised without overflow, in
+    (-pi, pi] (REP-103, ZYX order)."""
+    try:
+        x, y, z, w = normalised_quaternion(x, y, z, w, field)
+    except PlausibilityError as err:
+        raise InvalidMessageError(str(err)) from None
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
 
 
@@ -77,13 +84,15 @@ def yaw_to_quaternion(yaw: float) -> tuple[float, float, float, float]:
     return (0.0, 0.0, math.sin(yaw / 2.0), math.cos(yaw / 2.0))
 
 
-def _first_bad_value(name: str, scale, position, orientation, linear, angular):
-    """Raise InvalidMessageError naming the first non-finite or absurd value of an object."""
-    for group, values, axes in (("scale", scale, "xyz"), ("orientation", orientation, "xyzw"),
-                                ("position", position[:2], "xy"), ("lin_vel", linear[:2], "xy"),
-                                ("ang_vel", angular[2:], "z")):
-        for value, axis in zip(values, axes, strict=True):
-            _finite(value, f"'{name}' {group}.{axis}")
+def _first_bad_value(name: str, scale, position, linear, angular):
+    """Raise InvalidMessageError naming the first value of an object beyond its bound."""
+    try:
+        for value, axis in zip(scale, "xyz", strict=True):
+            check_number(value, f"'{name}' scale.{axis}", SIZE)
+        check_motion(position[0], position[1], linear[0], linear[1], angular[2],
+                     prefix=f"'{name}' ")
+    except PlausibilityError as err:
+        raise InvalidMessageError(str(err)) from None
 
 
 def object_from_fields(name: str, object_id: int, shape: int, scale, position, orientation,
@@ -97,17 +106,15 @@ def object_from_fields(name: str, object_id: int, shape: int, scale, position, o
     if shape not in KNOWN_SHAPES:
         raise InvalidMessageError(f"object '{name}' has unknown shape {shape} "
                                   f"(known: {KNOWN_SHAPES})")
-    # every value the model reads
-    used = (*scale, *orientation, position[0], position[1], linear[0], linear[1], angular[2])
-    if not _all_in_range(used):
-        _first_bad_value(name, scale, position, orientation, linear, angular)
+    # every value the model reads, and the scale
+    if not (_sizes_within_bounds(scale) and motion_within_bounds(
+            position[0], position[1], linear[0], linear[1], angular[2])):
+        _first_bad_value(name, scale, position, linear, angular)
     scale = (float(scale[0]),) * 3 if shape == SHAPE_SPHERE else tuple(map(float, scale))
-    if any(s <= 0.0 for s in (scale[:1] if shape == SHAPE_SPHERE else scale)):
-        raise InvalidMessageError(f"object '{name}' has a non-positive size {scale}")
     return ObjectState(
         name=name, id=int(object_id), shape=shape, scale=scale,
         x=float(position[0]), y=float(position[1]),
-        yaw=quaternion_to_yaw(*map(float, orientation)),
+        yaw=quaternion_to_yaw(*map(float, orientation), field=f"'{name}' orientation"),
         vx=float(linear[0]), vy=float(linear[1]), wz=float(angular[2]),
         is_static=bool(is_static),
     )
@@ -196,7 +203,7 @@ class WorldReader:
         for obj, row in zip(self._objects, rows, strict=True):
             x, y, _, qx, qy, qz, qw, vx, vy, _, _, _, wz = row
             # the values object_from_fields checks, but the scale (checked with the layout)
-            if not _all_in_range((qx, qy, qz, qw, x, y, vx, vy, wz)):
+            if not motion_within_bounds(x, y, vx, vy, wz):
                 return world_from_serialized(data)
             try:
                 yaw = quaternion_to_yaw(qx, qy, qz, qw)
@@ -212,8 +219,8 @@ def action_from_msg(msg) -> Action:
     cmd = int(msg.cmd)
     if cmd not in KNOWN_COMMANDS:
         raise InvalidMessageError(f"unknown actuator command {cmd} (known: {KNOWN_COMMANDS})")
-    return Action(vx=_finite(msg.direction.x, "direction.x"),
-                  vy=_finite(msg.direction.y, "direction.y"), cmd=cmd)
+    return Action(vx=_checked(msg.direction.x, "direction.x", COMMAND_VELOCITY),
+                  vy=_checked(msg.direction.y, "direction.y", COMMAND_VELOCITY), cmd=cmd)
 
 
 def _set_stamp(header, time: float, frame_id: str):

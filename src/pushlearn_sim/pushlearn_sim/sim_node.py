@@ -25,6 +25,13 @@ core, marker_rate (10 Hz of wall time, 0 = no markers).
 
 ``set_pose`` with position z = 0 places the object resting on the table; in lock-step the
 awaited frame is published again so that the controller sees the new pose before answering.
+Poses beyond the workspace (``pushlearn_common.plausibility``: |x|, |y| <= 10 m) or with a
+quaternion that cannot be normalised are refused (``success: false``, one line naming the
+bound); a quaternion is normalised without overflow. Parameters and scenario files outside
+the plausibility bounds stop the node at start-up with one ``cannot start:`` line. When a
+step produces an implausible world (not finite, beyond the workspace), the physics core
+restores the last plausible state and the node warns once per run; ``reset`` restores the
+scenario exactly whatever happened before.
 MOVE commands set the planar velocity; NOTHING stops the actuator, GRAB and RELEASE are not
 supported (warning, stop). Non-finite velocities stop the actuator with a warning.
 """
@@ -35,6 +42,7 @@ import math
 import sys
 import time
 
+from pushlearn_common.plausibility import Range, check_number
 from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -57,6 +65,14 @@ REJECTED_WARNING_PERIOD = 1.0  # s of wall time between warnings about rejected 
 RATE_WINDOW = 2.0  # s of wall time over which realtime mode measures its achieved rate
 RATE_SHORTFALL = 0.95  # realtime mode warns below this fraction of its target rate
 LATE_FACTOR = 1.5  # a frame is late when it follows the previous one after 1.5 periods
+# The node's own parameters; those of the world (physics_step, steps_per_frame, max_speed,
+# command_jitter_steps, seed) are checked by the physics core against the plausibility
+# bounds, the scenario by its loader.
+NODE_PARAMETER_RANGES = {
+    "command_timeout": Range(0.0, 3600.0, "s"),  # 0: wait forever
+    "real_time_factor": Range(0.0, 1e6),  # 0: as fast as possible
+    "marker_rate": Range(0.0, 1000.0, "Hz"),  # 0: no markers
+}
 
 
 class RateMonitor:
@@ -130,8 +146,7 @@ class SimNode(Node):
         for name, value in (("command_timeout", self.command_timeout),
                             ("real_time_factor", self.real_time_factor),
                             ("marker_rate", marker_rate)):
-            if not math.isfinite(value) or value < 0:
-                raise ValueError(f"parameter {name} must be a finite number >= 0, got {value}")
+            check_number(value, f"parameter {name}", NODE_PARAMETER_RANGES[name])
         scenario = load_scenario(scenario_name)
         self.world = World(scenario, physics_step=physics_step, steps_per_frame=steps_per_frame,
                            max_speed=max_speed, command_jitter_steps=jitter, seed=seed)
@@ -158,6 +173,8 @@ class SimNode(Node):
         self.timeout_warned_run = None
         self.rejected_warned_at = -math.inf
         self.unsupported_warned = set()
+        self.restores_seen = 0
+        self.restore_warned_run = None
         self.subscribers = 0  # lockstep: world_state subscribers at the last check
 
         if self.mode == "lockstep":
@@ -192,7 +209,18 @@ class SimNode(Node):
                 self.get_logger().warning(
                     f"rejected non-finite actuator velocity {velocity}; actuator stopped")
                 self.rejected_warned_at = now
+        self.report_restores()
         self.publish_frame()
+
+    def report_restores(self):
+        """Warn (once per run) when the physics core restored its last plausible state."""
+        if self.world.restores == self.restores_seen:
+            return
+        self.restores_seen = self.world.restores
+        if self.restore_warned_run != self.world.run:
+            self.restore_warned_run = self.world.run
+            self.get_logger().warning(f"{self.world.last_restore} (warned once per run; "
+                                      f"{self.world.restores} restores so far)")
 
     # ------------------------------------------------------------------ commands
     def command_velocity(self, cmd: int, vx: float, vy: float):
@@ -295,6 +323,7 @@ class SimNode(Node):
             applied = self.world.set_pose(request.name, p.x, p.y, None if p.z == 0.0 else p.z,
                                           (q.x, q.y, q.z, q.w))
         except PoseError as err:
+            self.report_restores()
             response.success = False
             response.message = str(err)
             self.get_logger().warning(f"set_pose refused: {err}")

@@ -15,17 +15,38 @@ Example::
       - {name: blue, id: 1, shape: box, size: [0.5, 0.1, 0.1], mass: 1.0, friction: 0.9,
          spinning_friction: 0.045, start: {x: 0.0, y: 0.25, yaw: 0.0}}
 
-Errors name the file and the field, e.g. ``thesis.yaml: objects[1].size[0] must be > 0``.
+Every number must lie within the plausibility bounds of the graph
+(``pushlearn_common.plausibility``: start poses within the workspace, sizes, masses,
+friction and gravity within physical ranges, ids within uint32), and no two objects may
+overlap at their start poses. Errors name the file, the field, the bound and the value, e.g.
+``thesis.yaml: objects[1].size[0] must be in [0.001, 10] m, got -0.5``.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 
 import yaml
+from pushlearn_common.plausibility import (
+    COLOR,
+    FRICTION,
+    GRAVITY,
+    MASS,
+    OBJECT_ID,
+    SIZE,
+    STATIC_MASS,
+    WORKSPACE_XY,
+    YAW,
+    Footprint,
+    PlausibilityError,
+    Range,
+    check_integer,
+    check_number,
+    footprint_overlap,
+    footprints_overlap,
+)
 
 ACTUATOR_NAME = "actuator"
 SHAPES = ("sphere", "box")
@@ -100,11 +121,12 @@ class _Checker:
         self.source = source
 
     def fail(self, field: str, problem: str):
-        raise ScenarioError(f"{self.source}: {field or 'the top level'} {problem}")
+        raise ScenarioError(f"{self.source}: {field} {problem}")
 
     def mapping(self, value, field: str, required, optional) -> dict:
         if not isinstance(value, dict):
-            self.fail(field, f"must be a mapping, got {type(value).__name__}")
+            self.fail(field or "the top level",
+                      f"must be a mapping, got {type(value).__name__}")
         prefix = f"{field}." if field else ""
         for key in required:
             if key not in value:
@@ -115,19 +137,17 @@ class _Checker:
                       f"(known: {', '.join(sorted(set(required) | set(optional)))})")
         return value
 
-    def number(self, value, field: str, minimum=None, strict=False) -> float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            self.fail(field, f"must be a number, got {value!r}")
-        if not math.isfinite(value):
-            self.fail(field, f"must be finite, got {value!r}")
-        if minimum is not None and (value <= minimum if strict else value < minimum):
-            self.fail(field, f"must be {'>' if strict else '>='} {minimum:g}")
-        return float(value)
+    def number(self, value, field: str, bound: Range) -> float:
+        try:
+            return check_number(value, field, bound)
+        except PlausibilityError as err:  # names the field, the bound and the value
+            raise ScenarioError(f"{self.source}: {err}") from None
 
-    def integer(self, value, field: str) -> int:
-        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-            self.fail(field, f"must be an integer >= 0, got {value!r}")
-        return value
+    def integer(self, value, field: str, bound: Range) -> int:
+        try:
+            return check_integer(value, field, bound)
+        except PlausibilityError as err:  # names the field, the bound and the value
+            raise ScenarioError(f"{self.source}: {err}") from None
 
     def text(self, value, field: str) -> str:
         if not isinstance(value, str) or not value.strip():
@@ -152,30 +172,47 @@ def _parse_object(check: _Checker, raw, field: str) -> ObjectSpec:
     if shape not in SHAPES:
         check.fail(f"{field}.shape", f"must be one of {', '.join(SHAPES)}, got {shape!r}")
     size_raw = check.sequence(obj["size"], f"{field}.size", SIZE_LENGTHS[shape])
-    size = tuple(check.number(v, f"{field}.size[{i}]", 0.0, strict=True)
-                 for i, v in enumerate(size_raw))
+    size = tuple(check.number(v, f"{field}.size[{i}]", SIZE) for i, v in enumerate(size_raw))
     is_static = check.boolean(obj.get("static", False), f"{field}.static")
-    mass = check.number(obj["mass"], f"{field}.mass", 0.0, strict=not is_static)
+    mass = check.number(obj["mass"], f"{field}.mass", STATIC_MASS if is_static else MASS)
     start = check.mapping(obj["start"], f"{field}.start", _START_REQUIRED, _START_OPTIONAL)
     color_raw = check.sequence(obj.get("color", list(DEFAULT_COLOR)), f"{field}.color", 4)
-    color = tuple(check.number(v, f"{field}.color[{i}]", 0.0) for i, v in enumerate(color_raw))
-    if max(color) > 1.0:
-        check.fail(f"{field}.color", "components must be in [0, 1]")
+    color = tuple(check.number(v, f"{field}.color[{i}]", COLOR)
+                  for i, v in enumerate(color_raw))
     return ObjectSpec(
         name=name,
-        id=check.integer(obj["id"], f"{field}.id"),
+        id=check.integer(obj["id"], f"{field}.id", OBJECT_ID),
         shape=shape,
         size=size,
         mass=mass,
-        friction=check.number(obj["friction"], f"{field}.friction", 0.0),
+        friction=check.number(obj["friction"], f"{field}.friction", FRICTION),
         spinning_friction=check.number(obj.get("spinning_friction", 0.0),
-                                       f"{field}.spinning_friction", 0.0),
-        start_x=check.number(start["x"], f"{field}.start.x"),
-        start_y=check.number(start["y"], f"{field}.start.y"),
-        start_yaw=check.number(start.get("yaw", 0.0), f"{field}.start.yaw"),
+                                       f"{field}.spinning_friction", FRICTION),
+        start_x=check.number(start["x"], f"{field}.start.x", WORKSPACE_XY),
+        start_y=check.number(start["y"], f"{field}.start.y", WORKSPACE_XY),
+        start_yaw=check.number(start.get("yaw", 0.0), f"{field}.start.yaw", YAW),
         is_static=is_static,
         color=color,
     )
+
+
+def footprint(spec: ObjectSpec) -> Footprint:
+    """Where an object covers the table at its start pose."""
+    if spec.shape == "sphere":
+        return Footprint(spec.start_x, spec.start_y, radius=spec.size[0])
+    return Footprint(spec.start_x, spec.start_y, spec.start_yaw,
+                     half_x=0.5 * spec.size[0], half_y=0.5 * spec.size[1])
+
+
+def _refuse_overlaps(check: _Checker, objects: tuple[ObjectSpec, ...]):
+    footprints = [footprint(spec) for spec in objects]
+    for i, a in enumerate(footprints):
+        for j in range(i):
+            if footprints_overlap(a, footprints[j]):
+                check.fail(f"objects[{i}].start", (
+                    f"puts {objects[i].name!r} {footprint_overlap(a, footprints[j]):.4g} m "
+                    f"into {objects[j].name!r} (objects[{j}]); objects must not overlap at "
+                    "their start poses"))
 
 
 def parse_scenario(data, source: str) -> Scenario:
@@ -201,11 +238,12 @@ def parse_scenario(data, source: str) -> Scenario:
     actuator = objects[actuators[0]]
     if actuator.shape != "sphere" or actuator.is_static:
         check.fail(f"objects[{actuators[0]}]", "(the actuator) must be a non-static sphere")
+    _refuse_overlaps(check, objects)
     return Scenario(
         name=str(top.get("name", Path(source).stem)),
         source=source,
-        gravity=check.number(top.get("gravity", -9.81), "gravity"),
-        ground_friction=check.number(ground.get("friction", 1.0), "ground.friction", 0.0),
+        gravity=check.number(top.get("gravity", -9.81), "gravity", GRAVITY),
+        ground_friction=check.number(ground.get("friction", 1.0), "ground.friction", FRICTION),
         objects=objects,
     )
 

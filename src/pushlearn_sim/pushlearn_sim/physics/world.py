@@ -13,6 +13,15 @@ Settings that make the world deterministic and close to the thesis's Gazebo/ODE 
   bit-identical states.
 - ``reset`` parks all bodies apart, steps once (Bullet forgets its cached contacts) and then
   places them at their start poses: the state is bit-identical to a freshly built world.
+  After anything implausible (below) it rebuilds the PyBullet world instead (about 4 ms for
+  the thesis world, 10 ms for 25 objects, against 0.06 / 0.2 ms for parking), since a NaN
+  can stay in Bullet's caches and corrupt every later run.
+- The world never shows an implausible state (``pushlearn_common.plausibility``: non-finite,
+  beyond the workspace or the velocity bounds, no unit quaternion): settings and poses
+  outside the bounds are refused, and when a step (or a pose) produces such a state, the
+  last plausible one is restored — positions, orientations, velocities and contacts, in a
+  rebuilt PyBullet world when anything was not finite — and reported in ``last_restore``
+  and ``restores``. The frame counter still advances: that frame's world did not move.
 - Commands are sanitised here: a non-finite velocity is rejected (the actuator stops) and the
   planar speed is capped at ``max_speed`` (thesis §4.1.2: 0.5 m/s).
 - Optional command jitter reproduces the asynchronous-command noise of thesis §5.1.2
@@ -28,12 +37,27 @@ from dataclasses import dataclass
 
 import numpy as np
 import pybullet
+from pushlearn_common.plausibility import (
+    MAX_SPEED,
+    PHYSICS_STEP,
+    SOLVER_ITERATIONS,
+    STEPS_PER_FRAME,
+    PlausibilityError,
+    Range,
+    check_integer,
+    check_number,
+    check_position,
+    normalised_quaternion,
+    state_problem,
+)
 
 from .scenario import ACTUATOR_NAME, ObjectSpec, Scenario
 
+# Parked bodies lie outside the workspace, apart from each other; never shown (reset places
+# them at their start poses before anything reads the state).
 _PARK_OFFSET = 1000.0
 _PARK_SPACING = 10.0
-_MIN_QUAT_NORM = 1e-9
+_SEED = Range(0, 2**63 - 1)  # a ROS integer parameter
 STATE_COLUMNS = ("x", "y", "z", "qx", "qy", "qz", "qw", "vx", "vy", "vz", "wx", "wy", "wz")
 
 
@@ -46,7 +70,8 @@ class CommandStatus(enum.Enum):
 
 
 class PoseError(ValueError):
-    """A pose that cannot be applied (unknown object, non-finite value, zero quaternion)."""
+    """A pose that cannot be applied (unknown object, a value beyond the plausibility
+    bounds, a zero quaternion)."""
 
 
 @dataclass(frozen=True)
@@ -117,42 +142,46 @@ class World:
     def __init__(self, scenario: Scenario, physics_step: float = 0.001,
                  steps_per_frame: int = 10, max_speed: float = 0.5,
                  solver_iterations: int = 50, command_jitter_steps: int = 0, seed: int = 0):
-        _require(math.isfinite(physics_step) and physics_step > 0,
-                 f"physics_step must be a finite number > 0, got {physics_step!r}")
-        _require(_is_int(steps_per_frame) and steps_per_frame >= 1,
-                 f"steps_per_frame must be an integer >= 1, got {steps_per_frame!r}")
-        _require(math.isfinite(max_speed) and max_speed > 0,
-                 f"max_speed must be a finite number > 0, got {max_speed!r}")
-        _require(_is_int(solver_iterations) and solver_iterations >= 1,
-                 f"solver_iterations must be an integer >= 1, got {solver_iterations!r}")
-        _require(_is_int(command_jitter_steps) and 0 <= command_jitter_steps <= steps_per_frame,
-                 f"command_jitter_steps must be an integer in [0, steps_per_frame], "
-                 f"got {command_jitter_steps!r}")
-        _require(_is_int(seed) and seed >= 0, f"seed must be an integer >= 0, got {seed!r}")
+        """Raises PlausibilityError (a ValueError) for a setting outside its bound."""
+        self.physics_step = check_number(physics_step, "physics_step", PHYSICS_STEP)
+        self.steps_per_frame = check_integer(steps_per_frame, "steps_per_frame",
+                                             STEPS_PER_FRAME)
+        self.max_speed = check_number(max_speed, "max_speed", MAX_SPEED)
+        self.solver_iterations = check_integer(solver_iterations, "solver_iterations",
+                                               SOLVER_ITERATIONS)
+        self.command_jitter_steps = check_integer(
+            command_jitter_steps, "command_jitter_steps (at most steps_per_frame)",
+            Range(0, self.steps_per_frame))
+        self.seed = check_integer(seed, "seed", _SEED)
         self.scenario = scenario
         self.objects = scenario.objects
-        self.physics_step = float(physics_step)
-        self.steps_per_frame = int(steps_per_frame)
         self.frame_period = self.physics_step * self.steps_per_frame
-        self.max_speed = float(max_speed)
-        self.command_jitter_steps = int(command_jitter_steps)
-        self.seed = int(seed)
         self._index = {spec.name: i for i, spec in enumerate(self.objects)}
         self._actuator = self._index[ACTUATOR_NAME]
         self._client = pybullet.connect(pybullet.DIRECT)
-        self._build(solver_iterations)
+        self._build()
         self._frame = 0
         self._run = 0
         self._physics_steps = 0
         self._velocity = (0.0, 0.0)
         self._rng = np.random.default_rng((self.seed, self._run))
+        self.restores = 0
+        self.last_restore: str | None = None
+        self._implausible_since_build = False
+        self._rows = self._read_rows()  # the state shown: always the last plausible one
+        self._contacts = self._read_contacts()
+        self._plausible_velocity = self._velocity
+        problem = self._problem(self._rows, self._contacts)
+        if problem is not None:
+            self.close()
+            raise PlausibilityError(f"scenario {scenario.name!r} at its start: {problem}")
 
     # ------------------------------------------------------------------ construction
-    def _build(self, solver_iterations: int):
+    def _build(self):
         c = self._client
         pybullet.setGravity(0.0, 0.0, self.scenario.gravity, physicsClientId=c)
         pybullet.setPhysicsEngineParameter(
-            fixedTimeStep=self.physics_step, numSolverIterations=solver_iterations,
+            fixedTimeStep=self.physics_step, numSolverIterations=self.solver_iterations,
             numSubSteps=0, deterministicOverlappingPairs=1, physicsClientId=c)
         plane = pybullet.createCollisionShape(pybullet.GEOM_PLANE, physicsClientId=c)
         self._ground = pybullet.createMultiBody(0.0, plane, physicsClientId=c)
@@ -259,34 +288,46 @@ class World:
         self._velocity = velocity
         self._physics_steps += self.steps_per_frame
         self._frame += 1
+        self._commit(f"the step to frame {self._frame}")
         return status
 
     def reset(self):
         """All objects back to their start poses at rest, frame 0, next run id.
 
         Bodies are parked apart and stepped once before being placed, so that Bullet drops
-        its contact cache: the result is bit-identical to a freshly built world.
+        its contact cache: the result is bit-identical to a freshly built world. After an
+        implausible state (restored or found in the engine now) the PyBullet world is
+        rebuilt instead, with the same result.
         """
         c = self._client
-        for i, body in enumerate(self._bodies):
-            pybullet.resetBasePositionAndOrientation(
-                body, (_PARK_OFFSET + _PARK_SPACING * i, _PARK_OFFSET, _PARK_OFFSET),
-                (0.0, 0.0, 0.0, 1.0), physicsClientId=c)
-            pybullet.resetBaseVelocity(body, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0),
-                                       physicsClientId=c)
-        pybullet.stepSimulation(physicsClientId=c)
-        self._place_at_start()
+        if self._implausible_since_build or self._problem(self._read_rows(), ()) is not None:
+            self._rebuild()
+        else:
+            for i, body in enumerate(self._bodies):
+                pybullet.resetBasePositionAndOrientation(
+                    body, (_PARK_OFFSET + _PARK_SPACING * i, _PARK_OFFSET, _PARK_OFFSET),
+                    (0.0, 0.0, 0.0, 1.0), physicsClientId=c)
+                pybullet.resetBaseVelocity(body, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0),
+                                           physicsClientId=c)
+            pybullet.stepSimulation(physicsClientId=c)
+            if all(math.isfinite(v) for row in self._read_rows() for v in row):
+                self._place_at_start()
+            else:
+                self._rebuild()
         self._frame = 0
         self._run += 1
         self._velocity = (0.0, 0.0)
         self._rng = np.random.default_rng((self.seed, self._run))
+        self._commit("reset")
 
     def set_pose(self, name: str, x: float, y: float, z: float | None = None,
                  quaternion=(0.0, 0.0, 0.0, 1.0)) -> tuple[float, float, float, float]:
         """Teleport one object (velocities zeroed) and return the quaternion applied.
 
-        ``z=None`` places it resting on the table. The quaternion (x, y, z, w) is
-        normalised; the actuator's orientation always stays 0. Raises PoseError.
+        ``z=None`` places it resting on the table. The position must lie within the
+        workspace; the quaternion (x, y, z, w) is normalised without overflow (any four
+        finite numbers not all zero); the actuator's orientation always stays 0. Raises
+        PoseError naming the bound; the world is then unchanged.
         """
         if name not in self._index:
             raise PoseError(f"unknown object {name!r}; known objects: "
@@ -294,30 +335,33 @@ class World:
         spec = self.objects[self._index[name]]
         z = spec.half_height if z is None else z
         try:
-            position = tuple(float(v) for v in (x, y, z))
-            quat = np.asarray(quaternion, dtype=float)
-        except (TypeError, ValueError) as err:
-            raise PoseError(f"pose of {name!r} is not numeric: {err}") from err
-        if not all(math.isfinite(v) for v in position):
-            raise PoseError(f"position of {name!r} must be finite, got {position}")
-        if quat.shape != (4,) or not np.all(np.isfinite(quat)):
-            raise PoseError(f"orientation of {name!r} must be 4 finite numbers (x, y, z, w)")
-        norm = float(np.linalg.norm(quat))
-        if norm < _MIN_QUAT_NORM:
-            raise PoseError(f"orientation of {name!r} is a zero quaternion")
-        applied = (0.0, 0.0, 0.0, 1.0) if name == ACTUATOR_NAME else tuple(
-            float(v) for v in quat / norm)
+            position = check_position(x, y, z)
+            unit = normalised_quaternion(*_four_components(quaternion))
+        except PlausibilityError as err:
+            raise PoseError(f"pose of {name!r}: {err}") from None
+        applied = (0.0, 0.0, 0.0, 1.0) if name == ACTUATOR_NAME else unit
         body = self._bodies[self._index[name]]
         pybullet.resetBasePositionAndOrientation(body, position, applied,
                                                  physicsClientId=self._client)
         pybullet.resetBaseVelocity(body, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0),
                                    physicsClientId=self._client)
+        velocity = self._velocity
         if name == ACTUATOR_NAME:
             self._velocity = (0.0, 0.0)
+        if not self._commit(f"set_pose of {name!r}"):
+            self._velocity = velocity
+            raise PoseError(f"pose of {name!r} refused: {self.last_restore}")
         return applied
 
     def snapshot(self) -> WorldSnapshot:
-        """Poses, velocities and contacts (normal force > 0, ground excluded) of all objects."""
+        """Poses, velocities and contacts (normal force > 0, ground excluded) of all objects:
+        the last plausible state."""
+        return WorldSnapshot(frame=self._frame, run=self._run, time=self.time,
+                             objects=self.objects, state=np.array(self._rows),
+                             contacts=self._contacts)
+
+    # ------------------------------------------------------------------ plausibility
+    def _read_rows(self) -> list[tuple[float, ...]]:
         c = self._client
         rows = []
         for body in self._bodies:
@@ -325,14 +369,58 @@ class World:
                                                                            physicsClientId=c)
             linear, angular = pybullet.getBaseVelocity(body, physicsClientId=c)
             rows.append(position + orientation + linear + angular)
+        return rows
+
+    def _read_contacts(self) -> tuple[ContactPoint, ...]:
         names = self._body_names
-        contacts = tuple(
+        return tuple(
             ContactPoint(object_a=names[p[1]], object_b=names[p[2]], position=p[6],
                          normal=p[7], normal_force=p[9], distance=p[8])
-            for p in pybullet.getContactPoints(physicsClientId=c)
+            for p in pybullet.getContactPoints(physicsClientId=self._client)
             if p[9] > 0.0 and p[1] in names and p[2] in names)
-        return WorldSnapshot(frame=self._frame, run=self._run, time=self.time,
-                             objects=self.objects, state=np.array(rows), contacts=contacts)
+
+    def _problem(self, rows, contacts) -> str | None:
+        """The first implausible value of a state as one line, or None."""
+        for spec, row in zip(self.objects, rows, strict=True):
+            problem = state_problem(spec.name, row)
+            if problem is not None:
+                return problem
+        for contact in contacts:
+            values = (*contact.position, *contact.normal, contact.normal_force,
+                      contact.distance)
+            if not all(math.isfinite(v) for v in values):
+                return (f"contact of {contact.object_a!r} and {contact.object_b!r} is not "
+                        f"finite: {values}")
+        return None
+
+    def _commit(self, cause: str) -> bool:
+        """Take the engine's state as the one shown when it is plausible (True); else put
+        the last plausible state back into the engine and report it (False)."""
+        rows, contacts = self._read_rows(), self._read_contacts()
+        problem = self._problem(rows, contacts)
+        if problem is None:
+            self._rows, self._contacts = rows, contacts
+            self._plausible_velocity = self._velocity
+            return True
+        self.restores += 1
+        self.last_restore = (f"{cause} (run {self._run}) gave an implausible state: "
+                             f"{problem}; the last plausible state was restored")
+        if not all(math.isfinite(v) for row in rows for v in row):
+            self._rebuild()  # a NaN may stay in the engine's caches
+        self._implausible_since_build = True  # reset rebuilds
+        c = self._client
+        for body, row in zip(self._bodies, self._rows, strict=True):
+            pybullet.resetBasePositionAndOrientation(body, row[0:3], row[3:7],
+                                                     physicsClientId=c)
+            pybullet.resetBaseVelocity(body, row[7:10], row[10:13], physicsClientId=c)
+        self._velocity = self._plausible_velocity
+        return False
+
+    def _rebuild(self):
+        """A new PyBullet world with the scenario at its start poses (as when constructed)."""
+        pybullet.resetSimulation(physicsClientId=self._client)
+        self._build()
+        self._implausible_since_build = False
 
     # ------------------------------------------------------------------ lifetime
     def close(self):
@@ -353,10 +441,13 @@ class World:
             pass
 
 
-def _is_int(value) -> bool:
-    return isinstance(value, (int, np.integer)) and not isinstance(value, bool)
+def _four_components(quaternion) -> tuple:
+    try:
+        components = tuple(quaternion)
+    except TypeError:
+        components = (quaternion,)
+    if len(components) != 4:
+        raise PlausibilityError(f"orientation must be 4 numbers (x, y, z, w), "
+                                f"got {quaternion!r}")
+    return components
 
-
-def _require(condition: bool, message: str):
-    if not condition:
-        raise ValueError(message)
