@@ -174,11 +174,27 @@ _STATE_BOUNDS = (
 )
 
 
+def state_within_bounds(row) -> bool:
+    """Whether one body's state row (x, y, z, qx, qy, qz, qw, vx, vy, vz, wx, wy, wz; the
+    physics core's ``STATE_COLUMNS``) is plausible: position within the workspace,
+    velocities within their bounds and a unit quaternion (the physics engine keeps
+    orientations normalised: another norm is a corrupted state). False for NaN."""
+    x, y, z, qx, qy, qz, qw, vx, vy, vz, wx, wy, wz = row
+    v, a = LINEAR_VELOCITY.high, ANGULAR_VELOCITY.high
+    return (-WORKSPACE_HALF_WIDTH <= x <= WORKSPACE_HALF_WIDTH
+            and -WORKSPACE_HALF_WIDTH <= y <= WORKSPACE_HALF_WIDTH
+            and WORKSPACE_Z.low <= z <= WORKSPACE_Z.high
+            and -v <= vx <= v and -v <= vy <= v and -v <= vz <= v
+            and -a <= wx <= a and -a <= wy <= a and -a <= wz <= a
+            and UNIT_QUATERNION_NORM_SQUARED.low <= qx * qx + qy * qy + qz * qz + qw * qw
+            <= UNIT_QUATERNION_NORM_SQUARED.high)
+
+
 def state_problem(name: str, row) -> str | None:
-    """What is wrong with one body's state row (x, y, z, qx, qy, qz, qw, vx, vy, vz, wx, wy,
-    wz; the physics core's ``STATE_COLUMNS``): the first value outside its bound as one
-    line, or None when the row is plausible (the physics engine keeps orientations
-    normalised: another norm is a corrupted state)."""
+    """What is wrong with one body's state row (see ``state_within_bounds``): the first
+    value outside its bound as one line, or None when the row is plausible."""
+    if state_within_bounds(row):
+        return None
     for value, (field, bound) in zip(row, _STATE_BOUNDS, strict=True):
         if value not in bound:
             return f"'{name}' {field} must be in {bound}, got {value:g}"
