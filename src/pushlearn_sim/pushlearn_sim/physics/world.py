@@ -13,9 +13,9 @@ Settings that make the world deterministic and close to the thesis's Gazebo/ODE 
   bit-identical states.
 - ``reset`` parks all bodies apart, steps once (Bullet forgets its cached contacts) and then
   places them at their start poses: the state is bit-identical to a freshly built world.
-  After anything implausible (below) it rebuilds the PyBullet world instead (about 4 ms for
-  the thesis world, 10 ms for 25 objects, against 0.06 / 0.2 ms for parking), since a NaN
-  can stay in Bullet's caches and corrupt every later run.
+  After anything implausible (below) it rebuilds the PyBullet world instead (measured
+  4.4 ms for the thesis world and 10 ms for 25 objects, against 0.08 / 0.5 ms for parking),
+  since a NaN can stay in Bullet's caches and corrupt every later run.
 - The world never shows an implausible state (``pushlearn_common.plausibility``: non-finite,
   beyond the workspace or the velocity bounds, no unit quaternion): settings and poses
   outside the bounds are refused, and when a step (or a pose) produces such a state, the
