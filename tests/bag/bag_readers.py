@@ -3,6 +3,7 @@ the same comparable rows, so tests can check that all three see identical values
 
 from pathlib import Path
 
+import yaml
 from mcap.reader import make_reader
 from mcap_ros2.decoder import DecoderFactory
 from pushlearn_bag.reader import read_messages
@@ -29,7 +30,9 @@ def rows_rosbags(bag_dir):
 
 
 def rows_mcap_ros2(bag_dir):
-    (mcap_file,) = sorted(Path(bag_dir).glob("*.mcap"))
+    (name,) = yaml.safe_load((Path(bag_dir) / "metadata.yaml").read_text())[
+        "rosbag2_bagfile_information"]["relative_file_paths"]
+    mcap_file = Path(bag_dir) / name
     with open(mcap_file, "rb") as stream:
         reader = make_reader(stream, decoder_factories=[DecoderFactory()])
         return [_row(channel.topic, message.log_time, decoded)

@@ -12,7 +12,8 @@ import rclpy
 from bag_readers import rows_mcap_ros2, rows_pushlearn, rows_rosbags, sorted_rows
 from bag_traffic import chatter, world_state
 from conftest import installed_executable
-from pushlearn_bag.reader import bag_info, read_messages, reindex
+from pushlearn_bag.reader import bag_info, read_messages
+from pushlearn_bag.reindex import reindex
 from pushlearn_bag.writer import BagWriter
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.serialization import serialize_message

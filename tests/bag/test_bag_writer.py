@@ -17,8 +17,8 @@ from pushlearn_bag.reader import (
     format_file_size,
     read_messages,
     read_raw,
-    reindex,
 )
+from pushlearn_bag.reindex import reindex
 from pushlearn_bag.writer import BagWriter, header_stamp_ns, starts_with_header
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
@@ -173,8 +173,11 @@ def test_reindex_recovers_everything_up_to_the_last_flush(tmp_path):
         list(read_raw(killed))
     for name in ("metadata.yaml",):
         assert (killed / name).is_file()
+    original = (killed / "crashed_0.mcap").read_bytes()
     result = reindex(killed)
-    assert result.message_count == 80
+    assert result.message_count == 80 and result.repaired
+    assert (killed / "crashed_0.mcap").read_bytes() == original  # never rewritten
+    assert result.storage_file == killed / "crashed_0.repaired.mcap"
     expected = _expected_rows(40)
     assert sorted_rows(rows_pushlearn(killed)) == expected
     assert sorted_rows(rows_rosbags(killed)) == expected
@@ -293,3 +296,8 @@ def test_missing_bag_gives_clear_errors(tmp_path):
         list(read_raw(tmp_path / "empty"))
     with pytest.raises(FileNotFoundError):
         reindex(tmp_path / "empty")
+    (tmp_path / "bad").mkdir()
+    (tmp_path / "bad" / "metadata.yaml").write_text("rosbag2_bagfile_information: [\n")
+    with pytest.raises(ValueError, match="malformed YAML at line 2") as error:
+        bag_info(tmp_path / "bad")
+    assert "\n" not in str(error.value)

@@ -18,6 +18,7 @@
       ros_distro: jazzy
 """
 
+import contextlib
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -58,6 +59,24 @@ class BagMetadata:
     @property
     def message_count(self):
         return sum(t.message_count for t in self.topics)
+
+    @classmethod
+    def from_scan(cls, scan, relative_file_path):
+        """The metadata of what a storage file holds (a storage.FileScan): every channel
+        with a schema, its messages in intact chunks, their log-time range."""
+        metadata = cls(relative_file_path=relative_file_path)
+        for channel_id, channel in sorted(scan.channels.items()):
+            schema = scan.schemas.get(channel.schema_id)
+            metadata.topics.append(TopicRecord(
+                name=channel.topic, type_name=schema.name if schema else "",
+                offered_qos_profiles=channel.metadata.get("offered_qos_profiles", ""),
+                type_description_hash=channel.metadata.get("topic_type_hash", ""),
+                message_count=scan.counts.get(channel_id, 0),
+                serialization_format=channel.message_encoding))
+        if scan.start_ns is not None:
+            metadata.starting_time_ns = scan.start_ns
+            metadata.duration_ns = scan.end_ns - scan.start_ns
+        return metadata
 
     def to_dict(self):
         """The mapping rosbag2 writes, key order included."""
@@ -101,11 +120,21 @@ class BagMetadata:
                               default_flow_style=False, sort_keys=False)
 
     def write(self, bag_dir):
-        """Write `<bag_dir>/metadata.yaml` atomically (temporary file, then rename)."""
+        """Write `<bag_dir>/metadata.yaml` atomically (temporary file flushed to disk, then
+        renamed); on failure (e.g. a full disk) the temporary file is removed and the old
+        metadata.yaml stays."""
         path = Path(bag_dir) / METADATA_FILENAME
         tmp = path.with_name(path.name + ".tmp")
-        tmp.write_text(self.to_yaml())
-        os.replace(tmp, path)
+        try:
+            with open(tmp, "w") as stream:
+                stream.write(self.to_yaml())
+                stream.flush()
+                os.fsync(stream.fileno())
+            os.replace(tmp, path)
+        except BaseException:
+            with contextlib.suppress(FileNotFoundError):
+                tmp.unlink()
+            raise
 
 
 def load_metadata(bag_dir):
@@ -113,7 +142,14 @@ def load_metadata(bag_dir):
     path = Path(bag_dir) / METADATA_FILENAME
     if not path.is_file():
         raise FileNotFoundError(f"{bag_dir}: no {METADATA_FILENAME} (not a rosbag2 bag?)")
-    loaded = yaml.safe_load(path.read_text())
-    if not isinstance(loaded, dict) or "rosbag2_bagfile_information" not in loaded:
+    try:
+        loaded = yaml.safe_load(path.read_text())
+    except (yaml.YAMLError, UnicodeDecodeError) as error:
+        problem = " ".join(str(getattr(error, "problem", None) or error).split())
+        mark = getattr(error, "problem_mark", None)
+        where = f" at line {mark.line + 1}" if mark is not None else ""
+        raise ValueError(f"{path}: malformed YAML{where}: {problem}") from None
+    if not isinstance(loaded, dict) or not isinstance(
+            loaded.get("rosbag2_bagfile_information"), dict):
         raise ValueError(f"{path}: not a rosbag2 metadata file")
     return loaded["rosbag2_bagfile_information"]

@@ -9,6 +9,12 @@ Message i is published at wall time  start + (log_time_i - log_time_0) / R.  Wit
 Publishers use the reliability and durability the original publishers offered.
 --wait-for-subscribers (a pushlearn addition) holds playback until every played topic has a
 subscriber, or TIMEOUT (default 10 s) has passed, so that no message goes out unheard.
+
+BAG is a bag directory or a single .mcap file. Every chunk's CRC is checked before playing:
+a bag with damaged chunks is refused (exit 1, one line per damaged chunk with its log-time
+range and message count) unless --skip-damaged, which plays the intact chunks only and says
+how many messages it skipped. An unfinished bag (recorder killed) plays what can be read,
+with a warning; an empty bag says so and exits 0.
 """
 
 import argparse
@@ -18,6 +24,7 @@ import time
 import rclpy
 from rclpy.duration import Duration
 from rclpy.executors import ExternalShutdownException
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.qos import (
     DurabilityPolicy,
@@ -28,7 +35,7 @@ from rclpy.qos import (
 from rosgraph_msgs.msg import Clock
 
 from pushlearn_bag.cli_args import split_ros_args
-from pushlearn_bag.reader import bag_info, message_class, read_raw
+from pushlearn_bag.reader import ReadReport, bag_info, message_class, read_raw
 
 PUBLISHER_DEPTH = 1000
 MAX_SLEEP_S = 0.05
@@ -53,7 +60,7 @@ def _absolute(topic):
 
 def parse_args(argv):
     parser = argparse.ArgumentParser(prog="player", description="Play back a rosbag2 bag.")
-    parser.add_argument("bag", help="bag directory")
+    parser.add_argument("bag", help="bag directory or .mcap file")
     parser.add_argument("-r", "--rate", type=float, default=1.0, help="playback rate factor")
     parser.add_argument("--clock", nargs="?", type=float, const=40.0, default=0.0,
                         metavar="HZ", help="publish /clock at HZ (default 40)")
@@ -67,6 +74,8 @@ def parse_args(argv):
     parser.add_argument("--wait-for-subscribers", nargs="?", type=float, const=10.0,
                         default=0.0, metavar="TIMEOUT",
                         help="wait up to TIMEOUT s (default 10) for a subscriber on every topic")
+    parser.add_argument("--skip-damaged", action="store_true",
+                        help="play the intact chunks of a bag with damaged chunks")
     args = parser.parse_args(argv)
     if args.rate <= 0:
         parser.error("--rate must be positive")
@@ -96,10 +105,10 @@ def playback_qos(offered):
 class Player(Node):
     """Publishes one bag's messages on their (remapped) topics in log-time order."""
 
-    def __init__(self, args):
+    def __init__(self, args, info):
         super().__init__("rosbag2_player")
         self._args = args
-        info = bag_info(args.bag)
+        self.report = ReadReport()
         self._publishers_by_topic = {}
         for topic in info.topics:
             if args.topics is not None and topic.name not in args.topics:
@@ -138,7 +147,10 @@ class Player(Node):
         """Play the bag from start to end; returns False if ROS was shut down meanwhile."""
         wall_start = None
         bag_start = 0
-        for raw in read_raw(self._args.bag, list(self._publishers_by_topic)):
+        self.report = ReadReport()
+        for raw in read_raw(self._args.bag, list(self._publishers_by_topic),
+                            skip_damaged=self._args.skip_damaged, allow_unfinished=True,
+                            report=self.report):
             if wall_start is None:
                 wall_start, bag_start = time.monotonic(), raw.log_time_ns
             due = wall_start + (raw.log_time_ns - bag_start) / 1e9 / self._args.rate
@@ -170,19 +182,51 @@ class Player(Node):
         self._clock.publish(msg)
 
 
+def _error(message):
+    print(f"[player] error: {message}", file=sys.stderr, flush=True)
+    return 1
+
+
+def _warn(message):
+    print(f"[player] warning: {message}", file=sys.stderr, flush=True)
+
+
+def open_bag(args):
+    """The verified BagInfo of the bag to play, or the exit status when it cannot be played
+    (damaged without --skip-damaged, unreadable); warnings for what will be left out."""
+    try:
+        info = bag_info(args.bag, verify=True)
+    except (OSError, ValueError, KeyError) as exc:
+        return _error(f"cannot open bag: {exc}")
+    for name, chunk in info.damaged:
+        if args.skip_damaged:
+            _warn(f"skipping damaged {chunk.describe()} ({name})")
+        else:
+            _error(f"damaged {chunk.describe()} ({name})")
+    if info.damaged and not args.skip_damaged:
+        return _error(f"{args.bag}: {len(info.damaged)} damaged chunk(s); pass "
+                      "--skip-damaged to play the intact ones")
+    for name, count in info.unfinished:
+        _warn(f"{name} is unfinished (recorder stopped without closing it): playing its "
+              f"{count} readable messages; run `ros2 bag reindex` to repair it")
+    return info
+
+
 def main(argv=None):
     argv = sys.argv if argv is None else argv
     own_args, ros_args = split_ros_args(argv[1:])
     args = parse_args(own_args)
-    try:
-        bag_info(args.bag)
-    except (OSError, ValueError, KeyError) as exc:
-        print(f"[player] error: cannot open bag: {exc}", file=sys.stderr)
-        return 1
+    info = open_bag(args)
+    if isinstance(info, int):
+        return info
+    if sum(t.message_count for t in info.topics) == 0:
+        print(f"[player] {args.bag}: the bag holds no messages; nothing to play",
+              file=sys.stderr)
+        return 0
     rclpy.init(args=[argv[0], *ros_args])
     node = None
     try:
-        node = Player(args)
+        node = Player(args, info)
         if args.wait_for_subscribers and not node.wait_for_subscribers(
                 args.wait_for_subscribers):
             node.get_logger().warning("Not every topic has a subscriber; playing anyway")
@@ -192,9 +236,18 @@ def main(argv=None):
                 break
         if rclpy.ok():
             node.wait_for_acks()
-            node.get_logger().info(f"Playback finished: {node.published} messages published")
+            skipped = node.report.skipped_messages
+            node.get_logger().info(
+                f"Playback finished: {node.published} messages published" +
+                (f", {skipped} messages of {len(node.report.skipped)} damaged chunk(s) "
+                 "skipped" if node.report.skipped else ""))
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except _rclpy.RCLError:
+        # Ctrl-C shuts the context down inside an rcl call (e.g. while the publishers are
+        # created): that ends the playback like the signal itself; other errors propagate.
+        if rclpy.ok():
+            raise
     finally:
         if node is not None:
             node.destroy_node()

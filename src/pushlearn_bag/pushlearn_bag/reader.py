@@ -1,26 +1,22 @@
 """Reading rosbag2 MCAP bags offline (no running ROS graph needed).
 
-    read_raw(bag_dir, topics=None)      -> Iterator[RawMessage]  (serialised CDR bytes)
-    read_messages(bag_dir, topics=None) -> Iterator[BagMessage]  (deserialised rclpy messages)
-    bag_info(bag_dir) -> BagInfo;  format_bag_info(info) -> str  (`ros2 bag info` layout)
-    reindex(bag_dir)                    rebuild summary + metadata.yaml of a crashed recording
+    read_raw(bag, topics=None, skip_damaged=False, allow_unfinished=False, report=None)
+                                        -> Iterator[RawMessage]  (serialised CDR bytes)
+    read_messages(bag, topics=None, ...) -> Iterator[BagMessage] (deserialised rclpy messages)
+    bag_info(bag, verify=False) -> BagInfo;  format_bag_info(info) -> str  (`ros2 bag info`)
 
-Messages come in log-time (receive-time) order.
+``bag`` is a bag directory or a single .mcap storage file (as rosbag2 accepts since Humble).
+Messages come in log-time (receive-time) order, from chunks whose CRC holds only
+(pushlearn_bag.storage): a damaged chunk stops the read with DamagedBagError naming every
+damaged chunk, or is skipped and counted in ``report`` with ``skip_damaged``. A file whose
+writer was killed raises UnfinishedBagError unless ``allow_unfinished`` (then what is
+readable comes back; `ros2 bag reindex` repairs it, pushlearn_bag.reindex).
 """
 
 import importlib
-import os
-import struct
 import time
-import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
-
-from mcap.exceptions import McapError
-from mcap.reader import make_reader
-from mcap.records import Channel, Message, Schema
-from mcap.stream_reader import StreamReader
-from mcap.writer import Writer
 
 from pushlearn_bag.definitions import split_type_name
 from pushlearn_bag.metadata import (
@@ -28,12 +24,18 @@ from pushlearn_bag.metadata import (
     SERIALIZATION_FORMAT,
     STORAGE_IDENTIFIER,
     BagMetadata,
-    TopicRecord,
     load_metadata,
 )
-from pushlearn_bag.writer import COMPRESSIONS, DEFAULT_CHUNK_SIZE, LIBRARY, PROFILE
+from pushlearn_bag.storage import (
+    DamagedBagError,
+    NotABagFileError,
+    is_finished,
+    iter_file_messages,
+    scan_file,
+)
 
-MCAP_MAGIC = b"\x89MCAP0\r\n"
+__all__ = ["DamagedBagError", "NotABagFileError", "UnfinishedBagError", "bag_files",
+           "bag_info", "format_bag_info", "message_class", "read_messages", "read_raw"]
 
 
 @dataclass(frozen=True)
@@ -81,6 +83,9 @@ class BagInfo:
     duration_ns: int
     message_count: int
     topics: list[TopicInfo]
+    unfinished: list = field(default_factory=list)  # (file name, readable messages)
+    damaged: list | None = None  # (file name, storage.ChunkRecord); None: not verified
+    chunk_count: int = 0  # chunks checked when verified
 
     @property
     def end_time_ns(self):
@@ -88,19 +93,22 @@ class BagInfo:
 
 
 # ---------------------------------------------------------------------- files and types
-def bag_files(bag_dir):
-    """The MCAP files of a bag directory (from metadata.yaml, else every *.mcap in it)."""
-    bag_dir = Path(bag_dir)
-    if not bag_dir.is_dir():
-        raise FileNotFoundError(f"no such bag directory: {bag_dir}")
-    if (bag_dir / METADATA_FILENAME).is_file():
-        names = load_metadata(bag_dir).get("relative_file_paths") or []
-        files = [bag_dir / name for name in names]
+def bag_files(bag):
+    """The MCAP files of a bag: the file itself for a .mcap path; for a directory the files
+    its metadata.yaml lists, else every *.mcap in it."""
+    bag = Path(bag)
+    if bag.is_file():
+        return [bag]
+    if not bag.is_dir():
+        raise FileNotFoundError(f"no such bag directory or file: {bag}")
+    if (bag / METADATA_FILENAME).is_file():
+        names = load_metadata(bag).get("relative_file_paths") or []
+        files = [bag / str(name) for name in names]
     else:
-        files = sorted(bag_dir.glob("*.mcap"))
+        files = sorted(bag.glob("*.mcap"))
     missing = [str(f) for f in files if not f.is_file()]
     if missing or not files:
-        raise FileNotFoundError(f"{bag_dir}: missing storage file(s) {missing or '*.mcap'}")
+        raise FileNotFoundError(f"{bag}: missing storage file(s) {missing or '*.mcap'}")
     return files
 
 
@@ -126,34 +134,50 @@ class UnfinishedBagError(ValueError):
     """An MCAP file has no footer: its writer died before closing it (reindex repairs it)."""
 
 
-def _check_finished(stream, path):
-    stream.seek(-len(MCAP_MAGIC), os.SEEK_END)
-    if stream.read(len(MCAP_MAGIC)) != MCAP_MAGIC:
-        raise UnfinishedBagError(f"{path} was not closed cleanly (no MCAP footer); "
-                                 "run reindex on the bag first")
-    stream.seek(0)
+@dataclass
+class ReadReport:
+    """What a read_raw pass met besides messages: the damaged chunks it skipped and the
+    unfinished files it read as far as they go."""
+
+    skipped: list = field(default_factory=list)  # storage.ChunkRecord of skipped chunks
+    unfinished: list = field(default_factory=list)  # (path, readable message count)
+
+    @property
+    def skipped_messages(self):
+        return sum(c.message_count or 0 for c in self.skipped)
 
 
-def read_raw(bag_dir, topics=None):
-    """Iterate the serialised messages of a bag (optionally only `topics`) in log-time order.
-    Raises UnfinishedBagError for a file whose writer was killed (see reindex)."""
-    wanted = None if topics is None else list(topics)
-    for path in bag_files(bag_dir):
-        with open(path, "rb") as stream:
-            _check_finished(stream, path)
-            reader = make_reader(stream)
-            for schema, channel, message in reader.iter_messages(topics=wanted,
-                                                                  log_time_order=True):
-                yield RawMessage(channel.topic, schema.name if schema else "",
-                                 message.log_time, message.publish_time, message.data)
+def read_raw(bag, topics=None, skip_damaged=False, allow_unfinished=False, report=None):
+    """Iterate the serialised messages of a bag (optionally only `topics`) in log-time order,
+    from intact chunks only (see the module docstring); ``report`` (a ReadReport) collects
+    what was skipped."""
+    wanted = None if topics is None else set(topics)
+    report = ReadReport() if report is None else report
+    for path in bag_files(bag):
+        scan = scan_file(path)
+        if not scan.finished:
+            if not allow_unfinished:
+                raise UnfinishedBagError(f"{path} was not closed cleanly (no MCAP footer); "
+                                         "run `ros2 bag reindex` on the bag first")
+            report.unfinished.append((path, scan.message_count))
+        if scan.damaged:
+            if not skip_damaged:
+                raise DamagedBagError(path, scan.damaged)
+            report.skipped += scan.damaged
+        channel_ids = None if wanted is None else [
+            i for i, c in scan.channels.items() if c.topic in wanted]
+        for schema, channel, message in iter_file_messages(scan, channel_ids, skip_damaged):
+            yield RawMessage(channel.topic, schema.name if schema else "",
+                             message.log_time, message.publish_time, message.data)
 
 
-def read_messages(bag_dir, topics=None):
-    """Iterate a bag's messages deserialised with rclpy.serialization, by log time."""
+def read_messages(bag, topics=None, **options):
+    """Iterate a bag's messages deserialised with rclpy.serialization, by log time
+    (``options`` as for read_raw)."""
     from rclpy.serialization import deserialize_message
 
     classes = {}
-    for raw in read_raw(bag_dir, topics):
+    for raw in read_raw(bag, topics, **options):
         cls = classes.get(raw.type_name)
         if cls is None:
             cls = classes[raw.type_name] = message_class(raw.type_name)
@@ -162,32 +186,57 @@ def read_messages(bag_dir, topics=None):
 
 
 # ---------------------------------------------------------------------- info
-def bag_info(bag_dir):
-    """Summary of a bag from its metadata.yaml and file sizes."""
-    bag_dir = Path(bag_dir)
-    files = bag_files(bag_dir)
-    meta = load_metadata(bag_dir)
-    topics = [TopicInfo(name=t["topic_metadata"]["name"],
-                        type_name=t["topic_metadata"]["type"],
-                        message_count=int(t.get("message_count", 0)),
-                        serialization_format=t["topic_metadata"].get(
-                            "serialization_format", SERIALIZATION_FORMAT),
-                        offered_qos_profiles=t["topic_metadata"].get("offered_qos_profiles")
-                        or [],
-                        type_description_hash=t["topic_metadata"].get(
-                            "type_description_hash", ""))
-              for t in meta.get("topics_with_message_count") or []]
-    return BagInfo(
-        path=bag_dir,
-        files=[f.name for f in files],
-        size_bytes=sum(f.stat().st_size for f in files),
-        storage_identifier=meta.get("storage_identifier", STORAGE_IDENTIFIER),
-        ros_distro=meta.get("ros_distro") or "unknown",
-        starting_time_ns=int(meta["starting_time"]["nanoseconds_since_epoch"]),
-        duration_ns=int(meta["duration"]["nanoseconds"]),
-        message_count=int(meta.get("message_count", 0)),
-        topics=topics,
-    )
+def _topic_info(entry):
+    topic = entry["topic_metadata"]
+    return TopicInfo(name=str(topic["name"]), type_name=str(topic["type"]),
+                     message_count=int(entry.get("message_count", 0)),
+                     serialization_format=topic.get("serialization_format",
+                                                    SERIALIZATION_FORMAT),
+                     offered_qos_profiles=topic.get("offered_qos_profiles") or [],
+                     type_description_hash=topic.get("type_description_hash", ""))
+
+
+def _info_from_metadata(bag, files, meta):
+    try:
+        return BagInfo(
+            path=bag,
+            files=[f.name for f in files],
+            size_bytes=sum(f.stat().st_size for f in files),
+            storage_identifier=str(meta.get("storage_identifier", STORAGE_IDENTIFIER)),
+            ros_distro=meta.get("ros_distro") or "unknown",
+            starting_time_ns=int(meta["starting_time"]["nanoseconds_since_epoch"]),
+            duration_ns=int(meta["duration"]["nanoseconds"]),
+            message_count=int(meta.get("message_count", 0)),
+            topics=[_topic_info(t) for t in meta.get("topics_with_message_count") or []],
+        )
+    except (KeyError, TypeError, ValueError, AttributeError) as error:
+        where = bag if bag.is_file() else bag / METADATA_FILENAME
+        raise ValueError(f"{where}: malformed bag metadata ({type(error).__name__}: "
+                         f"{error})") from None
+
+
+def bag_info(bag, verify=False):
+    """Summary of a bag (directory: its metadata.yaml; single .mcap file: what the file
+    holds) with its unfinished files and their readable messages; ``verify`` also checks
+    every chunk's CRC (``BagInfo.damaged``)."""
+    bag = Path(bag)
+    files = bag_files(bag)
+    meta = None if bag.is_file() else load_metadata(bag)
+    scans = {path: scan_file(path) for path in files
+             if meta is None or verify or not is_finished(path)}
+    if meta is None or (len(files) == 1 and files[0] in scans
+                        and not scans[files[0]].finished):
+        # a single file, or a recording that never closed (its metadata.yaml lists nothing
+        # yet): what the file holds
+        meta = BagMetadata.from_scan(scans[files[0]], files[0].name).to_dict()
+        meta = meta["rosbag2_bagfile_information"]
+    info = _info_from_metadata(bag, files, meta)
+    info.unfinished = [(path.name, scan.message_count) for path, scan in scans.items()
+                       if not scan.finished]
+    if verify:
+        info.chunk_count = sum(len(scan.chunks) for scan in scans.values())
+        info.damaged = [(path.name, c) for path, scan in scans.items() for c in scan.damaged]
+    return info
 
 
 def format_file_size(size_bytes):
@@ -229,68 +278,11 @@ def format_bag_info(info):
                    f"Serialization Format: {t.serialization_format}" for t in info.topics]
     lines.append("Topic information: " + f"\n{pad}".join(topic_lines))
     lines += ["Service:           0", "Service information: "]
+    lines += [f"unfinished: {count} messages readable in {name}, run `ros2 bag reindex`"
+              for name, count in info.unfinished]
+    if info.damaged is not None:
+        lines += [f"damaged: {name}: {chunk.describe()}" for name, chunk in info.damaged]
+        lost = sum(chunk.message_count or 0 for _, chunk in info.damaged)
+        lines.append(f"Verified:          {info.chunk_count} chunks, "
+                     f"{len(info.damaged)} damaged ({lost} messages)")
     return "\n".join(lines) + "\n"
-
-
-# ---------------------------------------------------------------------- reindex
-def _complete_records(path):
-    """Schemas, channels and messages of an MCAP file in file order, up to the first
-    truncated or corrupt record (what a writer killed mid-chunk leaves behind)."""
-    with open(path, "rb") as stream:
-        try:
-            for record in StreamReader(stream, validate_crcs=True).records:
-                if isinstance(record, (Schema, Channel, Message)):
-                    yield record
-        except (McapError, EOFError, ValueError, struct.error, zlib.error):
-            return  # a cut-off or corrupt record: everything before it is complete
-
-
-def reindex(bag_dir, compression="zstd", chunk_size=DEFAULT_CHUNK_SIZE):
-    """Rebuild the MCAP summary and metadata.yaml of a bag whose writer died (e.g. SIGKILL):
-    every message in a complete chunk is kept, the file is rewritten with a summary and the
-    `rosbag2` metadata record, and metadata.yaml is regenerated from the file. Returns the
-    resulting BagMetadata. Works on a cleanly closed bag too (same content back)."""
-    bag_dir = Path(bag_dir)
-    candidates = sorted(bag_dir.glob("*.mcap")) if bag_dir.is_dir() else []
-    if not candidates:
-        raise FileNotFoundError(f"{bag_dir}: no .mcap file to reindex")
-    source = candidates[0]
-    tmp = source.with_name(source.name + ".reindex")
-    metadata = BagMetadata(relative_file_path=source.name)
-    schema_ids, channels = {}, {}
-    start, end = None, 0
-    with open(tmp, "wb") as out:
-        writer = Writer(out, chunk_size=chunk_size, compression=COMPRESSIONS[compression])
-        writer.start(profile=PROFILE, library=LIBRARY)
-        for record in _complete_records(source):
-            if isinstance(record, Schema):
-                if record.id not in schema_ids:
-                    schema_ids[record.id] = (writer.register_schema(
-                        record.name, record.encoding, record.data), record.name)
-            elif isinstance(record, Channel):
-                if record.id not in channels and record.schema_id in schema_ids:
-                    new_id, type_name = schema_ids[record.schema_id]
-                    topic = TopicRecord(
-                        name=record.topic, type_name=type_name,
-                        offered_qos_profiles=record.metadata.get("offered_qos_profiles", ""),
-                        type_description_hash=record.metadata.get("topic_type_hash", ""),
-                        serialization_format=record.message_encoding)
-                    channels[record.id] = (writer.register_channel(
-                        record.topic, record.message_encoding, new_id, dict(record.metadata)),
-                        topic)
-                    metadata.topics.append(topic)
-            elif record.channel_id in channels:
-                new_id, topic = channels[record.channel_id]
-                writer.add_message(new_id, record.log_time, record.data, record.publish_time,
-                                   record.sequence)
-                topic.message_count += 1
-                start = record.log_time if start is None else min(start, record.log_time)
-                end = max(end, record.log_time)
-        metadata.starting_time_ns = start or 0
-        metadata.duration_ns = (end - start) if start is not None else 0
-        writer.add_metadata("rosbag2", {
-            "serialized_metadata": metadata.serialized_information()})
-        writer.finish()
-    os.replace(tmp, source)
-    metadata.write(bag_dir)
-    return metadata

@@ -85,8 +85,11 @@ def _record_main(args):
 
 
 def _add_play_arguments(parser):
-    parser.add_argument("bag_path", help="Bag to open")
+    parser.add_argument("bag_path", help="Bag to open (directory or .mcap file)")
     _add_storage_argument(parser)
+    parser.add_argument("--skip-damaged", action="store_true",
+                        help="Play only the intact chunks of a bag whose chunks fail their "
+                             "CRC (default: refuse to play it)")
     parser.add_argument("-r", "--rate", type=float, default=1.0,
                         help="Rate at which to play back messages (default: 1.0)")
     parser.add_argument("-l", "--loop", action="store_true",
@@ -111,6 +114,8 @@ def player_arguments(args):
     if args.clock < 0 or args.delay < 0:
         raise CliError("--clock and --delay must not be negative", USAGE_ERROR)
     argv = [args.bag_path, "--rate", repr(args.rate)]
+    if args.skip_damaged:
+        argv.append("--skip-damaged")
     if args.loop:
         argv.append("--loop")
     if args.clock:
@@ -132,31 +137,47 @@ def _play_main(args):
 
 
 def _add_bag_path_argument(parser):
-    parser.add_argument("bag_path", help="Bag to open")
+    parser.add_argument("bag_path", help="Bag to open (directory or .mcap file)")
     _add_storage_argument(parser)
+
+
+def _add_info_arguments(parser):
+    _add_bag_path_argument(parser)
+    parser.add_argument("--verify", action="store_true",
+                        help="Check the CRC of every chunk and list the damaged ones (exit "
+                             "status 1 if there are any)")
 
 
 def _info_main(args):
     # Imported here: only the bag verbs need pushlearn_bag (and its mcap dependencies).
     from pushlearn_bag.reader import bag_info, format_bag_info
     try:
-        print(format_bag_info(bag_info(args.bag_path)), end="")
+        info = bag_info(args.bag_path, verify=args.verify)
     except (OSError, ValueError, KeyError, TypeError) as error:
         raise CliError(f"cannot read bag '{args.bag_path}': {error}") from None
-    return 0
+    print(format_bag_info(info), end="")
+    return 1 if info.damaged else 0
 
 
 def _reindex_main(args):
-    from pushlearn_bag.reader import reindex
+    from pushlearn_bag.reindex import reindex
     try:
-        reindex(args.bag_path)
+        result = reindex(args.bag_path)
     except (OSError, ValueError) as error:
-        raise CliError(f"cannot reindex bag '{args.bag_path}': {error}") from None
+        text = getattr(error, "strerror", None) or error
+        raise CliError(f"cannot reindex bag '{args.bag_path}': {text}") from None
+    for chunk in result.damaged:
+        print(f"warning: damaged {chunk.describe()}: its messages are not counted",
+              file=sys.stderr)
+    repaired = (f" (repaired copy of the unfinished {result.original.name}, which is kept "
+                "unchanged)" if result.repaired else "")
+    print(f"Reindexed '{args.bag_path}': {result.message_count} messages in "
+          f"{result.storage_file.name}{repaired}")
     return 0
 
 
 VERBS = {
-    "info": Verb("Print information about a bag to the screen", _add_bag_path_argument,
+    "info": Verb("Print information about a bag to the screen", _add_info_arguments,
                  _info_main),
     "play": Verb("Play back ROS data from a bag", _add_play_arguments, _play_main),
     "record": Verb("Record ROS data to a bag", _add_record_arguments, _record_main),

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import functools
 import signal
 import subprocess
 import sys
@@ -26,6 +27,7 @@ from .offline import (
     ModelSpec,
     evaluate_push_groups,
     group_runs,
+    incomplete_push_folds,
     parse_model_specs,
     recorded_model,
     recorded_push_outcomes,
@@ -51,7 +53,11 @@ def _int_list(text: str) -> tuple[int, ...]:
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="evaluate", description=__doc__.splitlines()[0])
-    parser.add_argument("bags", nargs="*", type=Path, help="rosbag2 MCAP bag directories")
+    parser.add_argument("bags", nargs="*", type=Path,
+                        help="rosbag2 MCAP bag directories or .mcap files")
+    parser.add_argument("--skip-damaged", action="store_true",
+                        help="evaluate the intact chunks of bags whose chunks fail their CRC "
+                             "(default: refuse such a bag)")
     parser.add_argument("--follow", type=Path, metavar="LIST",
                         help="also the bag directories appended to the file LIST, one per "
                              "line, while they are still being recorded: each is evaluated "
@@ -141,10 +147,10 @@ def _simulated_runs(names, args):
     return runs
 
 
-def _read_bag(task):
+def _read_bag(task, skip_damaged=False):
     bag, plan = task
     try:
-        return bag, runs_from_bag(bag, plan), None
+        return bag, runs_from_bag(bag, plan, skip_damaged), None
     except Exception as err:  # unreadable, unfinished or foreign bag: say why, no trace
         return bag, [], str(err) or type(err).__name__
 
@@ -176,7 +182,8 @@ def run(args) -> int:
     runs = []
     plan = _plan_for(args.experiment, args.folds, args.train_runs) if args.experiment else None
     tasks = [(bag, plan) for bag in args.bags]
-    for bag, bag_runs, error in run_tasks(_read_bag, tasks, "read bags", args.workers):
+    read_bag = functools.partial(_read_bag, skip_damaged=args.skip_damaged)
+    for bag, bag_runs, error in run_tasks(read_bag, tasks, "read bags", args.workers):
         if error:
             print(f"evaluate: {bag}: {error}", file=sys.stderr)
             return 2
@@ -184,7 +191,7 @@ def run(args) -> int:
     bags, known = list(args.bags), {}
     if args.follow:
         try:
-            followed, followed_runs, known = follow_bags(args.follow, _read_bag, models, args.n,
+            followed, followed_runs, known = follow_bags(args.follow, read_bag, models, args.n,
                                                          args.workers, plan)
         except FollowError as err:
             print(f"evaluate: {err}", file=sys.stderr)
@@ -193,6 +200,17 @@ def run(args) -> int:
         runs += followed_runs
     runs += _simulated_runs([s for s in simulate if s in protocol.PUSH_EXPERIMENTS], args)
     groups = group_runs(runs)
+    incomplete = incomplete_push_folds(share_test_runs(groups))
+    if incomplete:
+        names = ", ".join(f"{key[0]}{'/' + key[1] if key[1] else ''} fold {key[2]}"
+                          for key in incomplete)
+        complete = len([k for k in groups if k[0] in protocol.PUSH_EXPERIMENTS]) - len(incomplete)
+        print(f"evaluate: incomplete experiment: no test run recorded for {names}; "
+              f"evaluating the {complete} complete fold(s)", file=sys.stderr)
+        groups = {k: v for k, v in groups.items() if k not in incomplete}
+        if not groups and not simulate:
+            print("evaluate: nothing left to evaluate", file=sys.stderr)
+            return 2
     recorded = []
     target_results = []
     for key, group in groups.items():

@@ -222,6 +222,13 @@ def share_test_runs(groups: dict) -> dict:
     return shared
 
 
+def incomplete_push_folds(groups: dict) -> list[tuple]:
+    """Keys of push-experiment folds that hold no test run even after share_test_runs (the
+    recording ended before the test runs): they cannot be evaluated."""
+    return [key for key, runs in groups.items() if key[0] in protocol.PUSH_EXPERIMENTS
+            and not any(r.spec.role == protocol.TEST for r in runs)]
+
+
 def recorded_target_outcome(run: RecordedRun) -> TargetOutcome:
     """§5.3.2 from the recorded world states of one move-to-target run."""
     spec = run.spec
@@ -442,13 +449,48 @@ def _wanted_topics(bag_dir) -> list[str] | None:
     return wanted or None
 
 
-def runs_from_bag(bag_dir, plan: list[protocol.RunSpec] | None = None) -> list[RecordedRun]:
-    """The runs recorded in a bag. Episodes are split by the ``run`` field of WorldState;
-    a run counts when at least one actuator command answered one of its frames, and starts at
-    the first commanded frame that shows the actuator at the run's start. Each run is
-    matched with its protocol entry from the ``run_info`` topic (by the "run" id it names,
-    else in order), or else with ``plan`` in order."""
-    from pushlearn_bag.reader import message_class, read_raw
+def _read_bag_messages(bag_dir, skip_damaged: bool):
+    """The messages the replay needs, from the intact chunks of a bag (a damaged chunk stops
+    it with DamagedBagError unless ``skip_damaged``); what was skipped and an unfinished
+    recording are reported on stderr once the bag has been read."""
+    from pushlearn_bag.reader import ReadReport, read_raw
+
+    report = ReadReport()
+    yield from read_raw(bag_dir, _wanted_topics(bag_dir), skip_damaged=skip_damaged,
+                        allow_unfinished=True, report=report)
+    for chunk in report.skipped:
+        print(f"[evaluate] {bag_dir}: skipped damaged {chunk.describe()}", file=sys.stderr)
+    if report.skipped:
+        print(f"[evaluate] {bag_dir}: {len(report.skipped)} damaged chunk(s) skipped, "
+              f"{report.skipped_messages} messages left out", file=sys.stderr)
+    for path, count in report.unfinished:
+        print(f"[evaluate] {bag_dir}: {Path(path).name} is an unfinished recording; "
+              f"evaluating its {count} readable messages", file=sys.stderr)
+
+
+def _cut_last_run(runs: list[RecordedRun], bag_dir) -> list[RecordedRun]:
+    """The runs without a last push run that stops before its planned length (the recording
+    ended during it), which is named on stderr."""
+    if not runs or runs[-1].spec.role == protocol.TARGET or \
+            len(runs[-1].actions) >= runs[-1].spec.frames:
+        return runs
+    spec = runs[-1].spec
+    print(f"[evaluate] {bag_dir}: the recording ends during run {spec.index} of "
+          f"{spec.experiment} fold {spec.fold} ({len(runs[-1].actions)} of {spec.frames} "
+          "frames); that run is left out", file=sys.stderr)
+    return runs[:-1]
+
+
+def runs_from_bag(bag_dir, plan: list[protocol.RunSpec] | None = None,
+                  skip_damaged: bool = False) -> list[RecordedRun]:
+    """The runs recorded in a bag (directory or .mcap file). Episodes are split by the
+    ``run`` field of WorldState; a run counts when at least one actuator command answered
+    one of its frames, and starts at the first commanded frame that shows the actuator at
+    the run's start. Each run is matched with its protocol entry from the ``run_info`` topic
+    (by the "run" id it names, else in order), or else with ``plan`` in order. A push run
+    cut short at the end of the recording is left out; damaged chunks stop the read unless
+    ``skip_damaged`` (``_read_bag_messages``)."""
+    from pushlearn_bag.reader import message_class
     from rclpy.serialization import deserialize_message
 
     classes = {}
@@ -469,7 +511,7 @@ def runs_from_bag(bag_dir, plan: list[protocol.RunSpec] | None = None) -> list[R
     infos_by_run, infos_in_order = {}, []
     current_run = None
     rejected = 0
-    for raw in read_raw(bag_dir, _wanted_topics(bag_dir)):
+    for raw in _read_bag_messages(bag_dir, skip_damaged):
         topic = raw.topic
         try:
             if _topic_is(topic, WORLD_TOPIC):
@@ -543,4 +585,4 @@ def runs_from_bag(bag_dir, plan: list[protocol.RunSpec] | None = None) -> list[R
                                 predictions=predicted, source=bag_label(bag_dir)))
     if rejected:
         print(f"[evaluate] {bag_dir}: skipped {rejected} invalid messages", file=sys.stderr)
-    return runs
+    return _cut_last_run(runs, bag_dir)
