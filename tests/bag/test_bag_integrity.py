@@ -43,11 +43,11 @@ def write_bag(bag_dir, count=COUNT, chunk_size=16 * 1024, close=True):
 
 
 def flip_inside_a_chunk(mcap_file, fraction=1 / 3):
-    """Flip two bytes in the compressed data of the chunk at ``fraction`` of the file;
-    returns that chunk's number."""
+    """Flip two bytes in the compressed data of the chunk at (or first after) ``fraction``
+    of the file; returns that chunk's number."""
     scan = scan_file(mcap_file)
     target = int(mcap_file.stat().st_size * fraction)
-    chunk = next(c for c in scan.chunks if c.offset <= target < c.offset + c.length)
+    chunk = next(c for c in scan.chunks if target < c.offset + c.length)
     position = chunk.offset + chunk.length // 2  # well inside the compressed records
     data = bytearray(mcap_file.read_bytes())
     data[position] ^= 0xFF

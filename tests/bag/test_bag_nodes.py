@@ -3,6 +3,7 @@ process, clean SIGTERM, SIGKILL + reindex, unusable output directories, timed re
 remapping."""
 
 import os
+import shutil
 import signal
 import sys
 import time
@@ -16,7 +17,7 @@ from pushlearn_bag.reader import bag_info, read_messages
 from pushlearn_bag.reindex import reindex
 from pushlearn_bag.writer import BagWriter
 from rclpy.executors import SingleThreadedExecutor
-from rclpy.serialization import serialize_message
+from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import String
 
 TRAFFIC = str(Path(__file__).with_name("bag_traffic.py"))
@@ -196,3 +197,73 @@ def test_player_rejects_a_missing_bag(start_process, tmp_path):
                             str(tmp_path / "none")], name="player")
     assert player.proc.wait(timeout=20) == 1
     assert "cannot open bag" in player.output()
+
+
+def _play_and_listen(start_process, bag, *options):
+    """Run the player on ``bag`` with a listener on /chatter; (exit status, received data,
+    player output)."""
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    received = []
+    try:
+        node = rclpy.create_node("bag_test_listener", context=context)
+        node.create_subscription(String, "/chatter", lambda m: received.append(m.data), 5000)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        player = start_process([installed_executable("pushlearn_bag", "player"), str(bag),
+                                *options], name="player")
+        deadline = time.monotonic() + 60
+        while player.proc.poll() is None and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+        end = time.monotonic() + 0.5
+        while time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.05)
+    finally:
+        rclpy.try_shutdown(context=context)
+    return player.proc.returncode, received, player.output()
+
+
+def test_player_refuses_a_damaged_bag_and_skips_only_damaged_chunks(start_process, tmp_path,
+                                                                     ros_domain):
+    from test_bag_integrity import flip_inside_a_chunk, intact_messages
+
+    bag = tmp_path / "damaged"
+    with BagWriter(bag, chunk_size=4096) as writer:  # ~40 chunks
+        writer.add_topic("/chatter", "std_msgs/msg/String", "")
+        for i in range(2000):
+            writer.write("/chatter", serialize_message(chatter(i)), 1_700_000_000 * 10**9 + i)
+    number = flip_inside_a_chunk(bag / "damaged_0.mcap")
+    status, received, output = _play_and_listen(start_process, bag)
+    assert status == 1 and received == [], output
+    assert f"damaged chunk {number} at byte" in output and "Traceback" not in output
+    status, received, output = _play_and_listen(start_process, bag, "--skip-damaged",
+                                                "--wait-for-subscribers")
+    assert status == 0, output
+    expected = [deserialize_message(data, String).data
+                for _, _, data in intact_messages(bag / "damaged_0.mcap")]
+    assert received == expected
+    skipped = 2000 - len(expected)
+    assert skipped > 0 and f"{skipped} messages of 1 damaged chunk(s) skipped" in output
+
+
+def test_player_plays_an_unfinished_bag_and_names_an_empty_one(start_process, tmp_path,
+                                                               ros_domain):
+    bag = tmp_path / "unfinished"
+    writer = BagWriter(bag, flush_period_s=3600)
+    writer.add_topic("/chatter", "std_msgs/msg/String", "")
+    for i in range(30):
+        writer.write("/chatter", serialize_message(chatter(i)), 1_700_000_000 * 10**9 + i)
+    writer.flush()
+    killed = tmp_path / "killed"
+    shutil.copytree(bag, killed)
+    writer.close()
+    status, received, output = _play_and_listen(start_process, killed / "unfinished_0.mcap",
+                                                "--wait-for-subscribers")
+    assert status == 0 and received == [f"message {i}" for i in range(30)], output
+    assert "is unfinished" in output and "30 readable messages" in output
+    empty = tmp_path / "empty"
+    BagWriter(empty).close()
+    player = start_process([installed_executable("pushlearn_bag", "player"), str(empty)],
+                           name="player")
+    assert player.proc.wait(timeout=30) == 0
+    assert "holds no messages" in player.output() and "Traceback" not in player.output()
