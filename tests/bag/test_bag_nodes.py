@@ -68,9 +68,10 @@ def test_recorded_bag_reads_identically_in_three_readers(start_process, tmp_path
     assert all(t.type_description_hash.startswith("RIHS01_") for t in info.topics)
     assert all(t.offered_qos_profiles[0]["reliability"] == "reliable" for t in info.topics)
     states = [m for m in read_messages(bag, ["/world_state"])]
-    assert [m.publish_time_ns for m in states] == [
-        1000 * 10**9 + i * 10**6 for i in range(40)]
+    assert [m.message.header.stamp.nanosec for m in states] == [i * 10**6 for i in range(40)]
     log_times = [m.log_time_ns for m in states]
+    # wall clock, never after the receive time (simulated time stays in the header)
+    assert all(0 <= m.log_time_ns - m.publish_time_ns < 60 * 10**9 for m in states)
     assert log_times == sorted(log_times)
     assert abs(log_times[0] - time.time_ns()) < 120 * 10**9  # receive time, epoch clock
 

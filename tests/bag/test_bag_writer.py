@@ -19,7 +19,7 @@ from pushlearn_bag.reader import (
     read_raw,
 )
 from pushlearn_bag.reindex import reindex
-from pushlearn_bag.writer import BagWriter, header_stamp_ns, starts_with_header
+from pushlearn_bag.writer import BagWriter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 
@@ -107,25 +107,16 @@ def test_metadata_yaml_is_version_9_with_matching_qos(tmp_path):
     assert chatter_meta["type_description_hash"] == type_hash(STRING)
 
 
-def test_publish_time_comes_from_the_header(tmp_path):
+def test_publish_time_is_the_log_time_unless_the_send_time_is_given(tmp_path):
     bag = tmp_path / "stamps"
-    _write_bag(bag, 3).close()
+    writer = _write_bag(bag, 3)
+    writer.write("/chatter", serialize_message(chatter(9)), T0 + 10**9, T0 + 10**9 - 5000)
+    writer.close()
     raws = list(read_raw(bag))
-    states = [r for r in raws if r.topic == "/world_state"]
-    assert [r.publish_time_ns for r in states] == [1000 * 10**9 + i * 10**6 for i in range(3)]
-    strings = [r for r in raws if r.topic == "/chatter"]
-    assert [r.publish_time_ns for r in strings] == [r.log_time_ns for r in strings]
-    assert header_stamp_ns(b"\x00\x01") is None
-    big_endian = b"\x00\x00\x00\x00" + (3).to_bytes(4, "big") + (7).to_bytes(4, "big")
-    assert header_stamp_ns(big_endian) == 3_000_000_007
-
-
-def test_only_types_starting_with_a_header_take_its_stamp():
-    assert starts_with_header(full_definition("geometry_msgs/msg/PoseStamped"))
-    assert starts_with_header(full_definition(STATE))
-    assert not starts_with_header(full_definition(STRING))
-    assert not starts_with_header(full_definition("visualization_msgs/msg/MarkerArray"))
-    assert not starts_with_header("uint8 A=1\nint32 x\n")
+    assert [r.publish_time_ns for r in raws[:-1]] == [r.log_time_ns for r in raws[:-1]]
+    assert raws[-1].publish_time_ns == T0 + 10**9 - 5000
+    states = [m.message for m in read_messages(bag, ["/world_state"])]
+    assert [s.header.stamp.sec for s in states] == [1000] * 3  # simulated time stays
 
 
 def test_action_feedback_topics_read_back_in_rosbags_and_pushlearn(tmp_path):

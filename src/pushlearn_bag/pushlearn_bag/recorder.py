@@ -154,21 +154,25 @@ class Recorder(Node):
         self.get_logger().info(f"Subscribed to topic '{topic}'")
 
     def _record(self, topic, data):
-        """Write one message; its log time is the time it was taken (epoch clock). The
-        EventsExecutor cannot pass the middleware's MessageInfo to a raw callback."""
+        """Write one message; its log time is the time it was taken (wall clock). The
+        EventsExecutor cannot pass the middleware's MessageInfo to a raw callback, so the
+        sender's send time is unknown here and the publish time is the receive time too."""
         self.writer.write(topic, data, time.time_ns())
 
     def drain(self):
         """Take and write every message still waiting on any subscription (when the recording
         stops, a recorder that lags behind the graph still holds some); their log time is
-        the middleware's receive time. Returns how many were written."""
+        the middleware's receive time, their publish time the sender's source timestamp
+        (both wall clock, as rosbag2 writes them). Returns how many were written."""
         drained = 0
         for topic, subscription in self._subscriptions_by_topic.items():
             handle, msg_type = subscription.handle, subscription.msg_type
             with handle:
                 while (taken := handle.take_message(msg_type, True)) is not None:
                     data, info = taken
-                    self.writer.write(topic, data, info["received_timestamp"] or time.time_ns())
+                    received = info["received_timestamp"] or time.time_ns()
+                    self.writer.write(topic, data, received,
+                                      info["source_timestamp"] or received)
                     drained += 1
         return drained
 

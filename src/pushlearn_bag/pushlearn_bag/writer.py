@@ -11,10 +11,9 @@ Layout, as rosbag2 with the MCAP storage plugin writes it:
 Crash safety: the chunk in progress is closed and the file flushed to the operating system
 whenever `flush_period_s` has passed since the last flush (checked on every write and by
 `flush_if_due()`), so a writer killed with SIGKILL loses at most that much;
-`pushlearn_bag.reader.reindex` recovers the rest.
+`pushlearn_bag.reindex` recovers the rest.
 """
 
-import struct
 import threading
 import time
 from dataclasses import dataclass
@@ -34,40 +33,12 @@ PROFILE = "ros2"
 LIBRARY = f"pushlearn_bag {__version__}"
 SCHEMA_ENCODING = "ros2msg"
 UNKNOWN_SCHEMA_ENCODING = "unknown"
-HEADER_TYPE = "std_msgs/Header"
-# CDR: 4-byte encapsulation header, then Header.stamp = int32 sec, uint32 nanosec.
-_STAMP = struct.Struct("<iI")
-_STAMP_BE = struct.Struct(">iI")
-
-
-def starts_with_header(definition):
-    """Whether the first field of a ros2msg definition is a std_msgs/Header."""
-    for line in definition.split("\n"):
-        stripped = line.strip()
-        if not stripped or stripped.startswith("#"):
-            continue
-        field_type = stripped.split()[0]
-        if "=" in stripped.split("#")[0]:
-            continue  # a constant, not a field
-        return field_type in (HEADER_TYPE, "std_msgs/msg/Header")
-    return False
-
-
-def header_stamp_ns(serialized):
-    """header.stamp in ns of a CDR-serialised message whose first field is a Header, or None
-    when the buffer is too short."""
-    if len(serialized) < 12:
-        return None
-    stamp = _STAMP_BE if serialized[1] == 0 else _STAMP  # encapsulation id 0x0000 = CDR_BE
-    sec, nanosec = stamp.unpack_from(serialized, 4)
-    return sec * 1_000_000_000 + nanosec
 
 
 @dataclass
 class _Channel:
     channel_id: int
     record: TopicRecord
-    has_header: bool
 
 
 class BagWriter:
@@ -147,7 +118,7 @@ class BagWriter:
                 schema_id=self._schemas[type_name],
                 metadata={"offered_qos_profiles": offered_qos_profiles,
                           "topic_type_hash": digest})
-            self._channels[name] = _Channel(channel_id, record, starts_with_header(definition))
+            self._channels[name] = _Channel(channel_id, record)
             self._metadata.topics.append(record)
             return found
 
@@ -158,17 +129,17 @@ class BagWriter:
 
     # ------------------------------------------------------------------ messages
     def write(self, topic, serialized, log_time_ns, publish_time_ns=None):
-        """Append one serialised (CDR) message. `log_time_ns` is the receive time; the
-        publish time defaults to header.stamp for types starting with a Header, else to the
-        log time."""
+        """Append one serialised (CDR) message. `log_time_ns` is the receive time and
+        `publish_time_ns` the sender's send time, both in wall-clock ns since the epoch, as
+        rosbag2 (Jazzy) writes them; the publish time defaults to the log time when the send
+        time is unknown. Simulated time stays in the message's header."""
         with self._lock:
             channel = self._channels.get(topic)
             if channel is None or self._closed:
                 self._check_open()
                 raise KeyError(f"topic {topic!r} not added; call add_topic() first")
             if publish_time_ns is None:
-                stamp = header_stamp_ns(serialized) if channel.has_header else None
-                publish_time_ns = log_time_ns if stamp is None or stamp < 0 else stamp
+                publish_time_ns = log_time_ns
             record = channel.record
             self._mcap.add_message(channel.channel_id, log_time_ns, serialized,
                                    publish_time_ns, sequence=record.message_count)
