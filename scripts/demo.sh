@@ -38,10 +38,11 @@ rm -rf "$OUT/bag" "$OUT/logs" "$OUT/report" "$OUT/results.json"
 started=$(date +%s)
 graph_say "ROS_DOMAIN_ID=$ROS_DOMAIN_ID, output in $OUT"
 
-graph_start sim ros2 run pushlearn_sim sim_node
+graph_start sim ros2 run pushlearn_sim sim_node --ros-args "${GRAPH_SIM_WAITS_FOR_RECORDER[@]}"
 graph_start model ros2 run pushlearn_models model_node --ros-args -p model:=gating \
   -p preset:=default "${MODEL_ARGS[@]}"
-graph_start recorder ros2 run pushlearn_bag recorder -a -o "$OUT/bag"
+graph_start recorder ros2 run pushlearn_bag recorder -a -o "$OUT/bag" \
+  "${GRAPH_RECORDER_IN_LOOP[@]}"
 graph_wait_log recorder "Recording to" 30
 graph_start runner ros2 run pushlearn_models push_task_runner --ros-args \
   -p experiment:=learning_curve -p folds:=1 -p "train_runs:=[5]" -p "out:=$OUT"

@@ -74,7 +74,8 @@ use_scenario() {
   graph_stop sim
   SCENARIO="$1"
   GRAPH_LOGS="$GRAPH_DIR/logs/$SCENARIO"
-  graph_start sim "$SIM_NODE" --ros-args -p "scenario:=$SCENARIO"
+  graph_start sim "$SIM_NODE" --ros-args -p "scenario:=$SCENARIO" \
+    "${GRAPH_SIM_WAITS_FOR_RECORDER[@]}"
   graph_start model "$MODEL_NODE" --ros-args -p "model:=$MODEL" -p preset:=default \
     -p marker_rate:=5.0
 }
@@ -89,7 +90,7 @@ job() {
   mkdir -p "$dir"
   GRAPH_LOGS="$dir/logs"
   graph_say "$name: ${runner##*/} ($MODEL model, scenario $scenario)"
-  graph_start recorder "$RECORDER" -a -o "$dir/bag"
+  graph_start recorder "$RECORDER" -a -o "$dir/bag" "${GRAPH_RECORDER_IN_LOOP[@]}"
   for topic in world_state actuator_command prediction; do
     graph_wait_log recorder "Subscribed to topic '/$topic'" 60 || return 1
   done

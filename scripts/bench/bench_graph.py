@@ -6,7 +6,11 @@
    recorder (``-a``) as separate processes; this process asks for 150-frame runs alternating
    (0, +0.5) and (0, -0.5) m/s — the trivial controller's motion in bench_sim.py — and times
    the world states. Reference: sim_node with bench_sim.py's trivial controller, measured
-   just before on the same domain. Also checks that the bag holds every world state.
+   just before on the same domain. Also checks that the bag holds every world state, command
+   and prediction of the driven frames — once on the quiet machine, once with two CPU-bound
+   busy loops per core running beside the graph (``--load-frames``), both with the recorder
+   in the loop (sim_node ``wait_for_recorder:=true``, recorder ``progress:=true``), as the
+   scripts that record evaluation bags run it.
 2. ``scripts/demo.sh`` wall time (``--demo-repeats`` times), against the in-process harness on
    the same protocol and evaluation (``evaluate --simulate learning_curve`` with 1 fold, 5
    training runs: the same runs from the physics core, no ROS).
@@ -14,7 +18,7 @@
    whole chapter-5 protocol (``evaluate --simulate`` every experiment, 20 folds, 5 repetitions).
 
     source scripts/env.sh && python scripts/bench/bench_graph.py [--out FILE.json]
-        [--frames 1000] [--repeats 3] [--demo-repeats 1] [--skip-demo]
+        [--frames 1000] [--repeats 3] [--load-frames 5000] [--demo-repeats 1] [--skip-demo]
         [--full [--reproduce-limit 1800]]
 """
 
@@ -168,44 +172,84 @@ def rate(arrivals: dict[int, float], start: int, end: int) -> float:
     return (b - a) / (arrivals[b] - arrivals[a])
 
 
-def bench_whole_graph(frames: int, repeats: int, env: dict, workdir: Path) -> dict:
+BUSY_LOOP = "while True: pass"
+LOADS_PER_CORE = 2
+
+
+def busy_loops(count: int) -> list[subprocess.Popen]:
+    """``count`` CPU-bound processes (stopped by the caller)."""
+    return [subprocess.Popen([sys.executable, "-c", BUSY_LOOP]) for _ in range(count)]
+
+
+def bench_whole_graph(frames: int, repeats: int, env: dict, workdir: Path,
+                      load: int = 0) -> dict:
+    """The whole graph with the recorder in the loop; ``load`` busy loops beside it."""
     graph = Graph(workdir, env)
-    bag = workdir / "bag"
+    bag = workdir / f"bag_load{load}"
+    loops = []
     try:
         graph.start("sim", [executable_path("pushlearn_sim", "sim_node"), "--ros-args",
-                            "-p", "command_timeout:=0.0", "--log-level", "warn"])
+                            "-p", "command_timeout:=0.0", "-p", "wait_for_recorder:=true",
+                            "--log-level", "warn"])
         graph.start("model", [executable_path("pushlearn_models", "model_node"), "--ros-args",
                               "-p", "model:=gating", "-p", "preset:=default"])
         graph.start("recorder", [executable_path("pushlearn_bag", "recorder"), "-a",
-                                 "-o", str(bag)])
+                                 "-o", str(bag), "--ros-args", "-p", "progress:=true"])
         graph.wait_log("recorder", "Recording to")
         time.sleep(1.0)  # the recorder discovers the topics
+        loops = busy_loops(load)
         cpu_before = graph.cpu_seconds()
         result = drive_segments(frames, repeats, env)
         cpu_after = graph.cpu_seconds()
         driven = result["last_frame"] - result["first_frame"] + 1
         result["cpu_us_per_frame"] = {name: 1e6 * (cpu_after[name] - cpu_before[name]) / driven
                                       for name in cpu_after}
+        result["load_average"] = os.getloadavg()[0]
     finally:
+        for loop in loops:
+            loop.kill()
+            loop.wait()
         graph.stop_all()
-    result["recorded"] = recorded_world_states(bag, result["first_frame"],
-                                               result["last_frame"])
+    result["busy_loops"] = load
+    result["recorded"] = recorded_frames(bag, result["first_frame"], result["last_frame"])
     return result
 
 
-def recorded_world_states(bag: Path, first: int, last: int) -> dict:
-    """How many of the driven frames first..last the bag holds on world_state."""
+def recorded_frames(bag: Path, first: int, last: int) -> dict:
+    """How many of the driven frames first..last the bag holds: world states of frames
+    first..last, the commands answering first..last-1 (the simulator stepped on each) and
+    the predictions of the frames first+1..last they lead to."""
     from pushlearn_bag.reader import read_raw
+    from pushlearn_common.frame_peek import peek_run_frame
+    from rclpy.serialization import deserialize_message
+
+    from pushlearn_msgs.msg import ActuatorCommand
 
     frame_at = _frame_offset()
-    frames, messages = set(), 0
+    seen = {"world_state": set(), "actuator_command": set(), "prediction": set()}
+    messages = 0
     for raw in read_raw(bag):
         messages += 1
-        if raw.topic.endswith("world_state"):
-            frames.add(struct.unpack_from("<Q", raw.data, frame_at)[0])
-    wanted = set(range(first, last + 1))
-    return {"messages": messages, "world_states": len(frames & wanted),
-            "missing_world_states": len(wanted - frames)}
+        topic = raw.topic.rsplit("/", 1)[-1]
+        if topic == "world_state":
+            seen[topic].add(struct.unpack_from("<Q", raw.data, frame_at)[0])
+        elif topic == "actuator_command":
+            seen[topic].add(deserialize_message(raw.data, ActuatorCommand).frame)
+        elif topic == "prediction":
+            seen[topic].add(peek_run_frame(raw.data)[1])
+    wanted = {"world_state": range(first, last + 1), "actuator_command": range(first, last),
+              "prediction": range(first + 1, last + 1)}
+    result = {"messages": messages}
+    for topic, frames in wanted.items():
+        result[f"missing_{topic}"] = len(set(frames) - seen[topic])
+        result[f"{topic}_expected"] = len(frames)
+    result["missing_world_states"] = result["missing_world_state"]
+    return result
+
+
+def missing_text(recorded: dict) -> str:
+    return ", ".join(f"{recorded[f'missing_{t}']} of {recorded[f'{t}_expected']} {t}"
+                     for t in ("world_state", "actuator_command", "prediction"))
 
 
 def timed(argv: list[str], log: Path, limit: float | None = None) -> tuple[float, bool]:
@@ -261,6 +305,8 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=1000, help="frames per repetition")
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--load-frames", type=int, default=5000,
+                        help="frames of the loaded whole-graph run (0 = skip it)")
     parser.add_argument("--demo-repeats", type=int, default=1)
     parser.add_argument("--skip-demo", action="store_true")
     parser.add_argument("--full", action="store_true", help="also time scripts/reproduce.sh")
@@ -279,6 +325,9 @@ def main(argv=None) -> int:
         try:
             reference = bench_lockstep("thesis", args.frames, args.repeats, env)
             whole = bench_whole_graph(args.frames, args.repeats, env, workdir)
+            loaded = bench_whole_graph(args.load_frames, 1, env, workdir,
+                                       LOADS_PER_CORE * (os.cpu_count() or 1)) \
+                if args.load_frames else None
         finally:
             lock.close()
         results["lockstep"] = {
@@ -288,6 +337,10 @@ def main(argv=None) -> int:
             "sim_controller_frames_per_s": statistics.median(reference["rates"]),
             "whole_graph_runs": whole["rates"], "sim_controller_runs": reference["rates"],
             "recorded": whole["recorded"], "driver_frames_seen": whole["frames_seen"],
+            "loaded": None if loaded is None else {
+                "busy_loops": loaded["busy_loops"], "load_average": loaded["load_average"],
+                "frames_per_s": loaded["rates"][0], "recorded": loaded["recorded"],
+                "driven_frames": loaded["last_frame"] - loaded["first_frame"] + 1},
             "driven_frames": whole["last_frame"] - whole["first_frame"] + 1,
             "cpu_us_per_frame": whole["cpu_us_per_frame"],
             "sim_controller_cpu_us_per_frame": {
@@ -298,10 +351,14 @@ def main(argv=None) -> int:
               f"{lockstep['whole_graph_frames_per_s']:.0f} frames/s "
               f"({lockstep['whole_graph_in_push_frames_per_s']:.0f} within pushes); "
               f"sim <-> trivial controller: {lockstep['sim_controller_frames_per_s']:.0f} "
-              f"frames/s; world states missing from the bag: "
-              f"{whole['recorded']['missing_world_states']}; CPU per frame: "
-              + ", ".join(f"{name} {us:.0f} us" for name, us in
-                          whole["cpu_us_per_frame"].items()), flush=True)
+              f"frames/s; missing from the bag: {missing_text(whole['recorded'])}; "
+              "CPU per frame: " + ", ".join(f"{name} {us:.0f} us" for name, us in
+                                            whole["cpu_us_per_frame"].items()), flush=True)
+        if loaded is not None:
+            print(f"whole graph with {loaded['busy_loops']} busy loops beside it (load average "
+                  f"{loaded['load_average']:.1f}): {loaded['rates'][0]:.0f} frames/s over "
+                  f"{lockstep['loaded']['driven_frames']} frames; missing from the bag: "
+                  f"{missing_text(loaded['recorded'])}", flush=True)
         if not args.skip_demo:
             results["demo"] = bench_job(
                 "demo", [str(ROOT / "scripts" / "demo.sh")],

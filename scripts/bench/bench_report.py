@@ -191,21 +191,35 @@ def aitm_rows(data: dict) -> list:
     return rows
 
 
+RECORDED_TOPICS = ("world_state", "actuator_command", "prediction")
+
+
+def _missing_row(condition: str, recorded: dict) -> dict:
+    """World states, commands and predictions of the driven frames missing from the bag."""
+    if "actuator_command_expected" not in recorded:  # figures from before the three topics
+        missing = recorded["missing_world_states"]
+        expected = recorded["world_states"] + missing
+    else:
+        missing = sum(recorded[f"missing_{t}"] for t in RECORDED_TOPICS)
+        expected = sum(recorded[f"{t}_expected"] for t in RECORDED_TOPICS)
+    return row("end to end", f"whole graph ({condition}): world states, commands and "
+               "predictions missing from the bag (vs expected)", missing, expected,
+               _ratio(missing, expected), "0", missing == 0, "messages")
+
+
 def graph_rows(data: dict) -> list:
     lock = data["lockstep"]
     fps, ref = lock["whole_graph_frames_per_s"], lock["sim_controller_frames_per_s"]
-    recorded = lock["recorded"]
     rows = [
         row("end to end", "whole graph in lock-step: sim + gating model + recorder (vs "
             "sim_node <-> trivial controller)", fps, ref, _ratio(fps, ref), ">= 1000 frames/s",
             fps >= GRAPH_TARGET_FPS, "frames/s"),
-        row("end to end", "whole graph: world states missing from the bag (vs states "
-            "published)", recorded["missing_world_states"],
-            recorded["world_states"] + recorded["missing_world_states"],
-            _ratio(recorded["missing_world_states"],
-                   recorded["world_states"] + recorded["missing_world_states"]), "0",
-            recorded["missing_world_states"] == 0, "frames"),
+        _missing_row("quiet machine", lock["recorded"]),
     ]
+    if lock.get("loaded"):
+        loaded = lock["loaded"]
+        rows.append(_missing_row(f"{loaded['busy_loops']} busy loops beside it, load average "
+                                 f"{loaded['load_average']:.1f}", loaded["recorded"]))
     if "cpu_us_per_frame" in lock:
         cpu = sum(lock["cpu_us_per_frame"].values())
         ref_cpu = sum(lock["sim_controller_cpu_us_per_frame"].values())

@@ -12,6 +12,12 @@
 # non-interactive shell ignore SIGINT, so they are stopped with SIGTERM, which rclpy nodes and
 # the recorder handle like Ctrl-C (clean shutdown, bag closed).
 
+# Recorder in the loop (pushlearn_sim/recorder_gate.py), on in every script that records
+# evaluation bags: the lock-step simulator steps past a frame only once the recorder has
+# written it, so that a loaded machine slows the graph down instead of losing messages.
+GRAPH_SIM_WAITS_FOR_RECORDER=(-p wait_for_recorder:=true)
+GRAPH_RECORDER_IN_LOOP=(--ros-args -p progress:=true)
+
 GRAPH_LOGS="${GRAPH_LOGS:-${TMPDIR:-/tmp}/pushlearn-graph-$$}"
 GRAPH_STOP_TIMEOUT="${GRAPH_STOP_TIMEOUT:-10}"
 GRAPH_NAMES=()

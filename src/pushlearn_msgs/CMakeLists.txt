@@ -12,6 +12,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/Contact.msg"
   "msg/WorldState.msg"
   "msg/ActuatorCommand.msg"
+  "msg/RecorderProgress.msg"
   "srv/SetPose.srv"
   "srv/StartRun.srv"
   "srv/Snapshot.srv"

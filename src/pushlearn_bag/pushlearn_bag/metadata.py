@@ -31,6 +31,9 @@ METADATA_FILENAME = "metadata.yaml"
 FORMAT_VERSION = 9
 STORAGE_IDENTIFIER = "mcap"
 SERIALIZATION_FORMAT = "cdr"
+# custom_data keys of the recorder's frame accounting (pushlearn_bag.progress)
+FRAME_ACCOUNTING_KEYS = ("pushlearn.frame_topic", "pushlearn.frames_missing",
+                         "pushlearn.samples_lost")
 
 
 @dataclass
@@ -55,6 +58,7 @@ class BagMetadata:
     starting_time_ns: int = 0
     duration_ns: int = 0
     ros_distro: str = field(default_factory=lambda: os.environ.get("ROS_DISTRO", "jazzy"))
+    custom_data: dict | None = None  # str -> str, as rosbag2's custom_data
 
     @property
     def message_count(self):
@@ -106,7 +110,7 @@ class BagMetadata:
                 "duration": dict(duration),
                 "message_count": self.message_count,
             }],
-            "custom_data": None,
+            "custom_data": self.custom_data,
             "ros_distro": self.ros_distro,
         }}
 

@@ -20,6 +20,7 @@ from pathlib import Path
 
 from pushlearn_bag.definitions import split_type_name
 from pushlearn_bag.metadata import (
+    FRAME_ACCOUNTING_KEYS,
     METADATA_FILENAME,
     SERIALIZATION_FORMAT,
     STORAGE_IDENTIFIER,
@@ -85,6 +86,7 @@ class BagInfo:
     topics: list[TopicInfo]
     unfinished: list = field(default_factory=list)  # (file name, readable messages)
     damaged: list | None = None  # (file name, storage.ChunkRecord); None: not verified
+    custom_data: dict = field(default_factory=dict)
     chunk_count: int = 0  # chunks checked when verified
 
     @property
@@ -208,6 +210,7 @@ def _info_from_metadata(bag, files, meta):
             duration_ns=int(meta["duration"]["nanoseconds"]),
             message_count=int(meta.get("message_count", 0)),
             topics=[_topic_info(t) for t in meta.get("topics_with_message_count") or []],
+            custom_data={str(k): str(v) for k, v in (meta.get("custom_data") or {}).items()},
         )
     except (KeyError, TypeError, ValueError, AttributeError) as error:
         where = bag if bag.is_file() else bag / METADATA_FILENAME
@@ -278,6 +281,10 @@ def format_bag_info(info):
                    f"Serialization Format: {t.serialization_format}" for t in info.topics]
     lines.append("Topic information: " + f"\n{pad}".join(topic_lines))
     lines += ["Service:           0", "Service information: "]
+    if all(key in info.custom_data for key in FRAME_ACCOUNTING_KEYS):
+        topic, gaps, lost = (info.custom_data[key] for key in FRAME_ACCOUNTING_KEYS)
+        lines.append(f"Missing frames:    {gaps} of {topic} (gaps in the frame counter), "
+                     f"{lost} samples reported lost by the middleware")
     lines += [f"unfinished: {count} messages readable in {name}, run `ros2 bag reindex`"
               for name, count in info.unfinished]
     if info.damaged is not None:

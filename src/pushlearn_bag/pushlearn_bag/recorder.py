@@ -7,8 +7,18 @@
 Subscriptions are raw (serialised bytes go straight into the bag) with QoS adapted to the
 publishers found on the graph; the graph is polled so that topics appearing later are picked
 up. Parameters: discovery_period_s (0.2), queue_depth (1000), flush_period_s (1.0),
-chunk_size (786432). SIGINT/SIGTERM close the bag cleanly; an unusable output directory or a
-full disk ends the recorder with a one-line error and exit status 1.
+chunk_size (786432), frame_topic (/world_state), progress (false). SIGINT/SIGTERM close the
+bag cleanly; an unusable output directory or a full disk ends the recorder with a one-line
+error and exit status 1.
+
+Frame accounting: every message of ``frame_topic`` (pushlearn_msgs/WorldState) is checked
+for gaps in its (run, frame) counter and the middleware's sample-lost events are counted
+(pushlearn_bag.progress); the last log line and the bag's metadata (custom_data, shown by
+`ros2 bag info`) say how many frames are missing. Recorder in the loop: with
+``progress:=true`` it publishes ``recorder_progress`` (pushlearn_msgs/RecorderProgress) after
+every frame-topic message it has written, which a lock-step sim_node with
+``wait_for_recorder:=true`` waits for before it steps past that frame. Its own progress topic
+is never recorded.
 """
 
 import argparse
@@ -21,20 +31,26 @@ import time
 
 import rclpy
 import rclpy.logging
+from pushlearn_common.frame_peek import peek_run_frame
 from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.exceptions import InvalidParameterTypeException
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from rclpy.topic_or_service_is_hidden import topic_or_service_is_hidden
 
 from pushlearn_bag.cli_args import split_ros_args
+from pushlearn_bag.metadata import FRAME_ACCOUNTING_KEYS
+from pushlearn_bag.progress import FrameProgress
 from pushlearn_bag.qos import profiles_to_yaml, subscription_profile
 from pushlearn_bag.reader import message_class
 from pushlearn_bag.writer import COMPRESSIONS, DEFAULT_CHUNK_SIZE, BagWriter
+from pushlearn_msgs.msg import RecorderProgress
 
 STORAGE_IDS = ("mcap",)
 SPIN_TIMEOUT = 0.1  # s per executor slice
@@ -43,6 +59,8 @@ SPIN_TIMEOUT = 0.1  # s per executor slice
 # ~40 us of CPU per message (measured ping-pong: 63-68 vs 104-114 us per round trip). Set
 # before rclpy.init; an explicit RMW_FASTRTPS_PUBLICATION_MODE in the environment wins.
 PUBLICATION_MODE = ("RMW_FASTRTPS_PUBLICATION_MODE", "SYNCHRONOUS")
+PROGRESS_TOPIC = "recorder_progress"
+PROGRESS_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 
 
 def default_bag_name(now=None):
@@ -110,6 +128,8 @@ class Recorder(Node):
         self.declare_parameter("queue_depth", 1000)
         self.declare_parameter("flush_period_s", 1.0, number)
         self.declare_parameter("chunk_size", DEFAULT_CHUNK_SIZE)
+        self._frame_topic = self.declare_parameter("frame_topic", "/world_state").value
+        publish_progress = self.declare_parameter("progress", False).value
         self._selection = selection
         self._depth = int(self.get_parameter("queue_depth").value)
         period = float(self.get_parameter("discovery_period_s").value)
@@ -120,6 +140,11 @@ class Recorder(Node):
             chunk_size=int(self.get_parameter("chunk_size").value))
         self._subscriptions_by_topic = {}
         self._skipped = set()
+        self.frames = FrameProgress()
+        self._progress = self.create_publisher(RecorderProgress, PROGRESS_TOPIC,
+                                               PROGRESS_QOS) if publish_progress else None
+        if self._progress is not None:
+            self._skipped.add(self._progress.topic_name)  # never record its own progress
         self.get_logger().info(f"Recording to '{self.writer.bag_dir}'...")
         self._discover()
         self.create_timer(period, self._discover)
@@ -148,9 +173,15 @@ class Recorder(Node):
         digest = str(publishers[0].topic_type_hash)
         self.writer.add_topic(topic, type_name, profiles_to_yaml(offered),
                               digest if digest.startswith("RIHS") else None)
+        is_frame_topic = topic == self._frame_topic
+        callback = self._record_frame if is_frame_topic else functools.partial(self._record,
+                                                                               topic)
+        events = SubscriptionEventCallbacks(
+            message_lost=lambda info: self.frames.add_lost(info.total_count_change)) \
+            if is_frame_topic else None
         self._subscriptions_by_topic[topic] = self.create_subscription(
-            cls, topic, functools.partial(self._record, topic),
-            subscription_profile(offered, self._depth), raw=True)
+            cls, topic, callback, subscription_profile(offered, self._depth), raw=True,
+            event_callbacks=events)
         self.get_logger().info(f"Subscribed to topic '{topic}'")
 
     def _record(self, topic, data):
@@ -158,6 +189,18 @@ class Recorder(Node):
         EventsExecutor cannot pass the middleware's MessageInfo to a raw callback, so the
         sender's send time is unknown here and the publish time is the receive time too."""
         self.writer.write(topic, data, time.time_ns())
+
+    def _record_frame(self, data, log_time_ns=None, publish_time_ns=None):
+        """Write one frame-topic message, count it and report the progress."""
+        log_time_ns = time.time_ns() if log_time_ns is None else log_time_ns
+        self.writer.write(self._frame_topic, data, log_time_ns, publish_time_ns)
+        key = peek_run_frame(data)
+        if key is None or not self.frames.add(*key):
+            return
+        if self._progress is not None:
+            self._progress.publish(RecorderProgress(
+                run=key[0], frame=key[1], messages=self.writer.message_count,
+                missing=self.frames.missing))
 
     def drain(self):
         """Take and write every message still waiting on any subscription (when the recording
@@ -171,8 +214,11 @@ class Recorder(Node):
                 while (taken := handle.take_message(msg_type, True)) is not None:
                     data, info = taken
                     received = info["received_timestamp"] or time.time_ns()
-                    self.writer.write(topic, data, received,
-                                      info["source_timestamp"] or received)
+                    sent = info["source_timestamp"] or received
+                    if topic == self._frame_topic:
+                        self._record_frame(data, received, sent)
+                    else:
+                        self.writer.write(topic, data, received, sent)
                     drained += 1
         return drained
 
@@ -228,6 +274,10 @@ def _fail(message):
 
 def _close(node, bag_dir, status):
     """Close the bag and the node; returns the exit status (1 if closing failed)."""
+    recorded_frames = node.frames.run is not None
+    if recorded_frames:
+        node.writer.custom_data.update(zip(FRAME_ACCOUNTING_KEYS, (
+            node._frame_topic, str(node.frames.gaps), str(node.frames.lost)), strict=True))
     try:
         node.writer.close()
     except (OSError, ValueError) as exc:
@@ -235,8 +285,10 @@ def _close(node, bag_dir, status):
             status = _fail(f"cannot finish bag '{bag_dir}': {exc.strerror or exc}")
     node.destroy_node()
     # Logged after destroy_node: the node's /rosout publisher may already be unusable.
+    missing = f"; {node._frame_topic}: {node.frames.summary()}" if recorded_frames else ""
     rclpy.logging.get_logger("rosbag2_recorder").info(
-        f"Recording stopped: {node.writer.message_count} messages in '{node.writer.bag_dir}'")
+        f"Recording stopped: {node.writer.message_count} messages in "
+        f"'{node.writer.bag_dir}'{missing}")
     return status
 
 

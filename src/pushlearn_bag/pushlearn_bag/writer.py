@@ -79,6 +79,7 @@ class BagWriter:
                             compression=COMPRESSIONS[compression])
         self._mcap.start(profile=PROFILE, library=LIBRARY)
         self._metadata = BagMetadata(relative_file_path=self.file_name)
+        self.custom_data = {}  # str -> str, into metadata.yaml's custom_data at close
         self._mcap.add_metadata("rosbag2", {
             "serialized_metadata": self._metadata.serialized_information()})
         self._metadata.write(self.bag_dir)
@@ -180,6 +181,7 @@ class BagWriter:
                 return
             self._closed = True
             self._update_times()
+            self._metadata.custom_data = dict(self.custom_data) or None
             try:
                 self._mcap.add_metadata("rosbag2", {
                     "serialized_metadata": self._metadata.serialized_information()})

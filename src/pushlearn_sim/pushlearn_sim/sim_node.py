@@ -21,7 +21,8 @@ Parameters (defaults): scenario (thesis; shipped name or file), mode (lockstep),
 physics_step (0.001 s), steps_per_frame (10), max_speed (0.5 m/s), command_timeout (1.0 s,
 0 = wait forever), real_time_factor (1.0), pose_decimals (-1 = unrounded; thesis: 3),
 command_jitter_steps (0) and seed (0) for the reproducible command delay of the physics
-core, marker_rate (10 Hz of wall time, 0 = no markers).
+core, marker_rate (10 Hz of wall time, 0 = no markers), wait_for_recorder (false; lock-step
+steps past a frame only once the recorder reported it written, see recorder_gate).
 
 ``set_pose`` with position z = 0 places the object resting on the table; in lock-step the
 awaited frame is published again so that the controller sees the new pose before answering.
@@ -50,6 +51,7 @@ from .cdr import WorldStateEncoder, decode_actuator_command, encode_clock
 from .executor_loop import run_node
 from .markers import SceneMarkers
 from .physics import CommandStatus, PoseError, ScenarioError, World, load_scenario
+from .recorder_gate import RecorderGate
 
 MODES = ("lockstep", "realtime")
 WATCHDOG_PERIOD = 0.05  # s of wall time between lock-step timeout / subscriber checks
@@ -123,6 +125,7 @@ class SimNode(Node):
         jitter = self.declare_parameter("command_jitter_steps", 0).value
         seed = self.declare_parameter("seed", 0).value
         marker_rate = self.declare_parameter("marker_rate", 10.0).value
+        wait_for_recorder = self.declare_parameter("wait_for_recorder", False).value
 
         if self.mode not in MODES:
             raise ValueError(f"parameter mode must be one of {', '.join(MODES)}, "
@@ -159,6 +162,8 @@ class SimNode(Node):
         self.rejected_warned_at = -math.inf
         self.unsupported_warned = set()
         self.subscribers = 0  # lockstep: world_state subscribers at the last check
+        self.recorder_gate = RecorderGate(self, wait_for_recorder and self.mode == "lockstep",
+                                          self.step)
 
         if self.mode == "lockstep":
             self.create_timer(WATCHDOG_PERIOD, self.lockstep_watchdog)
@@ -222,7 +227,8 @@ class SimNode(Node):
         if self.paused:
             self.held_command = velocity
             return
-        self.step(velocity)
+        if self.recorder_gate.allows(velocity):
+            self.step(velocity)
 
     def lockstep_watchdog(self):
         if self.paused:
@@ -233,6 +239,9 @@ class SimNode(Node):
             self.publish_frame()  # a new subscriber has not seen the awaited frame
             return
         self.subscribers = subscribers
+        if self.recorder_gate.held is not None:
+            self.recorder_gate.release()  # steps once the recorder has the frame
+            return
         if subscribers == 0:
             self.published_at = time.monotonic()
             return
@@ -282,6 +291,7 @@ class SimNode(Node):
         self.world.reset()
         self.velocity = (0.0, 0.0)
         self.held_command = None
+        self.recorder_gate.drop()
         self.markers_at = -math.inf
         self.publish_frame()
         response.success = True

@@ -26,11 +26,12 @@ import math
 import multiprocessing
 import os
 import signal
-import struct
 import sys
 from collections import defaultdict
 from dataclasses import dataclass, field
 from pathlib import Path
+
+from pushlearn_common.frame_peek import peek_run_frame
 
 from pushlearn_models.conversions import InvalidMessageError, action_from_msg, world_from_msg
 from pushlearn_models.core.state import CMD_NOTHING, Action, Target, WorldState
@@ -418,20 +419,6 @@ def _stamp_bucket(stamp) -> int | None:
     world state goes to the run of the newest world state logged before it."""
     nanoseconds = int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
     return round(nanoseconds / STAMP_BUCKET_NS) if nanoseconds else None
-
-
-def peek_run_frame(data: bytes) -> tuple[int, int] | None:
-    """(run, frame) of a serialised pushlearn_msgs/WorldState without deserialising it:
-    little-endian CDR, header (stamp, frame_id), then uint64 frame, uint32 run. None for
-    anything else (the caller then deserialises)."""
-    if len(data) < 16 or data[:2] != b"\x00\x01":
-        return None
-    (length,) = struct.unpack_from("<I", data, 12)
-    position = 4 + -(-(12 + length) // 8) * 8  # frame_id ends at 16 + length; align 8
-    if position + 12 > len(data):
-        return None
-    frame, run = struct.unpack_from("<QI", data, position)
-    return run, frame
 
 
 def _wanted_topics(bag_dir) -> list[str] | None:
