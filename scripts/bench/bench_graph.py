@@ -182,19 +182,22 @@ def busy_loops(count: int) -> list[subprocess.Popen]:
 
 
 def bench_whole_graph(frames: int, repeats: int, env: dict, workdir: Path,
-                      load: int = 0) -> dict:
-    """The whole graph with the recorder in the loop; ``load`` busy loops beside it."""
+                      load: int = 0, in_loop: bool = True) -> dict:
+    """The whole graph with the recorder in the loop (unless not ``in_loop``); ``load`` busy
+    loops beside it."""
     graph = Graph(workdir, env)
     bag = workdir / f"bag_load{load}"
     loops = []
     try:
         graph.start("sim", [executable_path("pushlearn_sim", "sim_node"), "--ros-args",
-                            "-p", "command_timeout:=0.0", "-p", "wait_for_recorder:=true",
+                            "-p", "command_timeout:=0.0", "-p",
+                            f"wait_for_recorder:={str(in_loop).lower()}",
                             "--log-level", "warn"])
         graph.start("model", [executable_path("pushlearn_models", "model_node"), "--ros-args",
                               "-p", "model:=gating", "-p", "preset:=default"])
         graph.start("recorder", [executable_path("pushlearn_bag", "recorder"), "-a",
-                                 "-o", str(bag), "--ros-args", "-p", "progress:=true"])
+                                 "-o", str(bag), "--ros-args", "-p",
+                                 f"progress:={str(in_loop).lower()}"])
         graph.wait_log("recorder", "Recording to")
         time.sleep(1.0)  # the recorder discovers the topics
         loops = busy_loops(load)
@@ -307,6 +310,9 @@ def main(argv=None) -> int:
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--load-frames", type=int, default=5000,
                         help="frames of the loaded whole-graph run (0 = skip it)")
+    parser.add_argument("--recorder-not-in-loop", action="store_true",
+                        help="run the graph without wait_for_recorder (to see what the "
+                             "recorder in the loop costs or saves)")
     parser.add_argument("--demo-repeats", type=int, default=1)
     parser.add_argument("--skip-demo", action="store_true")
     parser.add_argument("--full", action="store_true", help="also time scripts/reproduce.sh")
@@ -317,6 +323,7 @@ def main(argv=None) -> int:
     if min(args.frames, args.repeats, args.demo_repeats) < 1:
         parser.error("--frames, --repeats and --demo-repeats must be >= 1")
     results = {"benchmark": "graph", "machine": platform.platform(), "cpus": os.cpu_count(),
+               "recorder_in_loop": not args.recorder_not_in_loop,
                "load_average_start": os.getloadavg()[0]}
     domain, lock = _lock_domain()
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
@@ -324,9 +331,11 @@ def main(argv=None) -> int:
         workdir = Path(tmp)
         try:
             reference = bench_lockstep("thesis", args.frames, args.repeats, env)
-            whole = bench_whole_graph(args.frames, args.repeats, env, workdir)
+            in_loop = not args.recorder_not_in_loop
+            whole = bench_whole_graph(args.frames, args.repeats, env, workdir,
+                                      in_loop=in_loop)
             loaded = bench_whole_graph(args.load_frames, 1, env, workdir,
-                                       LOADS_PER_CORE * (os.cpu_count() or 1)) \
+                                       LOADS_PER_CORE * (os.cpu_count() or 1), in_loop) \
                 if args.load_frames else None
         finally:
             lock.close()

@@ -126,6 +126,7 @@ def test_full_disk_is_a_clear_error_and_the_bag_stays_recoverable(start_process,
               if line.startswith("[recorder] error:")]
     assert errors == [f"[recorder] error: cannot write bag '{bag}': File too large"]
     assert "Traceback" not in recorder.output()
+    assert "FATAL" not in recorder.output() and "Error occurred at" not in recorder.output()
     reindex(bag)
     frames = [m.message.frame for m in read_messages(bag, ["/world_state"])]
     assert frames == list(range(len(frames))) and frames

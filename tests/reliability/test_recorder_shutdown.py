@@ -17,6 +17,7 @@ class ShutsDownInCallback(Node):
         super().__init__("shutdown_in_callback")
         self.create_timer(0.01, self.discover)
         self.drained = 0
+        self.write_error = None
 
     def discover(self):
         rclpy.shutdown()
@@ -46,6 +47,7 @@ def test_other_rcl_errors_still_propagate(ros_domain):
 
     node.create_timer(0.01, subscribe_with_an_invalid_name)
     node.drain = lambda: None
+    node.write_error = None
     try:
         with pytest.raises(Exception, match="topic"):
             spin(node)

@@ -121,8 +121,10 @@ class TopicSelection:
 class Recorder(Node):
     """Discovers topics and writes every message received on them into a BagWriter."""
 
-    def __init__(self, selection, writer_factory):
+    def __init__(self, selection, writer_factory, stop: Future | None = None):
         super().__init__("rosbag2_recorder")
+        self.stop = Future() if stop is None else stop
+        self.write_error = None  # the OSError that ended the recording (e.g. a full disk)
         number = ParameterDescriptor(dynamic_typing=True)  # `:=1` and `:=1.0` both work
         self.declare_parameter("discovery_period_s", 0.2, number)
         self.declare_parameter("queue_depth", 1000)
@@ -148,7 +150,7 @@ class Recorder(Node):
         self.get_logger().info(f"Recording to '{self.writer.bag_dir}'...")
         self._discover()
         self.create_timer(period, self._discover)
-        self.create_timer(min(period, 0.25), self.writer.flush_if_due)
+        self.create_timer(min(period, 0.25), lambda: self._guarded(self.writer.flush_if_due))
 
     def _discover(self):
         for topic, types in self.get_topic_names_and_types():
@@ -188,12 +190,30 @@ class Recorder(Node):
         """Write one message; its log time is the time it was taken (wall clock). The
         EventsExecutor cannot pass the middleware's MessageInfo to a raw callback, so the
         sender's send time is unknown here and the publish time is the receive time too."""
-        self.writer.write(topic, data, time.time_ns())
+        self._guarded(self.writer.write, topic, data, time.time_ns())
+
+    def _guarded(self, write, *args):
+        """Call a writer method; an OSError (full disk, file too large) ends the recording
+        instead of escaping from the callback (the executor would log it as a fatal callback
+        exception with its stack): spin() raises it once the executor has stopped. Returns
+        whether it was written."""
+        if self.write_error is not None:
+            return False
+        try:
+            write(*args)
+        except OSError as exc:
+            self.write_error = exc
+            if not self.stop.done():
+                self.stop.set_result(None)
+            return False
+        return True
 
     def _record_frame(self, data, log_time_ns=None, publish_time_ns=None):
         """Write one frame-topic message, count it and report the progress."""
         log_time_ns = time.time_ns() if log_time_ns is None else log_time_ns
-        self.writer.write(self._frame_topic, data, log_time_ns, publish_time_ns)
+        if not self._guarded(self.writer.write, self._frame_topic, data, log_time_ns,
+                             publish_time_ns):
+            return
         key = peek_run_frame(data)
         if key is None or not self.frames.add(*key):
             return
@@ -218,7 +238,7 @@ class Recorder(Node):
                     if topic == self._frame_topic:
                         self._record_frame(data, received, sent)
                     else:
-                        self.writer.write(topic, data, received, sent)
+                        self._guarded(self.writer.write, topic, data, received, sent)
                     drained += 1
         return drained
 
@@ -247,7 +267,8 @@ def spin(node, stop: Future | None = None):
     spin() without a timeout never runs timers in rclpy 7.1.6, so it is spun in slices. A
     context shut down by someone else between two rcl calls of a callback (e.g. while
     discovery subscribes to a new topic) ends the recording like a signal; other rcl errors
-    propagate. Messages still waiting when it ends are written before it returns."""
+    propagate. Messages still waiting when it ends are written before it returns; a write
+    error that ended the recording (``node.write_error``) is raised instead."""
     executor = EventsExecutor()
     executor.add_node(node)
     stop = Future() if stop is None else stop
@@ -262,6 +283,8 @@ def spin(node, stop: Future | None = None):
                 return
     finally:
         executor.remove_node(node)
+    if node.write_error is not None:
+        raise node.write_error
     waiting = node.drain()
     if waiting:
         node.get_logger().info(f"wrote {waiting} messages still waiting at the stop")
@@ -306,7 +329,7 @@ def main(argv=None):
     status = 0
     try:
         node = Recorder(selection, lambda **kw: BagWriter(
-            bag_dir, compression=args.compression, **kw))
+            bag_dir, compression=args.compression, **kw), stop)
         spin(node, stop)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
