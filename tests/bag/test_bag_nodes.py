@@ -160,6 +160,17 @@ def _write_chatter_bag(bag, count, spacing_ns):
     return t0
 
 
+def _spin_until_exit(executor, player, timeout):
+    """Spin the listener until the player exits (at most ``timeout`` s), then 0.5 s more for
+    the last messages."""
+    deadline = time.monotonic() + timeout
+    while player.proc.poll() is None and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.05)
+    end = time.monotonic() + 0.5
+    while time.monotonic() < end:
+        executor.spin_once(timeout_sec=0.05)
+
+
 def test_player_republishes_with_timing_remap_and_clock(start_process, tmp_path, ros_domain):
     from rosgraph_msgs.msg import Clock
 
@@ -179,12 +190,7 @@ def test_player_republishes_with_timing_remap_and_clock(start_process, tmp_path,
         player = start_process([installed_executable("pushlearn_bag", "player"), str(bag),
                                 "--remap", "/chatter:=/replayed", "--wait-for-subscribers",
                                 "--clock", "20"], name="player")
-        deadline = time.monotonic() + 30
-        while player.proc.poll() is None and time.monotonic() < deadline:
-            executor.spin_once(timeout_sec=0.05)
-        end = time.monotonic() + 0.5
-        while time.monotonic() < end:
-            executor.spin_once(timeout_sec=0.05)
+        _spin_until_exit(executor, player, 30)
         assert player.proc.returncode == 0, player.output()
     finally:
         rclpy.try_shutdown(context=context)
@@ -214,12 +220,7 @@ def _play_and_listen(start_process, bag, *options):
         executor.add_node(node)
         player = start_process([installed_executable("pushlearn_bag", "player"), str(bag),
                                 *options], name="player")
-        deadline = time.monotonic() + 60
-        while player.proc.poll() is None and time.monotonic() < deadline:
-            executor.spin_once(timeout_sec=0.05)
-        end = time.monotonic() + 0.5
-        while time.monotonic() < end:
-            executor.spin_once(timeout_sec=0.05)
+        _spin_until_exit(executor, player, 60)
     finally:
         rclpy.try_shutdown(context=context)
     return player.proc.returncode, received, player.output()
@@ -230,10 +231,13 @@ def test_player_refuses_a_damaged_bag_and_skips_only_damaged_chunks(start_proces
     from test_bag_integrity import flip_inside_a_chunk, intact_messages
 
     bag = tmp_path / "damaged"
-    with BagWriter(bag, chunk_size=4096) as writer:  # ~40 chunks
+    # 600 messages (fewer than the player's 1,000-deep reliable history, so none is
+    # overwritten before the listener has it), 1 ms apart, in ~25 chunks
+    with BagWriter(bag, chunk_size=1024) as writer:
         writer.add_topic("/chatter", "std_msgs/msg/String", "")
-        for i in range(2000):
-            writer.write("/chatter", serialize_message(chatter(i)), 1_700_000_000 * 10**9 + i)
+        for i in range(600):
+            writer.write("/chatter", serialize_message(chatter(i)),
+                         1_700_000_000 * 10**9 + i * 10**6)
     number = flip_inside_a_chunk(bag / "damaged_0.mcap")
     status, received, output = _play_and_listen(start_process, bag)
     assert status == 1 and received == [], output
@@ -244,7 +248,7 @@ def test_player_refuses_a_damaged_bag_and_skips_only_damaged_chunks(start_proces
     expected = [deserialize_message(data, String).data
                 for _, _, data in intact_messages(bag / "damaged_0.mcap")]
     assert received == expected
-    skipped = 2000 - len(expected)
+    skipped = 600 - len(expected)
     assert skipped > 0 and f"{skipped} messages of 1 damaged chunk(s) skipped" in output
 
 
