@@ -127,7 +127,9 @@ def test_info_verify_lists_the_damaged_chunk_and_exits_1(tmp_path, capsys):
 
 def test_reindex_of_a_damaged_closed_bag_leaves_the_file_byte_identical(tmp_path, capsys):
     bag = tmp_path / "bag"
-    write_bag(bag)
+    writer = write_bag(bag, close=False)
+    writer.custom_data["pushlearn.frames_missing"] = "0"  # what the recorder adds
+    writer.close()
     flip_inside_a_chunk(bag / "bag_0.mcap")
     before = (bag / "bag_0.mcap").read_bytes()
     assert ros2_main(["bag", "reindex", str(bag)]) == 0
@@ -137,6 +139,7 @@ def test_reindex_of_a_damaged_closed_bag_leaves_the_file_byte_identical(tmp_path
     assert sorted(p.name for p in bag.iterdir()) == ["bag_0.mcap", "metadata.yaml"]
     readable = len(intact_messages(bag / "bag_0.mcap"))
     assert bag_info(bag).message_count == readable
+    assert bag_info(bag).custom_data == {"pushlearn.frames_missing": "0"}  # kept
     assert f"{readable} messages in bag_0.mcap" in captured.out
 
 

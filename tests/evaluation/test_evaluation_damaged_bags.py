@@ -66,3 +66,13 @@ def test_a_run_cut_by_the_end_of_the_recording_is_left_out(tmp_path, runs, capsy
             f"(10 of {SHORT} frames)") in err
     (row,) = json.loads((tmp_path / "out" / "results.json").read_text())["results"]
     assert row["metrics"]["runs"] == 20  # 21 test runs, the cut one left out
+
+
+def test_a_single_mcap_file_evaluates_like_its_bag(tmp_path, runs):
+    bag = tmp_path / "bag"
+    write_bag(bag, runs)
+    assert _evaluate(bag, tmp_path / "dir") == 0
+    assert _evaluate(bag / "bag_0.mcap", tmp_path / "file") == 0
+    rows = [json.loads((tmp_path / name / "results.json").read_text())["results"]
+            for name in ("dir", "file")]
+    assert [r["metrics"] for r in rows[0]] == [r["metrics"] for r in rows[1]]

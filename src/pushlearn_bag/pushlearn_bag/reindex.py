@@ -72,6 +72,16 @@ def _storage_file(bag):
     return bag, chosen[0]
 
 
+def _custom_data(bag_dir):
+    """The custom_data of the bag's current metadata.yaml (the recorder's frame accounting),
+    kept across a reindex; None when there is none or it cannot be read."""
+    try:
+        custom = load_metadata(bag_dir).get("custom_data")
+    except (OSError, ValueError):
+        return None
+    return {str(k): str(v) for k, v in custom.items()} if isinstance(custom, dict) else None
+
+
 def _check_metadata_owner(bag_dir, source):
     """A single file's reindex must not replace the metadata.yaml of another bag."""
     if not (bag_dir / METADATA_FILENAME).is_file():
@@ -158,5 +168,6 @@ def reindex(bag):
         metadata, storage_file = BagMetadata.from_scan(scan, source.name), source
     else:
         metadata, storage_file = _repair(scan, source)
+    metadata.custom_data = _custom_data(bag_dir)
     metadata.write(bag_dir)
     return ReindexResult(metadata, storage_file, source, scan.damaged)
