@@ -273,3 +273,37 @@ def test_player_plays_an_unfinished_bag_and_names_an_empty_one(start_process, tm
                            name="player")
     assert player.proc.wait(timeout=30) == 0
     assert "holds no messages" in player.output() and "Traceback" not in player.output()
+
+
+def test_recorder_counts_frames_missing_from_world_state(start_process, tmp_path, ros_domain):
+    """Frames 0, 1, 2, 5, 6 and, after a reset, 3 of run 8 (published with gaps, as a
+    realtime graph that drops samples would leave them): 2 + 3 frames missing, in the last
+    log line and in `ros2 bag info`."""
+    from pushlearn_bag.reader import format_bag_info
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+    bag = tmp_path / "gaps"
+    recorder = _start_recorder(start_process, "/world_state", "-o", str(bag))
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        node = rclpy.create_node("gap_publisher", context=context)
+        qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+        publisher = node.create_publisher(type(world_state(0)), "/world_state", qos)
+        assert recorder.wait_for_output("Subscribed to topic '/world_state'", timeout=30)
+        deadline = time.monotonic() + 30
+        while publisher.get_subscription_count() == 0 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        for run, frame in ((7, 0), (7, 1), (7, 2), (7, 5), (7, 6), (8, 3)):
+            msg = world_state(frame)
+            msg.run = run
+            publisher.publish(msg)
+        assert publisher.wait_for_all_acked(rclpy.duration.Duration(seconds=10))
+    finally:
+        rclpy.try_shutdown(context=context)
+    recorder.proc.send_signal(signal.SIGINT)
+    assert recorder.proc.wait(timeout=20) == 0, recorder.output()
+    assert "/world_state: 5 frames missing (gaps in the frame counter), 0 samples" \
+        in recorder.output()
+    assert ("Missing frames:    5 of /world_state (gaps in the frame counter), 0 samples "
+            "reported lost by the middleware") in format_bag_info(bag_info(bag))
