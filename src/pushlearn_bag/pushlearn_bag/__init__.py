@@ -13,22 +13,25 @@ pushlearn_bag.writer.BagWriter(bag_dir, compression="zstd"|"lz4"|"none",
     .write(topic, serialized: bytes, log_time_ns, publish_time_ns=None)
     .flush(), .flush_if_due(), .close()   (close writes the summary and metadata.yaml)
 
-pushlearn_bag.reader
-    read_messages(bag_dir, topics=None) -> Iterator[BagMessage]
+pushlearn_bag.reader   (BAG: a bag directory or a single .mcap file)
+    read_messages(bag, topics=None, **options) -> Iterator[BagMessage]
         BagMessage(topic, type_name, log_time_ns, publish_time_ns, message)
-    read_raw(bag_dir, topics=None) -> Iterator[RawMessage]   (UnfinishedBagError: reindex first)
-        RawMessage(topic, type_name, log_time_ns, publish_time_ns, data)
-    bag_info(bag_dir) -> BagInfo;  format_bag_info(info) -> str   (`ros2 bag info` text)
-    reindex(bag_dir) -> BagMetadata   (recover a bag whose recorder was killed)
+    read_raw(bag, topics=None, skip_damaged=False, allow_unfinished=False, report=None)
+        -> Iterator[RawMessage(topic, type_name, log_time_ns, publish_time_ns, data)]
+        only from chunks whose CRC holds (DamagedBagError / UnfinishedBagError otherwise)
+    bag_info(bag, verify=False) -> BagInfo;  format_bag_info(info) -> str  (`ros2 bag info`)
     message_class(type_name) -> rclpy message class
+pushlearn_bag.storage.scan_file(path) -> FileScan   (chunks, damage, what the file holds)
+pushlearn_bag.reindex.reindex(bag) -> ReindexResult  (metadata.yaml from the storage file;
+    never rewrites it; an unfinished file gets a verified `<name>.repaired.mcap`)
 
 pushlearn_bag.recorder.main(argv=None)   executable `recorder`
     recorder [-a|--all] [TOPIC ...] [-e|--regex REGEX] [-x|--exclude-regex REGEX]
              [-o|--output DIR] [-s|--storage mcap] [--compression zstd|lz4|none]
-             [--include-hidden-topics] [--ros-args ...]
+             [--include-hidden-topics] [--ros-args -p progress:=true ...]
 pushlearn_bag.player.main(argv=None)     executable `player`
     player BAG [--rate R] [--clock [HZ]] [--loop] [--remap FROM:=TO ...] [--topics T ...]
-           [--delay S] [--wait-for-subscribers [TIMEOUT]]
+           [--delay S] [--wait-for-subscribers [TIMEOUT]] [--skip-damaged]
 """
 
 __version__ = "0.1.0"
