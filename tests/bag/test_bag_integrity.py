@@ -293,3 +293,23 @@ def test_malformed_metadata_is_a_one_line_error(tmp_path, capsys):
         assert ros2_main(["bag", "info", str(bag)]) == 1
         err = capsys.readouterr().err
         assert err.count("\n") == 1 and "metadata" in err, err
+
+
+def test_garbled_record_framing_resumes_at_the_next_indexed_chunk(tmp_path):
+    bag = tmp_path / "bag"
+    write_bag(bag)
+    mcap_file = bag / "bag_0.mcap"
+    chunk = scan_file(mcap_file).chunks[4]
+    data = bytearray(mcap_file.read_bytes())
+    data[chunk.offset] = 0xFF  # no such opcode: the walk loses the record framing here
+    mcap_file.write_bytes(bytes(data))
+    scan = scan_file(mcap_file)
+    (lost,) = scan.damaged
+    assert (lost.offset, lost.message_count) == (chunk.offset, chunk.message_count)
+    assert lost.damage == "unreadable (garbled record framing)"
+    assert scan.garbled_at == chunk.offset
+    report = ReadReport()
+    ours = sorted((m.topic, m.log_time_ns, m.data)
+                  for m in read_raw(bag, skip_damaged=True, report=report))
+    assert len(ours) == 2 * COUNT - chunk.message_count == scan.message_count
+    assert report.skipped_messages == chunk.message_count
