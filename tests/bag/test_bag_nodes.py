@@ -3,6 +3,7 @@ process, clean SIGTERM, SIGKILL + reindex, unusable output directories, timed re
 remapping."""
 
 import os
+import shutil
 import signal
 import sys
 import time
@@ -12,10 +13,11 @@ import rclpy
 from bag_readers import rows_mcap_ros2, rows_pushlearn, rows_rosbags, sorted_rows
 from bag_traffic import chatter, world_state
 from conftest import installed_executable
-from pushlearn_bag.reader import bag_info, read_messages, reindex
+from pushlearn_bag.reader import bag_info, read_messages
+from pushlearn_bag.reindex import reindex
 from pushlearn_bag.writer import BagWriter
 from rclpy.executors import SingleThreadedExecutor
-from rclpy.serialization import serialize_message
+from rclpy.serialization import deserialize_message, serialize_message
 from std_msgs.msg import String
 
 TRAFFIC = str(Path(__file__).with_name("bag_traffic.py"))
@@ -66,9 +68,10 @@ def test_recorded_bag_reads_identically_in_three_readers(start_process, tmp_path
     assert all(t.type_description_hash.startswith("RIHS01_") for t in info.topics)
     assert all(t.offered_qos_profiles[0]["reliability"] == "reliable" for t in info.topics)
     states = [m for m in read_messages(bag, ["/world_state"])]
-    assert [m.publish_time_ns for m in states] == [
-        1000 * 10**9 + i * 10**6 for i in range(40)]
+    assert [m.message.header.stamp.nanosec for m in states] == [i * 10**6 for i in range(40)]
     log_times = [m.log_time_ns for m in states]
+    # wall clock, never after the receive time (simulated time stays in the header)
+    assert all(0 <= m.log_time_ns - m.publish_time_ns < 60 * 10**9 for m in states)
     assert log_times == sorted(log_times)
     assert abs(log_times[0] - time.time_ns()) < 120 * 10**9  # receive time, epoch clock
 
@@ -123,6 +126,7 @@ def test_full_disk_is_a_clear_error_and_the_bag_stays_recoverable(start_process,
               if line.startswith("[recorder] error:")]
     assert errors == [f"[recorder] error: cannot write bag '{bag}': File too large"]
     assert "Traceback" not in recorder.output()
+    assert "FATAL" not in recorder.output() and "Error occurred at" not in recorder.output()
     reindex(bag)
     frames = [m.message.frame for m in read_messages(bag, ["/world_state"])]
     assert frames == list(range(len(frames))) and frames
@@ -156,6 +160,17 @@ def _write_chatter_bag(bag, count, spacing_ns):
     return t0
 
 
+def _spin_until_exit(executor, player, timeout):
+    """Spin the listener until the player exits (at most ``timeout`` s), then 0.5 s more for
+    the last messages."""
+    deadline = time.monotonic() + timeout
+    while player.proc.poll() is None and time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.05)
+    end = time.monotonic() + 0.5
+    while time.monotonic() < end:
+        executor.spin_once(timeout_sec=0.05)
+
+
 def test_player_republishes_with_timing_remap_and_clock(start_process, tmp_path, ros_domain):
     from rosgraph_msgs.msg import Clock
 
@@ -175,12 +190,7 @@ def test_player_republishes_with_timing_remap_and_clock(start_process, tmp_path,
         player = start_process([installed_executable("pushlearn_bag", "player"), str(bag),
                                 "--remap", "/chatter:=/replayed", "--wait-for-subscribers",
                                 "--clock", "20"], name="player")
-        deadline = time.monotonic() + 30
-        while player.proc.poll() is None and time.monotonic() < deadline:
-            executor.spin_once(timeout_sec=0.05)
-        end = time.monotonic() + 0.5
-        while time.monotonic() < end:
-            executor.spin_once(timeout_sec=0.05)
+        _spin_until_exit(executor, player, 30)
         assert player.proc.returncode == 0, player.output()
     finally:
         rclpy.try_shutdown(context=context)
@@ -195,3 +205,105 @@ def test_player_rejects_a_missing_bag(start_process, tmp_path):
                             str(tmp_path / "none")], name="player")
     assert player.proc.wait(timeout=20) == 1
     assert "cannot open bag" in player.output()
+
+
+def _play_and_listen(start_process, bag, *options):
+    """Run the player on ``bag`` with a listener on /chatter; (exit status, received data,
+    player output)."""
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    received = []
+    try:
+        node = rclpy.create_node("bag_test_listener", context=context)
+        node.create_subscription(String, "/chatter", lambda m: received.append(m.data), 5000)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        player = start_process([installed_executable("pushlearn_bag", "player"), str(bag),
+                                *options], name="player")
+        _spin_until_exit(executor, player, 60)
+    finally:
+        rclpy.try_shutdown(context=context)
+    return player.proc.returncode, received, player.output()
+
+
+def test_player_refuses_a_damaged_bag_and_skips_only_damaged_chunks(start_process, tmp_path,
+                                                                     ros_domain):
+    from test_bag_integrity import flip_inside_a_chunk, intact_messages
+
+    bag = tmp_path / "damaged"
+    # 600 messages (fewer than the player's 1,000-deep reliable history, so none is
+    # overwritten before the listener has it), 1 ms apart, in ~25 chunks
+    with BagWriter(bag, chunk_size=1024) as writer:
+        writer.add_topic("/chatter", "std_msgs/msg/String", "")
+        for i in range(600):
+            writer.write("/chatter", serialize_message(chatter(i)),
+                         1_700_000_000 * 10**9 + i * 10**6)
+    number = flip_inside_a_chunk(bag / "damaged_0.mcap")
+    status, received, output = _play_and_listen(start_process, bag)
+    assert status == 1 and received == [], output
+    assert f"damaged chunk {number} at byte" in output and "Traceback" not in output
+    status, received, output = _play_and_listen(start_process, bag, "--skip-damaged",
+                                                "--wait-for-subscribers")
+    assert status == 0, output
+    expected = [deserialize_message(data, String).data
+                for _, _, data in intact_messages(bag / "damaged_0.mcap")]
+    assert received == expected
+    skipped = 600 - len(expected)
+    assert skipped > 0 and f"{skipped} messages of 1 damaged chunk(s) skipped" in output
+
+
+def test_player_plays_an_unfinished_bag_and_names_an_empty_one(start_process, tmp_path,
+                                                               ros_domain):
+    bag = tmp_path / "unfinished"
+    writer = BagWriter(bag, flush_period_s=3600)
+    writer.add_topic("/chatter", "std_msgs/msg/String", "")
+    for i in range(30):
+        writer.write("/chatter", serialize_message(chatter(i)), 1_700_000_000 * 10**9 + i)
+    writer.flush()
+    killed = tmp_path / "killed"
+    shutil.copytree(bag, killed)
+    writer.close()
+    status, received, output = _play_and_listen(start_process, killed / "unfinished_0.mcap",
+                                                "--wait-for-subscribers")
+    assert status == 0 and received == [f"message {i}" for i in range(30)], output
+    assert "is unfinished" in output and "30 readable messages" in output
+    empty = tmp_path / "empty"
+    BagWriter(empty).close()
+    player = start_process([installed_executable("pushlearn_bag", "player"), str(empty)],
+                           name="player")
+    assert player.proc.wait(timeout=30) == 0
+    assert "holds no messages" in player.output() and "Traceback" not in player.output()
+
+
+def test_recorder_counts_frames_missing_from_world_state(start_process, tmp_path, ros_domain):
+    """Frames 0, 1, 2, 5, 6 and, after a reset, 3 of run 8 (published with gaps, as a
+    realtime graph that drops samples would leave them): 2 + 3 frames missing, in the last
+    log line and in `ros2 bag info`."""
+    from pushlearn_bag.reader import format_bag_info
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+    bag = tmp_path / "gaps"
+    recorder = _start_recorder(start_process, "/world_state", "-o", str(bag))
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        node = rclpy.create_node("gap_publisher", context=context)
+        qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+        publisher = node.create_publisher(type(world_state(0)), "/world_state", qos)
+        assert recorder.wait_for_output("Subscribed to topic '/world_state'", timeout=30)
+        deadline = time.monotonic() + 30
+        while publisher.get_subscription_count() == 0 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        for run, frame in ((7, 0), (7, 1), (7, 2), (7, 5), (7, 6), (8, 3)):
+            msg = world_state(frame)
+            msg.run = run
+            publisher.publish(msg)
+        assert publisher.wait_for_all_acked(rclpy.duration.Duration(seconds=10))
+    finally:
+        rclpy.try_shutdown(context=context)
+    recorder.proc.send_signal(signal.SIGINT)
+    assert recorder.proc.wait(timeout=20) == 0, recorder.output()
+    assert "/world_state: 5 frames missing (gaps in the frame counter), 0 samples" \
+        in recorder.output()
+    assert ("Missing frames:    5 of /world_state (gaps in the frame counter), 0 samples "
+            "reported lost by the middleware") in format_bag_info(bag_info(bag))
