@@ -79,7 +79,7 @@ def _qos():
 
 def _frame_offset() -> int:
     """Offset of WorldState.frame in the serialized message (after stamp and frame_id)."""
-    from pushlearn_sim.cdr import WorldStateEncoder
+    from pushlearn_common.cdr import WorldStateEncoder
 
     return WorldStateEncoder(()).frame_offset
 
@@ -172,7 +172,7 @@ def bench_raw_dds(scenario_name: str, frames: int, repeats: int, env: dict) -> d
     """Round trips of the serialized WorldState of a push frame, answered by the same
     controller; this process publishes frame k + 1 on the answer to frame k."""
     import rclpy
-    from pushlearn_sim.cdr import WorldStateEncoder
+    from pushlearn_common.cdr import WorldStateEncoder
     from pushlearn_sim.physics import World, load_scenario
     from rclpy.node import Node
 

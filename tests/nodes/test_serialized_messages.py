@@ -1,5 +1,5 @@
 """The model node's message-free path: serialized world states in, predictions and commands
-out (pushlearn_sim.cdr through pushlearn_models.conversions) — bytes that rclpy deserializes
+out (pushlearn_common.cdr through pushlearn_models.conversions) — bytes that rclpy deserializes
 into exactly the messages the message path builds (rclpy's own serializer leaves its padding
 bytes uninitialised, so bytes are compared through the deserializer)."""
 
@@ -7,6 +7,15 @@ import math
 import struct
 
 import pytest
+from pushlearn_common.cdr import (
+    SHAPE_CODES,
+    WorldStateEncoder,
+    decode_actuator_command,
+    decode_world_layout,
+    decode_world_state,
+    encode_actuator_command,
+    frame_and_run,
+)
 from pushlearn_models.conversions import (
     InvalidMessageError,
     WorldReader,
@@ -19,15 +28,6 @@ from pushlearn_models.conversions import (
 )
 from pushlearn_models.core.state import SHAPE_BOX, SHAPE_SPHERE, Action, ObjectState, WorldState
 from pushlearn_models.runner_common import WorldSample
-from pushlearn_sim.cdr import (
-    SHAPE_CODES,
-    WorldStateEncoder,
-    decode_actuator_command,
-    decode_world_layout,
-    decode_world_state,
-    encode_actuator_command,
-    frame_and_run,
-)
 from rclpy.serialization import deserialize_message, serialize_message
 
 from pushlearn_models import conversions

@@ -4,7 +4,7 @@ import math
 import struct
 
 import pytest
-from pushlearn_sim.cdr import WorldStateEncoder, decode_actuator_command, encode_clock
+from pushlearn_common.cdr import WorldStateEncoder, decode_actuator_command, encode_clock
 from pushlearn_sim.conversions import (
     WorldStateBuilder,
     snapshot_to_world_state,

@@ -32,7 +32,7 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from pushlearn_msgs.msg import ActuatorCommand
-from pushlearn_sim.cdr import encode_actuator_command
+from pushlearn_common.cdr import encode_actuator_command
 rclpy.init()
 node = rclpy.create_node("probe")
 qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)

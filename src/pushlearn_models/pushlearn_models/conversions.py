@@ -8,7 +8,7 @@ same way. Frames that no model should learn from (NaN/inf, duplicate ids, unknow
 absurd coordinates) raise ``InvalidMessageError`` with the reason.
 
 The model node's per-frame path skips message objects: ``world_from_serialized`` reads the
-serialized world state (``pushlearn_sim.cdr``) with the same checks as ``world_from_msg``,
+serialized world state (``pushlearn_common.cdr``) with the same checks as ``world_from_msg``,
 ``WorldReader`` gives its worlds for a stream of one world's frames at a third of its cost;
 ``WorldSerializer`` and ``serialize_action`` give the bytes of ``world_to_msg`` and
 ``action_to_msg``.
@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import math
 
-from pushlearn_sim.cdr import (
+from pushlearn_common.cdr import (
     WorldFields,
     WorldLayout,
     WorldStateEncoder,
@@ -151,7 +151,7 @@ def world_from_msg(msg) -> WorldState:
 
 
 def world_from_fields(fields: WorldFields) -> WorldState:
-    """A decoded serialized world state (``pushlearn_sim.cdr.decode_world_state``) as a core
+    """A decoded serialized world state (``pushlearn_common.cdr.decode_world_state``) as a core
     ``WorldState``, with the checks of ``world_from_msg``."""
     return _world(fields.frame, fields.run, fields.sec, fields.nanosec,
                   (object_from_fields(m.name, m.id, m.shape, m.scale, m.dynamics[0:3],

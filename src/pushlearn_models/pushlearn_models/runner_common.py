@@ -19,7 +19,7 @@ import time
 from pathlib import Path
 
 import rclpy
-from pushlearn_sim.cdr import frame_and_run
+from pushlearn_common.cdr import frame_and_run
 from pushlearn_sim.executor_loop import spin_until
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node

@@ -11,10 +11,10 @@ from __future__ import annotations
 import numpy as np
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Vector3
+from pushlearn_common.cdr import WORLD_FRAME, checked_pose_decimals, shape_code
 
 from pushlearn_msgs.msg import Contact, ModelState, WorldState
 
-from .cdr import WORLD_FRAME, checked_pose_decimals, shape_code
 from .physics import ObjectSpec, WorldSnapshot
 
 

@@ -35,6 +35,7 @@ import math
 import sys
 import time
 
+from pushlearn_common.cdr import WorldStateEncoder, decode_actuator_command, encode_clock
 from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -46,7 +47,6 @@ from visualization_msgs.msg import MarkerArray
 from pushlearn_msgs.msg import ActuatorCommand, WorldState
 from pushlearn_msgs.srv import SetPose
 
-from .cdr import WorldStateEncoder, decode_actuator_command, encode_clock
 from .executor_loop import run_node
 from .markers import SceneMarkers
 from .physics import CommandStatus, PoseError, ScenarioError, World, load_scenario

@@ -12,18 +12,16 @@ the 4-byte encapsulation header, primitives aligned to their size from the paylo
 contacts), ``encode_actuator_command`` / ``decode_actuator_command`` do the same for the
 command that answers a frame.
 
-No physics and no rclpy here: the model node (pushlearn_models) uses this module too.
+No physics and no rclpy here: the simulator (pushlearn_sim), the model node and the tools
+of pushlearn_models use this module alike.
 """
 
 from __future__ import annotations
 
 import struct
-from typing import TYPE_CHECKING, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
-
-if TYPE_CHECKING:
-    from .physics import WorldSnapshot
 
 WORLD_FRAME = "world"
 # ModelState.shape of the scenario's shape names (pushlearn_msgs/ModelState constants).
@@ -120,7 +118,9 @@ class WorldStateEncoder:
             writer.buffer += bytes(8 * _DYNAMIC_DOUBLES)
         self._template = writer.buffer
 
-    def encode(self, snapshot: WorldSnapshot) -> bytes:
+    def encode(self, snapshot) -> bytes:
+        """The message of a ``pushlearn_sim.physics.WorldSnapshot`` (time, frame, run,
+        objects, state rows, contacts) of this encoder's world."""
         if snapshot.objects is not self.objects and snapshot.objects != self.objects:
             raise ValueError("snapshot comes from a world with other objects than this encoder")
         state = snapshot.state
