@@ -139,26 +139,43 @@ def test_bad_and_stale_commands_do_not_crash_or_corrupt_the_world(start_process,
         assert client.spin_until(lambda: client.states[-1].frame == frame + 1), sim.output()
         return model(client.states[-1], "actuator").pose.position
 
+    def applied():
+        """What the newest world state says was applied to reach it."""
+        state = client.states[-1]
+        return (state.applied_status, state.applied_cmd, state.applied_velocity.x,
+                state.applied_velocity.y)
+
     client.command(7)  # not the awaited frame: ignored
     client.spin_for(0.5)
     assert client.states[-1].frame == 0
+    assert applied() == (WorldState.APPLIED_NONE, ActuatorCommand.NOTHING, 0.0, 0.0)
     start = next_state(0)  # moves 5 mm
     assert start.y == pytest.approx(0.005)
+    assert applied() == (WorldState.APPLIED_ANSWERED, ActuatorCommand.MOVE, 0.0, 0.5)
     stopped = next_state(1, vx=math.nan)
     assert (stopped.x, stopped.y) == (start.x, start.y)
     assert sim.wait_for_output("rejected non-finite actuator velocity")
+    assert applied() == (WorldState.APPLIED_NON_FINITE, ActuatorCommand.MOVE, 0.0, 0.0)
     inf = next_state(2, vy=math.inf)
     assert inf.y == start.y
+    assert applied() == (WorldState.APPLIED_NON_FINITE, ActuatorCommand.MOVE, 0.0, 0.0)
     grab = next_state(3, cmd=ActuatorCommand.GRAB)
     assert grab.y == start.y
     assert sim.wait_for_output("actuator command 2 is not supported")
+    assert applied() == (WorldState.APPLIED_UNSUPPORTED, ActuatorCommand.GRAB, 0.0, 0.0)
     capped = next_state(4, vx=3.0, vy=4.0)  # capped at 0.5 m/s: 3 mm, 4 mm
     assert (capped.x, capped.y - start.y) == pytest.approx((0.003, 0.004))
+    assert applied()[:2] == (WorldState.APPLIED_CAPPED, ActuatorCommand.MOVE)
+    assert applied()[2:] == pytest.approx((0.3, 0.4))
+    far = next_state(5, vy=999.0)  # capped to exactly the speed of a (0, 0.5) push
+    assert applied() == (WorldState.APPLIED_CAPPED, ActuatorCommand.MOVE, 0.0, 0.5)
+    assert far.y - capped.y == pytest.approx(0.005)
 
     late = []  # a subscriber joining mid-run gets the awaited frame without any command
     client.node.create_subscription(WorldState, "world_state", late.append, QOS)
     assert client.spin_until(lambda: late)
-    assert late[0].frame == 5 and client.states[-1].frame == 5
+    assert late[0].frame == 6 and client.states[-1].frame == 6
+    assert late[0].applied_status == WorldState.APPLIED_CAPPED  # the same frame, as it was
     stop_cleanly(sim)
 
 
@@ -184,6 +201,7 @@ def test_services_and_markers(start_process, client):
     replaced = client.states[-1]
     blue = model(replaced, "blue").pose
     assert replaced.frame == 0 and (blue.position.x, blue.position.y) == (0.3, 0.5)
+    assert replaced.applied_status == WorldState.APPLIED_NONE  # no step led to the new pose
     assert blue.position.z == pytest.approx(0.05)
     assert (blue.orientation.z, blue.orientation.w) == pytest.approx((0.5**0.5, 0.5**0.5))
 
@@ -259,13 +277,33 @@ def test_realtime_mode_warns_when_it_cannot_hold_its_rate(start_process, client)
 
 def test_command_timeout_steps_with_zero_velocity_and_warns_once_per_run(start_process, client):
     sim = start_sim(start_process, "command_timeout:=0.2")
+    client.node.destroy_publisher(client.commands)  # no controller in the graph
     client.follow_states()  # never answers
     assert client.spin_until(lambda: client.states and client.states[-1].frame >= 3)
     actuator = model(client.states[-1], "actuator").pose.position
     assert (actuator.x, actuator.y) == (0.0, 0.0)
+    assert client.states[-1].applied_status == WorldState.APPLIED_TIMED_OUT
+    assert client.states[-1].applied_cmd == ActuatorCommand.NOTHING
     assert client.call(Trigger, "reset", Trigger.Request()).success
     assert client.spin_until(lambda: client.states[-1].run == 1 and client.states[-1].frame >= 3)
     assert sim.output().count("no command for frame") == 2, sim.output()
+    stop_cleanly(sim)
+
+
+def test_a_matched_silent_controller_is_waited_for_and_named(start_process, client):
+    """Lock-step never steps past a frame while a node that publishes actuator_command is
+    matched (a stopped or idle controller), however long command_timeout is exceeded."""
+    sim = start_sim(start_process, "command_timeout:=0.2")
+    client.follow_states()  # has an actuator_command publisher, never answers
+    assert sim.wait_for_output("are matched but silent", 20), sim.output()
+    line = next(x for x in sim.output().splitlines() if "matched but silent" in x)
+    assert "frame 0 of run 0 has waited" in line and "/sim_test_client" in line, line
+    client.spin_for(1.0)
+    assert {s.frame for s in client.states} == {0}
+    assert "stepping with zero velocity" not in sim.output()
+    client.command(0)  # the controller answers after all: the world goes on
+    assert client.spin_until(lambda: client.states[-1].frame == 1)
+    assert client.states[-1].applied_status == WorldState.APPLIED_ANSWERED
     stop_cleanly(sim)
 
 

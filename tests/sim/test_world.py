@@ -128,6 +128,15 @@ def test_speed_is_capped_at_max_speed(world, command, expected):
     assert world.snapshot().positions[0][:2] == pytest.approx(np.multiply(expected, 0.01))
 
 
+@pytest.mark.parametrize("command, expected", [
+    ((0.0, 999.0), (0.0, 0.5)),
+    ((-7.0, 0.0), (-0.5, 0.0)),
+    ((0.0, -1e300), (0.0, -0.5)),
+])
+def test_axis_aligned_commands_are_capped_to_exactly_max_speed(world, command, expected):
+    assert world.sanitise_velocity(*command) == (expected, CommandStatus.CAPPED)
+
+
 @pytest.mark.parametrize("command", [(math.nan, 0.1), (0.1, math.inf), (-math.inf, 0.0),
                                      ("fast", 0.0), (None, 0.2)])
 def test_non_finite_or_non_numeric_commands_stop_the_actuator(world, command):

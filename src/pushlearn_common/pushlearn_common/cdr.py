@@ -4,13 +4,15 @@ Converting a Python WorldState message for publishing costs tens of microseconds
 most of the lock-step budget of 1 ms. The world's layout is fixed by its objects, so
 ``WorldStateEncoder`` lays out the serialized message once (header, names, ids, shapes,
 scales) and per frame only writes stamp, frame, run, the 13 doubles of pose and velocities
-of each object, and the contacts. The bytes are the ROS 2 serialization
+of each object, the contacts and the action applied to reach the frame (``AppliedFields``,
+the last fields of the message). The bytes are the ROS 2 serialization
 (``rclpy.serialization.serialize_message``) of the WorldState that
 ``conversions.WorldStateBuilder`` builds from the same snapshot: little-endian CDR with
 the 4-byte encapsulation header, primitives aligned to their size from the payload start.
 ``decode_world_state`` reads such bytes back into plain tuples (what a model needs: no
-contacts), ``encode_actuator_command`` / ``decode_actuator_command`` do the same for the
-command that answers a frame.
+contacts); a message recorded before the applied action was part of WorldState ends after
+its contacts, and decodes with ``applied`` None. ``encode_actuator_command`` /
+``decode_actuator_command`` do the same for the command that answers a frame.
 
 No physics and no rclpy here: the simulator (pushlearn_sim), the model node and the tools
 of pushlearn_models use this module alike.
@@ -39,6 +41,32 @@ _DYNAMIC_DOUBLES = 13  # position 3, orientation 4, linear velocity 3, angular v
 _DYNAMIC = struct.Struct(f"<{_DYNAMIC_DOUBLES}d")
 _OBJECT_HEAD = struct.Struct("<I?B")  # id, is_static, shape (after the name)
 _SCALE = _VECTOR3
+_APPLIED_HEAD = struct.Struct("<BB")  # applied_status, applied_cmd (then applied_velocity)
+
+# WorldState.applied_status (pushlearn_msgs/WorldState constants).
+APPLIED_UNKNOWN = 0  # not reported: the command that answered the previous frame counts
+APPLIED_NONE = 1  # no step led here: frame 0 of a run, the awaited frame republished
+APPLIED_ANSWERED = 2  # the command that answered the previous frame, as asked
+APPLIED_CAPPED = 3  # a MOVE above max_speed, scaled down to it
+APPLIED_TIMED_OUT = 4  # no command answered the previous frame: the actuator stood still
+APPLIED_UNSUPPORTED = 5  # GRAB or RELEASE: the actuator stood still
+APPLIED_NON_FINITE = 6  # a MOVE with a non-finite velocity, refused: the actuator stood still
+APPLIED_STATUSES = {APPLIED_UNKNOWN: "unknown", APPLIED_NONE: "none",
+                    APPLIED_ANSWERED: "answered", APPLIED_CAPPED: "capped",
+                    APPLIED_TIMED_OUT: "timed out", APPLIED_UNSUPPORTED: "unsupported",
+                    APPLIED_NON_FINITE: "non-finite"}
+
+
+class AppliedFields(NamedTuple):
+    """WorldState.applied_status, applied_cmd and the planar applied_velocity (m/s)."""
+
+    status: int
+    cmd: int
+    vx: float
+    vy: float
+
+
+NOT_REPORTED = AppliedFields(APPLIED_UNKNOWN, 0, 0.0, 0.0)
 
 
 class CdrWriter:
@@ -118,9 +146,9 @@ class WorldStateEncoder:
             writer.buffer += bytes(8 * _DYNAMIC_DOUBLES)
         self._template = writer.buffer
 
-    def encode(self, snapshot) -> bytes:
+    def encode(self, snapshot, applied: AppliedFields = NOT_REPORTED) -> bytes:
         """The message of a ``pushlearn_sim.physics.WorldSnapshot`` (time, frame, run,
-        objects, state rows, contacts) of this encoder's world."""
+        objects, state rows, contacts) of this encoder's world, reached by ``applied``."""
         if snapshot.objects is not self.objects and snapshot.objects != self.objects:
             raise ValueError("snapshot comes from a world with other objects than this encoder")
         state = snapshot.state
@@ -128,9 +156,10 @@ class WorldStateEncoder:
             state = state.copy()
             state[:, :7] = np.round(state[:, :7], self.pose_decimals)
         return self.encode_rows(snapshot.time, snapshot.frame, snapshot.run, state,
-                                snapshot.contacts)
+                                snapshot.contacts, applied)
 
-    def encode_rows(self, seconds: float, frame: int, run: int, state, contacts=()) -> bytes:
+    def encode_rows(self, seconds: float, frame: int, run: int, state, contacts=(),
+                    applied: AppliedFields = NOT_REPORTED) -> bytes:
         """The message of one frame from its rows of 13 doubles per object (position,
         orientation quaternion x y z w, linear and angular velocity), unrounded: a numpy
         array (copied as one block) or a sequence of tuples (packed row by row)."""
@@ -158,6 +187,8 @@ class WorldStateEncoder:
             writer.string(contact.object_b)
             writer.pack(_CONTACT_VALUES, *contact.position, *contact.normal,
                         contact.normal_force, contact.distance, alignment=8)
+        writer.buffer += _APPLIED_HEAD.pack(applied.status, applied.cmd)
+        writer.pack(_VECTOR3, applied.vx, applied.vy, 0.0, alignment=8)
         return bytes(buffer)
 
 
@@ -173,13 +204,15 @@ class ObjectFields(NamedTuple):
 
 
 class WorldFields(NamedTuple):
-    """A serialized WorldState without its contacts."""
+    """A serialized WorldState without its contacts; ``applied`` is None for a message of
+    the format before the applied action (it ends after the contacts)."""
 
     sec: int
     nanosec: int
     frame: int
     run: int
     models: tuple[ObjectFields, ...]
+    applied: AppliedFields | None = None
 
 
 class _Reader:
@@ -211,6 +244,33 @@ class _Reader:
         text = self.data[self.at:end - 1].decode("utf-8")
         self.at = end
         return text
+
+    def skip_string(self):
+        (length,) = self.unpack(_UINT32, 4)
+        if length < 1 or self.at + length > len(self.data):
+            raise ValueError("malformed string")
+        self.at += length
+
+
+def read_applied(data: bytes, contacts_at: int) -> AppliedFields | None:
+    """The applied action of a serialized WorldState whose sequence of contacts begins (with
+    its length) at byte ``contacts_at``; None when the message ends after the contacts (the
+    format before the applied action). ValueError for a truncated message."""
+    reader = _Reader(data)
+    reader.at = contacts_at
+    (count,) = reader.unpack(_UINT32, 4)
+    for _ in range(count):
+        reader.skip_string()  # object_a
+        reader.skip_string()  # object_b
+        reader.align(8)
+        reader.at += _CONTACT_VALUES.size
+    if reader.at > len(data):
+        raise ValueError("truncated contacts")
+    if reader.at + _APPLIED_HEAD.size > len(data):
+        return None
+    status, cmd = reader.unpack(_APPLIED_HEAD, 1)
+    vx, vy, _ = reader.unpack(_VECTOR3, 8)
+    return AppliedFields(status, cmd, vx, vy)
 
 
 def _read_head(reader: _Reader) -> tuple[int, int, int, int, int]:
@@ -246,13 +306,16 @@ class WorldLayout(NamedTuple):
         return len(data) >= self.size and all(
             data[at:at + len(repeated)] == repeated for at, repeated in self.repeated)
 
-    def frame_values(self, data: bytes) -> tuple[int, int, int, int, tuple[tuple, ...]]:
-        """(sec, nanosec, frame, run, each object's 13 doubles) of a WorldState that fits."""
+    def frame_values(self, data: bytes) -> tuple[int, int, int, int, tuple[tuple, ...],
+                                                AppliedFields | None]:
+        """(sec, nanosec, frame, run, each object's 13 doubles, applied action or None) of
+        a WorldState that fits."""
         sec, nanosec = _STAMP.unpack_from(data, _HEADER)
         (frame,) = _UINT64.unpack_from(data, self.frame_at)
         (run,) = _UINT32.unpack_from(data, self.run_at)
         return sec, nanosec, frame, run, tuple(_DYNAMIC.unpack_from(data, at)
-                                               for at in self.dynamics_at)
+                                               for at in self.dynamics_at), \
+            read_applied(data, self.size - _UINT32.size)
 
 
 def decode_world_layout(data: bytes) -> tuple[WorldFields, WorldLayout]:
@@ -277,16 +340,19 @@ def decode_world_layout(data: bytes) -> tuple[WorldFields, WorldLayout]:
         dynamics_at.append(reader.at)
         models.append(ObjectFields(name, object_id, is_static, shape, scale,
                                    reader.unpack(_DYNAMIC, 8)))
+    contacts_at = reader.align(4)
     reader.unpack(_UINT32, 4)  # contacts: the sequence must at least have its length
     layout = WorldLayout(tuple(repeated), run_at - _UINT64.size, run_at, tuple(dynamics_at),
                          reader.at)
-    return WorldFields(sec, nanosec, frame, run, tuple(models)), layout
+    return WorldFields(sec, nanosec, frame, run, tuple(models),
+                       read_applied(data, contacts_at)), layout
 
 
 def decode_world_state(data: bytes) -> WorldFields:
-    """Stamp, frame, run and objects of a serialized pushlearn_msgs/WorldState; contacts are
-    not read. Raises ValueError for anything but a complete little-endian CDR message
-    (values are not checked: that is the reader's business)."""
+    """Stamp, frame, run, objects and applied action (None: not in the message) of a
+    serialized pushlearn_msgs/WorldState; contacts are skipped. Raises ValueError for
+    anything but a complete little-endian CDR message (values are not checked: that is the
+    reader's business)."""
     return decode_world_layout(data)[0]
 
 

@@ -5,7 +5,10 @@ velocities, thesis §4.1.1, Table 4.1), ``pushlearn_msgs/ActuatorCommand`` ->
 ``core.state.Action`` (§4.1.2), and a core world state -> message for publishing
 predictions. Used by the model node and by the offline bag replay, so both see a frame the
 same way. Frames that no model should learn from (NaN/inf, duplicate ids, unknown shapes,
-absurd coordinates) raise ``InvalidMessageError`` with the reason.
+absurd coordinates, an unknown applied status) raise ``InvalidMessageError`` with the reason.
+The applied action of a world state (``applied_status``, ``applied_cmd``,
+``applied_velocity``) becomes ``WorldState.applied``; APPLIED_UNKNOWN, the value of a
+publisher that does not fill it and of a bag recorded before it existed, becomes None.
 
 The model node's per-frame path skips message objects: ``world_from_serialized`` reads the
 serialized world state (``pushlearn_common.cdr``) with the same checks as ``world_from_msg``,
@@ -19,6 +22,9 @@ from __future__ import annotations
 import math
 
 from pushlearn_common.cdr import (
+    APPLIED_UNKNOWN,
+    NOT_REPORTED,
+    AppliedFields,
     WorldFields,
     WorldLayout,
     WorldStateEncoder,
@@ -29,9 +35,11 @@ from pushlearn_common.cdr import (
 )
 
 from pushlearn_models.core.state import (
+    APPLIED_STATUSES,
     SHAPE_BOX,
     SHAPE_SPHERE,
     Action,
+    AppliedAction,
     ObjectState,
     WorldState,
 )
@@ -123,7 +131,26 @@ def object_from_msg(model) -> ObjectState:
                               (ang.x, ang.y, ang.z), model.is_static)
 
 
-def _world(frame: int, run: int, sec: int, nanosec: int, objects) -> WorldState:
+def applied_from_fields(fields: AppliedFields | None) -> AppliedAction | None:
+    """The applied action of a world state; None when it is not reported (APPLIED_UNKNOWN, or
+    a message of the format before it: ``fields`` None)."""
+    if fields is None or fields.status == APPLIED_UNKNOWN:
+        return None
+    if fields.status not in APPLIED_STATUSES:
+        raise InvalidMessageError(f"unknown applied_status {fields.status}")
+    return AppliedAction(Action(vx=_finite(fields.vx, "applied_velocity.x"),
+                                vy=_finite(fields.vy, "applied_velocity.y"),
+                                cmd=int(fields.cmd)), int(fields.status))
+
+
+def _applied_of_msg(msg) -> AppliedAction | None:
+    velocity = msg.applied_velocity
+    return applied_from_fields(AppliedFields(msg.applied_status, msg.applied_cmd,
+                                             velocity.x, velocity.y))
+
+
+def _world(frame: int, run: int, sec: int, nanosec: int, objects,
+           applied: AppliedAction | None = None) -> WorldState:
     """A core ``WorldState`` of checked objects, refusing empty worlds and duplicates."""
     objects = tuple(objects)
     if not objects:
@@ -137,7 +164,7 @@ def _world(frame: int, run: int, sec: int, nanosec: int, objects) -> WorldState:
         dup = sorted({n for n in names if names.count(n) > 1})
         raise InvalidMessageError(f"duplicate object names {dup}")
     return WorldState(frame=int(frame), objects=objects, run=int(run),
-                      time=float(sec) + 1e-9 * float(nanosec))
+                      time=float(sec) + 1e-9 * float(nanosec), applied=applied)
 
 
 def world_from_msg(msg) -> WorldState:
@@ -147,7 +174,7 @@ def world_from_msg(msg) -> WorldState:
         raise InvalidMessageError("world state without objects")
     stamp = msg.header.stamp
     return _world(msg.frame, msg.run, stamp.sec, stamp.nanosec,
-                  (object_from_msg(m) for m in msg.models))
+                  (object_from_msg(m) for m in msg.models), _applied_of_msg(msg))
 
 
 def world_from_fields(fields: WorldFields) -> WorldState:
@@ -156,7 +183,8 @@ def world_from_fields(fields: WorldFields) -> WorldState:
     return _world(fields.frame, fields.run, fields.sec, fields.nanosec,
                   (object_from_fields(m.name, m.id, m.shape, m.scale, m.dynamics[0:3],
                                       m.dynamics[3:7], m.dynamics[7:10], m.dynamics[10:13],
-                                      m.is_static) for m in fields.models))
+                                      m.is_static) for m in fields.models),
+                  applied_from_fields(fields.applied))
 
 
 def world_from_serialized(data: bytes) -> WorldState:
@@ -191,7 +219,7 @@ class WorldReader:
             world = _checked_world(fields)
             self._layout, self._objects = layout, world.objects
             return world
-        sec, nanosec, frame, run, rows = layout.frame_values(data)
+        sec, nanosec, frame, run, rows, applied = layout.frame_values(data)
         objects = []
         for obj, row in zip(self._objects, rows, strict=True):
             x, y, _, qx, qy, qz, qw, vx, vy, _, _, _, wz = row
@@ -203,8 +231,12 @@ class WorldReader:
             except InvalidMessageError:
                 return world_from_serialized(data)
             objects.append(obj.with_motion(x, y, yaw, vx, vy, wz))
+        try:
+            applied = applied_from_fields(applied)
+        except InvalidMessageError:
+            return world_from_serialized(data)
         return WorldState(frame=frame, objects=tuple(objects), run=run,
-                          time=float(sec) + 1e-9 * float(nanosec))
+                          time=float(sec) + 1e-9 * float(nanosec), applied=applied)
 
 
 def action_from_msg(msg) -> Action:
@@ -252,7 +284,19 @@ def world_to_msg(world: WorldState, frame_id: str = "world"):
         model.lin_vel.y = float(obj.vy)
         model.ang_vel.z = float(obj.wz)
         msg.models.append(model)
+    applied = _applied_fields(world)
+    msg.applied_status, msg.applied_cmd = applied.status, applied.cmd
+    msg.applied_velocity.x, msg.applied_velocity.y = applied.vx, applied.vy
     return msg
+
+
+def _applied_fields(world: WorldState) -> AppliedFields:
+    """The applied-action fields of a core world state (APPLIED_UNKNOWN when it has none)."""
+    applied = world.applied
+    if applied is None:
+        return NOT_REPORTED
+    return AppliedFields(int(applied.status), int(applied.action.cmd),
+                         float(applied.action.vx), float(applied.action.vy))
 
 
 class WorldSerializer:
@@ -272,7 +316,8 @@ class WorldSerializer:
             self._layout = layout
         rows = [(o.x, o.y, resting_height(o), *yaw_to_quaternion(o.yaw), o.vx, o.vy, 0.0,
                  0.0, 0.0, o.wz) for o in world.objects]
-        return self._encoder.encode_rows(world.time, world.frame, world.run, rows)
+        return self._encoder.encode_rows(world.time, world.frame, world.run, rows,
+                                         applied=_applied_fields(world))
 
 
 def action_to_msg(action: Action, frame: int = 0, time: float = 0.0):

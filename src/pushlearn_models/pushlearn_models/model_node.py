@@ -3,7 +3,10 @@
 On every world state it is updated with the transition it has just observed, predicts the
 next state and, when it drives the actuator, answers the state with a command. In lock-step
 the simulator waits for that command, so the model is always in the loop: no frame can pass
-before the model has learned from it.
+before the model has learned from it. A transition is learned with the action the simulator
+reports it applied (``core.transition``: a capped MOVE with the capped velocity; a timed-out,
+GRAB / RELEASE or non-finite frame not at all), counted in ``model_status`` as ``capped``,
+``other_action`` and ``not_applied``.
 
 Topics: subscribes ``world_state`` (pushlearn_msgs/WorldState) and ``actuator_command``
 (pushlearn_msgs/ActuatorCommand, the command applied for a frame — its own or another
@@ -13,12 +16,13 @@ controller's); publishes ``prediction`` (WorldState, ``frame`` = the frame predi
 its own, so that it keeps its rate while frame callbacks overrun).
 
 Services: ``start_run`` (pushlearn_msgs/StartRun: a constant action primitive for N frames
-and the learning mode, §5.2.1/§5.2.4), ``reset_model`` (std_srvs/Trigger: a fresh model),
-``save_model`` / ``load_model`` (pushlearn_msgs/Snapshot). Action: ``move_to_target``
-(pushlearn_msgs/MoveToTarget, §5.3).
+and the learning mode, §5.2.1/§5.2.4; MOVE or NOTHING, the commands the simulator supports),
+``reset_model`` (std_srvs/Trigger: a fresh model; drops a scripted run still waiting for its
+first frame), ``save_model`` / ``load_model`` (pushlearn_msgs/Snapshot; absolute paths
+only). Action: ``move_to_target`` (pushlearn_msgs/MoveToTarget, §5.3).
 
 Parameters: ``model`` (gating | interaction), ``preset`` (default | thesis),
-``snapshot_path`` (loaded on start when it exists), ``snapshot_every_frames`` (0 = never),
+``snapshot_path`` (absolute; loaded on start when it exists), ``snapshot_every_frames`` (0 = never),
 ``frame_budget`` (s, 0.01 = 100 Hz), ``marker_rate`` (Hz of wall time, 0 = every frame),
 ``marker_alpha``, ``max_jump`` / ``max_turn`` (per-frame teleport limits, m / rad),
 ``processing_delay`` (s slept on every accepted frame: an artificially slow model for overload
@@ -64,10 +68,18 @@ from pushlearn_models.conversions import (
 from pushlearn_models.core.config import ConfigError, preset
 from pushlearn_models.core.model import create_model, model_kinds
 from pushlearn_models.core.snapshot import SnapshotError
-from pushlearn_models.core.state import CMD_MOVE, CMD_NOTHING, Action, Target
+from pushlearn_models.core.state import (
+    CMD_GRAB,
+    CMD_MOVE,
+    CMD_NOTHING,
+    CMD_RELEASE,
+    Action,
+    Target,
+)
+from pushlearn_models.core.transition import COUNTERS, learnable_action
 from pushlearn_models.frame_stream import FrameStream, JumpLimits, Verdict
 from pushlearn_models.markers import prediction_markers
-from pushlearn_models.parameters import NON_NEGATIVE, declare, one_of
+from pushlearn_models.parameters import NON_NEGATIVE, ParameterError, declare, one_of
 from pushlearn_msgs.action import MoveToTarget
 from pushlearn_msgs.msg import ActuatorCommand, WorldState
 from pushlearn_msgs.srv import Snapshot, StartRun
@@ -77,6 +89,7 @@ STREAM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
 WARN_PERIOD = 2.0  # s of wall time between repeated warnings of one kind
 STATUS_PERIOD = 0.5  # s of wall time between model_status messages
 STOP = Action(0.0, 0.0, CMD_NOTHING)
+UNSUPPORTED_COMMANDS = {CMD_GRAB: "GRAB", CMD_RELEASE: "RELEASE"}
 WATCHDOG_PERIOD = 0.05  # s of wall time between checks for cancels and lost commands
 RESEND_AFTER = 0.25  # s without the next frame after which the last command is sent again
 
@@ -89,6 +102,11 @@ class ModelNode(Node):
         self.kind = declare(self, "model", "gating", require=one_of(model_kinds()))
         self.preset_name = declare(self, "preset", "default")
         self.snapshot_path = declare(self, "snapshot_path", "")
+        if self.snapshot_path:
+            try:
+                checked_snapshot_path(self.snapshot_path)
+            except SnapshotError as err:
+                raise ParameterError(f"parameter snapshot_path: {err}") from None
         self.snapshot_every = declare(self, "snapshot_every_frames", 0, require=NON_NEGATIVE)
         self.frame_budget = declare(self, "frame_budget", 0.01, require=NON_NEGATIVE)
         marker_rate = declare(self, "marker_rate", 30.0, require=NON_NEGATIVE)
@@ -116,7 +134,8 @@ class ModelNode(Node):
         self.goal_done: Future | None = None
         self.goal_result = None
         self.counts = {"frames": 0, "learned": 0, "predicted": 0, "rejected": 0,
-                       "overruns": 0, "episodes": 0, "snapshots": 0}
+                       "overruns": 0, "episodes": 0, "snapshots": 0,
+                       **dict.fromkeys(COUNTERS, 0)}
         self.warned_at: dict[str, float] = {}
         self.markers_at = -math.inf
         self.learned_at_snapshot = 0
@@ -216,12 +235,11 @@ class ModelNode(Node):
             time.sleep(self.processing_delay)
         self.pending = None
         if previous is not None and self.mode.learn:
-            applied = self.commands.get(previous.frame)
-            if applied is not None:
-                self.model.learn(previous, applied, world)
-                self.counts["learned"] += 1
-            else:
+            commanded = self.commands.get(previous.frame)
+            if commanded is None and world.applied is None:
                 self.pending = (previous, world)  # learned when its command arrives
+            else:
+                self.learn(previous, commanded, world)
         if not scripted:
             action = self.issue_command(world)
         if action is not None and action.cmd == CMD_MOVE:
@@ -247,6 +265,16 @@ class ModelNode(Node):
             return world_from_msg(data)
         except InvalidMessageError as err:
             raise InvalidMessageError(f"frame {data.frame} of run {data.run}: {err}") from None
+
+    def learn(self, before, commanded: Action | None, after):
+        """Learn the transition into ``after`` with the action the simulator applied, or not
+        at all (core.transition), and count how it differed from ``commanded``."""
+        learnable = learnable_action(commanded, after)
+        if learnable.counter:
+            self.counts[learnable.counter] += 1
+        if learnable.action is not None:
+            self.model.learn(before, learnable.action, after)
+            self.counts["learned"] += 1
 
     def replace(self, world):
         """The simulator republished the frame it waits for (objects placed by set_pose).
@@ -289,8 +317,7 @@ class ModelNode(Node):
             return
         if late:
             self.pending = None
-            self.model.learn(pending[0], action, pending[1])
-            self.counts["learned"] += 1
+            self.learn(pending[0], action, pending[1])
             return
         self.commands[world.frame] = action
         self.answered = True
@@ -357,6 +384,12 @@ class ModelNode(Node):
         except (ValueError, InvalidMessageError) as err:
             response.success, response.message = False, f"run refused: {err}"
             return response
+        if action.cmd in UNSUPPORTED_COMMANDS:
+            response.success = False
+            response.message = (f"run refused: cmd {action.cmd} "
+                                f"({UNSUPPORTED_COMMANDS[action.cmd]}) is not supported by the "
+                                "simulator (only NOTHING=0 and MOVE=1)")
+            return response
         if self.pursuit is not None:
             response.success, response.message = False, "run refused: a goal is active"
             return response
@@ -373,8 +406,10 @@ class ModelNode(Node):
         goal = goal_handle.request
         target = Target(goal.object, goal.x, goal.y, goal.yaw)
         reason = validate_goal(target, goal.tolerance, goal.max_frames, self.world)
-        if not reason and (self.pursuit is not None or self.run is not None):
-            reason = "another run or goal is active"
+        if not reason and self.pursuit is not None:
+            reason = "another goal is active"
+        if not reason and self.run is not None:
+            reason = f"{self.describe_run()} (reset_model drops it)"
         if reason:
             goal_handle.abort()
             return MoveToTarget.Result(reached=False, message=f"goal rejected: {reason}")
@@ -384,10 +419,17 @@ class ModelNode(Node):
         self.mode = LearningMode.from_code(0)
         self.pursuit = TargetPursuit(target, goal.tolerance, goal.max_frames)
         self.goal_handle = goal_handle
-        self.goal_done = Future()
-        self.drive()
-        result = await self.goal_done
-        return result
+        done = self.goal_done = Future()
+        self.drive()  # a goal already within tolerance is finished here, with frames 0
+        return await done
+
+    def describe_run(self) -> str:
+        """The active scripted run, in words."""
+        run = self.run
+        if run.started:
+            return f"a scripted run is active ({run.frames_left} frames left)"
+        return (f"a scripted run of {run.frames_left} frames waits for frame {run.start[1]} "
+                f"of run {run.start[0]}")
 
     def pursue(self, world):
         step = self.pursuit.step(world, self.model.act)
@@ -462,17 +504,19 @@ class ModelNode(Node):
         if self.pursuit is not None:
             response.success, response.message = False, "a goal is active"
             return response
+        dropped = f"; dropped {self.describe_run()}" if self.run is not None else ""
+        self.run = None
         self.model = create_model(self.kind, self.config)
         self.start_episode("model reset")
         self.learned_at_snapshot = self.counts["learned"]
-        response.success, response.message = True, f"fresh {self.kind} model"
+        response.success, response.message = True, f"fresh {self.kind} model{dropped}"
         return response
 
     def _snapshot_file(self, request) -> str:
         path = request.path or self.snapshot_path
         if not path:
             raise SnapshotError("no path given and parameter snapshot_path is empty")
-        return path
+        return checked_snapshot_path(path)
 
     def on_save(self, request, response):
         try:
@@ -538,6 +582,16 @@ class ModelNode(Node):
                       learned_since_snapshot=self.counts["learned"] - self.learned_at_snapshot,
                       driving="goal" if self.pursuit else "run" if self.run else "")
         self.status_pub.publish(String(data=json.dumps(status, sort_keys=True)))
+
+
+def checked_snapshot_path(path: str) -> str:
+    """``path`` when it can name a snapshot file: absolute (the node's working directory is
+    nobody's choice) and without NUL (the C library would cut the path there)."""
+    if "\x00" in path:
+        raise SnapshotError(f"snapshot path {path!r} contains a NUL byte")
+    if not Path(path).is_absolute():
+        raise SnapshotError(f"snapshot path {path!r} is relative; give an absolute path")
+    return path
 
 
 def _final_snapshot(node: ModelNode) -> None:

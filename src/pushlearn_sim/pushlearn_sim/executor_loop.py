@@ -11,6 +11,7 @@ seconds, until a future is done that SIGINT and SIGTERM complete.
 from __future__ import annotations
 
 import os
+import re
 import signal
 from collections.abc import Callable
 from pathlib import Path
@@ -18,6 +19,7 @@ from pathlib import Path
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 
@@ -63,16 +65,28 @@ def spin_until(executor, stop: Future):
         executor.spin_until_future_complete(stop, timeout_sec=SPIN_TIMEOUT)
 
 
+def init_error_text(err: Exception) -> str:
+    """rcl's error of a failed rclpy.init (a params file that is no YAML, a bad --ros-args
+    argument) without the C source locations it appends."""
+    return re.sub(r",? at /\S+:\d+", "", str(err)).strip()
+
+
 def run_node(create: Callable, startup_errors: tuple[type[Exception], ...], logger_name: str,
              args=None, *, describe: Callable[[Exception], str] = str,
              started: Callable | None = None, stopping: Callable | None = None) -> int:
     """A node's whole life as its ``main`` runs it: the middleware defaults, rclpy.init with
     pushlearn's own SIGINT / SIGTERM handling, ``create()``, the EventsExecutor spun until a
     signal, then ``destroy_node`` and shutdown. A startup error of ``startup_errors`` is
-    logged as fatal (``describe(err)``) and ends it with 1, else it returns 0. ``started(node)``
-    runs before the first spin, ``stopping(node)`` after the last (nothing spins any more)."""
+    logged as fatal (``describe(err)``) and ends it with 1, as is an rclpy.init that fails on
+    the command line's arguments (a params file that is no YAML), else it returns 0.
+    ``started(node)`` runs before the first spin, ``stopping(node)`` after the last (nothing
+    spins any more)."""
     use_middleware_defaults()
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except _rclpy.RCLError as err:
+        rclpy.logging.get_logger(logger_name).fatal(f"cannot start: {init_error_text(err)}")
+        return 1
     stop = stop_on_signals()
     node = None
     try:

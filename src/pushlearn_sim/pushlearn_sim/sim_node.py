@@ -10,8 +10,13 @@ Modes (parameter ``mode``):
 
 - ``lockstep``: publish frame k, wait for the command with ``frame == k``, apply it, step,
   publish frame k + 1. Commands for other frames are ignored. Nothing advances while no one
-  subscribes to ``world_state``; after ``command_timeout`` s without the awaited command the
-  world steps with zero velocity (one warning per run).
+  subscribes to ``world_state``. While a node publishing ``actuator_command`` is matched
+  (a controller, even an idle or stopped one: DDS keeps a stopped process matched until its
+  lease ends, 20 s in Fast DDS), the world waits for its command however long it takes and
+  warns every 10 s with the frame and the silent publishers: it never steps past a frame the
+  controller has not answered. Only while none is matched, after ``command_timeout`` s
+  without the awaited command the world steps with zero velocity (one warning per run), and
+  the world state says so (``applied_status`` TIMED_OUT, learned by no model).
 - ``realtime``: step every ``physics_step * steps_per_frame / real_time_factor`` s of wall
   time (``real_time_factor`` 0 = as fast as possible) with the latest command, like the
   asynchronous interface of the thesis (§5.1.2, source 3). While it cannot hold that rate it
@@ -26,7 +31,10 @@ core, marker_rate (10 Hz of wall time, 0 = no markers).
 ``set_pose`` with position z = 0 places the object resting on the table; in lock-step the
 awaited frame is published again so that the controller sees the new pose before answering.
 MOVE commands set the planar velocity; NOTHING stops the actuator, GRAB and RELEASE are not
-supported (warning, stop). Non-finite velocities stop the actuator with a warning.
+supported (warning, stop). Non-finite velocities stop the actuator with a warning. Every world
+state carries what was applied to reach it from the frame before (``applied_status``,
+``applied_cmd``, ``applied_velocity`` after capping): NONE for frame 0 and a republished
+frame, else ANSWERED, CAPPED, TIMED_OUT, UNSUPPORTED or NON_FINITE.
 """
 
 from __future__ import annotations
@@ -35,7 +43,18 @@ import math
 import sys
 import time
 
-from pushlearn_common.cdr import WorldStateEncoder, decode_actuator_command, encode_clock
+from pushlearn_common.cdr import (
+    APPLIED_ANSWERED,
+    APPLIED_CAPPED,
+    APPLIED_NON_FINITE,
+    APPLIED_NONE,
+    APPLIED_TIMED_OUT,
+    APPLIED_UNSUPPORTED,
+    AppliedFields,
+    WorldStateEncoder,
+    decode_actuator_command,
+    encode_clock,
+)
 from rclpy.exceptions import ParameterException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -57,6 +76,20 @@ REJECTED_WARNING_PERIOD = 1.0  # s of wall time between warnings about rejected 
 RATE_WINDOW = 2.0  # s of wall time over which realtime mode measures its achieved rate
 RATE_SHORTFALL = 0.95  # realtime mode warns below this fraction of its target rate
 LATE_FACTOR = 1.5  # a frame is late when it follows the previous one after 1.5 periods
+WAIT_WARNING_PERIOD = 10.0  # s of wall time between warnings about a silent controller
+NOT_STEPPED = AppliedFields(APPLIED_NONE, ActuatorCommand.NOTHING, 0.0, 0.0)
+MOVE_STATUS = {CommandStatus.ACCEPTED: APPLIED_ANSWERED, CommandStatus.CAPPED: APPLIED_CAPPED,
+               CommandStatus.REJECTED: APPLIED_NON_FINITE}
+
+
+def applied_status(command, status: CommandStatus) -> int:
+    """WorldState.applied_status of a step with ``command`` ((cmd, vx, vy), or None when no
+    command answered the frame) that the world took with ``status``."""
+    if command is None:
+        return APPLIED_TIMED_OUT
+    if command[0] == ActuatorCommand.MOVE:
+        return MOVE_STATUS[status]
+    return APPLIED_ANSWERED if command[0] == ActuatorCommand.NOTHING else APPLIED_UNSUPPORTED
 
 
 class RateMonitor:
@@ -143,16 +176,18 @@ class SimNode(Node):
         self.state_pub = self.create_publisher(WorldState, "world_state", STATE_QOS)
         self.clock_pub = self.create_publisher(Clock, "/clock", STATE_QOS)
         self.marker_pub = self.create_publisher(MarkerArray, "scene_markers", MARKER_QOS)
-        self.create_subscription(ActuatorCommand, "actuator_command", self.on_command,
-                                 STATE_QOS, raw=True)
+        self.command_sub = self.create_subscription(ActuatorCommand, "actuator_command",
+                                                    self.on_command, STATE_QOS, raw=True)
         self.create_service(Trigger, "pause", self.on_pause)
         self.create_service(Trigger, "resume", self.on_resume)
         self.create_service(Trigger, "reset", self.on_reset)
         self.create_service(SetPose, "set_pose", self.on_set_pose)
 
         self.paused = False
-        self.velocity = (0.0, 0.0)  # realtime: latest command
+        self.command = None  # realtime: latest command (cmd, vx, vy), None before the first
         self.held_command = None  # lockstep: the awaited command, received while paused
+        self.applied = NOT_STEPPED  # what reached the current frame (WorldState.applied_*)
+        self.wait_warned_at = -math.inf  # lockstep: last warning about a silent controller
         self.published_at = time.monotonic()
         self.markers_at = -math.inf
         self.timeout_warned_run = None
@@ -176,16 +211,22 @@ class SimNode(Node):
     # ------------------------------------------------------------------ publishing
     def publish_frame(self):
         snapshot = self.world.snapshot()
-        self.state_pub.publish(self.state_encoder.encode(snapshot))
+        self.state_pub.publish(self.state_encoder.encode(snapshot, self.applied))
         self.clock_pub.publish(encode_clock(snapshot.time))
         now = time.monotonic()
         self.published_at = now
+        self.wait_warned_at = -math.inf
         if now - self.markers_at >= self.marker_period:
             self.marker_pub.publish(self.scene_markers.build(snapshot))
             self.markers_at = now
 
-    def step(self, velocity):
+    def step(self, command):
+        """Advance one frame with ``command`` (cmd, vx, vy), or with zero velocity when it is
+        None (no command answered the frame), and publish the frame with what was applied."""
+        cmd, vx, vy = command if command is not None else (ActuatorCommand.NOTHING, 0.0, 0.0)
+        velocity = self.command_velocity(cmd, vx, vy)
         status = self.world.step(*velocity)
+        self.applied = AppliedFields(applied_status(command, status), cmd, *self.world.velocity)
         if status is CommandStatus.REJECTED:
             now = time.monotonic()
             if now - self.rejected_warned_at >= REJECTED_WARNING_PERIOD:
@@ -213,16 +254,15 @@ class SimNode(Node):
         except ValueError:
             msg = deserialize_message(data, ActuatorCommand)
             cmd, vx, vy, frame = msg.cmd, msg.direction.x, msg.direction.y, msg.frame
-        velocity = self.command_velocity(cmd, vx, vy)
         if self.mode == "realtime":
-            self.velocity = velocity
+            self.command = (cmd, vx, vy)
             return
         if frame != self.world.frame:
             return  # answers a frame that has passed (or not come yet): ignored
         if self.paused:
-            self.held_command = velocity
+            self.held_command = (cmd, vx, vy)
             return
-        self.step(velocity)
+        self.step((cmd, vx, vy))
 
     def lockstep_watchdog(self):
         if self.paused:
@@ -236,23 +276,44 @@ class SimNode(Node):
         if subscribers == 0:
             self.published_at = time.monotonic()
             return
-        if self.command_timeout > 0 and time.monotonic() - self.published_at > self.command_timeout:
-            if self.timeout_warned_run != self.world.run:
-                self.timeout_warned_run = self.world.run
-                self.get_logger().warning(
-                    f"no command for frame {self.world.frame} within {self.command_timeout:g} s; "
-                    "stepping with zero velocity (warned once per run)")
-            self.step((0.0, 0.0))
+        now = time.monotonic()
+        if self.command_timeout <= 0 or now - self.published_at <= self.command_timeout:
+            return
+        if self.command_sub.get_publisher_count() > 0:
+            self.warn_silent_controller(now)
+            return
+        if self.timeout_warned_run != self.world.run:
+            self.timeout_warned_run = self.world.run
+            self.get_logger().warning(
+                f"no command for frame {self.world.frame} within {self.command_timeout:g} s "
+                "and no actuator_command publisher; stepping with zero velocity (warned once "
+                "per run)")
+        self.step(None)
+
+    def warn_silent_controller(self, now: float):
+        """Every WAIT_WARNING_PERIOD s: the awaited frame, how long it has waited and the
+        nodes publishing actuator_command that have not answered it."""
+        if now - self.wait_warned_at < WAIT_WARNING_PERIOD:
+            return
+        self.wait_warned_at = now
+        publishers = sorted({f"{info.node_namespace.rstrip('/')}/{info.node_name}"
+                             for info in self.get_publishers_info_by_topic(
+                                 self.command_sub.topic_name)})
+        self.get_logger().warning(
+            f"frame {self.world.frame} of run {self.world.run} has waited "
+            f"{now - self.published_at:.1f} s for its command; actuator_command publishers "
+            f"{', '.join(publishers) or '(unknown)'} are matched but silent: waiting for them "
+            "(command_timeout steps the world only while no publisher is matched)")
 
     def realtime_tick(self):
         if self.rate_monitor is None:
             if not self.paused:
-                self.step(self.velocity)
+                self.step(self.command)
             return
         if self.paused:
             self.rate_monitor.restart()
             return
-        self.step(self.velocity)
+        self.step(self.command)
         shortfall = self.rate_monitor.tick(time.monotonic())
         if shortfall is not None:
             rate, late, late_total = shortfall
@@ -274,14 +335,15 @@ class SimNode(Node):
         response.success = True
         response.message = f"resumed at frame {self.world.frame} of run {self.world.run}"
         if self.held_command is not None:
-            velocity, self.held_command = self.held_command, None
-            self.step(velocity)
+            command, self.held_command = self.held_command, None
+            self.step(command)
         return response
 
     def on_reset(self, request, response):
         self.world.reset()
-        self.velocity = (0.0, 0.0)
+        self.command = None
         self.held_command = None
+        self.applied = NOT_STEPPED
         self.markers_at = -math.inf
         self.publish_frame()
         response.success = True
@@ -301,6 +363,7 @@ class SimNode(Node):
             return response
         self.markers_at = -math.inf
         if self.mode == "lockstep":
+            self.applied = NOT_STEPPED  # no step led to the teleported poses
             self.publish_frame()  # the awaited frame again, showing the new pose
         response.success = True
         response.message = (f"{request.name} placed at ({p.x:g}, {p.y:g}) with orientation "

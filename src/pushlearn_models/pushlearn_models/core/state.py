@@ -16,6 +16,20 @@ SHAPE_BOX = 1
 # Action commands (thesis §4.1.2), the same values as pushlearn_msgs/ActuatorCommand.
 CMD_NOTHING = 0
 CMD_MOVE = 1
+CMD_GRAB = 2
+CMD_RELEASE = 3
+
+# Why the action the simulator applied to reach a frame is what it is: the values of
+# pushlearn_msgs/WorldState.applied_status (APPLIED_UNKNOWN, "not reported", has no
+# AppliedAction: WorldState.applied is None).
+APPLIED_NONE = 1  # no step led to the frame: frame 0 of a run, the awaited frame republished
+APPLIED_ANSWERED = 2  # the command that answered the previous frame, as asked
+APPLIED_CAPPED = 3  # a MOVE above the simulator's max_speed, scaled down to it
+APPLIED_TIMED_OUT = 4  # no command answered the previous frame: the actuator stood still
+APPLIED_UNSUPPORTED = 5  # GRAB or RELEASE: the actuator stood still
+APPLIED_NON_FINITE = 6  # a non-finite velocity, refused: the actuator stood still
+APPLIED_STATUSES = (APPLIED_NONE, APPLIED_ANSWERED, APPLIED_CAPPED, APPLIED_TIMED_OUT,
+                    APPLIED_UNSUPPORTED, APPLIED_NON_FINITE)
 
 # Name of the actuator in every scenario shipped with pushlearn_sim.
 ACTUATOR_NAME = "actuator"
@@ -78,13 +92,25 @@ class Action:
 
 
 @dataclass(frozen=True)
+class AppliedAction:
+    """What the simulator applied to reach a frame from the one before it: the command kind
+    and planar velocity it used (m/s, after capping) and why (an ``APPLIED_*`` status)."""
+
+    action: Action
+    status: int
+
+
+@dataclass(frozen=True)
 class WorldState:
-    """All objects at one control frame; ``run`` changes with every reset of the world."""
+    """All objects at one control frame; ``run`` changes with every reset of the world.
+    ``applied`` is what the simulator applied to reach this frame, None where that is not
+    known (a prediction, a world state of a bag recorded before it was reported)."""
 
     frame: int
     objects: tuple[ObjectState, ...]
     run: int = 0
     time: float = 0.0
+    applied: AppliedAction | None = None
     _by_name: dict = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self):
@@ -107,7 +133,8 @@ class WorldState:
         return tuple(o.name for o in self.objects)
 
     def with_objects(self, objects, frame: int | None = None) -> WorldState:
-        """A copy holding other object states (and optionally another frame number)."""
+        """A copy holding other object states (and optionally another frame number), with
+        no applied action: such a state is no frame the simulator reached."""
         return WorldState(frame=self.frame if frame is None else frame, objects=tuple(objects),
                           run=self.run, time=self.time)
 

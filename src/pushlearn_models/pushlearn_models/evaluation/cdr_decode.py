@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import struct
 
+from pushlearn_common.cdr import NOT_REPORTED, read_applied
+
 _LITTLE_ENDIAN_CDR = b"\x00\x01"
 _PAYLOAD = 4  # encapsulation header
 _STAMP = struct.Struct("<iI")
@@ -53,8 +55,10 @@ def _header(data: bytes):
 
 
 def decode_world_state(data: bytes):
-    """A ``pushlearn_msgs/WorldState`` stand-in (header, frame, run, models; no contacts)
-    from its serialised bytes, or None."""
+    """A ``pushlearn_msgs/WorldState`` stand-in (header, frame, run, models, applied_status,
+    applied_cmd, applied_velocity; no contacts) from its serialised bytes, or None. A message
+    recorded before the applied action was part of WorldState ends after its contacts: its
+    stand-in says APPLIED_UNKNOWN, as a message that does not fill the fields."""
     if data[:2] != _LITTLE_ENDIAN_CDR:
         return None
     try:
@@ -80,9 +84,12 @@ def decode_world_state(data: bytes):
                             orientation=Fields(x=v[6], y=v[7], z=v[8], w=v[9])),
                 lin_vel=Fields(x=v[10], y=v[11], z=v[12]),
                 ang_vel=Fields(x=v[13], y=v[14], z=v[15])))
+        applied = read_applied(data, _PAYLOAD + _aligned(position, 4)) or NOT_REPORTED
     except (struct.error, ValueError, IndexError):  # UnicodeDecodeError is a ValueError
         return None
-    return Fields(header=header, frame=frame, run=run, models=models)
+    return Fields(header=header, frame=frame, run=run, models=models,
+                  applied_status=applied.status, applied_cmd=applied.cmd,
+                  applied_velocity=Fields(x=applied.vx, y=applied.vy, z=0.0))
 
 
 def decode_actuator_command(data: bytes):

@@ -34,6 +34,7 @@ from pathlib import Path
 
 from pushlearn_models.conversions import InvalidMessageError, action_from_msg, world_from_msg
 from pushlearn_models.core.state import CMD_NOTHING, Action, Target, WorldState
+from pushlearn_models.core.transition import learnable_action
 
 from . import protocol
 from .cdr_decode import decode_actuator_command, decode_world_state
@@ -124,11 +125,20 @@ def parse_model_specs(labels) -> tuple[ModelSpec, ...]:
 
 
 # ---------------------------------------------------------------------- replay
+def learn_transition(model, before: WorldState, action: Action, after: WorldState) -> None:
+    """Learn one recorded transition with the action the simulator applied, or not at all
+    (``core.transition``; world states of bags recorded before the simulator reported it:
+    with the recorded command)."""
+    learnable = learnable_action(action, after)
+    if learnable.action is not None:
+        model.learn(before, learnable.action, after)
+
+
 def train(model, run: RecordedRun) -> None:
     """Feed every transition of a run to the model (§3.1: learn on every frame)."""
     model.reset_episode()
     for before, action, after in zip(run.worlds[:-1], run.actions, run.worlds[1:], strict=True):
-        model.learn(before, action, after)
+        learn_transition(model, before, action, after)
 
 
 def predict_open_loop(model, run: RecordedRun, learn: bool = False) -> WorldState:
@@ -139,7 +149,7 @@ def predict_open_loop(model, run: RecordedRun, learn: bool = False) -> WorldStat
     for before, action, after in zip(run.worlds[:-1], run.actions, run.worlds[1:], strict=True):
         predicted = model.predict(predicted, action)
         if learn:
-            model.learn(before, action, after)
+            learn_transition(model, before, action, after)
     return predicted
 
 

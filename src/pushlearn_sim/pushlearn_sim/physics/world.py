@@ -235,8 +235,9 @@ class World:
             return (0.0, 0.0), CommandStatus.REJECTED
         speed = math.hypot(vx, vy)
         if speed > self.max_speed:
-            scale = self.max_speed / speed
-            return (vx * scale, vy * scale), CommandStatus.CAPPED
+            # the unit direction first: an axis-aligned command is capped to exactly max_speed
+            return ((vx / speed) * self.max_speed, (vy / speed) * self.max_speed), \
+                CommandStatus.CAPPED
         return (vx, vy), CommandStatus.ACCEPTED
 
     def step(self, vx: float, vy: float) -> CommandStatus:
