@@ -105,9 +105,9 @@ class GraphClient:
         self.wait(lambda: self.world_frame() == first + frames, what=f"frame {first + frames}")
         return first
 
-    def command(self, frame, velocity=(0.0, 0.5)):
+    def command(self, frame, velocity=(0.0, 0.5), cmd=ActuatorCommand.MOVE):
         """Answer ``frame`` as another controller would."""
-        msg = ActuatorCommand(cmd=ActuatorCommand.MOVE, frame=frame)
+        msg = ActuatorCommand(cmd=cmd, frame=frame)
         msg.direction.x, msg.direction.y = velocity
         self.command_pub.publish(msg)
 
