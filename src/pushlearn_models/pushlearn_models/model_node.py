@@ -409,7 +409,7 @@ class ModelNode(Node):
         if not reason and self.pursuit is not None:
             reason = "another goal is active"
         if not reason and self.run is not None:
-            reason = f"{self.describe_run()} (reset_model drops it)"
+            reason = f"another run is active: {self.describe_run()} (reset_model drops it)"
         if reason:
             goal_handle.abort()
             return MoveToTarget.Result(reached=False, message=f"goal rejected: {reason}")
@@ -427,8 +427,8 @@ class ModelNode(Node):
         """The active scripted run, in words."""
         run = self.run
         if run.started:
-            return f"a scripted run is active ({run.frames_left} frames left)"
-        return (f"a scripted run of {run.frames_left} frames waits for frame {run.start[1]} "
+            return f"a scripted run with {run.frames_left} frames left"
+        return (f"a scripted run of {run.frames_left} frames, waiting for frame {run.start[1]} "
                 f"of run {run.start[0]}")
 
     def pursue(self, world):

@@ -20,11 +20,10 @@ from pathlib import Path
 
 import rclpy
 from pushlearn_common.cdr import frame_and_run
-from pushlearn_sim.executor_loop import spin_until
+from pushlearn_sim.executor_loop import init_or_report, spin_until
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
@@ -314,7 +313,8 @@ def interrupt_on_signals():
 def run_experiment(node_factory, experiment) -> int:
     """Spin ``node_factory()`` in a background thread, run ``experiment(node)`` in this one;
     exit status 0 on success, 1 on a RunnerError, 130 on SIGINT (Ctrl-C) or SIGTERM."""
-    rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
+    if not init_or_report("runner"):
+        return 1
     node = thread = None
     stop = Future()
     status = 0

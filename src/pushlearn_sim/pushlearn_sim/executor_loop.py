@@ -71,6 +71,17 @@ def init_error_text(err: Exception) -> str:
     return re.sub(r",? at /\S+:\d+", "", str(err)).strip()
 
 
+def init_or_report(logger_name: str, args=None) -> bool:
+    """rclpy.init with pushlearn's own SIGINT / SIGTERM handling; False, after the one-line
+    fatal ``cannot start:`` error, when the command line's arguments are refused."""
+    try:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except _rclpy.RCLError as err:
+        rclpy.logging.get_logger(logger_name).fatal(f"cannot start: {init_error_text(err)}")
+        return False
+    return True
+
+
 def run_node(create: Callable, startup_errors: tuple[type[Exception], ...], logger_name: str,
              args=None, *, describe: Callable[[Exception], str] = str,
              started: Callable | None = None, stopping: Callable | None = None) -> int:
@@ -82,10 +93,7 @@ def run_node(create: Callable, startup_errors: tuple[type[Exception], ...], logg
     ``started(node)`` runs before the first spin, ``stopping(node)`` after the last (nothing
     spins any more)."""
     use_middleware_defaults()
-    try:
-        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    except _rclpy.RCLError as err:
-        rclpy.logging.get_logger(logger_name).fatal(f"cannot start: {init_error_text(err)}")
+    if not init_or_report(logger_name, args):
         return 1
     stop = stop_on_signals()
     node = None
