@@ -54,6 +54,19 @@ def control_prediction(client):
             start)
 
 
+def control_then_fault_graph(client, sim, start_model, start_process):
+    """A gating model node; the control (``control_prediction``) in a simulator started
+    afresh; then another fresh simulator and a fresh model for the fault. (model process,
+    simulator process, control)."""
+    model = start_model("model:=gating")
+    client.wait_model_ready()
+    sim = restart_simulator(client, sim, start_process)
+    control = control_prediction(client)
+    sim = restart_simulator(client, sim, start_process)
+    fresh_model(client)
+    return model, sim, control
+
+
 def settled_status(client):
     """A model_status that reports the simulator's newest frame."""
     client.wait(lambda: client.status and client.status[-1]["frame"] == client.world_frame()
@@ -64,13 +77,8 @@ def settled_status(client):
 
 def test_a_model_node_stopped_longer_than_command_timeout_learns_what_it_would_have(
         client, sim, start_model, start_process):
-    model = start_model("model:=gating")
-    client.wait_model_ready()
-    sim = restart_simulator(client, sim, start_process)
-    control, control_learned, control_counts, control_start = control_prediction(client)
-
-    sim = restart_simulator(client, sim, start_process)
-    fresh_model(client)
+    model, sim, (control, control_learned, control_counts, control_start) = \
+        control_then_fault_graph(client, sim, start_model, start_process)
     reset_world(client)
     assert simulated_time(client.worlds[-1]) == control_start
     client.node.destroy_publisher(client.command_pub)  # the model node is the only controller
@@ -115,8 +123,8 @@ def answer_on_the_topic(client, frames, cmd, velocity=(0.0, 0.5)):
 
 def test_grab_and_release_are_refused_by_start_run_and_never_learned_from_the_topic(
         client, sim, start_model, start_process):
-    model = start_model("model:=gating")
-    client.wait_model_ready()
+    model, sim, (control, _, _, control_start) = \
+        control_then_fault_graph(client, sim, start_model, start_process)
     for cmd, name in ((ActuatorCommand.GRAB, "GRAB"), (ActuatorCommand.RELEASE, "RELEASE")):
         status = client.fresh_status()
         request = StartRun.Request(mode=StartRun.Request.MODE_TRAIN, cmd=cmd, frames=10,
@@ -126,11 +134,6 @@ def test_grab_and_release_are_refused_by_start_run_and_never_learned_from_the_to
         assert not refused.success
         assert refused.message == (f"run refused: cmd {cmd} ({name}) is not supported by the "
                                    "simulator (only NOTHING=0 and MOVE=1)")
-    sim = restart_simulator(client, sim, start_process)
-    control, _, _, control_start = control_prediction(client)
-
-    sim = restart_simulator(client, sim, start_process)
-    fresh_model(client)
     # the model node is in training mode from here on
     assert train_centre_push(client) == control_start
     learned = settled_status(client)["learned"]
@@ -146,13 +149,8 @@ def test_grab_and_release_are_refused_by_start_run_and_never_learned_from_the_to
 
 def test_a_capped_move_is_learned_with_the_capped_velocity(client, sim, start_model,
                                                           start_process):
-    model = start_model("model:=gating")
-    client.wait_model_ready()
-    sim = restart_simulator(client, sim, start_process)
-    control, control_learned, control_counts, control_start = control_prediction(client)
-
-    sim = restart_simulator(client, sim, start_process)
-    fresh_model(client)
+    model, sim, (control, control_learned, control_counts, control_start) = \
+        control_then_fault_graph(client, sim, start_model, start_process)
     learned = settled_status(client)["learned"]
     assert train_centre_push(client, velocity=(0.0, 999.0)) == control_start
     status = settled_status(client)
