@@ -115,6 +115,12 @@ contacts:
     z: 0.0
   normal_force: 3.5
   distance: -0.0001
+applied_status: 0
+applied_cmd: 0
+applied_velocity:
+  x: 0.0
+  y: 0.0
+  z: 0.0
 """
 
 COMMAND_YAML = """\
