@@ -63,9 +63,10 @@ def test_world_state_definition_has_every_dependency_once_after_the_msg_text():
         "pushlearn_msgs/Contact", "pushlearn_msgs/ModelState", "geometry_msgs/Point",
         "geometry_msgs/Vector3", "geometry_msgs/Pose", "geometry_msgs/Quaternion",
         "std_msgs/Header", "builtin_interfaces/Time"}
-    # depth-first in sorted order: Contact (and its Point, Vector3) before ModelState
-    assert names[:3] == ["pushlearn_msgs/Contact", "geometry_msgs/Point",
-                         "geometry_msgs/Vector3"]
+    # depth-first in sorted order: Vector3 (applied_velocity), Contact (and its Point; its
+    # Vector3 is listed already) before ModelState
+    assert names[:4] == ["geometry_msgs/Vector3", "pushlearn_msgs/Contact",
+                         "geometry_msgs/Point", "pushlearn_msgs/ModelState"]
     assert names.index("geometry_msgs/Quaternion") == names.index("geometry_msgs/Pose") + 1
     bodies = dict(sections[1:])
     assert bodies["builtin_interfaces/Time"] == _share_file(

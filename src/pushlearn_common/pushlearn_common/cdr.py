@@ -245,32 +245,33 @@ class _Reader:
         self.at = end
         return text
 
-    def skip_string(self):
-        (length,) = self.unpack(_UINT32, 4)
-        if length < 1 or self.at + length > len(self.data):
-            raise ValueError("malformed string")
-        self.at += length
-
 
 def read_applied(data: bytes, contacts_at: int) -> AppliedFields | None:
     """The applied action of a serialized WorldState whose sequence of contacts begins (with
     its length) at byte ``contacts_at``; None when the message ends after the contacts (the
-    format before the applied action). ValueError for a truncated message."""
-    reader = _Reader(data)
-    reader.at = contacts_at
-    (count,) = reader.unpack(_UINT32, 4)
-    for _ in range(count):
-        reader.skip_string()  # object_a
-        reader.skip_string()  # object_b
-        reader.align(8)
-        reader.at += _CONTACT_VALUES.size
-    if reader.at > len(data):
+    format before the applied action). ValueError for a truncated message. (Offsets are
+    stepped over by hand: this runs for every frame the model node reads.)"""
+    try:
+        (count,) = _UINT32.unpack_from(data, contacts_at)
+        at = contacts_at + _UINT32.size
+        for _ in range(count):  # object_a, object_b, then 8 doubles aligned to 8
+            at += -(at - _HEADER) % 4
+            at += _UINT32.size + _UINT32.unpack_from(data, at)[0]
+            at += -(at - _HEADER) % 4
+            at += _UINT32.size + _UINT32.unpack_from(data, at)[0]
+            at += -(at - _HEADER) % 8 + _CONTACT_VALUES.size
+    except struct.error:
+        raise ValueError("truncated contacts") from None
+    if at > len(data):
         raise ValueError("truncated contacts")
-    if reader.at + _APPLIED_HEAD.size > len(data):
+    if at + _APPLIED_HEAD.size > len(data):
         return None
-    status, cmd = reader.unpack(_APPLIED_HEAD, 1)
-    vx, vy, _ = reader.unpack(_VECTOR3, 8)
-    return AppliedFields(status, cmd, vx, vy)
+    velocity_at = at + _APPLIED_HEAD.size
+    velocity_at += -(velocity_at - _HEADER) % 8
+    if velocity_at + _VECTOR3.size > len(data):
+        raise ValueError("truncated message")
+    vx, vy, _ = _VECTOR3.unpack_from(data, velocity_at)
+    return AppliedFields(data[at], data[at + 1], vx, vy)
 
 
 def _read_head(reader: _Reader) -> tuple[int, int, int, int, int]:

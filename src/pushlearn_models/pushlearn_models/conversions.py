@@ -211,6 +211,7 @@ class WorldReader:
     def __init__(self):
         self._layout: WorldLayout | None = None
         self._objects: tuple[ObjectState, ...] = ()
+        self._applied = (None, None)  # the last applied fields read and their core value
 
     def read(self, data: bytes) -> WorldState:
         layout = self._layout
@@ -231,12 +232,13 @@ class WorldReader:
             except InvalidMessageError:
                 return world_from_serialized(data)
             objects.append(obj.with_motion(x, y, yaw, vx, vy, wz))
-        try:
-            applied = applied_from_fields(applied)
-        except InvalidMessageError:
-            return world_from_serialized(data)
+        if applied != self._applied[0]:  # most frames of a run repeat the action before them
+            try:
+                self._applied = (applied, applied_from_fields(applied))
+            except InvalidMessageError:
+                return world_from_serialized(data)
         return WorldState(frame=frame, objects=tuple(objects), run=run,
-                          time=float(sec) + 1e-9 * float(nanosec), applied=applied)
+                          time=float(sec) + 1e-9 * float(nanosec), applied=self._applied[1])
 
 
 def action_from_msg(msg) -> Action:

@@ -17,9 +17,9 @@ its own, so that it keeps its rate while frame callbacks overrun).
 
 Services: ``start_run`` (pushlearn_msgs/StartRun: a constant action primitive for N frames
 and the learning mode, §5.2.1/§5.2.4; MOVE or NOTHING, the commands the simulator supports),
-``reset_model`` (std_srvs/Trigger: a fresh model; drops a scripted run still waiting for its
-first frame), ``save_model`` / ``load_model`` (pushlearn_msgs/Snapshot; absolute paths
-only). Action: ``move_to_target`` (pushlearn_msgs/MoveToTarget, §5.3).
+``reset_model`` (std_srvs/Trigger: a fresh model; drops the scripted run, also one still
+waiting for its first frame), ``save_model`` / ``load_model`` (pushlearn_msgs/Snapshot;
+absolute paths only). Action: ``move_to_target`` (pushlearn_msgs/MoveToTarget, §5.3).
 
 Parameters: ``model`` (gating | interaction), ``preset`` (default | thesis),
 ``snapshot_path`` (absolute; loaded on start when it exists), ``snapshot_every_frames`` (0 = never),
