@@ -231,8 +231,11 @@ def test_realtime_mode_advances_without_commands(start_process, client):
     frames = [s.frame for s in client.states]
     assert frames == sorted(frames) and frames[-1] > frames[0]
     assert clocks and clocks[-1].clock.nanosec + 1e9 * clocks[-1].clock.sec > 0
+    assert client.states[-1].applied_status == WorldState.APPLIED_TIMED_OUT  # no command yet
     client.command(0, vy=0.5)  # any frame number: realtime applies the latest command
     assert client.spin_until(lambda: model(client.states[-1], "actuator").pose.position.y > 0.02)
+    assert client.states[-1].applied_status == WorldState.APPLIED_ANSWERED
+    assert client.states[-1].applied_velocity.y == 0.5
     y = model(client.states[-1], "actuator").pose.position.y
     assert y == round(y, 3)  # pose_decimals
 
