@@ -106,7 +106,8 @@ def test_a_model_node_stopped_longer_than_command_timeout_learns_what_it_would_h
     assert status["node_counts"] == control_counts
 
     assert standard_prediction(client) == control
-    line = next(x for x in sim.output().splitlines() if "matched but silent" in x)
+    line = next(x for x in sim.output().splitlines()
+                if f"frame {waiting_at} of run" in x and "matched but silent" in x)
     assert "publishers /model are matched" in line, line
     assert "stepping with zero velocity" not in sim.output(), sim.output()
     assert_no_traceback(sim, model)

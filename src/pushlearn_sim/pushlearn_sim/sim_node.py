@@ -77,6 +77,7 @@ RATE_WINDOW = 2.0  # s of wall time over which realtime mode measures its achiev
 RATE_SHORTFALL = 0.95  # realtime mode warns below this fraction of its target rate
 LATE_FACTOR = 1.5  # a frame is late when it follows the previous one after 1.5 periods
 WAIT_WARNING_PERIOD = 10.0  # s of wall time between warnings about a silent controller
+UNKNOWN_NODE = "_NODE_NAME_UNKNOWN_"  # rclpy's node name of an endpoint of no known node
 NOT_STEPPED = AppliedFields(APPLIED_NONE, ActuatorCommand.NOTHING, 0.0, 0.0)
 MOVE_STATUS = {CommandStatus.ACCEPTED: APPLIED_ANSWERED, CommandStatus.CAPPED: APPLIED_CAPPED,
                CommandStatus.REJECTED: APPLIED_NON_FINITE}
@@ -296,9 +297,12 @@ class SimNode(Node):
         if now - self.wait_warned_at < WAIT_WARNING_PERIOD:
             return
         self.wait_warned_at = now
+        infos = self.get_publishers_info_by_topic(self.command_sub.topic_name)
         publishers = sorted({f"{info.node_namespace.rstrip('/')}/{info.node_name}"
-                             for info in self.get_publishers_info_by_topic(
-                                 self.command_sub.topic_name)})
+                             for info in infos if info.node_name != UNKNOWN_NODE})
+        unnamed = sum(info.node_name == UNKNOWN_NODE for info in infos)
+        if unnamed:  # its node's name has not reached this node's graph yet
+            publishers.append(f"{unnamed} of a node not yet named")
         self.get_logger().warning(
             f"frame {self.world.frame} of run {self.world.run} has waited "
             f"{now - self.published_at:.1f} s for its command; actuator_command publishers "
