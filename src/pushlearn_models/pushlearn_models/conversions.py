@@ -7,10 +7,13 @@ predictions. Used by the model node and by the offline bag replay, so both see a
 same way. Frames that no model should learn from (NaN/inf, duplicate ids, unknown shapes,
 values beyond the plausibility bounds that the simulator also holds,
 ``pushlearn_common.plausibility``: positions within the workspace, velocities, sizes,
-normalisable quaternions) raise ``InvalidMessageError`` with the reason.
+normalisable quaternions; an unknown applied status) raise ``InvalidMessageError`` with the
+reason. The applied action of a world state (``applied_status``, ``applied_cmd``,
+``applied_velocity``) becomes ``WorldState.applied``; APPLIED_UNKNOWN, the value of a
+publisher that does not fill it and of a bag recorded before it existed, becomes None.
 
 The model node's per-frame path skips message objects: ``world_from_serialized`` reads the
-serialized world state (``pushlearn_sim.cdr``) with the same checks as ``world_from_msg``,
+serialized world state (``pushlearn_common.cdr``) with the same checks as ``world_from_msg``,
 ``WorldReader`` gives its worlds for a stream of one world's frames at a third of its cost;
 ``WorldSerializer`` and ``serialize_action`` give the bytes of ``world_to_msg`` and
 ``action_to_msg``.
@@ -22,6 +25,7 @@ import math
 
 from pushlearn_common.plausibility import (
     COMMAND_VELOCITY,
+    LINEAR_VELOCITY,
     SIZE,
     PlausibilityError,
     Range,
@@ -30,7 +34,10 @@ from pushlearn_common.plausibility import (
     motion_within_bounds,
     normalised_quaternion,
 )
-from pushlearn_sim.cdr import (
+from pushlearn_common.cdr import (
+    APPLIED_UNKNOWN,
+    NOT_REPORTED,
+    AppliedFields,
     WorldFields,
     WorldLayout,
     WorldStateEncoder,
@@ -41,9 +48,11 @@ from pushlearn_sim.cdr import (
 )
 
 from pushlearn_models.core.state import (
+    APPLIED_STATUSES,
     SHAPE_BOX,
     SHAPE_SPHERE,
     Action,
+    AppliedAction,
     ObjectState,
     WorldState,
 )
@@ -130,7 +139,26 @@ def object_from_msg(model) -> ObjectState:
                               (ang.x, ang.y, ang.z), model.is_static)
 
 
-def _world(frame: int, run: int, sec: int, nanosec: int, objects) -> WorldState:
+def applied_from_fields(fields: AppliedFields | None) -> AppliedAction | None:
+    """The applied action of a world state; None when it is not reported (APPLIED_UNKNOWN, or
+    a message of the format before it: ``fields`` None)."""
+    if fields is None or fields.status == APPLIED_UNKNOWN:
+        return None
+    if fields.status not in APPLIED_STATUSES:
+        raise InvalidMessageError(f"unknown applied_status {fields.status}")
+    return AppliedAction(Action(vx=_checked(fields.vx, "applied_velocity.x", LINEAR_VELOCITY),
+                                vy=_checked(fields.vy, "applied_velocity.y", LINEAR_VELOCITY),
+                                cmd=int(fields.cmd)), int(fields.status))
+
+
+def _applied_of_msg(msg) -> AppliedAction | None:
+    velocity = msg.applied_velocity
+    return applied_from_fields(AppliedFields(msg.applied_status, msg.applied_cmd,
+                                             velocity.x, velocity.y))
+
+
+def _world(frame: int, run: int, sec: int, nanosec: int, objects,
+           applied: AppliedAction | None = None) -> WorldState:
     """A core ``WorldState`` of checked objects, refusing empty worlds and duplicates."""
     objects = tuple(objects)
     if not objects:
@@ -144,7 +172,7 @@ def _world(frame: int, run: int, sec: int, nanosec: int, objects) -> WorldState:
         dup = sorted({n for n in names if names.count(n) > 1})
         raise InvalidMessageError(f"duplicate object names {dup}")
     return WorldState(frame=int(frame), objects=objects, run=int(run),
-                      time=float(sec) + 1e-9 * float(nanosec))
+                      time=float(sec) + 1e-9 * float(nanosec), applied=applied)
 
 
 def world_from_msg(msg) -> WorldState:
@@ -154,16 +182,17 @@ def world_from_msg(msg) -> WorldState:
         raise InvalidMessageError("world state without objects")
     stamp = msg.header.stamp
     return _world(msg.frame, msg.run, stamp.sec, stamp.nanosec,
-                  (object_from_msg(m) for m in msg.models))
+                  (object_from_msg(m) for m in msg.models), _applied_of_msg(msg))
 
 
 def world_from_fields(fields: WorldFields) -> WorldState:
-    """A decoded serialized world state (``pushlearn_sim.cdr.decode_world_state``) as a core
+    """A decoded serialized world state (``pushlearn_common.cdr.decode_world_state``) as a core
     ``WorldState``, with the checks of ``world_from_msg``."""
     return _world(fields.frame, fields.run, fields.sec, fields.nanosec,
                   (object_from_fields(m.name, m.id, m.shape, m.scale, m.dynamics[0:3],
                                       m.dynamics[3:7], m.dynamics[7:10], m.dynamics[10:13],
-                                      m.is_static) for m in fields.models))
+                                      m.is_static) for m in fields.models),
+                  applied_from_fields(fields.applied))
 
 
 def world_from_serialized(data: bytes) -> WorldState:
@@ -190,6 +219,7 @@ class WorldReader:
     def __init__(self):
         self._layout: WorldLayout | None = None
         self._objects: tuple[ObjectState, ...] = ()
+        self._applied = (None, None)  # the last applied fields read and their core value
 
     def read(self, data: bytes) -> WorldState:
         layout = self._layout
@@ -198,7 +228,7 @@ class WorldReader:
             world = _checked_world(fields)
             self._layout, self._objects = layout, world.objects
             return world
-        sec, nanosec, frame, run, rows = layout.frame_values(data)
+        sec, nanosec, frame, run, rows, applied = layout.frame_values(data)
         objects = []
         for obj, row in zip(self._objects, rows, strict=True):
             x, y, _, qx, qy, qz, qw, vx, vy, _, _, _, wz = row
@@ -210,8 +240,13 @@ class WorldReader:
             except InvalidMessageError:
                 return world_from_serialized(data)
             objects.append(obj.with_motion(x, y, yaw, vx, vy, wz))
+        if applied != self._applied[0]:  # most frames of a run repeat the action before them
+            try:
+                self._applied = (applied, applied_from_fields(applied))
+            except InvalidMessageError:
+                return world_from_serialized(data)
         return WorldState(frame=frame, objects=tuple(objects), run=run,
-                          time=float(sec) + 1e-9 * float(nanosec))
+                          time=float(sec) + 1e-9 * float(nanosec), applied=self._applied[1])
 
 
 def action_from_msg(msg) -> Action:
@@ -259,7 +294,19 @@ def world_to_msg(world: WorldState, frame_id: str = "world"):
         model.lin_vel.y = float(obj.vy)
         model.ang_vel.z = float(obj.wz)
         msg.models.append(model)
+    applied = _applied_fields(world)
+    msg.applied_status, msg.applied_cmd = applied.status, applied.cmd
+    msg.applied_velocity.x, msg.applied_velocity.y = applied.vx, applied.vy
     return msg
+
+
+def _applied_fields(world: WorldState) -> AppliedFields:
+    """The applied-action fields of a core world state (APPLIED_UNKNOWN when it has none)."""
+    applied = world.applied
+    if applied is None:
+        return NOT_REPORTED
+    return AppliedFields(int(applied.status), int(applied.action.cmd),
+                         float(applied.action.vx), float(applied.action.vy))
 
 
 class WorldSerializer:
@@ -279,7 +326,8 @@ class WorldSerializer:
             self._layout = layout
         rows = [(o.x, o.y, resting_height(o), *yaw_to_quaternion(o.yaw), o.vx, o.vy, 0.0,
                  0.0, 0.0, o.wz) for o in world.objects]
-        return self._encoder.encode_rows(world.time, world.frame, world.run, rows)
+        return self._encoder.encode_rows(world.time, world.frame, world.run, rows,
+                                         applied=_applied_fields(world))
 
 
 def action_to_msg(action: Action, frame: int = 0, time: float = 0.0):
