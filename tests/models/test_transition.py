@@ -7,6 +7,7 @@ from pushlearn_models.core.state import (
     APPLIED_CAPPED,
     APPLIED_NON_FINITE,
     APPLIED_NONE,
+    APPLIED_RESTORED,
     APPLIED_TIMED_OUT,
     APPLIED_UNSUPPORTED,
     CMD_GRAB,
@@ -76,6 +77,7 @@ def test_another_applied_action_than_the_commanded_one_is_learned_as_applied():
     (APPLIED_UNSUPPORTED, Action(0.0, 0.0, CMD_RELEASE)),
     (APPLIED_NON_FINITE, Action(0.0, 0.0, CMD_MOVE)),
     (APPLIED_NONE, Action(0.0, 0.0, CMD_NOTHING)),
+    (APPLIED_RESTORED, Action(0.5, 0.0, CMD_MOVE)),  # the world was put back: nothing moved
     (APPLIED_ANSWERED, Action(0.0, 0.0, CMD_GRAB)),  # no simulator of ours answers so
 ])
 def test_a_frame_the_command_did_not_move_is_not_learned(status, action):

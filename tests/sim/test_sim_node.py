@@ -341,6 +341,8 @@ def test_implausible_poses_never_reach_the_world_and_reset_restores_the_scenario
     assert set_pose("actuator", 9.999, 0.0).success
     push(3, vx=0.5, vy=0.0)  # would leave the workspace: the last plausible state stays
     assert [model(s, "actuator").pose.position.x for s in client.states[-3:]] == [9.999] * 3
+    # what the world states say was applied: nothing (the state was put back), never learned
+    assert [s.applied_status for s in client.states[-3:]] == [WorldState.APPLIED_RESTORED] * 3
     assert sim.wait_for_output("gave an implausible state: 'actuator' position.x must be in")
     assert sim.output().count("gave an implausible state") == 1, sim.output()  # once per run
 

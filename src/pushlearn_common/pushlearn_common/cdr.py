@@ -51,10 +51,11 @@ APPLIED_CAPPED = 3  # a MOVE above max_speed, scaled down to it
 APPLIED_TIMED_OUT = 4  # no command answered the previous frame: the actuator stood still
 APPLIED_UNSUPPORTED = 5  # GRAB or RELEASE: the actuator stood still
 APPLIED_NON_FINITE = 6  # a MOVE with a non-finite velocity, refused: the actuator stood still
+APPLIED_RESTORED = 7  # the step gave an implausible world: the previous state was restored
 APPLIED_STATUSES = {APPLIED_UNKNOWN: "unknown", APPLIED_NONE: "none",
                     APPLIED_ANSWERED: "answered", APPLIED_CAPPED: "capped",
                     APPLIED_TIMED_OUT: "timed out", APPLIED_UNSUPPORTED: "unsupported",
-                    APPLIED_NON_FINITE: "non-finite"}
+                    APPLIED_NON_FINITE: "non-finite", APPLIED_RESTORED: "restored"}
 
 
 class AppliedFields(NamedTuple):

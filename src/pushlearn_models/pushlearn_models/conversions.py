@@ -23,17 +23,6 @@ from __future__ import annotations
 
 import math
 
-from pushlearn_common.plausibility import (
-    COMMAND_VELOCITY,
-    LINEAR_VELOCITY,
-    SIZE,
-    PlausibilityError,
-    Range,
-    check_motion,
-    check_number,
-    motion_within_bounds,
-    normalised_quaternion,
-)
 from pushlearn_common.cdr import (
     APPLIED_UNKNOWN,
     NOT_REPORTED,
@@ -45,6 +34,17 @@ from pushlearn_common.cdr import (
     decode_world_state,
     encode_actuator_command,
     stamp_parts,
+)
+from pushlearn_common.plausibility import (
+    COMMAND_VELOCITY,
+    LINEAR_VELOCITY,
+    SIZE,
+    PlausibilityError,
+    Range,
+    check_motion,
+    check_number,
+    motion_within_bounds,
+    normalised_quaternion,
 )
 
 from pushlearn_models.core.state import (

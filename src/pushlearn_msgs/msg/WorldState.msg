@@ -28,6 +28,9 @@ uint8 APPLIED_TIMED_OUT=4
 uint8 APPLIED_UNSUPPORTED=5
 # A MOVE with a non-finite velocity, refused: the actuator stood still.
 uint8 APPLIED_NON_FINITE=6
+# The step gave an implausible world (not finite, beyond the workspace): the simulator
+# restored the state of the previous frame, so nothing moved.
+uint8 APPLIED_RESTORED=7
 uint8 applied_status
 # ActuatorCommand.cmd of the command applied (NOTHING when none was).
 uint8 applied_cmd

@@ -42,7 +42,8 @@ MOVE commands set the planar velocity; NOTHING stops the actuator, GRAB and RELE
 supported (warning, stop). Non-finite velocities stop the actuator with a warning. Every world
 state carries what was applied to reach it from the frame before (``applied_status``,
 ``applied_cmd``, ``applied_velocity`` after capping): NONE for frame 0 and a republished
-frame, else ANSWERED, CAPPED, TIMED_OUT, UNSUPPORTED or NON_FINITE.
+frame, else ANSWERED, CAPPED, TIMED_OUT, UNSUPPORTED, NON_FINITE, or RESTORED when the step
+gave an implausible world and the physics core put the previous state back.
 """
 
 from __future__ import annotations
@@ -56,6 +57,7 @@ from pushlearn_common.cdr import (
     APPLIED_CAPPED,
     APPLIED_NON_FINITE,
     APPLIED_NONE,
+    APPLIED_RESTORED,
     APPLIED_TIMED_OUT,
     APPLIED_UNSUPPORTED,
     AppliedFields,
@@ -249,8 +251,11 @@ class SimNode(Node):
         None (no command answered the frame), and publish the frame with what was applied."""
         cmd, vx, vy = command if command is not None else (ActuatorCommand.NOTHING, 0.0, 0.0)
         velocity = self.command_velocity(cmd, vx, vy)
+        restores = self.world.restores
         status = self.world.step(*velocity)
-        self.applied = AppliedFields(applied_status(command, status), cmd, *self.world.velocity)
+        reason = (APPLIED_RESTORED if self.world.restores > restores
+                  else applied_status(command, status))
+        self.applied = AppliedFields(reason, cmd, *self.world.velocity)
         if status is CommandStatus.REJECTED:
             now = time.monotonic()
             if now - self.rejected_warned_at >= REJECTED_WARNING_PERIOD:

@@ -28,8 +28,9 @@ APPLIED_CAPPED = 3  # a MOVE above the simulator's max_speed, scaled down to it
 APPLIED_TIMED_OUT = 4  # no command answered the previous frame: the actuator stood still
 APPLIED_UNSUPPORTED = 5  # GRAB or RELEASE: the actuator stood still
 APPLIED_NON_FINITE = 6  # a non-finite velocity, refused: the actuator stood still
+APPLIED_RESTORED = 7  # the step gave an implausible world: the previous state was restored
 APPLIED_STATUSES = (APPLIED_NONE, APPLIED_ANSWERED, APPLIED_CAPPED, APPLIED_TIMED_OUT,
-                    APPLIED_UNSUPPORTED, APPLIED_NON_FINITE)
+                    APPLIED_UNSUPPORTED, APPLIED_NON_FINITE, APPLIED_RESTORED)
 
 # Name of the actuator in every scenario shipped with pushlearn_sim.
 ACTUATOR_NAME = "actuator"

@@ -13,7 +13,8 @@ which action the transition is learned with, or that it is not learned at all:
 - applied differs from the command the learner knew (another controller's command, a NOTHING
   sent with a velocity): learned with the applied action, counted ``other_action`` — the
   applied action is what moved the world, so the transition is a true interaction;
-- timed out, GRAB / RELEASE, non-finite, no step (frame 0, a republished frame), or an
+- timed out, GRAB / RELEASE, non-finite, restored (the step gave an implausible world and
+  the simulator put the previous state back), no step (frame 0, a republished frame), or an
   answered command of another kind: not learned, counted ``not_applied`` (the actuator was
   stopped for a reason no push explains; learning it as zero velocity would teach the
   models frames no command of theirs caused).
