@@ -134,6 +134,8 @@ def run_realtime_graph(client, start_process, start_model, tmp_path, seconds, mo
     client.wait_model_ready()
     memory_start = (rss_mb(node_pid(sim)), rss_mb(node_pid(model)))
     first_status = client.fresh_status()
+    # the model has seen a frame; this client may not have yet (under load it lags)
+    client.wait(lambda: client.worlds, 30, "a world state at the test client")
     counter = StreamCounter(client)
     started = last_report = time.monotonic()
     runs = 0
