@@ -127,14 +127,15 @@ def test_move_to_target_bad_goals_max_frames_and_cancel(client, sim, start_model
     stop = client.commands[first_stop]
     assert stop.direction.x == stop.direction.y == 0.0
     assert all(c.cmd == ActuatorCommand.MOVE for c in client.commands[since:first_stop])
-    # Nothing drives after the stop: the simulator waits its command_timeout (1 s) for each
-    # frame, then steps with zero velocity. No MOVE follows the stop (the node publishes its
-    # commands in order) and the actuator stands still in the two frames after it.
-    client.wait(lambda: client.world_frame() > stop.frame + 1, timeout=30,
-                what="two frames after the stop")
+    # The stop is applied (the simulator steps the frame it answers), then nothing drives:
+    # the lock-step simulator waits for the next command while the model node is matched.
+    # No MOVE follows the stop (the node publishes its commands in order) and the actuator
+    # stands still in the frame after it.
+    client.wait(lambda: client.world_frame() > stop.frame, timeout=30,
+                what="the frame after the stop")
     assert [c for c in client.commands[first_stop:] if c.cmd == ActuatorCommand.MOVE] == []
-    after_stop = [w for w in client.worlds if stop.frame < w.frame <= stop.frame + 2]
-    assert {w.frame for w in after_stop} == {stop.frame + 1, stop.frame + 2}
+    after_stop = [w for w in client.worlds if w.frame == stop.frame + 1]
+    assert after_stop
     for after in after_stop:
         actuator = {m.name: m for m in after.models}["actuator"]
         assert math.hypot(actuator.lin_vel.x, actuator.lin_vel.y) < 1e-6, after.frame

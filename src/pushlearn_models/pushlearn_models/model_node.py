@@ -140,6 +140,7 @@ class ModelNode(Node):
         self.markers_at = -math.inf
         self.learned_at_snapshot = 0
         self.last_command = None  # the newest command this node sent, while unanswered
+        self.stop_at = None  # (run, frame) a canceled goal's last move leads to: answered STOP
         self.command_sent_at = -math.inf
         self.world_at = time.monotonic()  # when the newest world state arrived
         self.silent_since = None  # when the stream went silent, while reported as silent
@@ -349,6 +350,10 @@ class ModelNode(Node):
             self.warn("left behind", f"run {world.run} began with {self.run.frames_left} "
                       f"frames of the scripted run of run {self.run.start[0]} left: dropped")
             self.run = None
+        if self.stop_at is not None:  # the first unanswered frame after a canceled goal
+            if action is None and self.stop_at == (world.run, world.frame):
+                action = STOP
+            self.stop_at = None
         if action is None:
             return None
         self.commands[world.frame] = action
@@ -496,6 +501,10 @@ class ModelNode(Node):
             self.drive()  # answers the waiting frame with STOP and ends the goal
             return
         self.last_command = None  # no resend of the move that was sent before the cancel
+        # The frame the move leads to is answered with STOP: sent now, for a simulator that
+        # has published it already, and again when it arrives here (a lock-step simulator
+        # ignores a command for a frame it has not published yet).
+        self.stop_at = (world.run, world.frame + 1)
         self.command_pub.publish(serialize_action(STOP, world.frame + 1, world.time))
         self.finish_goal("canceled", self.pursuit.judge(world), "canceled")
 
