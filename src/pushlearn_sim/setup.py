@@ -10,7 +10,7 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + PACKAGE]),
         ("share/" + PACKAGE, ["package.xml"]),
     ],
-    package_data={PACKAGE: ["**/*.yaml", "*.xml"]},
+    package_data={PACKAGE: ["**/*.yaml"]},
     install_requires=["setuptools"],
     zip_safe=False,
     description="PyBullet simulator of the pushlearn world (physics core and ROS 2 node).",

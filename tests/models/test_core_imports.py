@@ -67,7 +67,7 @@ def find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
 def test_core_import_graph_is_acyclic():
     graph = import_graph(CORE)
     # the graph is really read: the models import the interface, the registry the models
-    assert {"model", "config", "aitm"} <= graph["gating"]
+    assert {"model", "aim", "aitm"} <= graph["gating"]
     assert {"gating", "interaction", "model"} <= graph["registry"]
     assert find_cycle(graph) is None, f"import cycle in core/: {' -> '.join(find_cycle(graph))}"
 

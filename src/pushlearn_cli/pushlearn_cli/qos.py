@@ -67,25 +67,24 @@ def matching_subscription_profile(args, publisher_profiles):
     if not offered:
         return profile, warnings
     if args.qos_reliability is None:
-        reliable = sum(p.reliability == QoSReliabilityPolicy.RELIABLE for p in offered)
-        if reliable == len(offered):
-            profile.reliability = QoSReliabilityPolicy.RELIABLE
-        else:
-            if reliable:
-                warnings.append("Some, but not all, publishers are offering "
-                                "QoSReliabilityPolicy.RELIABLE. Falling back to "
-                                "QoSReliabilityPolicy.BEST_EFFORT as it will connect to all "
-                                "publishers")
-            profile.reliability = QoSReliabilityPolicy.BEST_EFFORT
+        profile.reliability = _policy_of_all(
+            [p.reliability for p in offered], QoSReliabilityPolicy.RELIABLE,
+            QoSReliabilityPolicy.BEST_EFFORT, "QoSReliabilityPolicy", warnings)
     if args.qos_durability is None:
-        latched = sum(p.durability == QoSDurabilityPolicy.TRANSIENT_LOCAL for p in offered)
-        if latched == len(offered):
-            profile.durability = QoSDurabilityPolicy.TRANSIENT_LOCAL
-        else:
-            if latched:
-                warnings.append("Some, but not all, publishers are offering "
-                                "QoSDurabilityPolicy.TRANSIENT_LOCAL. Falling back to "
-                                "QoSDurabilityPolicy.VOLATILE as it will connect to all "
-                                "publishers")
-            profile.durability = QoSDurabilityPolicy.VOLATILE
+        profile.durability = _policy_of_all(
+            [p.durability for p in offered], QoSDurabilityPolicy.TRANSIENT_LOCAL,
+            QoSDurabilityPolicy.VOLATILE, "QoSDurabilityPolicy", warnings)
     return profile, warnings
+
+
+def _policy_of_all(offered, strong, weak, policy_name, warnings):
+    """``strong`` if every publisher offers it, else ``weak`` (which connects to all of them),
+    with ros2cli's warning appended to ``warnings`` when only some offer ``strong``."""
+    offering = sum(policy == strong for policy in offered)
+    if offering == len(offered):
+        return strong
+    if offering:
+        warnings.append(f"Some, but not all, publishers are offering {policy_name}.{strong.name}."
+                        f" Falling back to {policy_name}.{weak.name} as it will connect to all "
+                        "publishers")
+    return weak

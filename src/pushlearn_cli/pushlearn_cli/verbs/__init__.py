@@ -15,3 +15,17 @@ class Verb:
 
 def no_arguments(parser):
     """add_arguments of a verb without options."""
+
+
+def int_at_least(minimum: int, name: str):
+    """An argparse ``type`` for integers >= ``minimum``; argparse's error calls it ``name``
+    (ros2cli's ``positive_int`` / ``nonnegative_int``)."""
+
+    def parse(text):
+        value = int(text)
+        if value < minimum:
+            raise ValueError(text)
+        return value
+
+    parse.__name__ = name
+    return parse

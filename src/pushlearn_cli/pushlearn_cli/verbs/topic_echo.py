@@ -18,17 +18,10 @@ from pushlearn_cli.graph import (
 from pushlearn_cli.interface_types import import_interface
 from pushlearn_cli.message_yaml import is_message, message_to_yaml
 from pushlearn_cli.qos import add_qos_arguments, matching_subscription_profile
-from pushlearn_cli.verbs import Verb
+from pushlearn_cli.verbs import Verb, int_at_least
 
 DEFAULT_TRUNCATE_LENGTH = 128
 DISCOVERY_SPIN_TIME = 0.1
-
-
-def _non_negative_int(text):
-    value = int(text)
-    if value < 0:
-        raise ValueError(text)
-    return value
 
 
 def _add_arguments(parser):
@@ -42,7 +35,7 @@ def _add_arguments(parser):
     parser.add_argument("--full-length", "-f", action="store_true",
                         help="Output all elements for arrays, bytes, and strings (otherwise "
                              "truncated after --truncate-length elements with '...')")
-    parser.add_argument("--truncate-length", "-l", type=_non_negative_int,
+    parser.add_argument("--truncate-length", "-l", type=int_at_least(0, "nonnegative_int"),
                         default=DEFAULT_TRUNCATE_LENGTH,
                         help="The length to truncate arrays, bytes, and strings to "
                              f"(default: {DEFAULT_TRUNCATE_LENGTH})")

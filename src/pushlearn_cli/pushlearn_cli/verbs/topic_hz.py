@@ -13,19 +13,13 @@ from pushlearn_cli.rate_statistics import (
     RateStatistics,
     format_statistics,
 )
-from pushlearn_cli.verbs import Verb
-
-
-def _positive_int(text):
-    value = int(text)
-    if value < 1:
-        raise ValueError(text)
-    return value
+from pushlearn_cli.verbs import Verb, int_at_least
 
 
 def _add_arguments(parser):
     parser.add_argument("topic_name", help="Name of the ROS topic to listen to (e.g. '/chatter')")
-    parser.add_argument("--window", "-w", type=_positive_int, default=DEFAULT_WINDOW_SIZE,
+    parser.add_argument("--window", "-w", type=int_at_least(1, "positive_int"),
+                        default=DEFAULT_WINDOW_SIZE,
                         help="window size, in # of messages, for calculating rate "
                              f"(default: {DEFAULT_WINDOW_SIZE})")
     parser.add_argument("--wall-time", action="store_true",

@@ -14,11 +14,11 @@ experience, only with the number of distinct sign combinations (§6.2).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from .arrays import finite_vector
 from .config import AIMConfig
 
 
@@ -206,20 +206,11 @@ class AIM:
                              f"{length} precondition dimensions")
         self.n_preconditions = length
 
-    def _vector(self, values, length: int | None, what: str) -> np.ndarray:
-        array = np.asarray(values, dtype=float)
-        if array.ndim != 1 or (length is not None and len(array) != length):
-            raise ValueError(f"{what} must be a 1-D array of length {length}, got shape "
-                             f"{array.shape}")
-        if not math.isfinite(np.add.reduce(array)):
-            raise ValueError(f"{what} must be finite, got {array}")
-        return array
-
     def learn_one(self, preconditions, change) -> None:
         """Add the preconditions to the prototype of every dimension i with
         |change_i| > change_threshold, weighted by |change_i| (§4.4.1)."""
-        pre = self._vector(preconditions, self.n_preconditions, "preconditions")
-        d = self._vector(change, self.n_features, "change")
+        pre = finite_vector(preconditions, self.n_preconditions, "preconditions")
+        d = finite_vector(change, self.n_features, "change")
         if self.n_preconditions is None:
             self._set_precondition_length(len(pre))
         self._n_updates += 1
@@ -251,7 +242,7 @@ class AIM:
         re-ranking it on every query flips the choice whenever two remaining differences
         are about equal, and the actuator circles between the alternatives without arriving.
         """
-        d = self._vector(difference, self.n_features, "difference")
+        d = finite_vector(difference, self.n_features, "difference")
         signs = _sign_key(d, self.config.zero_threshold)
         order = np.argsort(-np.abs(d), kind="stable")
         open_dims = [int(i) for i in order if signs[i] != 0
@@ -289,7 +280,7 @@ class AIM:
         if following is not None:
             references, _ = self._prototypes[following].alternatives(self.config)
         elif current is not None and self.config.prefer_nearest_alternative:
-            references = (self._vector(current, self.n_preconditions, "current"),)
+            references = (finite_vector(current, self.n_preconditions, "current"),)
         else:
             return 0
         distances = [min(float(np.linalg.norm((a - r)[dims])) for r in references)

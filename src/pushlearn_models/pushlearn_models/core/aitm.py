@@ -37,6 +37,7 @@ import math
 
 import numpy as np
 
+from .arrays import finite_vector
 from .config import AITMConfig, from_plain, to_plain
 
 try:  # the C function np.einsum calls (optimize=False) without its Python-level argument
@@ -182,11 +183,7 @@ class AITM:
     # -- queries --------------------------------------------------------------------------
 
     def _prepare_input(self, x) -> np.ndarray:
-        xs = np.asarray(x, dtype=float)
-        if xs.shape != (self.input_dim,):
-            raise ValueError(f"input must have shape ({self.input_dim},), got {xs.shape}")
-        if not math.isfinite(np.add.reduce(xs)):
-            raise ValueError(f"input must be finite, got {xs}")
+        xs = finite_vector(x, self.input_dim, "input")
         return xs * self._scale if self._scale is not None else xs
 
     def _nearest(self, xs: np.ndarray, k: int) -> tuple[np.ndarray, np.ndarray]:
@@ -290,15 +287,7 @@ class AITM:
                     or label < 0):
                 raise ValueError(f"classification labels must be integers >= 0, got {y!r}")
             return np.array([float(label)])
-        yv = np.asarray(y, dtype=float)
-        if yv.ndim != 1:
-            yv = yv.reshape(-1)
-        if yv.shape != (self.output_dim,):
-            raise ValueError(f"output must have shape ({self.output_dim},), got "
-                             f"{np.shape(y)}")
-        if not math.isfinite(np.add.reduce(yv)):
-            raise ValueError(f"output must be finite, got {yv}")
-        return yv
+        return finite_vector(np.reshape(y, -1), self.output_dim, "output")
 
     def learn_one(self, x, y) -> bool:
         """Train on one sample; True when a node was inserted."""

@@ -39,7 +39,6 @@ import numpy as np
 
 from .aim import AIM
 from .aitm import AITM
-from .config import ModelConfig
 from .features import (
     DISTANCE,
     N_FEATURES,
@@ -53,12 +52,10 @@ from .features import (
 )
 from .model import PushModelBase
 from .move_to_target import (
-    YawFollower,
     plan_action,
     target_difference,
 )
 from .state import (
-    ACTUATOR_NAME,
     Action,
     ObjectState,
     Target,
@@ -140,9 +137,7 @@ class GatingModel(PushModelBase):
 
     kind = "gating"
 
-    def __init__(self, config: ModelConfig | None = None, actuator: str = ACTUATOR_NAME,
-                 seed: int = 0, frame_period: float = 0.01):
-        super().__init__(config, actuator, seed, frame_period)
+    def _new_learners(self) -> None:
         self.settings = self.config.gating
         # column indices as arrays, built once (a list index is converted on every call)
         self._gate_columns = np.array(self.settings.gate_inputs, dtype=np.intp)
@@ -155,7 +150,6 @@ class GatingModel(PushModelBase):
         self._predictors: dict[int, AITM] = {}
         self._inverse: dict[int, AIM] = {}
         self._group_names: dict[int, str] = {}
-        self._yaw = YawFollower()
         self._observed = ObservedSteps() if self.settings.observed_velocity else None
 
     def _aitm_config(self, scale, **overrides):
@@ -227,15 +221,6 @@ class GatingModel(PushModelBase):
         if self._observed is not None:
             self._observed.observe(world, next_world)
 
-    def _rounded(self, world: WorldState) -> WorldState:
-        """The observed poses rounded like the reference implementation's world-state parser
-        (Table 5.3 "Number decimals"; with it the thesis preset reproduces the reference's
-        errors and node counts on the PyBullet world)."""
-        d = self.settings.decimals
-        return world.with_objects(
-            o.moved(round(o.x, d), round(o.y, d), round(o.yaw, d))
-            for o in world.objects)
-
     def _predictor(self, obj: ObjectState) -> AITM:
         if obj.id not in self._predictors:
             overrides = {key: value for key, value in
@@ -305,10 +290,7 @@ class GatingModel(PushModelBase):
 
     def _act_towards(self, world: WorldState, obj, actuator, target: Target,
                      difference: np.ndarray) -> Action:
-        if self.settings.decimals is not None:
-            rounded = self._rounded(world)
-            obj, actuator = rounded.get(obj.name), rounded.get(actuator.name)
-            difference = target_difference(obj, target)
+        _, obj, actuator, difference = self._as_observed(world, obj, actuator, target, difference)
         difference = difference.copy()
         difference[2] = self._yaw.follow(float(difference[2]))
         steps = self._observed_steps(world)
@@ -353,10 +335,8 @@ class GatingModel(PushModelBase):
         return min(answer.alternatives,
                    key=lambda a: float(np.linalg.norm(a[columns] - current[columns])))
 
-    def reset_episode(self) -> None:
-        self._yaw.reset()
-        for inverse in self._inverse.values():
-            inverse.reset_query()
+    def _inverse_models(self):
+        return self._inverse.values()
 
     # -- introspection and snapshots ------------------------------------------------------
 

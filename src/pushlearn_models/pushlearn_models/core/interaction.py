@@ -37,7 +37,7 @@ import numpy as np
 
 from .aim import AIM
 from .aitm import AITM
-from .config import InteractionConfig, ModelConfig
+from .config import InteractionConfig
 from .features import closest_distance
 from .interaction_state import (
     FEATURE_NAMES,
@@ -52,11 +52,9 @@ from .interaction_state import (
 )
 from .model import PushModelBase
 from .move_to_target import (
-    YawFollower,
     plan_action,
-    target_difference,
 )
-from .state import ACTUATOR_NAME, Action, Target, WorldState, is_continuation
+from .state import Action, Target, WorldState, is_continuation
 
 # Layout of the situation vector the learners see: the 8 interaction-state features, the
 # action in the reference frame (m/s), then the contact features of Table 4.4.
@@ -120,9 +118,7 @@ class InteractionModel(PushModelBase):
 
     kind = "interaction"
 
-    def __init__(self, config: ModelConfig | None = None, actuator: str = ACTUATOR_NAME,
-                 seed: int = 0, frame_period: float = 0.01):
-        super().__init__(config, actuator, seed, frame_period)
+    def _new_learners(self) -> None:
         self.settings = self.config.interaction
         self._needs_contact = _needs_contact_features(self.settings)
         self._selector_inputs = np.array(self.settings.selector_inputs, dtype=np.intp)
@@ -136,7 +132,6 @@ class InteractionModel(PushModelBase):
         # (observed world, its interaction states) of the last transition's next world: the
         # pre states of the transition that follows it
         self._last_states: tuple[WorldState, dict] | None = None
-        self._yaw = YawFollower()
 
     def _aitm_config(self, scale, neighbours: int | None = None, lr_out: float | None = None):
         aitm = self.config.aitm
@@ -163,13 +158,6 @@ class InteractionModel(PushModelBase):
             if state.other == self.actuator:
                 situation[CLOSING] = (nx * velocity[0] + ny * velocity[1]) * self.frame_period
         return situation
-
-    def _rounded(self, world: WorldState) -> WorldState:
-        decimals = self.settings.decimals
-        if decimals is None:
-            return world
-        return world.with_objects(o.moved(round(o.x, decimals), round(o.y, decimals),
-                                          round(o.yaw, decimals)) for o in world.objects)
 
     def _changed_set(self, difference: np.ndarray) -> tuple[int, ...]:
         changed = changed_features(difference, self.config.interaction.noise_threshold)
@@ -275,12 +263,9 @@ class InteractionModel(PushModelBase):
 
     def _act_towards(self, world: WorldState, obj, actuator, target: Target,
                      local: np.ndarray) -> Action:
-        if self.settings.decimals is not None:
-            # The reference implementation plans from its observed interaction states, the
-            # poses rounded to ``decimals`` (§5.1.2) as for learning.
-            world = self._rounded(world)
-            obj, actuator = world.get(obj.name), world.get(actuator.name)
-            local = target_difference(obj, target)
+        # The reference implementation plans from its observed interaction states, the poses
+        # rounded to ``decimals`` (§5.1.2) as for learning.
+        world, obj, actuator, local = self._as_observed(world, obj, actuator, target, local)
         # §4.2.3: the target interaction state only fixes the reference object's features.
         difference = np.zeros(N_FEATURES)
         difference[list(REFERENCE_POSE_FEATURES)] = local
@@ -300,9 +285,8 @@ class InteractionModel(PushModelBase):
                            rng=self._rng, zero_push_stops=self.settings.zero_push_stops,
                            distance_decimals=self.settings.decimals)
 
-    def reset_episode(self) -> None:
-        self._yaw.reset()
-        self._inverse.reset_query()
+    def _inverse_models(self):
+        return (self._inverse,)
 
     # -- introspection and snapshots ------------------------------------------------------
 

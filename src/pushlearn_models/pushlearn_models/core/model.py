@@ -15,7 +15,12 @@ from typing import Protocol
 import numpy as np
 
 from .config import ModelConfig, preset
-from .move_to_target import TARGET_REACHED, actuator_target_action, target_difference
+from .move_to_target import (
+    TARGET_REACHED,
+    YawFollower,
+    actuator_target_action,
+    target_difference,
+)
 from .snapshot import SnapshotError, load_snapshot, save_snapshot
 from .state import ACTUATOR_NAME, Action, Target, WorldState
 
@@ -50,8 +55,9 @@ class PushModelBase:
     """What both built-in models share: the constructor arguments (config tree, actuator
     name, seed of the move-to-target random fallback, frame period), the trivial cases of
     ``act``, their part of the state dict, and snapshots (issue 4, "Snapshots").
-    Subclasses set ``kind``, plan with ``_act_towards`` and add their learners with
-    ``_learned_state`` / ``_restore_learned``."""
+    Subclasses set ``kind``, create their learners and ``settings`` (their config section,
+    with ``decimals``) in ``_new_learners``, plan with
+    ``_act_towards`` and store them with ``_learned_state`` / ``_restore_learned``."""
 
     kind = ""
 
@@ -68,6 +74,23 @@ class PushModelBase:
         self._rng = np.random.default_rng(self.seed)
         # (next world, its ``_rounded`` copy) of the last transition learned
         self._last_rounded: tuple[WorldState, WorldState] | None = None
+        self._yaw = YawFollower()  # move-to-target's per-episode yaw tracking
+        self._new_learners()
+
+    def _new_learners(self) -> None:
+        """Create the model's fresh learners from ``self.config`` (end of ``__init__``)."""
+        raise NotImplementedError
+
+    def reset_episode(self) -> None:
+        """Forget the per-episode state: the yaw tracking and every inverse model's sticky
+        dimension (not what was learned)."""
+        self._yaw.reset()
+        for inverse in self._inverse_models():
+            inverse.reset_query()
+
+    def _inverse_models(self):
+        """The model's inverse models (AIMs)."""
+        raise NotImplementedError
 
     def act(self, world: WorldState, target: Target) -> Action:
         """A target for the actuator itself is approached straight; a target already
@@ -84,8 +107,24 @@ class PushModelBase:
         return self._act_towards(world, obj, actuator, target, difference)
 
     def _rounded(self, world: WorldState) -> WorldState:
-        """The world as the model observes it (poses rounded where its config says so)."""
-        raise NotImplementedError
+        """The world as the model observes it: poses rounded to ``settings.decimals`` like
+        the reference implementation's world-state parser (Table 5.3 "Number decimals",
+        §5.1.2), unchanged when that is None."""
+        decimals = self.settings.decimals
+        if decimals is None:
+            return world
+        return world.with_objects(o.moved(round(o.x, decimals), round(o.y, decimals),
+                                          round(o.yaw, decimals)) for o in world.objects)
+
+    def _as_observed(self, world: WorldState, obj, actuator, target: Target,
+                     difference: np.ndarray):
+        """(world, obj, actuator, difference) of ``act`` as the model observes them: planning
+        starts from the rounded poses it learned from (``_rounded``)."""
+        if self.settings.decimals is None:
+            return world, obj, actuator, difference
+        observed = self._rounded(world)
+        obj, actuator = observed.get(obj.name), observed.get(actuator.name)
+        return observed, obj, actuator, target_difference(obj, target)
 
     def _rounded_pair(self, world: WorldState,
                       next_world: WorldState) -> tuple[WorldState, WorldState]:

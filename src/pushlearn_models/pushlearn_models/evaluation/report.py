@@ -235,6 +235,22 @@ def _slug(text: str) -> str:
     return "".join(c if c.isalnum() else "_" for c in text).strip("_")
 
 
+def _label_axes(axes, titles, xlabel: str) -> None:
+    """Title, x label and grid of each subplot."""
+    for ax, title in zip(axes, titles, strict=True):
+        ax.set_title(title)
+        ax.set_xlabel(xlabel)
+        ax.grid(alpha=0.3)
+
+
+def _save(fig, out_dir: Path, name: str) -> str:
+    """Write ``fig`` to out_dir/name (90 dpi) and close it; returns ``name``."""
+    fig.tight_layout()
+    fig.savefig(Path(out_dir) / name, dpi=90)
+    _pyplot().close(fig)
+    return name
+
+
 def learning_curve_figure(out_dir: Path, rows: list[dict]) -> list[str]:
     """Fig. 5.3/5.4: errors against the number of training runs, error bars = 1 std;
     solid = all 21 positions, dashed = interacting positions."""
@@ -259,18 +275,11 @@ def learning_curve_figure(out_dir: Path, rows: list[dict]) -> list[str]:
                                 color=color, label=f"{label} ({group})")
         for ax in axes:
             ax.set_xticks(range(len(all_ns)), [str(n) for n in all_ns])
-        for ax, title in zip(axes, ("block position error (m)", "block orientation error (rad)",
-                                    "actuator position error (m)"), strict=True):
-            ax.set_xlabel("training runs N")
-            ax.set_title(title)
-            ax.grid(alpha=0.3)
+        _label_axes(axes, ("block position error (m)", "block orientation error (rad)",
+                           "actuator position error (m)"), "training runs N")
         axes[0].legend(fontsize=7)
         fig.suptitle(f"Learning curve, {kind} model (cf. Fig. 5.3/5.4)")
-        name = f"learning_curve_{kind}.png"
-        fig.tight_layout()
-        fig.savefig(Path(out_dir) / name, dpi=90)
-        plt.close(fig)
-        names.append(name)
+        names.append(_save(fig, out_dir, f"learning_curve_{kind}.png"))
     return names
 
 
@@ -293,10 +302,7 @@ def per_position_figure(out_dir: Path, row: dict, train_offsets) -> str:
     fig.suptitle(f"{row['experiment']} {row['variant']}: {row['model']}{n_text}")
     name = f"per_position_{_slug(row['experiment'] + '_' + row['variant'])}_" \
            f"{_slug(row['model'])}{'' if row['n'] is None else '_n' + str(row['n'])}.png"
-    fig.tight_layout()
-    fig.savefig(Path(out_dir) / name, dpi=90)
-    plt.close(fig)
-    return name
+    return _save(fig, out_dir, name)
 
 
 def _draw_object(ax, obj, alpha: float, color):
@@ -334,11 +340,7 @@ def end_configuration_figure(out_dir: Path, label: str, experiment: str, outcome
         ax.set_yticks([])
     fig.suptitle(f"End configurations, {experiment}: {label} (opaque actual, translucent "
                  "predicted)", fontsize=9)
-    name = f"end_configurations_{_slug(experiment)}_{_slug(label)}.png"
-    fig.tight_layout()
-    fig.savefig(Path(out_dir) / name, dpi=90)
-    plt.close(fig)
-    return name
+    return _save(fig, out_dir, f"end_configurations_{_slug(experiment)}_{_slug(label)}.png")
 
 
 def target_trace_figure(out_dir: Path, label: str, variant: str, outcomes,
@@ -357,19 +359,13 @@ def target_trace_figure(out_dir: Path, label: str, variant: str, outcomes,
         axes[0].plot(pos, label=tag)
         axes[1].plot(ori)
         axes[2].plot([math.hypot(p, o) for p, o in outcome.trace])
-    for ax, title in zip(axes, ("position error (m)", "orientation error (rad)",
-                                "combined error"), strict=True):
-        ax.set_title(title)
-        ax.set_xlabel("frame")
-        ax.grid(alpha=0.3)
+    _label_axes(axes, ("position error (m)", "orientation error (rad)", "combined error"),
+                "frame")
     axes[2].axhline(protocol.TARGET_TOLERANCE, color="black", linestyle=":")
     axes[0].legend(fontsize=7)
     fig.suptitle(f"Move to target {target_index + 1}: {label} {variant} (cf. Fig. 5.15)")
     name = f"target_traces_{_slug(label)}{'_' + variant if variant else ''}.png"
-    fig.tight_layout()
-    fig.savefig(Path(out_dir) / name, dpi=90)
-    plt.close(fig)
-    return name
+    return _save(fig, out_dir, name)
 
 
 def training_offsets(experiment: str, variant: str) -> tuple[float, ...]:
