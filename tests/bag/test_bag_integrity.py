@@ -23,8 +23,8 @@ from pushlearn_bag.writer import BagWriter
 from pushlearn_cli.main import main as ros2_main
 from rclpy.serialization import serialize_message
 
-from pushlearn_bag import metadata as metadata_module
 from pushlearn_bag import reindex as reindex_module
+from pushlearn_common import files as files_module
 
 T0 = 1_700_000_000_000_000_000
 COUNT = 1500  # messages per topic: ~40 chunks of 16 KiB
@@ -220,7 +220,7 @@ def test_full_disk_while_writing_metadata_leaves_the_old_one(tmp_path, monkeypat
     bag = tmp_path / "bag"
     write_bag(bag)
     originals = {p.name: p.read_bytes() for p in bag.iterdir()}
-    monkeypatch.setattr(metadata_module, "open", _full_disk_open(0), raising=False)
+    monkeypatch.setattr(files_module, "open", _full_disk_open(0), raising=False)
     assert ros2_main(["bag", "reindex", str(bag)]) == 1
     assert capsys.readouterr().err == \
         f"ros2: error: cannot reindex bag '{bag}': No space left on device\n"

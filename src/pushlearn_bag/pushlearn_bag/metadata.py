@@ -18,12 +18,12 @@
       ros_distro: jazzy
 """
 
-import contextlib
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import yaml
+from pushlearn_common.files import write_atomically
 
 from pushlearn_bag.qos import parse_profiles
 
@@ -128,17 +128,7 @@ class BagMetadata:
         renamed); on failure (e.g. a full disk) the temporary file is removed and the old
         metadata.yaml stays."""
         path = Path(bag_dir) / METADATA_FILENAME
-        tmp = path.with_name(path.name + ".tmp")
-        try:
-            with open(tmp, "w") as stream:
-                stream.write(self.to_yaml())
-                stream.flush()
-                os.fsync(stream.fileno())
-            os.replace(tmp, path)
-        except BaseException:
-            with contextlib.suppress(FileNotFoundError):
-                tmp.unlink()
-            raise
+        write_atomically(path, self.to_yaml().encode("utf-8"), path.name + ".tmp")
 
 
 def load_metadata(bag_dir):

@@ -14,12 +14,12 @@ from __future__ import annotations
 
 import io
 import json
-import os
 import zipfile
 import zlib
 from pathlib import Path
 
 import numpy as np
+from pushlearn_common.files import write_atomically
 
 FORMAT = "pushlearn-snapshot"
 VERSION = 1
@@ -76,15 +76,9 @@ def save_snapshot(path, model_type: str, state: dict) -> Path:
     buffer = io.BytesIO()
     header_bytes = np.frombuffer(json.dumps(header).encode("utf-8"), dtype=np.uint8)
     np.savez_compressed(buffer, **{_HEADER: header_bytes}, **arrays)
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     try:
-        with open(tmp, "wb") as handle:
-            handle.write(buffer.getvalue())
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, path)
+        write_atomically(path, buffer.getvalue())
     except OSError as err:
-        tmp.unlink(missing_ok=True)
         raise SnapshotError(f"cannot write snapshot {path}: {err}") from err
     return path
 
