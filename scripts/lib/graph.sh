@@ -4,7 +4,9 @@
 #   graph_wait_log NAME TEXT [SECONDS]   wait until NAME's log contains TEXT
 #   graph_stop NAME         SIGTERM NAME's process group, SIGKILL after $GRAPH_STOP_TIMEOUT s
 #   graph_stop_all          stop everything started, newest first (installed as an EXIT
-#                           trap); an INT or TERM meanwhile is acted on once all stopped
+#                           trap), then run $GRAPH_AFTER_STOP if set (a command: the
+#                           script's own teardown); an INT or TERM meanwhile is acted on once
+#                           all stopped
 #   graph_hold_signals      note INT and TERM instead of acting on them (first in a trap)
 #   graph_executable PKG EXE   path of PKG's installed EXE (what `ros2 run PKG EXE` runs)
 # Every process is started with setsid, so stopping a group also stops its children and
@@ -120,6 +122,7 @@ graph_stop_all() {
     graph_stop "${GRAPH_NAMES[$i]}"
   done
   GRAPH_NAMES=()
+  if [ -n "${GRAPH_AFTER_STOP:-}" ]; then "$GRAPH_AFTER_STOP"; fi
   graph_signal_traps
   if [ -n "${GRAPH_HELD_SIGNAL:-}" ]; then exit "$GRAPH_HELD_SIGNAL"; fi
 }

@@ -1,0 +1,146 @@
+#!/usr/bin/env bash
+# demo.sh's push task with every node on its own network host: Linux network namespaces
+# pl-sim, pl-model, pl-rec and pl-runner (198.18.0.1-4/24, the benchmarking range) joined by
+# veth pairs to a bridge in pl-switch. sim_node, model_node, the recorder (in the loop) and the
+# push-task runner run one per host and talk DDS over the test network only
+# (ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET inside the namespaces, whose only interfaces are
+# loopback and their veth; Fast DDS's UDPv4 transport only, so that no sample takes the
+# shared-memory path between namespaces of one machine). 5 training and 21 test runs, then
+# the bag is evaluated like demo.sh. Needs root; nothing is added to the root namespace's
+# interfaces or routes, and the hosts are removed at the end, also on Ctrl-C or failure (and
+# at the start, if a killed run left them).
+#
+# Usage: sudo scripts/multihost.sh [--out DIR] [--faults]
+#   --out DIR   output directory (default: out/multihost): bag/, results.json, report/,
+#               logs/, multihost.json (scripts/lib/multihost_audit.py: the bag's counts, the
+#               faults' figures, the RTPS captures), faults.tsv
+#   --faults    mid-experiment: the model host's cable pulled for 2 s (training run 2), the
+#               recorder host's for 2 s (training run 4), the simulator host's egress limited
+#               to 256 kbit/s (tc tbf) for 3 s (test run 7)
+# During the run the root namespace's interfaces are captured (scripts/lib/rtps_count.py): a
+# single RTPS packet of the graph's domain there, or none on the switch, fails the run.
+set -eo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+OUT="$ROOT/out/multihost"
+FAULTS=0
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --out) [ $# -ge 2 ] || { echo "multihost.sh: --out needs a directory" >&2; exit 2; }
+           OUT="$2"; shift 2 ;;
+    --faults) FAULTS=1; shift ;;
+    -h|--help) sed -n '2,22p' "$0"; exit 0 ;;
+    *) echo "multihost.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
+  esac
+done
+if [ "$(id -u)" -ne 0 ]; then
+  echo "multihost.sh: needs root to create network namespaces (run it with sudo)" >&2
+  exit 1
+fi
+for tool in ip tc; do
+  command -v "$tool" > /dev/null || { echo "multihost.sh: '$tool' (iproute2) not found" >&2; exit 1; }
+done
+mkdir -p "$OUT"
+OUT="$(cd "$OUT" && pwd)"
+
+"$ROOT/scripts/setup.sh" >&2
+# shellcheck disable=SC1091
+source "$ROOT/scripts/env.sh"
+GRAPH_TAG=multihost
+GRAPH_LOGS="$OUT/logs"
+# shellcheck disable=SC1091
+source "$ROOT/scripts/lib/graph.sh"
+# shellcheck disable=SC1091
+source "$ROOT/scripts/lib/netns.sh"
+exec {lock_fd}> "${TMPDIR:-/tmp}/pushlearn-multihost.lock"
+flock -n "$lock_fd" || { graph_say "error: another multihost.sh is running"; exit 1; }
+graph_domain
+export ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET FASTDDS_BUILTIN_TRANSPORTS=UDPv4
+PYTHON="$(command -v python)"
+BANDWIDTH_LIMIT=256kbit
+
+multihost_teardown() {
+  local left
+  left=$(netns_pids | wc -w)
+  if [ "$left" -gt 0 ]; then graph_say "stopping $left processes left on the test hosts"; fi
+  netns_remove_leftovers
+  if [ -n "$(netns_names)" ]; then graph_say "error: namespaces left: $(netns_names | xargs)"; fi
+}
+GRAPH_AFTER_STOP=multihost_teardown
+graph_install_traps
+
+if [ -n "$(netns_names)" ]; then
+  graph_say "removing the test hosts of an earlier run: $(netns_names | xargs)"
+  netns_remove_leftovers
+fi
+rm -rf "$OUT/bag" "$OUT/logs" "$OUT/report" "$OUT/results.json" "$OUT/multihost.json" \
+  "$OUT/faults.tsv" "$OUT"/rtps_*.json
+started=$(date +%s)
+netns_switch
+netns_host sim 198.18.0.1
+netns_host model 198.18.0.2
+netns_host rec 198.18.0.3
+netns_host runner 198.18.0.4
+graph_say "hosts pl-sim, pl-model, pl-rec, pl-runner on 198.18.0.0/24; ROS_DOMAIN_ID=$ROS_DOMAIN_ID, output in $OUT"
+
+graph_start capture_root "$PYTHON" "$ROOT/scripts/lib/rtps_count.py" \
+  --domain "$ROS_DOMAIN_ID" --out "$OUT/rtps_root.json"
+graph_start capture_switch ip netns exec "$NETNS_SWITCH" "$PYTHON" \
+  "$ROOT/scripts/lib/rtps_count.py" --domain "$ROS_DOMAIN_ID" --out "$OUT/rtps_switch.json"
+graph_wait_log capture_root "capturing" 30
+graph_wait_log capture_switch "capturing" 30
+
+on_host() {  # on_host HOST NAME CMD...: graph_start NAME on the test host pl-HOST
+  local host="$1" name="$2"; shift 2
+  graph_start "$name" ip netns exec "${NETNS_PREFIX}$host" "$@"
+}
+on_host sim sim ros2 run pushlearn_sim sim_node --ros-args "${GRAPH_SIM_WAITS_FOR_RECORDER[@]}"
+on_host model model ros2 run pushlearn_models model_node --ros-args -p model:=gating \
+  -p preset:=default
+on_host rec recorder ros2 run pushlearn_bag recorder -a -o "$OUT/bag" "${GRAPH_RECORDER_IN_LOOP[@]}"
+graph_wait_log recorder "Recording to" 60
+on_host runner runner ros2 run pushlearn_models push_task_runner --ros-args \
+  -p experiment:=learning_curve -p folds:=1 -p "train_runs:=[5]" -p "out:=$OUT"
+graph_say "running 5 training + 21 test runs across the hosts (log: $GRAPH_LOGS/runner.log)"
+
+wait_for_run() {  # until the simulator has started run $1; fails if the runner ended first
+  while ! grep -qF "run $1 started" "$GRAPH_LOGS/sim.log"; do
+    graph_alive runner || { graph_say "error: the runner ended before run $1"; return 1; }
+    sleep 0.02
+  done
+}
+
+timed_fault() {  # timed_fault NAME SECONDS "ON COMMAND" "OFF COMMAND"; appends to faults.tsv
+  local name="$1" seconds="$2" on="$3" off="$4" start
+  start=$(date +%s.%N)
+  $on  # word-split on purpose: a command and its arguments
+  sleep "$seconds"
+  $off
+  echo "$name $start $(date +%s.%N)" >> "$OUT/faults.tsv"
+  graph_say "fault $name: $seconds s ($on; then $off)"
+}
+
+if [ "$FAULTS" = 1 ]; then
+  wait_for_run 2
+  timed_fault model_cable 2 "netns_cable model down" "netns_cable model up"
+  wait_for_run 4
+  timed_fault recorder_cable 2 "netns_cable rec down" "netns_cable rec up"
+  wait_for_run 7
+  timed_fault sim_bandwidth 3 "netns_limit sim $BANDWIDTH_LIMIT" "netns_unlimit sim"
+fi
+if ! graph_wait runner; then
+  graph_say "error: the push-task runner failed"; tail -n 20 "$GRAPH_LOGS/runner.log" >&2
+  exit 1
+fi
+grep -h "N=5\|folds in" "$GRAPH_LOGS/runner.log" | sed 's/^.*\]: /[multihost] /' >&2 || true
+sim_tx_bytes=$(ip netns exec "${NETNS_PREFIX}sim" cat /sys/class/net/eth0/statistics/tx_bytes)
+graph_say "the simulator host sent $sim_tx_bytes bytes in $(( $(date +%s) - started )) s"
+graph_stop recorder
+tail -n 1 "$GRAPH_LOGS/recorder.log" | sed 's/^.*\]: /[multihost] /' >&2
+graph_stop_all
+graph_say "graph finished and test hosts removed after $(( $(date +%s) - started )) s"
+fault_args=()
+if [ "$FAULTS" = 1 ]; then fault_args=(--faults "$OUT/faults.tsv"); fi
+"$PYTHON" "$ROOT/scripts/lib/multihost_audit.py" "$OUT/bag" --out "$OUT/multihost.json" \
+  --captures "$OUT/rtps_root.json" "$OUT/rtps_switch.json" "${fault_args[@]}" >&2
+"$ROOT/scripts/evaluate.sh" "$OUT/bag" --out "$OUT/report" --n 5 --workers 2
+graph_say "done in $(( $(date +%s) - started )) s: $OUT/report/report.md, $OUT/multihost.json"
