@@ -51,8 +51,16 @@ GRAPH_LOGS="$OUT/logs"
 source "$ROOT/scripts/lib/graph.sh"
 # shellcheck disable=SC1091
 source "$ROOT/scripts/lib/netns.sh"
-exec {lock_fd}> "${TMPDIR:-/tmp}/pushlearn-multihost.lock"
-flock -n "$lock_fd" || { graph_say "error: another multihost.sh is running"; exit 1; }
+# One run at a time: the hosts' names are fixed. A pid file, not a lock, since the nodes would
+# inherit a lock's descriptor and hold it after a killed script.
+RUN_FILE="${TMPDIR:-/tmp}/pushlearn-multihost.pid"
+other=$(cat "$RUN_FILE" 2>/dev/null || true)
+if [ -n "$other" ] && [ "$other" != "$$" ] && tr '\0' ' ' < "/proc/$other/cmdline" 2>/dev/null \
+    | grep -q "multihost.sh"; then
+  graph_say "error: another multihost.sh is running (pid $other)"
+  exit 1
+fi
+echo "$$" > "$RUN_FILE"
 graph_domain
 export ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET FASTDDS_BUILTIN_TRANSPORTS=UDPv4
 PYTHON="$(command -v python)"
@@ -64,6 +72,7 @@ multihost_teardown() {
   if [ "$left" -gt 0 ]; then graph_say "stopping $left processes left on the test hosts"; fi
   netns_remove_leftovers
   if [ -n "$(netns_names)" ]; then graph_say "error: namespaces left: $(netns_names | xargs)"; fi
+  if [ "$(cat "$RUN_FILE" 2>/dev/null)" = "$$" ]; then rm -f "$RUN_FILE"; fi
 }
 GRAPH_AFTER_STOP=multihost_teardown
 graph_install_traps
@@ -83,9 +92,10 @@ netns_host runner 198.18.0.4
 graph_say "hosts pl-sim, pl-model, pl-rec, pl-runner on 198.18.0.0/24; ROS_DOMAIN_ID=$ROS_DOMAIN_ID, output in $OUT"
 
 graph_start capture_root "$PYTHON" "$ROOT/scripts/lib/rtps_count.py" \
-  --domain "$ROS_DOMAIN_ID" --out "$OUT/rtps_root.json"
+  --domain "$ROS_DOMAIN_ID" --out "$OUT/rtps_root.json" --parent "$$"
 graph_start capture_switch ip netns exec "$NETNS_SWITCH" "$PYTHON" \
-  "$ROOT/scripts/lib/rtps_count.py" --domain "$ROS_DOMAIN_ID" --out "$OUT/rtps_switch.json"
+  "$ROOT/scripts/lib/rtps_count.py" --domain "$ROS_DOMAIN_ID" --out "$OUT/rtps_switch.json" \
+  --parent "$$"
 graph_wait_log capture_root "capturing" 30
 graph_wait_log capture_switch "capturing" 30
 
@@ -93,7 +103,12 @@ on_host() {  # on_host HOST NAME CMD...: graph_start NAME on the test host pl-HO
   local host="$1" name="$2"; shift 2
   graph_start "$name" ip netns exec "${NETNS_PREFIX}$host" "$@"
 }
-on_host sim sim ros2 run pushlearn_sim sim_node --ros-args "${GRAPH_SIM_WAITS_FOR_RECORDER[@]}"
+# command_timeout 0 (wait for a command however long): across the hosts discovery took up to
+# 2.5 s on the loaded host, and meanwhile the simulator's default 1 s timeout stepped run 0
+# (before the runner's first reset) with zero velocity, which left the results 1e-14 apart
+# from demo.sh's.
+on_host sim sim ros2 run pushlearn_sim sim_node --ros-args "${GRAPH_SIM_WAITS_FOR_RECORDER[@]}" \
+  -p command_timeout:=0.0
 on_host model model ros2 run pushlearn_models model_node --ros-args -p model:=gating \
   -p preset:=default
 on_host rec recorder ros2 run pushlearn_bag recorder -a -o "$OUT/bag" "${GRAPH_RECORDER_IN_LOOP[@]}"

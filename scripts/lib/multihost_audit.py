@@ -4,8 +4,10 @@
 
 Reads the bag once and writes JSON with
 - ``topics``: messages per topic;
-- ``world_states``: count, ``applied_status`` by name, frames missing within runs (gaps in
-  the frame counter) and repeated frames, what the recorder counted (``metadata.yaml``);
+- ``world_states``: count, ``applied_status`` by name (of the experiment's runs, and apart
+  of run 0, the simulator's run before the runner's first reset), frames missing within runs
+  (gaps in the frame counter) and repeated frames, what the recorder counted
+  (``metadata.yaml``);
 - ``model_status``: the model node's last counters in the bag (learned, not_applied, ...);
 - ``faults``: for each fault of FILE (lines ``NAME START END``, wall-clock seconds since the
   epoch, as the multi-host script writes them), the world states the recorder logged while
@@ -65,13 +67,15 @@ def fault_figures(times: list[float], start: float, end: float) -> dict:
 def audit(bag, faults) -> dict:
     topics = Counter()
     applied = Counter()
+    applied_run_0 = Counter()
     frames_by_run = defaultdict(list)
     times = []
     last_status = {}
     for m in read_messages(bag):
         topics[m.topic] += 1
         if m.topic == "/world_state":
-            applied[APPLIED_NAMES.get(m.message.applied_status, str(m.message.applied_status))] += 1
+            name = APPLIED_NAMES.get(m.message.applied_status, str(m.message.applied_status))
+            (applied_run_0 if m.message.run == 0 else applied)[name] += 1
             frames_by_run[m.message.run].append(m.message.frame)
             times.append(m.log_time_ns * 1e-9)
         elif m.topic == "/model_status":
@@ -82,6 +86,7 @@ def audit(bag, faults) -> dict:
     result = {
         "topics": dict(sorted(topics.items())),
         "world_states": {"count": len(times), "applied_status": dict(sorted(applied.items())),
+                         "applied_status_run_0": dict(sorted(applied_run_0.items())),
                          "frames_missing": missing, "frames_repeated": repeated,
                          "recorder_frames_missing": int(custom.get("pushlearn.frames_missing", -1)),
                          "recorder_samples_lost": int(custom.get("pushlearn.samples_lost", -1))},

@@ -1,6 +1,6 @@
 """Count RTPS packets on every interface of this network namespace until SIGTERM/SIGINT.
 
-    python rtps_count.py --domain D --out FILE
+    python rtps_count.py --domain D --out FILE [--parent PID]
 
 One AF_PACKET socket (root or CAP_NET_RAW; no capture tool needed) sees every frame of every
 interface of the namespace it runs in, both directions. A UDP/IPv4 datagram whose payload
@@ -9,13 +9,15 @@ starts with the RTPS magic counts for domain D when one of its ports is in D's p
 packet is also counted by the GUID prefix of the participant that sent it (RTPS header), so
 that packets can be told apart by sender. FILE gets {"domain": D, "interfaces": {name:
 {"domain": n, "other_domains": n}}, "senders": {guid_prefix_hex: {name: n}}, "frames_seen": n}.
-Prints "capturing on all interfaces" once the socket is open.
+Prints "capturing on all interfaces" once the socket is open. With --parent it also stops
+when process PID is gone (a script killed with SIGKILL cannot stop it).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import signal
 import socket
 import struct
@@ -51,6 +53,7 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--domain", type=int, required=True)
     parser.add_argument("--out", required=True)
+    parser.add_argument("--parent", type=int)
     args = parser.parse_args(argv)
     try:
         sock = socket.socket(socket.AF_PACKET, socket.SOCK_DGRAM, socket.ntohs(ETH_P_ALL))
@@ -65,7 +68,7 @@ def main(argv=None) -> int:
     senders = defaultdict(lambda: defaultdict(int))
     frames_seen = 0
     print("capturing on all interfaces", flush=True)
-    while not stop:
+    while not stop and (args.parent is None or os.path.exists(f"/proc/{args.parent}")):
         try:
             datagram, address = sock.recvfrom(65535)
         except (TimeoutError, InterruptedError):
