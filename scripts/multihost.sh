@@ -4,8 +4,8 @@
 # veth pairs to a bridge in pl-switch. sim_node, model_node, the recorder (in the loop) and the
 # push-task runner run one per host and talk DDS over the test network only
 # (ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET inside the namespaces, whose only interfaces are
-# loopback and their veth; Fast DDS's UDPv4 transport only, so that no sample takes the
-# shared-memory path between namespaces of one machine). 5 training and 21 test runs, then
+# loopback and their veth; Fast DDS's UDPv4 transport only, so that no sample can take a
+# shared-memory path beside the links). 5 training and 21 test runs, then
 # the bag is evaluated like demo.sh. Needs root; nothing is added to the root namespace's
 # interfaces or routes, and the hosts are removed at the end, also on Ctrl-C or failure (and
 # at the start, if a killed run left them).
