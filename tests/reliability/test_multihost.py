@@ -11,7 +11,8 @@ errors themselves (1e-3 to 1e-1 m). What the faults could corrupt is also counte
 frames learned, not applied, missing. The multi-host run starts right after a first
 one killed with SIGKILL mid-experiment, which leaves its namespaces and nodes behind: the
 second run must remove them and work. Needs root and network namespaces (skipped otherwise);
-~1.5 min on the loaded 2-core host.
+~1.5 min on the loaded 2-core host. Ctrl-C (SIGINT) and SIGTERM mid-experiment stop the graph
+and remove the hosts (~4 s each).
 """
 
 import json
@@ -88,8 +89,8 @@ def _metrics(report_dir):
             for row in results]
 
 
-def _kill_mid_experiment(env, out, log):
-    """Start multihost.sh, SIGKILL it once its runner runs; returns the log text."""
+def _signal_mid_experiment(env, out, log, signum):
+    """Start multihost.sh, send it ``signum`` once its runner runs; returns its exit status."""
     with open(log, "wb") as handle:
         script = subprocess.Popen([str(REPO_ROOT / "scripts" / "multihost.sh"), "--out",
                                    str(out)], env=env, stdout=handle, stderr=subprocess.STDOUT)
@@ -97,21 +98,43 @@ def _kill_mid_experiment(env, out, log):
     while b"running 5 training" not in log.read_bytes():
         assert script.poll() is None and time.monotonic() < deadline, log.read_text()
         time.sleep(0.1)
-    script.send_signal(signal.SIGKILL)
-    script.wait()
-    return log.read_text()
+    script.send_signal(signum)
+    return script.wait(timeout=120)
 
 
-def test_multihost_with_faults_gives_the_demo_results_and_leaves_nothing(tmp_path):
+def _marked_env():
+    marker = uuid.uuid4().hex
+    return dict(os.environ, PUSHLEARN_MULTIHOST_TEST=marker), f"PUSHLEARN_MULTIHOST_TEST={marker}"
+
+
+def _skip_without_namespaces():
     reason = _can_make_namespaces()
     if reason:
         pytest.skip(reason)
-    marker = f"PUSHLEARN_MULTIHOST_TEST={uuid.uuid4().hex}"
-    env = dict(os.environ, PUSHLEARN_MULTIHOST_TEST=marker.split("=")[1])
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["INT", "TERM"])
+def test_a_signal_mid_experiment_stops_the_graph_and_removes_the_hosts(tmp_path, signum):
+    _skip_without_namespaces()
+    env, marker = _marked_env()
+    status = _signal_mid_experiment(env, tmp_path / "out", tmp_path / "log", signum)
+    log = (tmp_path / "log").read_text()
+    assert status == 128 + signum, log
+    assert "stopping the graph" in log and "Traceback" not in log, log
+    assert _namespaces() == []
+    assert _links_in_root() == []
+    assert processes_with(marker) == []
+    assert (tmp_path / "out" / "bag" / "metadata.yaml").is_file(), "the bag must be closed"
+
+
+def test_multihost_with_faults_gives_the_demo_results_and_leaves_nothing(tmp_path):
+    _skip_without_namespaces()
+    env, marker = _marked_env()
     assert _run([str(REPO_ROOT / "scripts" / "demo.sh"), "--out", str(tmp_path / "demo")],
                 env, tmp_path / "demo.log") == 0, (tmp_path / "demo.log").read_text()
 
-    _kill_mid_experiment(env, tmp_path / "killed", tmp_path / "killed.log")
+    assert _signal_mid_experiment(env, tmp_path / "killed", tmp_path / "killed.log",
+                                  signal.SIGKILL) == -signal.SIGKILL
     assert "pl-model" in _namespaces(), "the killed run must leave its hosts for the check"
     assert processes_with(marker), "the killed run must leave its nodes for the check"
 
