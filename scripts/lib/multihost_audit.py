@@ -20,8 +20,9 @@ Reads the bag once and writes JSON with
   the test hosts), by interface; packets of the graph's domain id from other participants
   there (another process on the root loopback that uses the same id: not the graph's); and
   the graph's packets on the switch (must be > 0: the control that the capture sees the
-  graph's traffic at all).
-Exits 1 when a capture finds the graph's packets in the root namespace or none on the switch.
+  graph's traffic at all); and whether each capture saw its own control packet (must).
+Exits 1 when a capture finds the graph's packets in the root namespace, none on the switch,
+or missed its control packet.
 The bag's log times are the recorder's receive times on the system clock, the clock of the
 fault file (all hosts are namespaces of one machine).
 """
@@ -112,7 +113,8 @@ def rtps_figures(root_file, switch_file) -> dict:
             "root_by_interface": dict(by_interface), "root_frames_seen": root["frames_seen"],
             "root_same_domain_other_senders": domain_in_root - sum(by_interface.values()),
             "graph_participants": len(graph),
-            "switch_packets": sum(c["domain"] for c in switch["interfaces"].values())}
+            "switch_packets": sum(c["domain"] for c in switch["interfaces"].values()),
+            "controls_seen": {"root": root["control"], "switch": switch["control"]}}
 
 
 def read_faults(path) -> list[tuple[str, float, float]]:
@@ -144,15 +146,18 @@ def main(argv=None) -> int:
         return 0
     print(f"RTPS packets of the graph ({rtps['graph_participants']} participants, domain "
           f"{rtps['domain']}): {rtps['root_packets']} in the root namespace "
-          f"({rtps['root_frames_seen']} frames captured there; "
+          f"({rtps['root_frames_seen']} frames captured there, control packet seen "
+          f"{rtps['controls_seen']['root']} times; "
           f"{rtps['root_same_domain_other_senders']} of other senders with the same domain id), "
           f"{rtps['switch_packets']} on the test network's switch")
-    if rtps["root_packets"] or not rtps["switch_packets"]:
-        print("error: " + ("the graph's packets reached the root namespace"
-                           if rtps["root_packets"] else
-                           "the switch capture saw none of the graph's packets"), file=sys.stderr)
-        return 1
-    return 0
+    problems = [problem for problem, found in (
+        ("the graph's packets reached the root namespace", rtps["root_packets"]),
+        ("the switch capture saw none of the graph's packets", not rtps["switch_packets"]),
+        ("a capture missed its own control packet", not all(rtps["controls_seen"].values())))
+        if found]
+    for problem in problems:
+        print(f"error: {problem}", file=sys.stderr)
+    return 1 if problems else 0
 
 
 if __name__ == "__main__":

@@ -11,6 +11,12 @@ that packets can be told apart by sender. FILE gets {"domain": D, "interfaces": 
 {"domain": n, "other_domains": n}}, "senders": {guid_prefix_hex: {name: n}}, "frames_seen": n}.
 Prints "capturing on all interfaces" once the socket is open. With --parent it also stops
 when process PID is gone (a script killed with SIGKILL cannot stop it).
+
+The control: once capturing, it sends one RTPS-headed datagram with its own GUID prefix
+(CONTROL_SENDER) to a port of domain D on this namespace's loopback, where nothing listens;
+FILE's "control" counts the times the capture saw it (loopback shows a packet going out and
+coming in), so a capture that sees nothing says so instead of reporting 0 packets. It is
+counted nowhere else.
 """
 
 from __future__ import annotations
@@ -27,6 +33,7 @@ from collections import defaultdict
 ETH_P_ALL = 0x0003
 ETH_P_IP = 0x0800
 PORT_BASE, DOMAIN_GAIN = 7400, 250  # RTPS v2.2 §9.6.1.1 well-known ports
+CONTROL_SENDER = b"pushlearnctl"  # 12 bytes: a GUID prefix no DDS participant has
 
 
 def rtps_packet(datagram: bytes) -> tuple[tuple[int, int], str] | None:
@@ -66,7 +73,10 @@ def main(argv=None) -> int:
         signal.signal(signum, lambda *_: stop.append(True))
     counts = defaultdict(lambda: {"domain": 0, "other_domains": 0})
     senders = defaultdict(lambda: defaultdict(int))
-    frames_seen = 0
+    frames_seen = control = 0
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sender:
+        sender.sendto(b"RTPS\x02\x03\x00\x00" + CONTROL_SENDER,
+                      ("127.0.0.1", PORT_BASE + DOMAIN_GAIN * args.domain + DOMAIN_GAIN - 1))
     print("capturing on all interfaces", flush=True)
     while not stop and (args.parent is None or os.path.exists(f"/proc/{args.parent}")):
         try:
@@ -77,13 +87,16 @@ def main(argv=None) -> int:
         packet = rtps_packet(datagram) if address[1] == ETH_P_IP else None
         if packet is not None:
             ports, sender = packet
+            if sender == CONTROL_SENDER.hex():
+                control += 1
+                continue
             counts[address[0]]["domain" if in_domain(ports, args.domain)
                                else "other_domains"] += 1
             senders[sender][address[0]] += 1
     sock.close()
     with open(args.out, "w") as out:
         json.dump({"domain": args.domain, "interfaces": dict(counts), "senders": senders,
-                   "frames_seen": frames_seen}, out, indent=1, sort_keys=True)
+                   "frames_seen": frames_seen, "control": control}, out, indent=1, sort_keys=True)
     return 0
 
 

@@ -176,3 +176,4 @@ def test_multihost_with_faults_gives_the_demo_results_and_leaves_nothing(tmp_pat
     assert audit["rtps"]["root_packets"] == 0, audit["rtps"]
     assert audit["rtps"]["switch_packets"] > 1000, audit["rtps"]
     assert audit["rtps"]["graph_participants"] == 4, audit["rtps"]
+    assert audit["rtps"]["controls_seen"]["root"] > 0, "the root capture must see its control"
