@@ -17,8 +17,10 @@
 #   --faults    mid-experiment: the model host's cable pulled for 2 s (training run 2), the
 #               recorder host's for 2 s (training run 4), the simulator host's egress limited
 #               to 256 kbit/s (tc tbf) for 3 s (test run 7)
-# During the run the root namespace's interfaces are captured (scripts/lib/rtps_count.py): a
-# single RTPS packet of the graph's domain there, or none on the switch, fails the run.
+# During the run every interface of the root namespace and of the switch is captured
+# (scripts/lib/rtps_count.py): one RTPS packet of the graph's participants (by GUID prefix, as
+# seen on the switch) in the root namespace, none on the switch, or a capture that misses its
+# own control packet fails the run.
 set -eo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 OUT="$ROOT/out/multihost"
@@ -28,7 +30,7 @@ while [ $# -gt 0 ]; do
     --out) [ $# -ge 2 ] || { echo "multihost.sh: --out needs a directory" >&2; exit 2; }
            OUT="$2"; shift 2 ;;
     --faults) FAULTS=1; shift ;;
-    -h|--help) sed -n '2,22p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,23p' "$0"; exit 0 ;;
     *) echo "multihost.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
