@@ -10,13 +10,16 @@
 # interfaces or routes, and the hosts are removed at the end, also on Ctrl-C or failure (and
 # at the start, if a killed run left them).
 #
-# Usage: sudo scripts/multihost.sh [--out DIR] [--faults]
+# Usage: sudo scripts/multihost.sh [--out DIR] [--faults] [--round-trip]
 #   --out DIR   output directory (default: out/multihost): bag/, results.json, report/,
 #               logs/, multihost.json (scripts/lib/multihost_audit.py: the bag's counts, the
 #               faults' figures, the RTPS captures), faults.tsv
 #   --faults    mid-experiment: the model host's cable pulled for 2 s (training run 2), the
 #               recorder host's for 2 s (training run 4), the simulator host's egress limited
 #               to 256 kbit/s (tc tbf) for 3 s (test run 7)
+#   --round-trip  first, the DDS round trip (scripts/bench/bench_dds_round_trip.py, 2,000
+#               messages) from pl-sim to pl-model and, as the reference, within pl-sim
+#               (its loopback): round_trip_model.json, round_trip_sim.json
 # During the run every interface of the root namespace and of the switch is captured
 # (scripts/lib/rtps_count.py): one RTPS packet of the graph's participants (by GUID prefix, as
 # seen on the switch) in the root namespace, none on the switch, or a capture that misses its
@@ -25,12 +28,14 @@ set -eo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 OUT="$ROOT/out/multihost"
 FAULTS=0
+ROUND_TRIP=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --out) [ $# -ge 2 ] || { echo "multihost.sh: --out needs a directory" >&2; exit 2; }
            OUT="$2"; shift 2 ;;
     --faults) FAULTS=1; shift ;;
-    -h|--help) sed -n '2,23p' "$0"; exit 0 ;;
+    --round-trip) ROUND_TRIP=1; shift ;;
+    -h|--help) sed -n '2,26p' "$0"; exit 0 ;;
     *) echo "multihost.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -84,7 +89,7 @@ if [ -n "$(netns_names)" ]; then
   netns_remove_leftovers
 fi
 rm -rf "$OUT/bag" "$OUT/logs" "$OUT/report" "$OUT/results.json" "$OUT/multihost.json" \
-  "$OUT/faults.tsv" "$OUT"/rtps_*.json
+  "$OUT/faults.tsv" "$OUT"/rtps_*.json "$OUT"/round_trip_*.json
 started=$(date +%s)
 netns_switch
 netns_host sim 198.18.0.1
@@ -105,6 +110,20 @@ on_host() {  # on_host HOST NAME CMD...: graph_start NAME on the test host pl-HO
   local host="$1" name="$2"; shift 2
   graph_start "$name" ip netns exec "${NETNS_PREFIX}$host" "$@"
 }
+
+round_trip() {  # round_trip HOST: from pl-sim to an echo on pl-HOST
+  local host="$1" bench="$ROOT/scripts/bench/bench_dds_round_trip.py"
+  on_host "$host" "echo_$host" "$PYTHON" "$bench" echo --seconds 300
+  graph_wait_log "echo_$host" "echoing" 30
+  ip netns exec "${NETNS_PREFIX}sim" "$PYTHON" "$bench" ping > "$OUT/round_trip_$host.json"
+  graph_stop "echo_$host"
+  graph_say "DDS round trip pl-sim -> pl-$host: $(cat "$OUT/round_trip_$host.json")"
+}
+if [ "$ROUND_TRIP" = 1 ]; then
+  round_trip model
+  round_trip sim
+fi
+
 # command_timeout 0 (wait for a command however long): across the hosts discovery took up to
 # 2.5 s on the loaded host, and meanwhile the simulator's default 1 s timeout stepped run 0
 # (before the runner's first reset) with zero velocity, which left the results 1e-14 apart
