@@ -171,8 +171,11 @@ def test_silent_stream_is_reported_aborts_the_goal_and_is_served_again(client, s
     silent = float(outcome.result.message.split()[4])
     assert silent >= 1.0
     assert client.call("resume", Trigger.Request()).success
+    # keeps serving: a run after the silence (in lock-step the world waits for the model's
+    # next command, so the stream resumes with the run, or at once with a command held
+    # while paused)
+    client.drive(3)
     assert model.wait_for_output("world states resumed after", 20), model.output()
-    client.drive(3)  # keeps serving: a run after the silence
     assert client.fresh_status()["driving"] == ""
 
 
