@@ -3,6 +3,7 @@ daemon-less DirectNode: it spins for --spin-time so discovery can complete."""
 
 import os
 import signal
+import sys
 import time
 
 import rclpy
@@ -12,60 +13,75 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.topic_or_service_is_hidden import topic_or_service_is_hidden
 from rclpy.validate_full_topic_name import validate_full_topic_name
 
-from pushlearn_cli.errors import USAGE_ERROR, CliError
+from pushlearn_cli.errors import CliError
 
-DEFAULT_SPIN_TIME = 0.5
-# Daemon-less discovery of a process by a new one takes up to one participant announcement
-# period (3 s) on a loaded machine with Fast DDS shared memory. After --spin-time, graph
-# queries keep spinning while the graph is still changing (up to MAX_DISCOVERY_TIME), or
-# while no other node is known at all (up to EMPTY_GRAPH_WAIT); a topic or service the user
-# named is waited for up to NAMED_ENTITY_WAIT.
-MAX_DISCOVERY_TIME = 1.5
-EMPTY_GRAPH_WAIT = 3.5
+# Graph queries answer once discovery has settled: at least ANNOUNCEMENT_WAIT since start
+# and nothing new (node, topic, service, or publisher/subscription of a topic) for
+# SETTLE_PERIOD. Without a daemon a new participant hears of the others mostly through their
+# periodic announcements (Fast DDS: every 3 s); measured against a 4-node graph on 2 loaded
+# cores, the last of them was discovered 0.15-3.4 s after start, with gaps of up to 1.4 s
+# between two discoveries. --spin-time bounds the whole wait; an answer cut off by it is
+# reported on stderr as possibly partial.
+DEFAULT_SPIN_TIME = 10.0
+ANNOUNCEMENT_WAIT = 3.5
+SETTLE_PERIOD = 1.0
 NAMED_ENTITY_WAIT = 3.5
-QUIET_PERIOD = 0.3
+POLL_PERIOD = 0.05
 HIDDEN_NODE_PREFIX = "_"
 
 
+def _positive_float(text):
+    value = float(text)
+    if not value > 0:
+        raise ValueError(text)
+    return value
+
+
 def add_spin_time_argument(parser):
+    """ros2cli's --spin-time and --no-daemon (there is no daemon: accepted, changes nothing)."""
     parser.add_argument(
-        "--spin-time", type=float, default=DEFAULT_SPIN_TIME, metavar="SECONDS",
-        help=f"Spin time in seconds to wait for discovery (default: {DEFAULT_SPIN_TIME}; "
-             f"extended up to {MAX_DISCOVERY_TIME} s while the graph is still changing and "
-             f"up to {EMPTY_GRAPH_WAIT} s while no other node is known)")
+        "--spin-time", type=_positive_float, default=DEFAULT_SPIN_TIME, metavar="SECONDS",
+        help=f"Longest time in seconds to wait for discovery to settle (default: "
+             f"{DEFAULT_SPIN_TIME:g}; the answer comes after at least {ANNOUNCEMENT_WAIT:g} s, "
+             f"once nothing new was discovered for {SETTLE_PERIOD:g} s)")
+    parser.add_argument("--no-daemon", action="store_true",
+                        help="Do not spawn nor use an already running daemon (there is none: "
+                             "accepted for compatibility, changes nothing)")
 
 
 def spin_for(node, seconds):
     """Process the node's callbacks (and discovery) for `seconds`."""
     deadline = time.monotonic() + seconds
     while (remaining := deadline - time.monotonic()) > 0:
-        rclpy.spin_once(node, timeout_sec=min(remaining, 0.05))
+        rclpy.spin_once(node, timeout_sec=min(remaining, POLL_PERIOD))
 
 
 def graph_snapshot(node):
-    """Everything graph queries report: (nodes, topics, services) as comparable tuples."""
+    """Everything graph queries report, as a comparable tuple: node names, topics with their
+    types and publisher/subscription counts, services with their types."""
+    topics = sorted(node.get_topic_names_and_types())
     return (tuple(sorted(node.get_node_names_and_namespaces())),
-            tuple((name, tuple(types)) for name, types in sorted(node.get_topic_names_and_types())),
+            tuple((name, tuple(types), node.count_publishers(name),
+                   node.count_subscribers(name)) for name, types in topics),
             tuple((name, tuple(types))
                   for name, types in sorted(node.get_service_names_and_types())))
 
 
-def wait_for_discovery(node, spin_time):
-    """Spin `spin_time` seconds, then on until another node is known and the graph has not
-    changed for QUIET_PERIOD (at most MAX_DISCOVERY_TIME in all, EMPTY_GRAPH_WAIT while no
-    other node is known)."""
+def wait_for_discovery(node, spin_time, done=None):
+    """Spin until the graph has settled (ANNOUNCEMENT_WAIT passed and nothing changed for
+    SETTLE_PERIOD), until done() holds, or for at most `spin_time` s. Returns
+    True when it settled (or done() held), False when `spin_time` cut it off."""
     start = time.monotonic()
-    spin_for(node, spin_time)
-    snapshot, changed_at = graph_snapshot(node), time.monotonic()
+    snapshot, changed_at = graph_snapshot(node), start
     while True:
-        elapsed = time.monotonic() - start
-        others = [name for name, _ in snapshot[0] if name != node.get_name()]
-        if others and (time.monotonic() - changed_at >= QUIET_PERIOD
-                       or elapsed >= MAX_DISCOVERY_TIME):
-            return
-        if not others and elapsed >= EMPTY_GRAPH_WAIT:
-            return
-        spin_for(node, 0.05)
+        now = time.monotonic()
+        if done is not None and done():
+            return True
+        if now - changed_at >= SETTLE_PERIOD and now - start >= ANNOUNCEMENT_WAIT:
+            return True
+        if now - start >= spin_time:
+            return False
+        spin_for(node, POLL_PERIOD)
         current = graph_snapshot(node)
         if current != snapshot:
             snapshot, changed_at = current, time.monotonic()
@@ -73,7 +89,8 @@ def wait_for_discovery(node, spin_time):
 
 class CliNode:
     """Context manager: rclpy initialised, a node (hidden `_ros2cli_<role>_<pid>` unless
-    `name` is given) spun for `spin_time` seconds on entry; node destroyed and rclpy shut
+    `name` is given) and, when `spin_time` > 0, discovery waited for on entry until it
+    settles (at most `spin_time` s, see wait_for_discovery); node destroyed and rclpy shut
     down on exit."""
 
     def __init__(self, role, spin_time=0.0, name=None, keep_running_on_sigint=False):
@@ -100,8 +117,9 @@ class CliNode:
                 raise
             # A SIGINT/SIGTERM shut rclpy down while the node was being created.
             raise ExternalShutdownException() from None
-        if self.spin_time > 0:
-            wait_for_discovery(self.node, self.spin_time)
+        if self.spin_time > 0 and not wait_for_discovery(self.node, self.spin_time):
+            print(f"WARNING: discovery had not settled after --spin-time {self.spin_time:g} "
+                  "s: the answer may be partial", file=sys.stderr, flush=True)
         return self.node
 
     def __exit__(self, *exc_info):
@@ -128,7 +146,7 @@ def expand_name(node, name):
         expanded = expand_topic_name(name, node.get_name(), node.get_namespace())
         validate_full_topic_name(expanded)
     except Exception as error:  # rclpy raises several exception types for invalid names
-        raise CliError(f"invalid name '{name}': {error}", USAGE_ERROR) from None
+        raise CliError(f"invalid name '{name}': {error}") from None
     return expanded
 
 
@@ -151,8 +169,22 @@ def wait_for_topic_type(node, topic, timeout):
                        "determine its type (pass the type, or start its publisher)")
     if len(types) > 1:
         raise CliError(f"topic '{topic}' has more than one type: [{', '.join(types)}]; "
-                       "pass the type explicitly", USAGE_ERROR)
+                       "pass the type explicitly")
     return types[0]
+
+
+def discovered_topic_type(node, topic, timeout):
+    """The single type of `topic`, for echo and hz without a type: discovery is waited for
+    (until the topic is known or the graph has settled, at most `timeout` s) before the
+    "does not appear to be published yet" warning, then the topic up to `timeout` s."""
+    def known():
+        return bool(dict(node.get_topic_names_and_types()).get(topic))
+
+    started = time.monotonic()
+    if not wait_for_discovery(node, min(timeout, DEFAULT_SPIN_TIME), done=known) or not known():
+        print(f"WARNING: topic [{topic}] does not appear to be published yet",
+              file=sys.stderr, flush=True)
+    return wait_for_topic_type(node, topic, max(0.0, timeout - (time.monotonic() - started)))
 
 
 def spin_until_done(node, future, deadline, what):

@@ -70,10 +70,10 @@ def _endpoints_with_node_names(node, topic):
 
 
 def _info_main(args):
-    with CliNode("topic_info") as node:
+    with CliNode("topic_info", args.spin_time) as node:
         topic = expand_name(node, args.topic_name)
         types = wait_for_types(node, node.get_topic_names_and_types, topic,
-                               max(args.spin_time, NAMED_ENTITY_WAIT))
+                               min(args.spin_time, NAMED_ENTITY_WAIT))
         if types is None:
             raise CliError(f"Unknown topic '{topic}'")
         publishers, subscriptions = _endpoints_with_node_names(node, topic)
