@@ -36,8 +36,8 @@ def test_unknown_command_and_verb_list_what_is_supported(capsys):
      "has no field 'nope'"),
     (("service", "call", "/x", "pushlearn_msgs/msg/WorldState"), "invalid srv type"),
 ])
-def test_bad_type_and_bad_yaml_are_one_line_errors_with_status_2(argv, fragment, capsys):
-    assert main(list(argv)) == 2
+def test_bad_type_and_bad_yaml_are_one_line_errors_with_status_1(argv, fragment, capsys):
+    assert main(list(argv)) == 1  # ros2cli: a RuntimeError's message, status 1
     stderr = capsys.readouterr().err
     assert stderr.startswith("ros2: error: ") and fragment in stderr
     assert stderr.count("\n") == 1, stderr
@@ -103,6 +103,7 @@ def test_topic_list_info_echo_and_pub(ros_domain, start_process):
 
     echo = run_ros2("topic", "echo", "/probe/chatter", "--once", "--timeout", "20")
     assert echo.returncode == 0, echo.stderr
+    assert echo.stderr == ""  # no "does not appear to be published yet": it is
     assert echo.stdout == "data: 'hello: probe'\n---\n"  # quoted because of ': '
     field = run_ros2("topic", "echo", "/probe/chatter", "std_msgs/msg/String", "--once",
                      "--field", "data", "--qos-reliability", "best_effort", "--timeout", "20")
@@ -130,13 +131,14 @@ def test_hz_and_waiting_echo_stop_cleanly_on_ctrl_c(ros_domain, start_process):
     echo = start_process([sys.executable, "-m", "pushlearn_cli", "topic", "echo", "/absent"],
                          name="echo")
     assert hz.wait_for_output("window:", timeout=30), hz.output()
-    assert hz.stop() == 0
+    assert hz.stop() == 2  # Ctrl-C: ros2cli returns signal.SIGINT
+    assert "does not appear to be published yet" not in hz.output()
     match = re.search(r"average rate: (\d+\.\d{3})\n\tmin: \d+\.\d{3}s max: \d+\.\d{3}s "
                       r"std dev: \d+\.\d{5}s window: \d+\n", hz.output())
     assert match, hz.output()
     assert 2.0 < float(match.group(1)) < 50.0  # the probe publishes at 10 Hz
     assert echo.wait_for_output("does not appear to be published yet", timeout=30)
-    assert echo.stop() == 0
+    assert echo.stop() == 2
     for process in (hz, echo):
         assert "Traceback" not in process.output()
     timed_out = run_ros2("topic", "echo", "/absent", "std_msgs/String", "--timeout", "0.5")
@@ -173,7 +175,7 @@ def test_service_list_call_and_action_send_goal(ros_domain, start_process):
                                "{object: blue, max_frames: 100000}", "--feedback"],
                               name="send_goal")
     assert long_goal.wait_for_output("Feedback:", timeout=30), long_goal.output()
-    assert long_goal.stop() == 0  # Ctrl-C
+    assert long_goal.stop() == 2  # Ctrl-C
     assert "Canceling goal...\n" in long_goal.output()  # feedback may still interleave
     assert long_goal.output().endswith("Goal canceled.\n"), long_goal.output()
     assert probe.wait_for_output("goal canceled after", timeout=10), probe.output()

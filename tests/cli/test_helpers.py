@@ -4,7 +4,7 @@
 import argparse
 
 import pytest
-from pushlearn_cli.errors import USAGE_ERROR, CliError
+from pushlearn_cli.errors import RUNTIME_ERROR, USAGE_ERROR, CliError
 from pushlearn_cli.interface_types import import_interface
 from pushlearn_cli.qos import add_qos_arguments, matching_subscription_profile
 from pushlearn_cli.rate_statistics import RateStatistics, format_statistics
@@ -34,10 +34,10 @@ def test_type_names_long_and_short_forms():
     ("std_msgs/msg/Strin", "msg", "has no msg 'Strin'"),
     ("pushlearn_msgs/action/WorldState", "action", "has no action 'WorldState'"),
 ])
-def test_bad_type_names_are_usage_errors(name, kind, fragment):
+def test_bad_type_names_are_errors_with_status_1(name, kind, fragment):
     with pytest.raises(CliError) as error:
         import_interface(name, kind)
-    assert error.value.status == USAGE_ERROR
+    assert error.value.status == RUNTIME_ERROR  # as ros2cli's RuntimeError
     assert fragment in str(error.value)
 
 

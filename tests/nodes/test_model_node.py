@@ -82,23 +82,25 @@ def wait_for_stop(client, since):
     return first()
 
 
-def send(client, request, feedback=None):
+def send(client, request, feedback=None, accepted=True):
+    """The goal handle of `request`, asserted accepted (or, with accepted=False, rejected)."""
     assert client.goals.wait_for_server(timeout_sec=20)
     handle = client.result(client.goals.send_goal_async(request, feedback_callback=feedback))
-    assert handle.accepted
+    assert handle.accepted == accepted
     return handle
 
 
 def test_move_to_target_bad_goals_max_frames_and_cancel(client, sim, start_model):
-    start_model("model:=gating")
+    model = start_model("model:=gating")
     client.wait_model_ready()
     cases = {"unknown object 'green'": goal(obj="green"),
-             "x not finite": goal(x=math.nan),
+             "goal x not finite": goal(x=math.nan),
              "tolerance must be > 0": goal(tolerance=0.0),
              "max_frames must be > 0": goal(max_frames=0)}
-    for reason, request in cases.items():
-        result = client.result(send(client, request).get_result_async()).result
-        assert not result.reached and reason in result.message, result.message
+    for reason, request in cases.items():  # rejected at goal time, the reason logged
+        assert not send(client, request, accepted=False).accepted
+        assert model.wait_for_output(f"move_to_target goal rejected: {reason}", 10), \
+            model.output()
 
     handle = send(client, goal(max_frames=15))
     result = client.result(handle.get_result_async()).result

@@ -181,7 +181,8 @@ def discovered_topic_type(node, topic, timeout):
         return bool(dict(node.get_topic_names_and_types()).get(topic))
 
     started = time.monotonic()
-    if not wait_for_discovery(node, min(timeout, DEFAULT_SPIN_TIME), done=known) or not known():
+    wait_for_discovery(node, min(timeout, DEFAULT_SPIN_TIME), done=known)
+    if not known():
         print(f"WARNING: topic [{topic}] does not appear to be published yet",
               file=sys.stderr, flush=True)
     return wait_for_topic_type(node, topic, max(0.0, timeout - (time.monotonic() - started)))

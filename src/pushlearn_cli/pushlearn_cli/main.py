@@ -1,12 +1,13 @@
 """The `ros2` entry point: `ros2 <command> <verb> ...` dispatched like ros2cli, with
-one-line errors (`ros2: error: ...`) and exit status 2 for usage errors."""
+one-line errors (`ros2: error: ...`): exit status 1 for failures (bad type or YAML included),
+2 for malformed command lines and for Ctrl-C (ros2cli returns signal.SIGINT)."""
 
 import argparse
 import sys
 
 from rclpy.executors import ExternalShutdownException
 
-from pushlearn_cli.errors import USAGE_ERROR, CliError
+from pushlearn_cli.errors import INTERRUPTED, RUNTIME_ERROR, USAGE_ERROR, CliError
 from pushlearn_cli.message_yaml import MessageYamlError
 from pushlearn_cli.verbs import action, bag, node, pkg, run, service, topic
 
@@ -69,8 +70,8 @@ def main(argv=None):
         return error.status
     except MessageYamlError as error:
         print(f"ros2: error: {error}", file=sys.stderr)
-        return USAGE_ERROR
+        return RUNTIME_ERROR
     except (KeyboardInterrupt, ExternalShutdownException):
-        return 0
+        return INTERRUPTED
     except BrokenPipeError:
         return 0

@@ -165,7 +165,7 @@ class ModelNode(Node):
         self.create_service(Snapshot, "load_model", self.on_load)
         self.action_server = ActionServer(
             self, MoveToTarget, "move_to_target", execute_callback=self.execute_goal,
-            goal_callback=lambda goal: GoalResponse.ACCEPT,
+            goal_callback=self.on_goal_request,
             cancel_callback=lambda goal: CancelResponse.ACCEPT)
         self.status_stop = threading.Event()
         self.status_thread = threading.Thread(target=self.status_loop, name="model_status",
@@ -407,9 +407,18 @@ class ModelNode(Node):
         self.drive()
         return response
 
+    def on_goal_request(self, goal) -> GoalResponse:
+        """A goal validate_goal refuses against the current world (unknown object, values
+        out of range, no world yet) is rejected at goal time, its reason logged."""
+        reason = validate_goal(goal_target(goal), goal.tolerance, goal.max_frames, self.world)
+        if reason:
+            self.get_logger().warning(f"move_to_target goal rejected: {reason}")
+            return GoalResponse.REJECT
+        return GoalResponse.ACCEPT
+
     async def execute_goal(self, goal_handle):
         goal = goal_handle.request
-        target = Target(goal.object, goal.x, goal.y, goal.yaw)
+        target = goal_target(goal)
         reason = validate_goal(target, goal.tolerance, goal.max_frames, self.world)
         if not reason and self.pursuit is not None:
             reason = "another goal is active"
@@ -591,6 +600,11 @@ class ModelNode(Node):
                       learned_since_snapshot=self.counts["learned"] - self.learned_at_snapshot,
                       driving="goal" if self.pursuit else "run" if self.run else "")
         self.status_pub.publish(String(data=json.dumps(status, sort_keys=True)))
+
+
+def goal_target(goal: MoveToTarget.Goal) -> Target:
+    """The Target a move_to_target goal names."""
+    return Target(goal.object, goal.x, goal.y, goal.yaw)
 
 
 def checked_snapshot_path(path: str) -> str:

@@ -2,7 +2,7 @@
 
 import time
 
-from pushlearn_cli.errors import USAGE_ERROR, CliError
+from pushlearn_cli.errors import CliError
 from pushlearn_cli.graph import (
     CliNode,
     add_spin_time_argument,
@@ -56,7 +56,7 @@ def _call_main(args):
     service_class = import_interface(args.service_type, "srv")
     request, _ = yaml_to_message(args.values, service_class.Request)
     if args.rate is not None and not args.rate > 0:
-        raise CliError(f"--rate must be positive, got {args.rate:g}", USAGE_ERROR)
+        raise CliError(f"--rate must be positive, got {args.rate:g}")
     deadline = None if args.timeout is None else time.monotonic() + args.timeout
     package, name = args.service_type.split("/")[0], args.service_type.split("/")[-1]
     with CliNode(f"requester_{package}_{name}") as node:

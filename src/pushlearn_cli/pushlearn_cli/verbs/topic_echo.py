@@ -6,13 +6,13 @@ import time
 
 import rclpy
 
-from pushlearn_cli.errors import USAGE_ERROR, CliError
+from pushlearn_cli.errors import CliError
 from pushlearn_cli.graph import (
     NAMED_ENTITY_WAIT,
     CliNode,
+    discovered_topic_type,
     expand_name,
     spin_for,
-    wait_for_topic_type,
     wait_for_types,
 )
 from pushlearn_cli.interface_types import import_interface
@@ -62,7 +62,7 @@ def select_field(message, field_path):
     for name in field_path.split(".") if field_path else ():
         if not is_message(value) or name not in value.get_fields_and_field_types():
             raise CliError(f"Invalid field '{field_path}': {type(value).__name__} has no field "
-                           f"'{name}'", USAGE_ERROR)
+                           f"'{name}'")
         value = getattr(value, name)
     return value
 
@@ -86,10 +86,7 @@ def _main(args):
         topic = expand_name(node, args.topic_name)
         wait = float("inf") if deadline is None else max(0.0, deadline - time.monotonic())
         if message_class is None:
-            if not dict(node.get_topic_names_and_types()).get(topic):
-                print(f"WARNING: topic [{topic}] does not appear to be published yet",
-                      file=sys.stderr, flush=True)
-            message_class = import_interface(wait_for_topic_type(node, topic, wait), "msg")
+            message_class = import_interface(discovered_topic_type(node, topic, wait), "msg")
             select_field(message_class(), args.field)
         else:  # the publishers' QoS, if they are there, decide the subscription's
             wait_for_types(node, node.get_topic_names_and_types, topic,

@@ -1,12 +1,10 @@
 """`ros2 topic hz <topic>`: the receive rate of a topic, printed once per second."""
 
-import sys
-
 import rclpy
 from rclpy.clock import Clock, ClockType
 from rclpy.qos import qos_profile_sensor_data
 
-from pushlearn_cli.graph import CliNode, expand_name, wait_for_topic_type
+from pushlearn_cli.graph import CliNode, discovered_topic_type, expand_name
 from pushlearn_cli.interface_types import import_interface
 from pushlearn_cli.rate_statistics import (
     DEFAULT_WINDOW_SIZE,
@@ -37,10 +35,7 @@ def _main(args):
     statistics = RateStatistics(args.window)
     with CliNode("hz") as node:
         topic = expand_name(node, args.topic_name)
-        if not dict(node.get_topic_names_and_types()).get(topic):
-            print(f"WARNING: topic [{topic}] does not appear to be published yet",
-                  file=sys.stderr, flush=True)
-        message_class = import_interface(wait_for_topic_type(node, topic, float("inf")), "msg")
+        message_class = import_interface(discovered_topic_type(node, topic, float("inf")), "msg")
         clock = Clock(clock_type=ClockType.STEADY_TIME) if args.wall_time else node.get_clock()
 
         def on_message(_serialized):
