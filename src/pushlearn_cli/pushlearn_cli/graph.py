@@ -14,6 +14,7 @@ from rclpy.topic_or_service_is_hidden import topic_or_service_is_hidden
 from rclpy.validate_full_topic_name import validate_full_topic_name
 
 from pushlearn_cli.errors import CliError
+from pushlearn_cli.graph_names import HIDDEN_NODE_PREFIX
 
 # Graph queries answer once discovery has settled: at least ANNOUNCEMENT_WAIT since start
 # and nothing new (node, topic, service, or publisher/subscription of a topic) for
@@ -27,7 +28,6 @@ ANNOUNCEMENT_WAIT = 3.5
 SETTLE_PERIOD = 1.0
 NAMED_ENTITY_WAIT = 3.5
 POLL_PERIOD = 0.05
-HIDDEN_NODE_PREFIX = "_"
 
 
 def _positive_float(text):

@@ -9,12 +9,29 @@ from rclpy.executors import ExternalShutdownException
 
 from pushlearn_cli.errors import INTERRUPTED, RUNTIME_ERROR, USAGE_ERROR, CliError
 from pushlearn_cli.message_yaml import MessageYamlError
-from pushlearn_cli.verbs import action, bag, node, pkg, run, service, topic
+from pushlearn_cli.verbs import (
+    Verb,
+    action,
+    bag,
+    daemon,
+    interface,
+    node,
+    param,
+    pkg,
+    run,
+    service,
+    topic,
+)
+from pushlearn_cli.verbs.doctor import DOCTOR
 
 COMMANDS = {
     "action": ("Various action related sub-commands", action.VERBS),
     "bag": ("Various rosbag related sub-commands", bag.VERBS),
+    "daemon": ("Various daemon related sub-commands (no daemon is used)", daemon.VERBS),
+    "doctor": ("Check ROS setup and other potential issues", DOCTOR),
+    "interface": ("Show information about ROS interfaces", interface.VERBS),
     "node": ("Various node related sub-commands", node.VERBS),
+    "param": ("Various param related sub-commands", param.VERBS),
     "pkg": ("Various package related sub-commands", pkg.VERBS),
     "run": ("Run a package specific executable", None),
     "service": ("Various service related sub-commands", service.VERBS),
@@ -23,7 +40,8 @@ COMMANDS = {
 
 
 def build_parser():
-    """argparse tree of every command and verb (`run` is parsed by verbs.run itself)."""
+    """argparse tree of every command and verb (`run` is parsed by verbs.run itself; a
+    command given as one Verb, like `doctor`, takes its arguments itself)."""
     parser = argparse.ArgumentParser(
         prog="ros2", description="ros2 is an extensible command-line tool for ROS 2 "
                                  "(pushlearn subset for installs without ros2cli).")
@@ -33,6 +51,10 @@ def build_parser():
     for command, (help_text, verbs) in COMMANDS.items():
         command_parser = commands.add_parser(command, help=help_text, description=help_text)
         if verbs is None:
+            continue
+        if isinstance(verbs, Verb):
+            verbs.add_arguments(command_parser)
+            command_parser.set_defaults(main=verbs.main)
             continue
         verb_parsers = command_parser.add_subparsers(
             dest="verb", metavar="Commands", title="Commands",

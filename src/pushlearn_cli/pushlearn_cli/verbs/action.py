@@ -1,16 +1,24 @@
-"""`ros2 action send_goal <action> <type> <yaml> [--feedback]`."""
+"""`ros2 action list [-t] [-c]`, `ros2 action info <action> [-t] [-c]` and
+`ros2 action send_goal <action> <type> <yaml> [--feedback]`."""
 
 import time
 
 import rclpy
 from action_msgs.msg import GoalStatus
 from rclpy.action import ActionClient
+from rclpy.action.graph import (
+    get_action_client_names_and_types_by_node,
+    get_action_names_and_types,
+    get_action_server_names_and_types_by_node,
+)
 
 from pushlearn_cli.errors import CliError
-from pushlearn_cli.graph import CliNode, spin_until_done
+from pushlearn_cli.graph import CliNode, add_spin_time_argument, expand_name, spin_until_done
+from pushlearn_cli.graph_names import fully_qualified_name, print_names
 from pushlearn_cli.interface_types import import_interface
 from pushlearn_cli.message_yaml import message_to_yaml, yaml_to_message
 from pushlearn_cli.verbs import Verb
+from pushlearn_cli.verbs.named_entities import format_name_line
 
 GOAL_STATUS_NAMES = {
     GoalStatus.STATUS_ACCEPTED: "ACCEPTED",
@@ -86,4 +94,58 @@ def _send_goal_main(args):
     return 0
 
 
-VERBS = {"send_goal": Verb("Send an action goal", _add_send_goal_arguments, _send_goal_main)}
+def _add_list_arguments(parser):
+    parser.add_argument("-t", "--show-types", action="store_true",
+                        help="Additionally show the action type")
+    parser.add_argument("-c", "--count-actions", action="store_true",
+                        help="Only display the number of actions discovered")
+    add_spin_time_argument(parser)
+
+
+def _list_main(args):
+    with CliNode("action_list", args.spin_time) as node:
+        actions = sorted(get_action_names_and_types(node))
+    print_names([format_name_line(name, types, args.show_types) for name, types in actions],
+                args.count_actions)
+    return 0
+
+
+def _add_info_arguments(parser):
+    parser.add_argument("action_name", help="Name of the ROS action to get info "
+                                            "(e.g. '/fibonacci')")
+    parser.add_argument("-t", "--show-types", action="store_true",
+                        help="Additionally show the action type")
+    parser.add_argument("-c", "--count", action="store_true",
+                        help="Only display the number of action clients and action servers")
+    add_spin_time_argument(parser)
+
+
+def _endpoints(node, action, by_node):
+    """[(fully qualified node name, types)] of the nodes whose by_node(...) lists `action`."""
+    found = []
+    for name, namespace in sorted(node.get_node_names_and_namespaces()):
+        types = dict(by_node(node, name, namespace)).get(action)
+        if types:
+            found.append((fully_qualified_name(name, namespace), types))
+    return found
+
+
+def _info_main(args):
+    with CliNode("action_info", args.spin_time) as node:
+        action = expand_name(node, args.action_name)
+        clients = _endpoints(node, action, get_action_client_names_and_types_by_node)
+        servers = _endpoints(node, action, get_action_server_names_and_types_by_node)
+    print(f"Action: {action}")
+    for title, endpoints in (("Action clients", clients), ("Action servers", servers)):
+        print(f"{title}: {len(endpoints)}")
+        if not args.count:
+            for name, types in endpoints:
+                print(f"    {format_name_line(name, types, args.show_types)}")
+    return 0
+
+
+VERBS = {
+    "info": Verb("Print information about an action", _add_info_arguments, _info_main),
+    "list": Verb("Output a list of action names", _add_list_arguments, _list_main),
+    "send_goal": Verb("Send an action goal", _add_send_goal_arguments, _send_goal_main),
+}

@@ -1,39 +1,17 @@
-"""`ros2 service list [-t]` and `ros2 service call <service> <type> [<yaml>]`."""
+"""`ros2 service list [-t]`, `ros2 service type|find` and
+`ros2 service call <service> <type> [<yaml>]`."""
 
 import time
 
 from pushlearn_cli.errors import CliError
 from pushlearn_cli.graph import (
     CliNode,
-    add_spin_time_argument,
-    service_names_and_types,
     spin_until_done,
 )
 from pushlearn_cli.interface_types import import_interface
 from pushlearn_cli.message_yaml import yaml_to_message
 from pushlearn_cli.verbs import Verb
-from pushlearn_cli.verbs.topic import format_topic_line
-
-
-def _add_list_arguments(parser):
-    parser.add_argument("-t", "--show-types", action="store_true",
-                        help="Additionally show the service type")
-    parser.add_argument("-c", "--count-services", action="store_true",
-                        help="Only display the number of services discovered")
-    parser.add_argument("--include-hidden-services", action="store_true",
-                        help="Consider hidden services as well")
-    add_spin_time_argument(parser)
-
-
-def _list_main(args):
-    with CliNode("service_list", args.spin_time) as node:
-        services = service_names_and_types(node, include_hidden=args.include_hidden_services)
-    if args.count_services:
-        print(len(services))
-        return 0
-    for name, types in services:
-        print(format_topic_line(name, types, args.show_types))
-    return 0
+from pushlearn_cli.verbs.named_entities import SERVICES, find_verb, list_verb, type_verb
 
 
 def _add_call_arguments(parser):
@@ -80,5 +58,7 @@ def _call_main(args):
 
 VERBS = {
     "call": Verb("Call a service", _add_call_arguments, _call_main),
-    "list": Verb("Output a list of available services", _add_list_arguments, _list_main),
+    "find": find_verb(SERVICES),
+    "list": list_verb(SERVICES),
+    "type": type_verb(SERVICES),
 }

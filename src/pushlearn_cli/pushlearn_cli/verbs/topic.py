@@ -1,4 +1,4 @@
-"""`ros2 topic list|info|echo|hz|pub`."""
+"""`ros2 topic list|info|type|find|echo|hz|pub`."""
 
 import time
 
@@ -9,39 +9,13 @@ from pushlearn_cli.graph import (
     add_spin_time_argument,
     expand_name,
     spin_for,
-    topic_names_and_types,
     wait_for_types,
 )
 from pushlearn_cli.verbs import Verb
+from pushlearn_cli.verbs.named_entities import TOPICS, find_verb, list_verb, type_verb
 from pushlearn_cli.verbs.topic_echo import ECHO
 from pushlearn_cli.verbs.topic_hz import HZ
 from pushlearn_cli.verbs.topic_pub import PUB
-
-
-def _add_list_arguments(parser):
-    parser.add_argument("-t", "--show-types", action="store_true",
-                        help="Additionally show the topic type")
-    parser.add_argument("-c", "--count-topics", action="store_true",
-                        help="Only display the number of topics discovered")
-    parser.add_argument("--include-hidden-topics", action="store_true",
-                        help="Consider hidden topics as well")
-    add_spin_time_argument(parser)
-
-
-def format_topic_line(name, types, show_types):
-    """One line of `topic list`: '/name' or '/name [pkg/msg/A, pkg/msg/B]'."""
-    return f"{name} [{', '.join(types)}]" if show_types else name
-
-
-def _list_main(args):
-    with CliNode("topic_list", args.spin_time) as node:
-        topics = topic_names_and_types(node, include_hidden=args.include_hidden_topics)
-    if args.count_topics:
-        print(len(topics))
-        return 0
-    for name, types in topics:
-        print(format_topic_line(name, types, args.show_types))
-    return 0
 
 
 def _add_info_arguments(parser):
@@ -92,8 +66,10 @@ def _info_main(args):
 
 VERBS = {
     "echo": ECHO,
+    "find": find_verb(TOPICS),
     "hz": HZ,
     "info": Verb("Print information about a topic", _add_info_arguments, _info_main),
-    "list": Verb("Output a list of available topics", _add_list_arguments, _list_main),
+    "list": list_verb(TOPICS),
     "pub": PUB,
+    "type": type_verb(TOPICS),
 }
