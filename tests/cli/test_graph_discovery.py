@@ -1,7 +1,7 @@
 """Graph queries are complete without a daemon: against a 4-node graph (simulator, model,
 recorder, probe, each in its own process) repeated `node list`, `topic list`,
-`service list` and `topic info /world_state` give the same full answer every time, since
-each waits until discovery has settled."""
+`service list`, `topic info /world_state` and `action list` give the same full answer every
+time, since each waits until discovery has settled."""
 
 import sys
 
@@ -29,7 +29,8 @@ def test_graph_queries_give_the_full_answer_every_time(ros_domain, start_process
     start_graph(start_process, tmp_path / "bag")
     queries = {"node list": ("node", "list"), "topic list": ("topic", "list", "-t"),
                "service list": ("service", "list", "--no-daemon"),
-               "topic info": ("topic", "info", "/world_state", "--spin-time", "20")}
+               "topic info": ("topic", "info", "/world_state", "--spin-time", "20"),
+               "action list": ("action", "list", "-t")}
     answers = {name: [] for name in queries}
     for _ in range(RUNS):
         for name, argv in queries.items():
@@ -50,3 +51,5 @@ def test_graph_queries_give_the_full_answer_every_time(ros_domain, start_process
     info = answers["topic info"][0].splitlines()
     assert info[:2] == ["Type: pushlearn_msgs/msg/WorldState", "Publisher count: 1"], info
     assert int(info[2].removeprefix("Subscription count: ")) >= 2, info  # model, recorder
+    assert answers["action list"][0] == ("/move_to_target [pushlearn_msgs/action/MoveToTarget]\n"
+                                         "/probe/move [pushlearn_msgs/action/MoveToTarget]\n")

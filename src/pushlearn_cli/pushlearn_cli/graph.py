@@ -20,12 +20,13 @@ from pushlearn_cli.graph_names import HIDDEN_NODE_PREFIX
 # and nothing new (node, topic, service, or publisher/subscription of a topic) for
 # SETTLE_PERIOD. Without a daemon a new participant hears of the others mostly through their
 # periodic announcements (Fast DDS: every 3 s); measured against a 4-node graph on 2 loaded
-# cores, the last of them was discovered 0.15-3.4 s after start, with gaps of up to 1.4 s
-# between two discoveries. --spin-time bounds the whole wait; an answer cut off by it is
+# cores, the graph stopped changing 0.15-3.7 s after start, with gaps of up to 2.7 s
+# between two changes; with 3.5 s and 1 s here, 1 of 20 `service list` runs still missed the
+# 11 services of one node. --spin-time bounds the whole wait; an answer cut off by it is
 # reported on stderr as possibly partial.
 DEFAULT_SPIN_TIME = 10.0
-ANNOUNCEMENT_WAIT = 3.5
-SETTLE_PERIOD = 1.0
+ANNOUNCEMENT_WAIT = 4.0
+SETTLE_PERIOD = 1.5
 NAMED_ENTITY_WAIT = 3.5
 POLL_PERIOD = 0.05
 
