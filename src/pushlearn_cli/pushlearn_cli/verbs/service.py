@@ -1,17 +1,17 @@
-"""`ros2 service list [-t]` and `ros2 service call <service> <type> [<yaml>]`."""
+"""`ros2 service list [-t]`, `ros2 service type|find` and
+`ros2 service call <service> <type> [<yaml>]`."""
 
 import time
 
-from pushlearn_cli.errors import USAGE_ERROR, CliError
+from pushlearn_cli.errors import CliError
 from pushlearn_cli.graph import (
     CliNode,
-    service_names_and_types,
     spin_until_done,
 )
 from pushlearn_cli.interface_types import import_interface
 from pushlearn_cli.message_yaml import yaml_to_message
 from pushlearn_cli.verbs import Verb
-from pushlearn_cli.verbs.name_list import list_verb
+from pushlearn_cli.verbs.named_entities import SERVICES, find_verb, list_verb, type_verb
 
 
 def _add_call_arguments(parser):
@@ -34,7 +34,7 @@ def _call_main(args):
     service_class = import_interface(args.service_type, "srv")
     request, _ = yaml_to_message(args.values, service_class.Request)
     if args.rate is not None and not args.rate > 0:
-        raise CliError(f"--rate must be positive, got {args.rate:g}", USAGE_ERROR)
+        raise CliError(f"--rate must be positive, got {args.rate:g}")
     deadline = None if args.timeout is None else time.monotonic() + args.timeout
     package, name = args.service_type.split("/")[0], args.service_type.split("/")[-1]
     with CliNode(f"requester_{package}_{name}") as node:
@@ -58,5 +58,7 @@ def _call_main(args):
 
 VERBS = {
     "call": Verb("Call a service", _add_call_arguments, _call_main),
-    "list": list_verb("service", service_names_and_types),
+    "find": find_verb(SERVICES),
+    "list": list_verb(SERVICES),
+    "type": type_verb(SERVICES),
 }

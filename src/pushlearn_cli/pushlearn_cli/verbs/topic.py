@@ -1,4 +1,4 @@
-"""`ros2 topic list|info|echo|hz|pub`."""
+"""`ros2 topic list|info|type|find|echo|hz|pub`."""
 
 import time
 
@@ -9,11 +9,10 @@ from pushlearn_cli.graph import (
     add_spin_time_argument,
     expand_name,
     spin_for,
-    topic_names_and_types,
     wait_for_types,
 )
 from pushlearn_cli.verbs import Verb
-from pushlearn_cli.verbs.name_list import list_verb
+from pushlearn_cli.verbs.named_entities import TOPICS, find_verb, list_verb, type_verb
 from pushlearn_cli.verbs.topic_echo import ECHO
 from pushlearn_cli.verbs.topic_hz import HZ
 from pushlearn_cli.verbs.topic_pub import PUB
@@ -45,10 +44,10 @@ def _endpoints_with_node_names(node, topic):
 
 
 def _info_main(args):
-    with CliNode("topic_info") as node:
+    with CliNode("topic_info", args.spin_time) as node:
         topic = expand_name(node, args.topic_name)
         types = wait_for_types(node, node.get_topic_names_and_types, topic,
-                               max(args.spin_time, NAMED_ENTITY_WAIT))
+                               min(args.spin_time, NAMED_ENTITY_WAIT))
         if types is None:
             raise CliError(f"Unknown topic '{topic}'")
         publishers, subscriptions = _endpoints_with_node_names(node, topic)
@@ -67,8 +66,10 @@ def _info_main(args):
 
 VERBS = {
     "echo": ECHO,
+    "find": find_verb(TOPICS),
     "hz": HZ,
     "info": Verb("Print information about a topic", _add_info_arguments, _info_main),
-    "list": list_verb("topic", topic_names_and_types),
+    "list": list_verb(TOPICS),
     "pub": PUB,
+    "type": type_verb(TOPICS),
 }
