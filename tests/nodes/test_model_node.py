@@ -142,20 +142,28 @@ def test_move_to_target_bad_goals_max_frames_and_cancel(client, sim, start_model
         actuator = {m.name: m for m in after.models}["actuator"]
         assert math.hypot(actuator.lin_vel.x, actuator.lin_vel.y) < 1e-6, after.frame
 
-    # Passive: another controller answers the frames; the model learns and predicts.
+    # Passive: another controller answers the frames; the model learns and predicts. A
+    # prediction is skipped when the next frame overtakes the command at the model node (it
+    # would be late; they come on different topics): under load several in a row can be, so
+    # the frames are answered until a prediction of one has come (at most 100 frames).
     learned = client.fresh_status()["learned"]
-    passive = set()
-    for _ in range(10):
+    passive = []
+
+    def predicted_a_passive_frame():
+        return any(p.frame - 1 in passive for p in client.predictions)
+
+    while len(passive) < 10 or not predicted_a_passive_frame():
+        assert len(passive) < 100, "no prediction of 100 passive frames"
         frame = client.world_frame()
-        passive.add(frame)
+        passive.append(frame)
         client.command(frame)
         client.wait(lambda f=frame: client.world_frame() > f, what=f"the frame after {frame}")
-    # (status and predictions come on other topics than the world states: waited for; a
-    # prediction is skipped when the next frame overtakes the command: it would be late)
-    client.wait(lambda: client.status[-1]["learned"] >= learned + 9,
+        settle = time.monotonic() + (1.0 if len(passive) >= 10 else 0.0)
+        while not predicted_a_passive_frame() and time.monotonic() < settle:
+            time.sleep(0.02)  # predictions come on their own topic: give them a moment
+    # (status comes on another topic than the world states: waited for)
+    client.wait(lambda: client.status[-1]["learned"] >= learned + len(passive) - 1,
                 what="status: the passive frames learned")
-    client.wait(lambda: any(p.frame - 1 in passive for p in client.predictions),
-                what="a prediction of a passive frame")
 
 
 def test_silent_stream_is_reported_aborts_the_goal_and_is_served_again(client, sim,
