@@ -127,6 +127,9 @@ def test_a_signal_mid_experiment_stops_the_graph_and_removes_the_hosts(tmp_path,
     assert (tmp_path / "out" / "bag" / "metadata.yaml").is_file(), "the bag must be closed"
 
 
+# soak: in a full-suite run on the loaded 2-core machine it passed only at its third try once
+# (scripts/test.sh reruns); run by scripts/soak.sh until the cause is known
+@pytest.mark.soak
 def test_multihost_with_faults_gives_the_demo_results_and_leaves_nothing(tmp_path):
     _skip_without_namespaces()
     env, marker = _marked_env()
