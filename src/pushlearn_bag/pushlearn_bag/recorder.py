@@ -32,6 +32,7 @@ import rclpy
 import rclpy.logging
 from pushlearn_common.executor_loop import PUBLICATION_MODE, SPIN_TIMEOUT, stop_on_signals
 from pushlearn_common.frame_peek import peek_run_frame
+from pushlearn_common.recorder_progress import PROGRESS_QOS, PROGRESS_TOPIC
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.exceptions import InvalidParameterTypeException
@@ -39,7 +40,6 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from rclpy.topic_or_service_is_hidden import topic_or_service_is_hidden
@@ -53,8 +53,6 @@ from pushlearn_bag.writer import COMPRESSIONS, DEFAULT_CHUNK_SIZE, BagWriter
 from pushlearn_msgs.msg import RecorderProgress
 
 STORAGE_IDS = ("mcap",)
-PROGRESS_TOPIC = "recorder_progress"
-PROGRESS_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 
 
 def default_bag_name(now=None):

@@ -24,12 +24,10 @@ from __future__ import annotations
 import time
 from collections import OrderedDict
 
-from rclpy.qos import QoSProfile, ReliabilityPolicy
+from pushlearn_common.recorder_progress import PROGRESS_QOS, PROGRESS_TOPIC
 
 from pushlearn_msgs.msg import RecorderProgress
 
-PROGRESS_TOPIC = "recorder_progress"
-PROGRESS_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 WAIT_WARNING_PERIOD = 2.0  # s of wall time
 WINDOW = 50  # frames the recorder may lag behind (< the model node's queue depth of 100)
 
