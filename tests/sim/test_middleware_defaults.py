@@ -15,7 +15,7 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
-from pushlearn_common import executor_loop
+from pushlearn_common import dds_profiles, executor_loop
 from pushlearn_msgs.msg import ActuatorCommand
 
 NS = {"dds": "http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles"}
@@ -60,7 +60,7 @@ rclpy.shutdown()
 
 
 def _profile():
-    return ET.parse(executor_loop.PROFILES_FILE[1]).getroot().find("dds:profiles", NS)
+    return ET.parse(dds_profiles.LOCKSTEP_PROFILE).getroot().find("dds:profiles", NS)
 
 
 def test_the_profile_ignores_local_endpoints_in_every_participant():
@@ -83,18 +83,25 @@ def test_nack_supression_ends_before_any_reader_can_answer_a_heartbeat():
     assert [child.tag.split("}")[1] for child in writer] == ["times"]
 
 
-def test_defaults_are_set_unless_the_environment_has_its_own(monkeypatch, tmp_path):
-    assert Path(executor_loop.PROFILES_FILE[1]).is_file()  # installed with the package
+def test_defaults_are_set_and_a_user_profile_is_merged(monkeypatch, tmp_path):
+    assert dds_profiles.LOCKSTEP_PROFILE.is_file()  # installed with the package
     # set first, so that the teardown restores the variables the test environment had
     monkeypatch.setenv("RMW_FASTRTPS_PUBLICATION_MODE", "ASYNCHRONOUS")
     monkeypatch.delenv("RMW_FASTRTPS_PUBLICATION_MODE")
-    monkeypatch.setenv("FASTRTPS_DEFAULT_PROFILES_FILE", str(tmp_path / "mine.xml"))
-    executor_loop.use_middleware_defaults()
+    monkeypatch.delenv("PUSHLEARN_DDS_INTEROP", raising=False)
+    mine = tmp_path / "mine.xml"
+    mine.write_text("<dds><profiles><data_reader profile_name='r' is_default_profile='true'/>"
+                    "</profiles></dds>")
+    monkeypatch.setenv("FASTRTPS_DEFAULT_PROFILES_FILE", str(mine))
+    note = executor_loop.use_middleware_defaults()
     assert os.environ["RMW_FASTRTPS_PUBLICATION_MODE"] == "SYNCHRONOUS"
-    assert os.environ["FASTRTPS_DEFAULT_PROFILES_FILE"] == str(tmp_path / "mine.xml")
+    merged = Path(os.environ["FASTRTPS_DEFAULT_PROFILES_FILE"])
+    assert merged != mine and str(mine) in note and str(merged) in note
+    assert "fastdds.ignore_local_endpoints" in merged.read_text()
+    assert "data_reader" in merged.read_text()
     monkeypatch.delenv("FASTRTPS_DEFAULT_PROFILES_FILE")
-    executor_loop.use_middleware_defaults()
-    assert os.environ["FASTRTPS_DEFAULT_PROFILES_FILE"] == executor_loop.PROFILES_FILE[1]
+    assert executor_loop.use_middleware_defaults() is None
+    assert os.environ["FASTRTPS_DEFAULT_PROFILES_FILE"] == str(dds_profiles.LOCKSTEP_PROFILE)
 
 
 @pytest.mark.parametrize("setup, own_expected", [("defaults", 0), ("plain", PROBE_MESSAGES)])

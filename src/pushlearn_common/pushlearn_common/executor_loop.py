@@ -14,7 +14,6 @@ import os
 import re
 import signal
 from collections.abc import Callable
-from pathlib import Path
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
@@ -23,23 +22,27 @@ from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 
+from . import dds_profiles
+
 SPIN_TIMEOUT = 0.1  # s per executor slice; a completed future ends a slice at once
 # Fast DDS writes each message in the publishing thread instead of handing it to a sender
 # thread: in the lock-step loop every publish is on the critical path, and the hand-over cost
 # ~40 us of CPU per message (measured ping-pong: 63-68 vs 104-114 us per round trip).
 PUBLICATION_MODE = ("RMW_FASTRTPS_PUBLICATION_MODE", "SYNCHRONOUS")
-# Fast DDS profile of the lock-step nodes (the file says what each setting saves and why it
-# changes no message): no matching of a process's own endpoints, and one event-thread
-# wake-up per 3 ms instead of one per sample sent to a reliable reader.
-PROFILES_FILE = ("FASTRTPS_DEFAULT_PROFILES_FILE",
-                 str(Path(__file__).with_name("lockstep_fastdds.xml")))
 
 
-def use_middleware_defaults():
-    """Set PUBLICATION_MODE and PROFILES_FILE in the environment, before rclpy.init; a value
-    already there wins (a user's own profile file replaces this one)."""
-    for name, value in (PUBLICATION_MODE, PROFILES_FILE):
-        os.environ.setdefault(name, value)
+def use_middleware_defaults() -> str | None:
+    """Set PUBLICATION_MODE (unless the environment has its own) and the Fast DDS profile
+    of the lock-step nodes in the environment, before rclpy.init. The profile (the file says
+    what each setting saves and why it changes no message: no matching of a process's own
+    endpoints, one event-thread wake-up per 3 ms instead of one per sample sent to a
+    reliable reader) is the one ``PUSHLEARN_DDS_INTEROP`` chooses, merged with a user's own
+    ``FASTRTPS_DEFAULT_PROFILES_FILE`` (dds_profiles). Returns a note for the log, or None;
+    raises dds_profiles.ProfileError (one line) when a setting cannot be used."""
+    os.environ.setdefault(*PUBLICATION_MODE)
+    path, note = dds_profiles.profile_file(os.environ)
+    os.environ[dds_profiles.PROFILES_VARIABLE] = path
+    return note
 
 
 def stop_on_signals() -> Future:
@@ -92,9 +95,15 @@ def run_node(create: Callable, startup_errors: tuple[type[Exception], ...], logg
     the command line's arguments (a params file that is no YAML), else it returns 0.
     ``started(node)`` runs before the first spin, ``stopping(node)`` after the last (nothing
     spins any more)."""
-    use_middleware_defaults()
+    try:
+        profile_note = use_middleware_defaults()
+    except dds_profiles.ProfileError as err:
+        rclpy.logging.get_logger(logger_name).fatal(f"cannot start: {err}")
+        return 1
     if not init_or_report(logger_name, args):
         return 1
+    if profile_note:
+        rclpy.logging.get_logger(logger_name).info(profile_note)
     stop = stop_on_signals()
     node = None
     try:

@@ -1,7 +1,8 @@
 <?xml version="1.0" encoding="UTF-8" ?>
 <!--
   Fast DDS defaults of the lock-step nodes (sim_node, model_node), loaded through
-  FASTRTPS_DEFAULT_PROFILES_FILE (pushlearn_common.executor_loop.use_middleware_defaults).
+  FASTRTPS_DEFAULT_PROFILES_FILE (pushlearn_common.executor_loop.use_middleware_defaults;
+  interop_*_fastdds.xml hold the same settings, dds_profiles chooses and merges).
   Neither setting touches a ROS QoS policy (history, depth, reliability, durability, ...):
   the same endpoints match, with the same offered QoS, and exchange the same messages.
 -->
