@@ -81,7 +81,7 @@ if [ $FORCE = 1 ] || [ ! -f "$deps_stamp" ]; then
   for f in "${req_files[@]}"; do pip_args+=(-r "$f"); done
   "$VENV/bin/python" -m pip install "${pip_args[@]}" 2>&1 | grep -v "is ignored: it is neither" >&2 || true
   "$VENV/bin/python" -m pip check >/dev/null 2>&1 || true
-  "$VENV/bin/python" -c 'import numpy, pybullet, mcap, yaml, pytest, rosbags' 2>/dev/null \
+  "$VENV/bin/python" -c 'import numpy, pybullet, mcap, yaml, pytest, rosbags, foxglove, cyclonedds, websockets' 2>/dev/null \
     || die "dependency install failed (see pip output above)"
   rm -f "$VENV"/.pushlearn-deps-*
   touch "$deps_stamp"
