@@ -1,5 +1,6 @@
 # Shared process helpers for pushlearn's experiment scripts (source it; bash).
-#   graph_domain            choose a free private ROS_DOMAIN_ID (held until the script exits)
+#   graph_domain            choose a free private ROS_DOMAIN_ID (held until the script exits;
+#                           GRAPH_DOMAIN_ID: one that a parent script holds)
 #   graph_start NAME CMD..  start CMD in its own process group, output in $GRAPH_LOGS/NAME.log
 #   graph_wait_log NAME TEXT [SECONDS]   wait until NAME's log contains TEXT
 #   graph_stop NAME         SIGTERM NAME's process group, SIGKILL after $GRAPH_STOP_TIMEOUT s
@@ -28,8 +29,14 @@ declare -A GRAPH_PIDS=()
 graph_say() { echo "[${GRAPH_TAG:-graph}] $*" >&2; }
 
 graph_domain() {
-  # A domain id in 150..229 that no other pushlearn script holds (flock on a lock file).
+  # A domain id in 150..229 that no other pushlearn script holds (flock on a lock file), or
+  # GRAPH_DOMAIN_ID: the one a parent script holds and shares (scripts/view.sh).
   local dir="${TMPDIR:-/tmp}/pushlearn-script-domains" id fd
+  if [ -n "${GRAPH_DOMAIN_ID:-}" ]; then
+    export ROS_DOMAIN_ID="$GRAPH_DOMAIN_ID"
+    export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
+    return 0
+  fi
   mkdir -p "$dir"
   for id in $(seq 150 229); do
     exec {fd}>"$dir/$id.lock"
