@@ -196,3 +196,35 @@ def test_a_missing_user_profile_is_refused(environ, tmp_path):
     environ[dds_profiles.PROFILES_VARIABLE] = str(tmp_path / "absent.xml")
     with pytest.raises(ProfileError, match="cannot read it"):
         profile_file(environ)
+
+
+@pytest.mark.parametrize("discovery, expected", [
+    ("", "SYSTEM_DEFAULT"), ("LOCALHOST", "SYSTEM_DEFAULT"), ("SUBNET", "SUBNET"),
+    ("OFF", "OFF")])
+def test_the_loopback_switch_leaves_discovery_to_the_profile(environ, discovery, expected):
+    environ.update({dds_profiles.INTEROP_VARIABLE: "1",
+                    dds_profiles.RANGE_VARIABLE: discovery})
+    note = dds_profiles.configure(environ)
+    assert environ[dds_profiles.PROFILES_VARIABLE] == str(dds_profiles.INTEROP_LOOPBACK_PROFILE)
+    assert environ[dds_profiles.RANGE_VARIABLE] == expected
+    assert (note is not None) == (expected != discovery)
+
+
+def test_without_the_switch_discovery_is_untouched(environ):
+    environ[dds_profiles.RANGE_VARIABLE] = "LOCALHOST"
+    assert dds_profiles.configure(environ) is None
+    assert environ == {dds_profiles.RANGE_VARIABLE: "LOCALHOST",
+                       dds_profiles.PROFILES_VARIABLE: str(dds_profiles.LOCKSTEP_PROFILE)}
+
+
+def test_a_lan_address_needs_subnet_discovery(environ):
+    environ.update({dds_profiles.INTEROP_VARIABLE: "192.0.2.7",
+                    dds_profiles.RANGE_VARIABLE: "LOCALHOST"})
+    with pytest.raises(ProfileError, match="needs ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET, "
+                                           "not LOCALHOST"):
+        dds_profiles.configure(environ)
+    assert dds_profiles.PROFILES_VARIABLE not in environ
+    environ[dds_profiles.RANGE_VARIABLE] = "SUBNET"
+    assert dds_profiles.configure(environ) is None
+    assert whitelist(ET.parse(environ[dds_profiles.PROFILES_VARIABLE]).getroot()) == [
+        "127.0.0.1", "192.0.2.7"]

@@ -5,8 +5,13 @@ Three profiles ship beside this module, each with the lock-step settings
 
 - ``lockstep_fastdds.xml``: the built-in transports (the default);
 - ``interop_loopback_fastdds.xml`` (``PUSHLEARN_DDS_INTEROP=1``): UDPv4 on 127.0.0.1 only,
-  plus shared memory, for DDS implementations other than Fast DDS on this host;
-- ``interop_lan_fastdds.xml`` (``PUSHLEARN_DDS_INTEROP=<interface or IPv4 address>``): UDPv4
+  plus shared memory, for DDS implementations other than Fast DDS on this host. In
+  ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` rmw_fastrtps (Jazzy) adds its own
+  shared-memory and UDPv4 transports (every interface) to a profile's, so the node then runs
+  with ``SYSTEM_DEFAULT`` and the profile discovers as LOCALHOST does (initial peer
+  127.0.0.1, no multicast);
+- ``interop_lan_fastdds.xml`` (``PUSHLEARN_DDS_INTEROP=<interface or IPv4 address>``, with
+  ``ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET``, which leaves the transports to the profile): UDPv4
   on 127.0.0.1 and that one LAN address, plus shared memory (a template: the address is put
   in, the result written to a private directory).
 
@@ -35,6 +40,7 @@ from .files import write_atomically
 
 PROFILES_VARIABLE = "FASTRTPS_DEFAULT_PROFILES_FILE"
 INTEROP_VARIABLE = "PUSHLEARN_DDS_INTEROP"
+RANGE_VARIABLE = "ROS_AUTOMATIC_DISCOVERY_RANGE"
 HERE = Path(__file__).resolve().parent
 LOCKSTEP_PROFILE = HERE / "lockstep_fastdds.xml"
 INTEROP_LOOPBACK_PROFILE = HERE / "interop_loopback_fastdds.xml"
@@ -218,3 +224,23 @@ def profile_file(environ) -> tuple[str, str | None]:
     if kept:
         note += f"; the user's value kept for {', '.join(kept)}"
     return str(path), note
+
+
+def configure(environ) -> str | None:
+    """Set in ``environ`` (os.environ before rclpy.init) the profile file ``profile_file``
+    chooses and, for PUSHLEARN_DDS_INTEROP=1 in LOCALHOST mode, the discovery range
+    SYSTEM_DEFAULT. Returns the note for the log, or None. ProfileError for a LAN address
+    outside SUBNET mode (discovery would not leave this host)."""
+    path, note = profile_file(environ)
+    notes = [note] if note else []
+    interop = environ.get(INTEROP_VARIABLE, "").strip().lower()
+    discovery = environ.get(RANGE_VARIABLE, "").strip().upper()
+    if interop in INTEROP_LOOPBACK and discovery in ("", "LOCALHOST"):
+        environ[RANGE_VARIABLE] = "SYSTEM_DEFAULT"
+        notes.append(f"{INTEROP_VARIABLE}={interop}: UDPv4 on 127.0.0.1 only, discovery as "
+                     f"LOCALHOST by the profile ({RANGE_VARIABLE}=SYSTEM_DEFAULT)")
+    elif interop not in INTEROP_OFF | INTEROP_LOOPBACK and discovery != "SUBNET":
+        raise ProfileError(f"{INTEROP_VARIABLE}={environ[INTEROP_VARIABLE].strip()} needs "
+                           f"{RANGE_VARIABLE}=SUBNET, not {discovery or 'unset'}")
+    environ[PROFILES_VARIABLE] = path
+    return "; ".join(notes) or None

@@ -37,12 +37,11 @@ def use_middleware_defaults() -> str | None:
     what each setting saves and why it changes no message: no matching of a process's own
     endpoints, one event-thread wake-up per 3 ms instead of one per sample sent to a
     reliable reader) is the one ``PUSHLEARN_DDS_INTEROP`` chooses, merged with a user's own
-    ``FASTRTPS_DEFAULT_PROFILES_FILE`` (dds_profiles). Returns a note for the log, or None;
+    ``FASTRTPS_DEFAULT_PROFILES_FILE`` (dds_profiles.configure, which also sets the
+    discovery range the interop profile needs). Returns a note for the log, or None;
     raises dds_profiles.ProfileError (one line) when a setting cannot be used."""
     os.environ.setdefault(*PUBLICATION_MODE)
-    path, note = dds_profiles.profile_file(os.environ)
-    os.environ[dds_profiles.PROFILES_VARIABLE] = path
-    return note
+    return dds_profiles.configure(os.environ)
 
 
 def stop_on_signals() -> Future:

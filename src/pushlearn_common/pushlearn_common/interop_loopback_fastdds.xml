@@ -22,6 +22,7 @@
       <transport_descriptor>
         <transport_id>pushlearn_udp</transport_id>
         <type>UDPv4</type>
+        <maxInitialPeersRange>32</maxInitialPeersRange>
         <interfaceWhiteList>
           <address>127.0.0.1</address>
         </interfaceWhiteList>
@@ -40,6 +41,21 @@
           <transport_id>pushlearn_udp</transport_id>
         </userTransports>
         <useBuiltinTransports>false</useBuiltinTransports>
+        <!--
+          Discovery as ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST does it (no multicast,
+          announcements to 127.0.0.1 for up to 32 participants), set here because the node
+          runs with SYSTEM_DEFAULT: in LOCALHOST mode rmw_fastrtps adds its own shared-memory
+          and UDPv4 transports (every interface) to the profile's, and the participant would
+          announce the host's other addresses again.
+        -->
+        <builtin>
+          <metatrafficUnicastLocatorList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </metatrafficUnicastLocatorList>
+          <initialPeersList>
+            <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+          </initialPeersList>
+        </builtin>
         <propertiesPolicy>
           <properties>
             <property>
