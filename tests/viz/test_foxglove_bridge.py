@@ -2,16 +2,22 @@
 Foxglove WebSocket client (foxglove_client.py) as a browser's Foxglove would connect: the
 graph's topics are advertised with their ros2msg schemas, >= 100 world states arrive within
 5 s of subscribing and decode with a decoder built from the advertised schema text alone
-(mcap_ros2, as Foxglove decodes them) and with rclpy; the world frame arrives too."""
+(mcap_ros2, as Foxglove decodes them) and with rclpy, byte-identical to what a ROS subscriber
+receives; the world frame arrives too."""
 
 import asyncio
 import re
+import threading
 
 import pytest
+import rclpy
 from conftest import installed_executable
 from foxglove_client import FoxgloveClient
 from mcap_ros2._dynamic import generate_dynamic
 from pushlearn_bag.definitions import full_definition
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 
 from pushlearn_msgs.msg import WorldState
@@ -41,6 +47,29 @@ def bridge_url(start_process):
     return f"ws://{match[1]}:{match[2]}"
 
 
+class RawWorldStates:
+    """The serialized world states as a ROS subscriber of the test process receives them."""
+
+    def __init__(self, domain):
+        self.context = Context()
+        rclpy.init(context=self.context, domain_id=domain)
+        self.node = rclpy.create_node("raw_world_states", context=self.context)
+        self.received = []
+        self.node.create_subscription(WorldState, "world_state", self.received.append,
+                                      QoSProfile(depth=1000,
+                                                 reliability=ReliabilityPolicy.RELIABLE),
+                                      raw=True)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
+        self.thread.start()
+
+    def close(self):
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+
 async def session(url):
     async with FoxgloveClient(url) as client:
         await client.wait_for_channels(EXPECTED_CHANNELS, START_TIMEOUT)
@@ -51,8 +80,13 @@ async def session(url):
         return client
 
 
-def test_a_websocket_client_gets_the_graph_with_schemas_and_decodes_world_states(bridge_url):
-    client = asyncio.run(session(bridge_url))
+def test_a_websocket_client_gets_the_graph_with_schemas_and_decodes_world_states(bridge_url,
+                                                                                 ros_domain):
+    direct = RawWorldStates(ros_domain)
+    try:
+        client = asyncio.run(session(bridge_url))
+    finally:
+        direct.close()
     assert client.server_info["name"] == "pushlearn"
     for topic, schema_name in EXPECTED_CHANNELS.items():
         channel = client.channels[topic]
@@ -76,6 +110,15 @@ def test_a_websocket_client_gets_the_graph_with_schemas_and_decodes_world_states
             from_rclpy.models[1].pose.position.y, abs=0.0)
         frames.append((from_schema.run, from_schema.frame))
     assert frames == sorted(frames) and len(set(frames)) == len(frames)
+    # relayed byte for byte: the same frames as a ROS subscriber got them
+    by_frame = {}
+    for data in direct.received:
+        msg = deserialize_message(data, WorldState)
+        by_frame[(msg.run, msg.frame)] = data
+    common = [(key, payload) for key, (_, payload) in zip(frames, states, strict=True)
+              if key in by_frame]
+    assert len(common) >= 50, f"{len(common)} frames seen by both"
+    assert all(by_frame[key] == payload for key, payload in common)
 
     markers = generate_dynamic("visualization_msgs/msg/MarkerArray",
                                client.channels["/scene_markers"]["schema"])

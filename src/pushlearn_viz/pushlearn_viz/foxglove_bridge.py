@@ -15,7 +15,8 @@ once per ``frame_period`` s.
 
 Parameters (defaults): host (127.0.0.1), port (8765; 0 = any free port, logged), topics
 (world_state, scene_markers, prediction, prediction_markers, model_status; an entry is a
-topic of the graph or ``name:pkg/msg/Type``), frame_period (1.0 s).
+topic of the graph or ``name:pkg/msg/Type``, quoted on the command line for YAML:
+``-p "topics:=['world_state', '/clock:rosgraph_msgs/msg/Clock']"``), frame_period (1.0 s).
 """
 
 from __future__ import annotations
