@@ -41,6 +41,8 @@ from bench_sim import _frame_offset, _lock_domain, _process_cpu_seconds, bench_l
 from pushlearn_cli.ament_index import executable_path
 
 ROOT = Path(__file__).resolve().parents[2]
+# the topics whose recorded messages the whole-graph run counts (check_bag)
+RECORDED_TOPICS = ("/world_state", "/actuator_command", "/prediction")
 SEGMENT = 150  # frames per start_run request (one push, thesis §5.2.1)
 SPEED = 0.5  # m/s
 FULL_PROTOCOL = ("learning_curve,fixed_training,online,two_objects,move_to_target,"
@@ -199,7 +201,10 @@ def bench_whole_graph(frames: int, repeats: int, env: dict, workdir: Path,
                                  "-o", str(bag), "--ros-args", "-p",
                                  f"progress:={str(in_loop).lower()}"])
         graph.wait_log("recorder", "Recording to")
-        time.sleep(1.0)  # the recorder discovers the topics
+        # the recorder discovers the topics: a message published before it has subscribed
+        # would be counted missing from the bag
+        for topic in RECORDED_TOPICS:
+            graph.wait_log("recorder", f"Subscribed to topic '{topic}'")
         loops = busy_loops(load)
         cpu_before = graph.cpu_seconds()
         result = drive_segments(frames, repeats, env)
