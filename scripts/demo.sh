@@ -43,7 +43,7 @@ graph_start model ros2 run pushlearn_models model_node --ros-args -p model:=gati
   -p preset:=default "${MODEL_ARGS[@]}"
 graph_start recorder ros2 run pushlearn_bag recorder -a -o "$OUT/bag" \
   "${GRAPH_RECORDER_IN_LOOP[@]}"
-graph_wait_log recorder "Recording to" 30
+graph_wait_recording recorder 30
 graph_start runner ros2 run pushlearn_models push_task_runner --ros-args \
   -p experiment:=learning_curve -p folds:=1 -p "train_runs:=[5]" -p "out:=$OUT"
 graph_say "running 5 training + 21 test runs (log: $GRAPH_LOGS/runner.log)"

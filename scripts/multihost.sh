@@ -1,14 +1,15 @@
 #!/usr/bin/env bash
 # demo.sh's push task with every node on its own network host: Linux network namespaces
-# pl-sim, pl-model, pl-rec and pl-runner (198.18.0.1-4/24, the benchmarking range) joined by
-# veth pairs to a bridge in pl-switch. sim_node, model_node, the recorder (in the loop) and the
+# pl<PID>-sim, -model, -rec and -runner (PID: this script's, so that runs beside each other do
+# not meet; 198.18.0.1-4/24, the benchmarking range) joined by veth pairs to a bridge in
+# pl<PID>-switch. sim_node, model_node, the recorder (in the loop) and the
 # push-task runner run one per host and talk DDS over the test network only
 # (ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET inside the namespaces, whose only interfaces are
 # loopback and their veth; Fast DDS's UDPv4 transport only, so that no sample can take a
 # shared-memory path beside the links). 5 training and 21 test runs, then
 # the bag is evaluated like demo.sh. Needs root; nothing is added to the root namespace's
 # interfaces or routes, and the hosts are removed at the end, also on Ctrl-C or failure (and
-# at the start, if a killed run left them).
+# at the start, those a killed run left: scripts/lib/netns.sh).
 #
 # Usage: sudo scripts/multihost.sh [--out DIR] [--faults] [--round-trip]
 #   --out DIR   output directory (default: out/multihost): bag/, results.json, report/,
@@ -18,8 +19,8 @@
 #               recorder host's for 2 s (training run 4), the simulator host's egress limited
 #               to 256 kbit/s (tc tbf) for 3 s (test run 7)
 #   --round-trip  first, the DDS round trip (scripts/bench/bench_dds_round_trip.py, 2,000
-#               messages) from pl-sim to pl-model and, as the reference, within pl-sim
-#               (its loopback): round_trip_model.json, round_trip_sim.json
+#               messages) from the sim host to the model host and, as the reference, within
+#               the sim host (its loopback): round_trip_model.json, round_trip_sim.json
 # During the run every interface of the root namespace and of the switch is captured
 # (scripts/lib/rtps_count.py): one RTPS packet of the graph's participants (by GUID prefix, as
 # seen on the switch) in the root namespace, none on the switch, or a capture that misses its
@@ -35,7 +36,7 @@ while [ $# -gt 0 ]; do
            OUT="$2"; shift 2 ;;
     --faults) FAULTS=1; shift ;;
     --round-trip) ROUND_TRIP=1; shift ;;
-    -h|--help) sed -n '2,26p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,27p' "$0"; exit 0 ;;
     *) echo "multihost.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -58,36 +59,14 @@ GRAPH_LOGS="$OUT/logs"
 source "$ROOT/scripts/lib/graph.sh"
 # shellcheck disable=SC1091
 source "$ROOT/scripts/lib/netns.sh"
-# One run at a time: the hosts' names are fixed. A pid file, not a lock, since the nodes would
-# inherit a lock's descriptor and hold it after a killed script.
-RUN_FILE="${TMPDIR:-/tmp}/pushlearn-multihost.pid"
-other=$(cat "$RUN_FILE" 2>/dev/null || true)
-if [ -n "$other" ] && [ "$other" != "$$" ] && tr '\0' ' ' < "/proc/$other/cmdline" 2>/dev/null \
-    | grep -q "multihost.sh"; then
-  graph_say "error: another multihost.sh is running (pid $other)"
-  exit 1
-fi
-echo "$$" > "$RUN_FILE"
 graph_domain
 export ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET FASTDDS_BUILTIN_TRANSPORTS=UDPv4
 PYTHON="$(command -v python)"
 BANDWIDTH_LIMIT=256kbit
 
-multihost_teardown() {
-  local left
-  left=$(netns_pids | wc -w)
-  if [ "$left" -gt 0 ]; then graph_say "stopping $left processes left on the test hosts"; fi
-  netns_remove_leftovers
-  if [ -n "$(netns_names)" ]; then graph_say "error: namespaces left: $(netns_names | xargs)"; fi
-  if [ "$(cat "$RUN_FILE" 2>/dev/null)" = "$$" ]; then rm -f "$RUN_FILE"; fi
-}
-GRAPH_AFTER_STOP=multihost_teardown
+netns_for_this_run
+GRAPH_AFTER_STOP=netns_remove_saying
 graph_install_traps
-
-if [ -n "$(netns_names)" ]; then
-  graph_say "removing the test hosts of an earlier run: $(netns_names | xargs)"
-  netns_remove_leftovers
-fi
 rm -rf "$OUT/bag" "$OUT/logs" "$OUT/report" "$OUT/results.json" "$OUT/multihost.json" \
   "$OUT/faults.tsv" "$OUT"/rtps_*.json "$OUT"/round_trip_*.json
 started=$(date +%s)
@@ -96,7 +75,7 @@ netns_host sim 198.18.0.1
 netns_host model 198.18.0.2
 netns_host rec 198.18.0.3
 netns_host runner 198.18.0.4
-graph_say "hosts pl-sim, pl-model, pl-rec, pl-runner on 198.18.0.0/24; ROS_DOMAIN_ID=$ROS_DOMAIN_ID, output in $OUT"
+graph_say "hosts $(netns_names | xargs) on 198.18.0.0/24; ROS_DOMAIN_ID=$ROS_DOMAIN_ID, output in $OUT"
 
 graph_start capture_root "$PYTHON" "$ROOT/scripts/lib/rtps_count.py" \
   --domain "$ROS_DOMAIN_ID" --out "$OUT/rtps_root.json" --parent "$$"
@@ -106,18 +85,18 @@ graph_start capture_switch ip netns exec "$NETNS_SWITCH" "$PYTHON" \
 graph_wait_log capture_root "capturing" 30
 graph_wait_log capture_switch "capturing" 30
 
-on_host() {  # on_host HOST NAME CMD...: graph_start NAME on the test host pl-HOST
+on_host() {  # on_host HOST NAME CMD...: graph_start NAME on the test host HOST
   local host="$1" name="$2"; shift 2
   graph_start "$name" ip netns exec "${NETNS_PREFIX}$host" "$@"
 }
 
-round_trip() {  # round_trip HOST: from pl-sim to an echo on pl-HOST
+round_trip() {  # round_trip HOST: from the sim host to an echo on HOST
   local host="$1" bench="$ROOT/scripts/bench/bench_dds_round_trip.py"
   on_host "$host" "echo_$host" "$PYTHON" "$bench" echo --seconds 300
   graph_wait_log "echo_$host" "echoing" 30
   ip netns exec "${NETNS_PREFIX}sim" "$PYTHON" "$bench" ping > "$OUT/round_trip_$host.json"
   graph_stop "echo_$host"
-  graph_say "DDS round trip pl-sim -> pl-$host: $(cat "$OUT/round_trip_$host.json")"
+  graph_say "DDS round trip sim -> $host: $(cat "$OUT/round_trip_$host.json")"
 }
 if [ "$ROUND_TRIP" = 1 ]; then
   round_trip model
@@ -133,7 +112,7 @@ on_host sim sim ros2 run pushlearn_sim sim_node --ros-args "${GRAPH_SIM_WAITS_FO
 on_host model model ros2 run pushlearn_models model_node --ros-args -p model:=gating \
   -p preset:=default
 on_host rec recorder ros2 run pushlearn_bag recorder -a -o "$OUT/bag" "${GRAPH_RECORDER_IN_LOOP[@]}"
-graph_wait_log recorder "Recording to" 60
+graph_wait_recording recorder 60
 on_host runner runner ros2 run pushlearn_models push_task_runner --ros-args \
   -p experiment:=learning_curve -p folds:=1 -p "train_runs:=[5]" -p "out:=$OUT"
 graph_say "running 5 training + 21 test runs across the hosts (log: $GRAPH_LOGS/runner.log)"

@@ -23,12 +23,18 @@
 # away and writes one report with figures when the last bag is in.
 #
 # Usage: scripts/reproduce.sh [--out DIR] [--folds F] [--repetitions R] [--jitter M]
-#                             [--chunk C]
+#                             [--chunk C] [--only JOBS] [--hosts N]
 #   --out DIR        output directory (default out/reproduce): report/, graph_a/, graph_b/
 #   --folds F        learning-curve folds (default 20)
 #   --repetitions R  jittered move-to-target repetitions per target (default 5)
 #   --jitter M       their start jitter in m (default 0.005)
 #   --chunk C        learning-curve folds per job of the shared queue (default 2)
+#   --only JOBS      only these experiments (comma-separated: two_objects, learning_curve,
+#                    fixed_training, online, move_to_target)
+#   --hosts N        (root) the graphs on N >= 2 simulator+model host pairs, network
+#                    namespaces on one test network, each pair on its own ROS_DOMAIN_ID:
+#                    graph_a and graph_b on pairs 1 and 2, pairs 3..N take learning-curve folds
+#                    from the shared queue too (graph_c, ...; scripts/lib/reproduce_hosts.sh)
 set -eo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 OUT="$ROOT/out/reproduce"
@@ -36,6 +42,8 @@ FOLDS=20
 REPETITIONS=5
 JITTER=0.005
 CHUNK=2
+ONLY=""
+HOSTS=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --out) OUT="${2:?--out needs a directory}"; shift 2 ;;
@@ -43,12 +51,19 @@ while [ $# -gt 0 ]; do
     --repetitions) REPETITIONS="${2:?--repetitions needs a number}"; shift 2 ;;
     --jitter) JITTER="${2:?--jitter needs metres}"; shift 2 ;;
     --chunk) CHUNK="${2:?--chunk needs a number}"; shift 2 ;;
-    -h|--help) sed -n '2,31p' "$0"; exit 0 ;;
+    --only) ONLY="${2:?--only needs a list of experiments}"; shift 2 ;;
+    --hosts) HOSTS="${2:?--hosts needs a number}"; shift 2 ;;
+    -h|--help) sed -n '2,38p' "$0"; exit 0 ;;
     *) echo "reproduce.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
 [[ "$FOLDS" =~ ^[1-9][0-9]*$ ]] || { echo "reproduce.sh: --folds must be >= 1" >&2; exit 2; }
 [[ "$CHUNK" =~ ^[1-9][0-9]*$ ]] || { echo "reproduce.sh: --chunk must be >= 1" >&2; exit 2; }
+[[ "$ONLY" =~ ^((two_objects|learning_curve|fixed_training|online|move_to_target),?)*$ ]] || {
+  echo "reproduce.sh: --only takes two_objects, learning_curve, fixed_training, online," \
+    "move_to_target" >&2; exit 2; }
+[[ -z "$HOSTS" || "$HOSTS" =~ ^([2-9]|1[0-9]|2[0-6])$ ]] || {
+  echo "reproduce.sh: --hosts must be 2..26 (a pair for each of graph_a and graph_b)" >&2; exit 2; }
 mkdir -p "$OUT"
 OUT="$(cd "$OUT" && pwd)"
 
@@ -57,7 +72,14 @@ OUT="$(cd "$OUT" && pwd)"
 source "$ROOT/scripts/env.sh"
 # shellcheck disable=SC1091
 source "$ROOT/scripts/lib/graph.sh"
-rm -rf "$OUT/graph_a" "$OUT/graph_b" "$OUT/report" "$OUT/logs"
+SIM_HOST_ARGS=()
+if [ -n "$HOSTS" ]; then
+  # shellcheck disable=SC1091
+  source "$ROOT/scripts/lib/reproduce_hosts.sh"
+  GRAPH_TAG=reproduce
+  reproduce_hosts_up "$HOSTS"
+fi
+rm -rf "$OUT"/graph_[a-z] "$OUT/report" "$OUT/logs"
 SIM_NODE="$(graph_executable pushlearn_sim sim_node)"
 MODEL_NODE="$(graph_executable pushlearn_models model_node)"
 RECORDER="$(graph_executable pushlearn_bag recorder)"
@@ -75,15 +97,27 @@ use_scenario() {
   SCENARIO="$1"
   GRAPH_LOGS="$GRAPH_DIR/logs/$SCENARIO"
   graph_start sim "$SIM_NODE" --ros-args -p "scenario:=$SCENARIO" \
-    "${GRAPH_SIM_WAITS_FOR_RECORDER[@]}"
+    "${GRAPH_SIM_WAITS_FOR_RECORDER[@]}" "${SIM_HOST_ARGS[@]}"
   graph_start model "$MODEL_NODE" --ros-args -p "model:=$MODEL" -p preset:=default \
     -p marker_rate:=5.0
 }
 
+selected() {  # selected NAME: whether --only leaves the job NAME in
+  local experiment
+  case "$1" in
+    learning_curve_*) experiment=learning_curve ;;
+    two_objects*) experiment=two_objects ;;
+    move_to_target*) experiment=move_to_target ;;
+    *) experiment="$1" ;;
+  esac
+  [ -z "$ONLY" ] || [[ ",$ONLY," == *",$experiment,"* ]]
+}
+
 # job NAME SCENARIO RUNNER [runner parameters...]: one experiment, recorded to NAME/bag.
 job() {
-  local name="$1" scenario="$2" runner="$3" started=$SECONDS params=() p topic
+  local name="$1" scenario="$2" runner="$3" started=$SECONDS params=() p
   shift 3
+  selected "$name" || return 0
   for p in "$@"; do params+=(-p "$p"); done
   local dir="$GRAPH_DIR/$name"
   use_scenario "$scenario"
@@ -91,9 +125,7 @@ job() {
   GRAPH_LOGS="$dir/logs"
   graph_say "$name: ${runner##*/} ($MODEL model, scenario $scenario)"
   graph_start recorder "$RECORDER" -a -o "$dir/bag" "${GRAPH_RECORDER_IN_LOOP[@]}"
-  for topic in world_state actuator_command prediction; do
-    graph_wait_log recorder "Subscribed to topic '/$topic'" 60 || return 1
-  done
+  graph_wait_recording recorder 60 || return 1
   graph_start runner "$runner" --ros-args -p "out:=$dir" -p timeout:=30.0 "${params[@]}"
   if ! graph_wait runner; then
     graph_say "error: $name failed (log: $dir/logs/runner.log)"
@@ -135,6 +167,7 @@ start_graph() {  # start_graph TAG MODEL: a private domain and this graph's own 
   GRAPH_NAMES=()
   GRAPH_PIDS=()
   graph_domain && graph_install_traps
+  if [ -n "$HOSTS" ]; then reproduce_hosts_place "$1"; fi
 }
 
 # The learning-curve folds without live tests, in jobs of up to CHUNK consecutive folds.
@@ -181,13 +214,18 @@ GRAPH_LOGS="$OUT/logs"
 started=$SECONDS
 graph_a & pid_a=$!
 graph_b & pid_b=$!
+pids_queue=()  # --hosts N: graph_c .. on pairs 3..N take queued folds only
+for ((pair = 3; pair <= ${HOSTS:-2}; pair++)); do
+  tag="graph_$(printf "\\x$(printf %x $((96 + pair)))")"
+  { start_graph "$tag" gating && run_queue; } & pids_queue+=($!)
+done
 graph_start evaluation nice -n 10 "$ROOT/scripts/evaluate.sh" --follow "$FINISHED" \
   --out "$OUT/report" --workers 2
 tail -n +1 -F --pid="${GRAPH_PIDS[evaluation]}" "$GRAPH_LOGS/evaluation.log" 2>/dev/null \
   | sed -u 's/^\(\[evaluate\] \)*/[evaluate] /' >&2 &
 stop_all() {
-  kill -TERM "$pid_a" "$pid_b" 2>/dev/null || true
-  wait "$pid_a" "$pid_b" 2>/dev/null || true
+  kill -TERM "$pid_a" "$pid_b" "${pids_queue[@]}" 2>/dev/null || true
+  wait "$pid_a" "$pid_b" "${pids_queue[@]}" 2>/dev/null || true
   graph_stop_all
 }
 trap 'graph_hold_signals; graph_say "interrupted: stopping both graphs and the evaluation"
@@ -198,6 +236,7 @@ trap 'graph_stop_all' EXIT
 status=0
 wait "$pid_a" || status=$?
 wait "$pid_b" || status=$?
+for pid in "${pids_queue[@]}"; do wait "$pid" || status=$?; done
 [ "$status" = 0 ] || { graph_say "error: a graph failed (status $status)"; exit 1; }
 graph_say "both graphs done after $(( SECONDS - started )) s; the evaluation takes both cores"
 echo END >> "$FINISHED"

@@ -1,7 +1,10 @@
 # Shared process helpers for pushlearn's experiment scripts (source it; bash).
 #   graph_domain            choose a free private ROS_DOMAIN_ID (held until the script exits)
-#   graph_start NAME CMD..  start CMD in its own process group, output in $GRAPH_LOGS/NAME.log
+#   graph_start NAME CMD..  start CMD in its own process group, output in $GRAPH_LOGS/NAME.log;
+#                           inside network namespace ${GRAPH_HOSTS[NAME]} where that is set
 #   graph_wait_log NAME TEXT [SECONDS]   wait until NAME's log contains TEXT
+#   graph_wait_recording NAME [SECONDS]   wait until recorder NAME has subscribed to the
+#                           lock-step topics (world_state, actuator_command, prediction)
 #   graph_stop NAME         SIGTERM NAME's process group, SIGKILL after $GRAPH_STOP_TIMEOUT s
 #   graph_stop_all          stop everything started, newest first (installed as an EXIT
 #                           trap), then run $GRAPH_AFTER_STOP if set (a command: the
@@ -24,6 +27,7 @@ GRAPH_LOGS="${GRAPH_LOGS:-${TMPDIR:-/tmp}/pushlearn-graph-$$}"
 GRAPH_STOP_TIMEOUT="${GRAPH_STOP_TIMEOUT:-10}"
 GRAPH_NAMES=()
 declare -A GRAPH_PIDS=()
+declare -A GRAPH_HOSTS=()  # NAME -> network namespace (scripts/lib/reproduce_hosts.sh)
 
 graph_say() { echo "[${GRAPH_TAG:-graph}] $*" >&2; }
 
@@ -47,6 +51,7 @@ graph_domain() {
 graph_start() {
   local name="$1"; shift
   mkdir -p "$GRAPH_LOGS"
+  if [ -n "${GRAPH_HOSTS[$name]:-}" ]; then set -- ip netns exec "${GRAPH_HOSTS[$name]}" "$@"; fi
   setsid "$@" > "$GRAPH_LOGS/$name.log" 2>&1 < /dev/null &
   GRAPH_PIDS[$name]=$!
   GRAPH_NAMES+=("$name")
@@ -79,6 +84,18 @@ graph_wait_log() {
   graph_say "error: $name did not report '$text' (log: $GRAPH_LOGS/$name.log)"
   tail -n 20 "$GRAPH_LOGS/$name.log" >&2 2>/dev/null || true
   return 1
+}
+
+graph_wait_recording() {
+  # "Recording to" is not enough: a recorder that records everything (-a) subscribes to a
+  # topic once it has discovered it, and the simulator steps without its recorder until it
+  # has discovered the recorder's progress (recorder_gate.py). Across network namespaces
+  # under load that took 3 s after "Recording to", and a runner started meanwhile had its
+  # first 2 runs stepped and lost to the bag.
+  local name="$1" seconds="${2:-60}" topic
+  for topic in world_state actuator_command prediction; do
+    graph_wait_log "$name" "Subscribed to topic '/$topic'" "$seconds" || return 1
+  done
 }
 
 graph_wait() {

@@ -1,23 +1,57 @@
-# Test hosts made of Linux network namespaces for pushlearn's multi-host scripts (source it;
-# bash; root). Every namespace is named pl-*; every link lives inside the namespaces (veth
-# pairs created there, never in the root namespace); addresses come from 198.18.0.0/24, the
-# benchmarking range, and are assigned inside the namespaces only.
-#   netns_remove_leftovers   stop the processes of every pl-* namespace and delete it (a run
-#                            killed before its teardown leaves them); also pl-* links in the root
-#                            namespace, of which a correct run makes none
-#   netns_switch             the switch: namespace pl-switch with bridge br0
-#   netns_host NAME ADDR     namespace pl-NAME, its eth0 (ADDR/24) patched into br0 through a
+# Test hosts made of Linux network namespaces for pushlearn's multi-host scripts (source it
+# after graph.sh; bash; root). A run names its namespaces pl<PID>-* (PID: the script's), so
+# that runs beside each other (another worktree's tests, a reproduce.sh --hosts beside a
+# multihost.sh) never share, clean up or tear down each other's hosts; every link lives inside
+# the namespaces (veth pairs created there, never in the root namespace); addresses come from
+# 198.18.0.0/24, the benchmarking range, and are assigned inside the namespaces only (each run
+# has its own switch, so runs may use the same addresses).
+#   netns_for_this_run       remove the hosts of earlier runs whose script is gone
+#                            (netns_remove_stale), then name this run's pl$$-*
+#   netns_remove_stale       for every pl<PID>-* whose PID is no live multihost.sh or
+#                            reproduce.sh (killed before its teardown): stop its processes and
+#                            delete its namespaces, saying so
+#   netns_remove_leftovers   stop the processes of this run's namespaces and delete them; also
+#                            links of that name in the root namespace, of which a correct run
+#                            makes none
+#   netns_remove_saying      netns_remove_leftovers, saying (graph_say) how many processes it
+#                            stopped and which namespaces could not be removed: a script's teardown
+#   netns_switch             the switch: namespace <prefix>switch with bridge br0
+#   netns_host NAME ADDR     namespace <prefix>NAME, its eth0 (ADDR/24) patched into br0 through a
 #                            veth pair whose switch end is called NAME; loopback up; a route for
 #                            multicast (DDS discovery) on eth0
 #   netns_cable NAME up|down pull or plug the host's cable: the switch end goes down, so the
 #                            host's eth0 loses its carrier but keeps its address and routes
 #   netns_limit NAME RATE    token bucket filter (tc tbf) on the host's egress; netns_unlimit NAME
-#   netns_pids               pids of the processes inside pl-* namespaces
-#   netns_teardown           delete every pl-* namespace (their veth pairs go with them)
+#   netns_names, netns_pids  this run's namespaces, the pids of the processes inside them
+#   netns_teardown           delete this run's namespaces (their veth pairs go with them)
+#   netns_use_prefix PREFIX  act on the namespaces PREFIX* (netns_for_this_run sets pl$$-)
 
-NETNS_PREFIX=pl-
-NETNS_SWITCH=${NETNS_PREFIX}switch
 NETNS_SUBNET_BITS=24
+
+netns_use_prefix() {
+  NETNS_PREFIX="$1"
+  NETNS_SWITCH="${NETNS_PREFIX}switch"
+}
+NETNS_RUN_PATTERN='^pl[0-9]+-'
+
+netns_remove_stale() {
+  local prefix pid
+  for prefix in $(ip netns list 2>/dev/null | awk '{print $1}' | grep -oE "$NETNS_RUN_PATTERN" \
+                  | sort -u); do
+    pid="${prefix//[^0-9]/}"
+    if tr '\0' ' ' < "/proc/$pid/cmdline" 2>/dev/null | grep -qE "multihost.sh|reproduce.sh"; then
+      continue
+    fi
+    netns_use_prefix "$prefix"
+    graph_say "removing the test hosts of an earlier run: $(netns_names | xargs)"
+    netns_remove_leftovers
+  done
+}
+
+netns_for_this_run() {
+  netns_remove_stale
+  netns_use_prefix "pl$$-"
+}
 
 netns_names() { ip netns list 2>/dev/null | awk '{print $1}' | grep "^${NETNS_PREFIX}" || true; }
 
@@ -44,6 +78,14 @@ netns_remove_leftovers() {
     kill -KILL "$pid" 2>/dev/null || true
   done
   netns_teardown
+}
+
+netns_remove_saying() {
+  local left
+  left=$(netns_pids | wc -w)
+  if [ "$left" -gt 0 ]; then graph_say "stopping $left processes left on the test hosts"; fi
+  netns_remove_leftovers
+  if [ -n "$(netns_names)" ]; then graph_say "error: namespaces left: $(netns_names | xargs)"; fi
 }
 
 netns_switch() {

@@ -10,77 +10,43 @@ twice while discovery across the hosts was still going on, which left the errors
 errors themselves (1e-3 to 1e-1 m). What the faults could corrupt is also counted directly:
 frames learned, not applied, missing. The multi-host run starts right after a first
 one killed with SIGKILL mid-experiment, which leaves its namespaces and nodes behind: the
-second run must remove them and work. Needs root and network namespaces (skipped otherwise);
-~1.5 min on the loaded 2-core host. Ctrl-C (SIGINT) and SIGTERM mid-experiment stop the graph
-and remove the hosts (~4 s each).
+second run must remove them and work. Each run names its hosts pl<PID>-* (PID: its
+script's), so that a multihost.sh of another checkout's tests on the same machine neither
+refuses this one nor tears down its hosts, and the checks of what is left look at this test's
+runs only. Needs root and network namespaces (skipped otherwise); ~2.5 min on the loaded
+2-core host. Ctrl-C (SIGINT) and SIGTERM mid-experiment stop the graph and remove the hosts
+(~4 s each).
 """
 
 import json
-import math
-import os
+import re
 import signal
 import subprocess
 import time
-import uuid
 
 import pytest
 from conftest import REPO_ROOT, processes_with
+from namespace_hosts import (
+    far_apart,
+    links_in_root,
+    marked_env,
+    namespaces,
+    run_script,
+    skip_without_namespaces,
+)
 
 SCRIPT_TIMEOUT = 600  # s; a run takes 30-60 s on the loaded host
-
-
-def _namespaces():
-    listing = subprocess.run(["ip", "netns", "list"], capture_output=True, text=True).stdout
-    return [line.split()[0] for line in listing.splitlines() if line.startswith("pl-")]
-
-
-def _links_in_root():
-    listing = subprocess.run(["ip", "-o", "link", "show"], capture_output=True, text=True).stdout
-    return [line.split(": ")[1].split("@")[0] for line in listing.splitlines()
-            if line.split(": ")[1].startswith(("pl-", "veth"))]
-
-
-def _can_make_namespaces():
-    if os.geteuid() != 0:
-        return "network namespaces need root"
-    probe = f"pl-probe-{os.getpid()}"
-    made = subprocess.run(["ip", "netns", "add", probe], capture_output=True, text=True)
-    if made.returncode != 0:
-        return f"cannot create a network namespace: {made.stderr.strip()}"
-    subprocess.run(["ip", "netns", "del", probe], check=True)
-    return None
-
-
-def _run(args, env, log):
-    with open(log, "wb") as out:
-        return subprocess.run(args, env=env, stdout=out, stderr=subprocess.STDOUT,
-                              timeout=SCRIPT_TIMEOUT).returncode
-
-
 TOLERANCE = 1e-9  # m and rad; see the module docstring
 
 
-def _numbers(value, path=""):
-    """Flatten nested dicts/lists into {path: number} (the recorded bag's name left out)."""
-    if isinstance(value, dict):
-        return {key: number for name, item in value.items()
-                for key, number in _numbers(item, f"{path}/{name}").items()}
-    if isinstance(value, list):
-        return {key: number for i, item in enumerate(value)
-                for key, number in _numbers(item, f"{path}/{i}").items()}
-    if isinstance(value, bool | str) or value is None:
-        return {path: value}
-    return {path: float(value)}
-
-
 def _assert_close(actual, expected):
-    actual, expected = _numbers(actual), _numbers(expected)
-    assert actual.keys() == expected.keys()
-    far = {key: (actual[key], expected[key]) for key in expected
-           if actual[key] != expected[key] and not (
-               isinstance(expected[key], float) and
-               math.isclose(actual[key], expected[key], rel_tol=0, abs_tol=TOLERANCE))}
+    far = far_apart(actual, expected, TOLERANCE)
     assert far == {}, far
+
+
+def _hosts_of(log: str) -> str:
+    """The prefix of the hosts a multihost.sh run made (``pl<PID>-``), from its log."""
+    return re.search(r"\] hosts (pl[0-9]+-)", log).group(1)
 
 
 def _metrics(report_dir):
@@ -90,7 +56,8 @@ def _metrics(report_dir):
 
 
 def _signal_mid_experiment(env, out, log, signum):
-    """Start multihost.sh, send it ``signum`` once its runner runs; returns its exit status."""
+    """Start multihost.sh, send it ``signum`` once its runner runs; returns its exit status
+    and its hosts' prefix."""
     with open(log, "wb") as handle:
         script = subprocess.Popen([str(REPO_ROOT / "scripts" / "multihost.sh"), "--out",
                                    str(out)], env=env, stdout=handle, stderr=subprocess.STDOUT)
@@ -99,57 +66,46 @@ def _signal_mid_experiment(env, out, log, signum):
         assert script.poll() is None and time.monotonic() < deadline, log.read_text()
         time.sleep(0.1)
     script.send_signal(signum)
-    return script.wait(timeout=120)
-
-
-def _marked_env():
-    marker = uuid.uuid4().hex
-    return dict(os.environ, PUSHLEARN_MULTIHOST_TEST=marker), f"PUSHLEARN_MULTIHOST_TEST={marker}"
-
-
-def _skip_without_namespaces():
-    reason = _can_make_namespaces()
-    if reason:
-        pytest.skip(reason)
+    return script.wait(timeout=120), _hosts_of(log.read_text())
 
 
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["INT", "TERM"])
 def test_a_signal_mid_experiment_stops_the_graph_and_removes_the_hosts(tmp_path, signum):
-    _skip_without_namespaces()
-    env, marker = _marked_env()
-    status = _signal_mid_experiment(env, tmp_path / "out", tmp_path / "log", signum)
+    skip_without_namespaces()
+    env, marker = marked_env()
+    status, hosts = _signal_mid_experiment(env, tmp_path / "out", tmp_path / "log", signum)
     log = (tmp_path / "log").read_text()
     assert status == 128 + signum, log
     assert "stopping the graph" in log and "Traceback" not in log, log
-    assert _namespaces() == []
-    assert _links_in_root() == []
+    assert namespaces(hosts) == []
+    assert links_in_root() == []
     assert processes_with(marker) == []
     assert (tmp_path / "out" / "bag" / "metadata.yaml").is_file(), "the bag must be closed"
 
 
-# soak: in a full-suite run on the loaded 2-core machine it passed only at its third try once
-# (scripts/test.sh reruns); run by scripts/soak.sh until the cause is known
-@pytest.mark.soak
+@pytest.mark.timeout(900)  # three scripts: 2.5 min on the loaded host, 4-5 min seen beside others
 def test_multihost_with_faults_gives_the_demo_results_and_leaves_nothing(tmp_path):
-    _skip_without_namespaces()
-    env, marker = _marked_env()
-    assert _run([str(REPO_ROOT / "scripts" / "demo.sh"), "--out", str(tmp_path / "demo")],
-                env, tmp_path / "demo.log") == 0, (tmp_path / "demo.log").read_text()
+    skip_without_namespaces()
+    env, marker = marked_env()
+    demo = [str(REPO_ROOT / "scripts" / "demo.sh"), "--out", str(tmp_path / "demo")]
+    assert run_script(demo, env, tmp_path / "demo.log", SCRIPT_TIMEOUT) == 0, \
+        (tmp_path / "demo.log").read_text()
 
-    assert _signal_mid_experiment(env, tmp_path / "killed", tmp_path / "killed.log",
-                                  signal.SIGKILL) == -signal.SIGKILL
-    assert "pl-model" in _namespaces(), "the killed run must leave its hosts for the check"
+    status, killed = _signal_mid_experiment(env, tmp_path / "killed", tmp_path / "killed.log",
+                                            signal.SIGKILL)
+    assert status == -signal.SIGKILL
+    assert f"{killed}model" in namespaces(killed), "the killed run must leave its hosts"
     assert processes_with(marker), "the killed run must leave its nodes for the check"
 
     out = tmp_path / "multihost"
-    status = _run([str(REPO_ROOT / "scripts" / "multihost.sh"), "--out", str(out), "--faults"],
-                  env, tmp_path / "multihost.log")
+    multihost = [str(REPO_ROOT / "scripts" / "multihost.sh"), "--out", str(out), "--faults"]
+    status = run_script(multihost, env, tmp_path / "multihost.log", SCRIPT_TIMEOUT)
     log = (tmp_path / "multihost.log").read_text()
     assert status == 0, log
-    assert "removing the test hosts of an earlier run" in log
+    assert f"removing the test hosts of an earlier run: {killed}" in log, log
     # Nothing is left: no namespace, no link in the root namespace, no process of either run.
-    assert _namespaces() == []
-    assert _links_in_root() == []
+    assert namespaces(killed) == [] and namespaces(_hosts_of(log)) == []
+    assert links_in_root() == []
     assert processes_with(marker) == []
 
     audit = json.loads((out / "multihost.json").read_text())

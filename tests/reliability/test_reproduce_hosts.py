@@ -1,0 +1,112 @@
+"""scripts/reproduce.sh --hosts 2: the chapter-5 jobs on two simulator+model host pairs
+(network namespaces pl<PID>-sim1/model1 and -sim2/model2, each pair its own ROS_DOMAIN_ID)
+give the single-host run's results, and the run after one killed with SIGKILL works.
+
+The job set is kept small: fixed training (graph_a, gating model, on pair 1) and the online
+variant (graph_b, interaction model, on pair 2), ~80 s a run with their evaluation. Both runs
+are lock-step, same seeds, same machine: their results.json values were bit-identical in the
+runs compared (PERFORMANCE.md); they are compared within 1e-9 m / rad, as in
+test_multihost.py, far below the errors themselves (1e-3 to 1e-1 m). The killed run
+(SIGKILL to its whole process group, so that only its setsid nodes survive, on its hosts)
+leaves its namespaces and nodes; its evaluation, which follows the bag list in the root
+namespace and has no parent to watch, is stopped by the test (not this test's subject). Needs
+root and network namespaces (skipped otherwise); ~4 min on the loaded 2-core host.
+"""
+
+import json
+import os
+import re
+import signal
+import subprocess
+import time
+
+import pytest
+from conftest import REPO_ROOT, processes_with
+from namespace_hosts import (
+    equal_leaves,
+    far_apart,
+    links_in_root,
+    marked_env,
+    namespaces,
+    run_script,
+    skip_without_namespaces,
+)
+
+REPRODUCE = str(REPO_ROOT / "scripts" / "reproduce.sh")
+JOBS = ["--only", "fixed_training,online"]
+SCRIPT_TIMEOUT = 600  # s; a run takes ~80 s on the loaded host
+TOLERANCE = 1e-9  # m and rad; see the module docstring
+LIVE_RESULTS = ("graph_a/fixed_training/results.json", "graph_b/online/results.json")
+
+
+def _hosts_of(log: str) -> str:
+    """The prefix of the hosts a reproduce.sh --hosts run made (``pl<PID>-``), from its log."""
+    return re.search(r"host pairs (pl[0-9]+-)sim1", log).group(1)
+
+
+def _commands_on(namespace: str) -> str:
+    pids = subprocess.run(["ip", "netns", "pids", namespace], capture_output=True,
+                          text=True).stdout.split()
+    lines = []
+    for pid in pids:
+        try:
+            lines.append(open(f"/proc/{pid}/cmdline", "rb").read().replace(b"\0", b" ").decode())
+        except OSError:
+            continue
+    return "\n".join(lines)
+
+
+def _kill_mid_experiment(out, log, env, marker) -> str:
+    """Start reproduce.sh --hosts 2, SIGKILL its process group once both pairs' simulators and
+    models run on their hosts; returns the prefix of the hosts it leaves."""
+    with open(log, "wb") as handle:
+        script = subprocess.Popen([REPRODUCE, "--out", str(out), "--hosts", "2", *JOBS], env=env,
+                                  stdout=handle, stderr=subprocess.STDOUT, start_new_session=True)
+    prefix = f"pl{script.pid}-"
+    deadline = time.monotonic() + 180
+    while not all("sim_node" in _commands_on(f"{prefix}sim{pair}") and
+                  "model_node" in _commands_on(f"{prefix}model{pair}") for pair in (1, 2)):
+        assert script.poll() is None and time.monotonic() < deadline, log.read_text()
+        time.sleep(0.2)
+    os.killpg(script.pid, signal.SIGKILL)
+    script.wait(timeout=60)
+    for pid in processes_with(marker):  # the evaluation in the root namespace, if it started
+        try:
+            if b"--follow" in open(f"/proc/{pid}/cmdline", "rb").read():
+                os.kill(pid, signal.SIGKILL)
+        except OSError:
+            continue
+    return prefix
+
+
+@pytest.mark.timeout(3 * SCRIPT_TIMEOUT)
+def test_reproduce_on_two_host_pairs_gives_the_single_host_results(tmp_path):
+    skip_without_namespaces()
+    env_killed, marker_killed = marked_env()
+    killed = _kill_mid_experiment(tmp_path / "killed", tmp_path / "killed.log", env_killed,
+                                  marker_killed)
+    assert namespaces(killed), "the killed run must leave its hosts for the check"
+
+    # Right after the kill, so that the killed run's hosts are still there when it starts
+    # (any later multihost.sh or reproduce.sh --hosts on the machine would remove them).
+    env, marker = marked_env()
+    single_log, hosts_log = tmp_path / "single.log", tmp_path / "hosts.log"
+    assert run_script([REPRODUCE, "--out", str(tmp_path / "hosts"), "--hosts", "2", *JOBS], env,
+                      hosts_log, SCRIPT_TIMEOUT) == 0, hosts_log.read_text()
+    log = hosts_log.read_text()
+    assert f"removing the test hosts of an earlier run: {killed}" in log, log
+    # Nothing is left: no namespace of either --hosts run, no root link, no process.
+    assert namespaces(killed) == [] and namespaces(_hosts_of(log)) == []
+    assert links_in_root() == []
+    assert processes_with(marker) == [] and processes_with(marker_killed) == []
+    assert run_script([REPRODUCE, "--out", str(tmp_path / "single"), *JOBS], env, single_log,
+                      SCRIPT_TIMEOUT) == 0, single_log.read_text()
+
+    for result in ("report/results.json", *LIVE_RESULTS):
+        single = json.loads((tmp_path / "single" / result).read_text())
+        hosts = json.loads((tmp_path / "hosts" / result).read_text())
+        key = "results" if result.startswith("report") else "points"
+        assert len(single[key]) > 0
+        assert far_apart(hosts[key], single[key], TOLERANCE) == {}, result
+        identical, leaves = equal_leaves(hosts[key], single[key])
+        print(f"{result}: {identical} of {leaves} values bit-identical")
