@@ -13,7 +13,8 @@ Reads the bag once and writes JSON with
   epoch, as the multi-host script writes them), the world states the recorder logged while
   it lasted, the longest pause between two world states that overlaps it, the time from
   its end to the next world state, and the frame rate while it lasted;
-- ``lockstep``: world states per second over the recording;
+- ``lockstep``: world states per second over the recording, the longest gap between two
+  world states of runs 1..;
 - ``rtps`` (with ``--captures``, two files of rtps_count.py: one run in the root namespace,
   one in the switch namespace): the graph's RTPS packets seen in the root namespace (sent by
   a participant whose packets also crossed the switch; must be 0: nothing of the graph left
@@ -71,6 +72,7 @@ def audit(bag, faults) -> dict:
     applied_run_0 = Counter()
     frames_by_run = defaultdict(list)
     times = []
+    run_times = []  # of runs 1..
     last_status = {}
     for m in read_messages(bag):
         topics[m.topic] += 1
@@ -79,6 +81,8 @@ def audit(bag, faults) -> dict:
             (applied_run_0 if m.message.run == 0 else applied)[name] += 1
             frames_by_run[m.message.run].append(m.message.frame)
             times.append(m.log_time_ns * 1e-9)
+            if m.message.run != 0:
+                run_times.append(times[-1])
         elif m.topic == "/model_status":
             last_status = json.loads(m.message.data)
     missing, repeated = frame_gaps(frames_by_run)
@@ -95,8 +99,18 @@ def audit(bag, faults) -> dict:
         "faults": {name: fault_figures(times, start, end) for name, start, end in faults},
     }
     if len(times) > 1:
-        result["lockstep"] = {"frames_per_s": round((len(times) - 1) / (times[-1] - times[0]), 1)}
+        result["lockstep"] = lockstep_figures(times, sorted(run_times))
     return result
+
+
+def lockstep_figures(times: list[float], run_times: list[float]) -> dict:
+    """World states per second over the recording (sorted wall-clock arrival times, two or
+    more) and the longest gap between two world states of the experiment's runs (run_times:
+    those of runs 1.., sorted; run 0 waits for the runner's discovery): without faults, the
+    reference for a fault's pause (resets between runs, a loaded machine)."""
+    gaps = [later - earlier for earlier, later in zip(run_times, run_times[1:], strict=False)]
+    return {"frames_per_s": round((len(times) - 1) / (times[-1] - times[0]), 1),
+            "longest_pause_in_runs_s": round(max(gaps), 3) if gaps else None}
 
 
 def rtps_figures(root_file, switch_file) -> dict:

@@ -85,6 +85,8 @@ def test_reproduce_rejects_bad_arguments():
     script = str(REPO_ROOT / "scripts" / "reproduce.sh")
     for args, message in ((["--folds", "0"], "--folds must be >= 1"),
                           (["--chunk", "two"], "--chunk must be >= 1"),
+                          (["--hosts", "1"], "--hosts must be 2..26"),
+                          (["--only", "online,dance"], "--only takes two_objects"),
                           (["--dance"], "unknown argument '--dance'")):
         done = subprocess.run([script, *args], capture_output=True, text=True, timeout=30)
         assert done.returncode == 2 and message in done.stderr

@@ -53,6 +53,14 @@ def test_frame_gaps_count_missing_and_repeated_frames_per_run():
     assert multihost_audit.frame_gaps({1: [0, 2, 5], 2: [1]}) == (3 + 1, 0)
 
 
+def test_lockstep_figures_rate_and_longest_gap():
+    times = [0.0, 5.0, 5.5, 5.6, 7.6, 8.0]  # run 0 at 0.0 s, runs 1.. from 5.0 s
+    figures = multihost_audit.lockstep_figures(times, times[1:])
+    assert figures["frames_per_s"] == pytest.approx(5 / 8.0, abs=0.05)
+    assert figures["longest_pause_in_runs_s"] == pytest.approx(2.0)  # not run 0's 5 s
+    assert multihost_audit.lockstep_figures(times, [1.0])["longest_pause_in_runs_s"] is None
+
+
 def test_fault_figures_time_the_pause_around_the_fault():
     arrivals = [0.0, 0.1, 0.2, 3.5, 3.6, 10.0]  # a pause from 0.2 to 3.5 s
     figures = multihost_audit.fault_figures(arrivals, start=1.0, end=3.0)
