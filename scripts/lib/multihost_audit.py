@@ -9,6 +9,8 @@ Reads the bag once and writes JSON with
   (gaps in the frame counter) and repeated frames, what the recorder counted
   (``metadata.yaml``);
 - ``model_status``: the model node's last counters in the bag (learned, not_applied, ...);
+- ``predictions``: predictions in the bag, answered frames without one (a prediction lost on
+  its way to the recorder: counted, not hidden), predictions of no answered frame, repeated;
 - ``faults``: for each fault of FILE (lines ``NAME START END``, wall-clock seconds since the
   epoch, as the multi-host script writes them), the world states the recorder logged while
   it lasted, the longest pause between two world states that overlaps it, the time from
@@ -73,6 +75,7 @@ def audit(bag, faults) -> dict:
     frames_by_run = defaultdict(list)
     times = []
     run_times = []  # of runs 1..
+    answered, predicted = set(), Counter()  # (run, frame) stepped with the model's command
     last_status = {}
     for m in read_messages(bag):
         topics[m.topic] += 1
@@ -83,6 +86,10 @@ def audit(bag, faults) -> dict:
             times.append(m.log_time_ns * 1e-9)
             if m.message.run != 0:
                 run_times.append(times[-1])
+            if name == "ANSWERED":
+                answered.add((m.message.run, m.message.frame))
+        elif m.topic == "/prediction":
+            predicted[(m.message.run, m.message.frame)] += 1
         elif m.topic == "/model_status":
             last_status = json.loads(m.message.data)
     missing, repeated = frame_gaps(frames_by_run)
@@ -96,11 +103,22 @@ def audit(bag, faults) -> dict:
                          "recorder_frames_missing": int(custom.get("pushlearn.frames_missing", -1)),
                          "recorder_samples_lost": int(custom.get("pushlearn.samples_lost", -1))},
         "model_status": {key: last_status.get(key) for key in STATUS_COUNTERS},
+        "predictions": prediction_figures(answered, predicted),
         "faults": {name: fault_figures(times, start, end) for name, start, end in faults},
     }
     if len(times) > 1:
         result["lockstep"] = lockstep_figures(times, sorted(run_times))
     return result
+
+
+def prediction_figures(answered: set, predicted: Counter) -> dict:
+    """The model node predicts every frame it answers (world state k+1 from k and the
+    command): ``missing`` counts the answered frames (run, frame) without a prediction of
+    them in the bag, ``other`` the predictions of no answered frame, ``repeated`` the second
+    and later predictions of one frame."""
+    return {"count": sum(predicted.values()), "missing": len(answered - predicted.keys()),
+            "other": sum(n for key, n in predicted.items() if key not in answered),
+            "repeated": sum(n - 1 for n in predicted.values())}
 
 
 def lockstep_figures(times: list[float], run_times: list[float]) -> dict:
@@ -152,7 +170,7 @@ def main(argv=None) -> int:
         result["rtps"] = rtps_figures(*args.captures)
     with open(args.out, "w") as out:
         json.dump(result, out, indent=1)
-    print(json.dumps({key: result[key] for key in ("world_states", "model_status")}))
+    print(json.dumps({key: result[key] for key in ("world_states", "model_status", "predictions")}))
     for name, figures in result["faults"].items():
         print(f"{name}: {json.dumps(figures)}")
     rtps = result.get("rtps")

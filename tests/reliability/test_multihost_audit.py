@@ -5,6 +5,7 @@ import json
 import socket
 import struct
 import sys
+from collections import Counter
 
 import pytest
 from conftest import REPO_ROOT
@@ -51,6 +52,13 @@ def test_domain_port_ranges():
 def test_frame_gaps_count_missing_and_repeated_frames_per_run():
     assert multihost_audit.frame_gaps({1: [0, 1, 2], 2: [0, 0, 1]}) == (0, 1)
     assert multihost_audit.frame_gaps({1: [0, 2, 5], 2: [1]}) == (3 + 1, 0)
+
+
+def test_prediction_figures_count_answered_frames_without_a_prediction():
+    answered = {(1, 1), (1, 2), (1, 3), (2, 1)}
+    predicted = Counter({(1, 1): 1, (1, 2): 2, (2, 1): 1, (0, 1): 1})
+    assert multihost_audit.prediction_figures(answered, predicted) == \
+        {"count": 5, "missing": 1, "other": 1, "repeated": 1}
 
 
 def test_lockstep_figures_rate_and_longest_gap():
