@@ -3,6 +3,7 @@
 scripts' runs with a marker in their environment, and result files compared within a
 tolerance."""
 
+import json
 import math
 import os
 import subprocess
@@ -74,3 +75,12 @@ def equal_leaves(actual, expected) -> tuple[int, int]:
     """(leaves bit-identical, leaves) of two result files of the same shape."""
     actual, expected = numbers(actual), numbers(expected)
     return sum(actual[key] == expected[key] for key in expected), len(expected)
+
+
+def evaluation_rows(report_dir, recorded: bool) -> list[dict]:
+    """The offline evaluation's result rows (scripts/evaluate.sh's results.json: experiment,
+    kind, preset, n, metrics); the rows of the predictions recorded live only if
+    ``recorded`` (a prediction lost on its way to the recorder changes them)."""
+    results = json.loads((report_dir / "results.json").read_text())["results"]
+    return [{key: row[key] for key in ("experiment", "kind", "preset", "n", "metrics")}
+            for row in results if recorded or row["kind"] != "recorded"]

@@ -28,6 +28,7 @@ import time
 import pytest
 from conftest import REPO_ROOT, processes_with
 from namespace_hosts import (
+    evaluation_rows,
     far_apart,
     links_in_root,
     marked_env,
@@ -51,13 +52,6 @@ def _assert_close(actual, expected):
 def _hosts_of(log: str) -> str:
     """The prefix of the hosts a multihost.sh run made (``pl<PID>-``), from its log."""
     return re.search(r"\] hosts (pl[0-9]+-)", log).group(1)
-
-
-def _metrics(report_dir, recorded: bool):
-    """The evaluation's rows; the row of the predictions recorded live only if ``recorded``."""
-    results = json.loads((report_dir / "results.json").read_text())["results"]
-    return [{key: row[key] for key in ("experiment", "kind", "preset", "n", "metrics")}
-            for row in results if recorded or row["kind"] != "recorded"]
 
 
 def _signal_mid_experiment(env, out, log, signum):
@@ -128,8 +122,8 @@ def test_multihost_with_faults_gives_the_demo_results_and_leaves_nothing(tmp_pat
     complete = predictions["missing"] == demo_predictions["missing"] == 0
     print(f"predictions missing: {predictions['missing']} across hosts, "
           f"{demo_predictions['missing']} on loopback")
-    _assert_close(_metrics(out / "report", complete),
-                  _metrics(tmp_path / "demo" / "report", complete))
+    _assert_close(evaluation_rows(out / "report", complete),
+                  evaluation_rows(tmp_path / "demo" / "report", complete))
     # 0 frames learned that did not happen: every frame the simulator stepped was answered,
     # none timed out while the model was cut off, and the model learned 5 x 150 frames.
     worlds = audit["world_states"]

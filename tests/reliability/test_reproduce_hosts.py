@@ -18,12 +18,14 @@ import os
 import re
 import signal
 import subprocess
+import sys
 import time
 
 import pytest
 from conftest import REPO_ROOT, processes_with
 from namespace_hosts import (
     equal_leaves,
+    evaluation_rows,
     far_apart,
     links_in_root,
     marked_env,
@@ -32,16 +34,24 @@ from namespace_hosts import (
     skip_without_namespaces,
 )
 
+sys.path.insert(0, str(REPO_ROOT / "scripts" / "lib"))
+import multihost_audit  # noqa: E402
+
 REPRODUCE = str(REPO_ROOT / "scripts" / "reproduce.sh")
 JOBS = ["--only", "fixed_training,online"]
 SCRIPT_TIMEOUT = 600  # s; a run takes ~80 s on the loaded host
 TOLERANCE = 1e-9  # m and rad; see the module docstring
 LIVE_RESULTS = ("graph_a/fixed_training/results.json", "graph_b/online/results.json")
+JOB_BAGS = ("graph_a/fixed_training/bag", "graph_b/online/bag")
 
 
 def _hosts_of(log: str) -> str:
     """The prefix of the hosts a reproduce.sh --hosts run made (``pl<PID>-``), from its log."""
     return re.search(r"host pairs (pl[0-9]+-)sim1", log).group(1)
+
+
+def _predictions_missing(bag) -> int:
+    return multihost_audit.audit(bag, [])["predictions"]["missing"]
 
 
 def _commands_on(namespace: str) -> str:
@@ -102,11 +112,21 @@ def test_reproduce_on_two_host_pairs_gives_the_single_host_results(tmp_path):
     assert run_script([REPRODUCE, "--out", str(tmp_path / "single"), *JOBS], env, single_log,
                       SCRIPT_TIMEOUT) == 0, single_log.read_text()
 
-    for result in ("report/results.json", *LIVE_RESULTS):
-        single = json.loads((tmp_path / "single" / result).read_text())
-        hosts = json.loads((tmp_path / "hosts" / result).read_text())
-        key = "results" if result.startswith("report") else "points"
-        assert len(single[key]) > 0
-        assert far_apart(hosts[key], single[key], TOLERANCE) == {}, result
-        identical, leaves = equal_leaves(hosts[key], single[key])
+    # The rows of the predictions recorded live are compared where no bag misses one (see
+    # test_multihost.py); the offline evaluations from the world states always.
+    missing = {f"{side}/{bag}": _predictions_missing(tmp_path / side / bag)
+               for side in ("single", "hosts") for bag in JOB_BAGS}
+    print(f"predictions missing: {missing}")
+    results = {side: evaluation_rows(tmp_path / side / "report", not any(missing.values()))
+               for side in ("single", "hosts")}
+    assert len(results["single"]) > 0
+    assert far_apart(results["hosts"], results["single"], TOLERANCE) == {}
+    identical, leaves = equal_leaves(results["hosts"], results["single"])
+    print(f"report/results.json: {identical} of {leaves} values bit-identical")
+    for result in LIVE_RESULTS:
+        single = json.loads((tmp_path / "single" / result).read_text())["points"]
+        hosts = json.loads((tmp_path / "hosts" / result).read_text())["points"]
+        assert len(single) > 0
+        assert far_apart(hosts, single, TOLERANCE) == {}, result
+        identical, leaves = equal_leaves(hosts, single)
         print(f"{result}: {identical} of {leaves} values bit-identical")
