@@ -77,10 +77,9 @@ def equal_leaves(actual, expected) -> tuple[int, int]:
     return sum(actual[key] == expected[key] for key in expected), len(expected)
 
 
-def evaluation_rows(report_dir, recorded: bool) -> list[dict]:
+def evaluation_rows(report_dir) -> list[dict]:
     """The offline evaluation's result rows (scripts/evaluate.sh's results.json: experiment,
-    kind, preset, n, metrics); the rows of the predictions recorded live only if
-    ``recorded`` (a prediction lost on its way to the recorder changes them)."""
+    kind, preset, n, metrics; not the model label, which names the bag's directory)."""
     results = json.loads((report_dir / "results.json").read_text())["results"]
     return [{key: row[key] for key in ("experiment", "kind", "preset", "n", "metrics")}
-            for row in results if recorded or row["kind"] != "recorded"]
+            for row in results]
