@@ -11,7 +11,7 @@ beside across hosts (the gap within runs 1..: without faults, the reference for 
 pause); the longest pause around each 2 s cable cut and the time from the
 cable's return to the next world state; the frames/s while the bandwidth is limited; and the
 messages lost (frames missing by the bag's counters, frames missing and samples lost as the
-recorder counted them), loopback beside across hosts.
+recorder counted them, answered frames without a prediction), loopback beside across hosts.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ COLUMNS = ("run", "frames/s loopback / hosts", "longest gap in runs s loopback /
 def lost(figures: dict) -> str:
     worlds = figures["world_states"]
     return (f"{worlds['frames_missing']}+{worlds['recorder_frames_missing']}"
-            f"+{worlds['recorder_samples_lost']}")
+            f"+{worlds['recorder_samples_lost']}+{figures['predictions']['missing']}")
 
 
 def row(run_dir: Path) -> list[str]:
