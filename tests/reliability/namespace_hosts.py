@@ -7,9 +7,14 @@ import json
 import math
 import os
 import subprocess
+import sys
 import uuid
 
 import pytest
+from conftest import REPO_ROOT
+
+sys.path.insert(0, str(REPO_ROOT / "scripts" / "lib"))
+import multihost_audit  # noqa: E402
 
 
 def namespaces(prefix: str) -> list[str]:
@@ -83,3 +88,9 @@ def evaluation_rows(report_dir) -> list[dict]:
     results = json.loads((report_dir / "results.json").read_text())["results"]
     return [{key: row[key] for key in ("experiment", "kind", "preset", "n", "metrics")}
             for row in results]
+
+
+def bag_predictions(bag) -> dict:
+    """scripts/lib/multihost_audit.py's prediction figures of a bag (count, missing: answered
+    frames without a prediction in the bag, other, repeated)."""
+    return multihost_audit.audit(bag, [])["predictions"]

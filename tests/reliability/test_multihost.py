@@ -13,7 +13,7 @@ one killed with SIGKILL mid-experiment, which leaves its namespaces and nodes be
 second run must remove them and work. Each run names its hosts pl<PID>-* (PID: its
 script's), so that a multihost.sh of another checkout's tests on the same machine neither
 refuses this one nor tears down its hosts, and the checks of what is left look at this test's
-runs only. Needs root and network namespaces (skipped otherwise); ~2.5 min on the loaded
+runs only. Needs root and network namespaces (skipped otherwise); 2.5-5 min on the loaded
 2-core host. Ctrl-C (SIGINT) and SIGTERM mid-experiment stop the graph and remove the hosts
 (~4 s each).
 """
@@ -22,12 +22,12 @@ import json
 import re
 import signal
 import subprocess
-import sys
 import time
 
 import pytest
 from conftest import REPO_ROOT, processes_with
 from namespace_hosts import (
+    bag_predictions,
     evaluation_rows,
     far_apart,
     links_in_root,
@@ -36,9 +36,6 @@ from namespace_hosts import (
     run_script,
     skip_without_namespaces,
 )
-
-sys.path.insert(0, str(REPO_ROOT / "scripts" / "lib"))
-import multihost_audit  # noqa: E402
 
 SCRIPT_TIMEOUT = 600  # s; a run takes 30-60 s on the loaded host
 TOLERANCE = 1e-9  # m and rad; see the module docstring
@@ -115,7 +112,7 @@ def test_multihost_with_faults_gives_the_demo_results_and_leaves_nothing(tmp_pat
     # 'predicted' 3,900), and that bag's evaluation differed (RELIABILITY.md). The offline
     # evaluations are compared where neither bag misses a prediction.
     predictions = audit["predictions"]
-    demo_predictions = multihost_audit.audit(tmp_path / "demo" / "bag", [])["predictions"]
+    demo_predictions = bag_predictions(tmp_path / "demo" / "bag")
     for counted in (predictions, demo_predictions):
         assert counted["count"] + counted["missing"] == 26 * 150, counted
         assert counted["other"] == 0 and counted["repeated"] == 0, counted

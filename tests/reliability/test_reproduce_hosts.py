@@ -10,7 +10,7 @@ test_multihost.py, far below the errors themselves (1e-3 to 1e-1 m). The killed 
 (SIGKILL to its whole process group, so that only its setsid nodes survive, on its hosts)
 leaves its namespaces and nodes; its evaluation, which follows the bag list in the root
 namespace and has no parent to watch, is stopped by the test (not this test's subject). Needs
-root and network namespaces (skipped otherwise); ~4 min on the loaded 2-core host.
+root and network namespaces (skipped otherwise); 3-5 min on the loaded 2-core host.
 """
 
 import json
@@ -18,12 +18,12 @@ import os
 import re
 import signal
 import subprocess
-import sys
 import time
 
 import pytest
 from conftest import REPO_ROOT, processes_with
 from namespace_hosts import (
+    bag_predictions,
     equal_leaves,
     evaluation_rows,
     far_apart,
@@ -33,9 +33,6 @@ from namespace_hosts import (
     run_script,
     skip_without_namespaces,
 )
-
-sys.path.insert(0, str(REPO_ROOT / "scripts" / "lib"))
-import multihost_audit  # noqa: E402
 
 REPRODUCE = str(REPO_ROOT / "scripts" / "reproduce.sh")
 JOBS = ["--only", "fixed_training,online"]
@@ -48,10 +45,6 @@ JOB_BAGS = ("graph_a/fixed_training/bag", "graph_b/online/bag")
 def _hosts_of(log: str) -> str:
     """The prefix of the hosts a reproduce.sh --hosts run made (``pl<PID>-``), from its log."""
     return re.search(r"host pairs (pl[0-9]+-)sim1", log).group(1)
-
-
-def _predictions_missing(bag) -> int:
-    return multihost_audit.audit(bag, [])["predictions"]["missing"]
 
 
 def _commands_on(namespace: str) -> str:
@@ -113,7 +106,7 @@ def test_reproduce_on_two_host_pairs_gives_the_single_host_results(tmp_path):
                       SCRIPT_TIMEOUT) == 0, single_log.read_text()
 
     # The evaluations are compared where no bag misses a prediction (see test_multihost.py).
-    missing = {f"{side}/{bag}": _predictions_missing(tmp_path / side / bag)
+    missing = {f"{side}/{bag}": bag_predictions(tmp_path / side / bag)["missing"]
                for side in ("single", "hosts") for bag in JOB_BAGS}
     print(f"predictions missing: {missing}")
     if not any(missing.values()):
