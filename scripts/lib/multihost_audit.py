@@ -9,11 +9,14 @@ Reads the bag once and writes JSON with
   (gaps in the frame counter) and repeated frames, what the recorder counted
   (``metadata.yaml``);
 - ``model_status``: the model node's last counters in the bag (learned, not_applied, ...);
+- ``predictions``: predictions in the bag, answered frames without one (a prediction lost on
+  its way to the recorder: counted, not hidden), predictions of no answered frame, repeated;
 - ``faults``: for each fault of FILE (lines ``NAME START END``, wall-clock seconds since the
   epoch, as the multi-host script writes them), the world states the recorder logged while
   it lasted, the longest pause between two world states that overlaps it, the time from
   its end to the next world state, and the frame rate while it lasted;
-- ``lockstep``: world states per second over the recording;
+- ``lockstep``: world states per second over the recording, the longest gap between two
+  world states of runs 1..;
 - ``rtps`` (with ``--captures``, two files of rtps_count.py: one run in the root namespace,
   one in the switch namespace): the graph's RTPS packets seen in the root namespace (sent by
   a participant whose packets also crossed the switch; must be 0: nothing of the graph left
@@ -71,6 +74,8 @@ def audit(bag, faults) -> dict:
     applied_run_0 = Counter()
     frames_by_run = defaultdict(list)
     times = []
+    run_times = []  # of runs 1..
+    answered, predicted = set(), Counter()  # (run, frame) stepped with the model's command
     last_status = {}
     for m in read_messages(bag):
         topics[m.topic] += 1
@@ -79,6 +84,12 @@ def audit(bag, faults) -> dict:
             (applied_run_0 if m.message.run == 0 else applied)[name] += 1
             frames_by_run[m.message.run].append(m.message.frame)
             times.append(m.log_time_ns * 1e-9)
+            if m.message.run != 0:
+                run_times.append(times[-1])
+            if name == "ANSWERED":
+                answered.add((m.message.run, m.message.frame))
+        elif m.topic == "/prediction":
+            predicted[(m.message.run, m.message.frame)] += 1
         elif m.topic == "/model_status":
             last_status = json.loads(m.message.data)
     missing, repeated = frame_gaps(frames_by_run)
@@ -92,11 +103,32 @@ def audit(bag, faults) -> dict:
                          "recorder_frames_missing": int(custom.get("pushlearn.frames_missing", -1)),
                          "recorder_samples_lost": int(custom.get("pushlearn.samples_lost", -1))},
         "model_status": {key: last_status.get(key) for key in STATUS_COUNTERS},
+        "predictions": prediction_figures(answered, predicted),
         "faults": {name: fault_figures(times, start, end) for name, start, end in faults},
     }
     if len(times) > 1:
-        result["lockstep"] = {"frames_per_s": round((len(times) - 1) / (times[-1] - times[0]), 1)}
+        result["lockstep"] = lockstep_figures(times, sorted(run_times))
     return result
+
+
+def prediction_figures(answered: set, predicted: Counter) -> dict:
+    """The model node predicts every frame it answers (world state k+1 from k and the
+    command): ``missing`` counts the answered frames (run, frame) without a prediction of
+    them in the bag, ``other`` the predictions of no answered frame, ``repeated`` the second
+    and later predictions of one frame."""
+    return {"count": sum(predicted.values()), "missing": len(answered - predicted.keys()),
+            "other": sum(n for key, n in predicted.items() if key not in answered),
+            "repeated": sum(n - 1 for n in predicted.values())}
+
+
+def lockstep_figures(times: list[float], run_times: list[float]) -> dict:
+    """World states per second over the recording (sorted wall-clock arrival times, two or
+    more) and the longest gap between two world states of the experiment's runs (run_times:
+    those of runs 1.., sorted; run 0 waits for the runner's discovery): without faults, the
+    reference for a fault's pause (resets between runs, a loaded machine)."""
+    gaps = [later - earlier for earlier, later in zip(run_times, run_times[1:], strict=False)]
+    return {"frames_per_s": round((len(times) - 1) / (times[-1] - times[0]), 1),
+            "longest_pause_in_runs_s": round(max(gaps), 3) if gaps else None}
 
 
 def rtps_figures(root_file, switch_file) -> dict:
@@ -138,7 +170,7 @@ def main(argv=None) -> int:
         result["rtps"] = rtps_figures(*args.captures)
     with open(args.out, "w") as out:
         json.dump(result, out, indent=1)
-    print(json.dumps({key: result[key] for key in ("world_states", "model_status")}))
+    print(json.dumps({key: result[key] for key in ("world_states", "model_status", "predictions")}))
     for name, figures in result["faults"].items():
         print(f"{name}: {json.dumps(figures)}")
     rtps = result.get("rtps")
