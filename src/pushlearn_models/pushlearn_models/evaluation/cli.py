@@ -19,7 +19,7 @@ import sys
 import time
 from pathlib import Path
 
-from . import protocol
+from . import object_object, protocol
 from .follow import END_OF_LIST, FollowError, follow_bags
 from .offline import (
     BASELINE,
@@ -66,7 +66,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--models", default=DEFAULT_MODELS,
                         help=f"comma-separated kind[/preset] list (default: {DEFAULT_MODELS})")
     parser.add_argument("--n", type=_int_list, default=protocol.LEARNING_CURVE_RUNS,
-                        help="learning-curve training-run counts (default: 1,2,3,5,10,20,30)")
+                        help="learning-curve training-run counts (default: 1,2,3,5,10,20,30; "
+                             "object_object has its own: 5,10,30 and all its training runs)")
     parser.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
     parser.add_argument("--experiment", choices=protocol.EXPERIMENTS,
                         help="for bags without a run_info topic: the experiment they hold "
@@ -95,6 +96,8 @@ def _plan_for(experiment: str, folds: int, train_runs: int) -> list[protocol.Run
     for fold in range(folds):
         if experiment == "learning_curve":
             plan += protocol.learning_curve_plan(fold, train_runs=train_runs)
+        elif experiment == "object_object":
+            plan += protocol.object_object_plan(fold, train_runs=train_runs)
         elif experiment == "move_to_target":
             for target in range(len(protocol.TARGETS)):
                 plan += protocol.move_to_target_plan(target, fold)
@@ -119,6 +122,8 @@ def _usable_models(specs) -> tuple[list[ModelSpec], dict]:
 def _fold_plans(name: str, fold: int, train_runs: int) -> list[list[protocol.RunSpec]]:
     if name == "learning_curve":
         return [protocol.learning_curve_plan(fold, train_runs=train_runs)]
+    if name == "object_object":
+        return [protocol.object_object_plan(fold, train_runs=train_runs)]
     if name == "two_objects":
         return [protocol.two_object_plan(fold), protocol.two_object_plan(fold, separating_run=True)]
     return [protocol.push_plan(name, fold)]
@@ -127,14 +132,15 @@ def _fold_plans(name: str, fold: int, train_runs: int) -> list[list[protocol.Run
 def _simulated_runs(names, args):
     """The push experiments' runs from the physics core. Without command jitter the world
     is deterministic: like the graph's runner, each distinct run is simulated once — test
-    runs in fold 0 only (``share_test_runs`` gives them to the other folds), the fixed
-    protocols in fold 0 only, copied to the other folds."""
+    runs in fold 0 only (learning curve, object_object; ``share_test_runs`` gives them to
+    the other folds), the fixed protocols in fold 0 only, copied to the other folds."""
     from .inprocess import simulate_plans
 
     exact = args.command_jitter_steps == 0
     plans = []
     for name in names:
-        for fold in range(1 if exact and name != "learning_curve" else args.folds):
+        random_training = name in protocol.RANDOM_TRAINING_EXPERIMENTS
+        for fold in range(1 if exact and not random_training else args.folds):
             for plan in _fold_plans(name, fold, args.train_runs):
                 if exact and fold > 0:  # learning curve: the fold's own training runs only
                     plan = [s for s in plan if s.role == protocol.TRAIN]
@@ -142,7 +148,7 @@ def _simulated_runs(names, args):
     runs = simulate_plans(plans, args.command_jitter_steps, args.workers) if plans else []
     if exact:
         runs += [dataclasses.replace(r, spec=dataclasses.replace(r.spec, fold=fold))
-                 for r in runs if r.spec.experiment != "learning_curve"
+                 for r in runs if r.spec.experiment not in protocol.RANDOM_TRAINING_EXPERIMENTS
                  for fold in range(1, args.folds)]
     return runs
 
@@ -244,6 +250,8 @@ def run(args) -> int:
             "models": [m.label for m in models], "skipped_models": skipped,
             "n_list": list(args.n), "commit": _git_commit(),
             "wall_time_s": None}
+    if any(row["experiment"] == object_object.EXPERIMENT for row in rows):
+        meta[object_object.EXPERIMENT] = object_object.entries(rows, push_outcomes)
     figures = [] if args.no_figures else write_figures(args.out, rows, push_outcomes,
                                                        t_outcomes, args.workers)
     meta["wall_time_s"] = round(time.monotonic() - started, 2)

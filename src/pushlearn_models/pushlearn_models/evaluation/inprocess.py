@@ -21,9 +21,12 @@ from .offline import ModelSpec, RecordedRun, run_tasks
 
 SCENARIO_ONE_BLOCK = "thesis"
 SCENARIO_TWO_BLOCKS = "two_blocks"
+SCENARIO_OBJECT_OBJECT = "object_object"
 
 
 def scenario_for(spec: protocol.RunSpec) -> str:
+    if spec.experiment == "object_object":
+        return SCENARIO_OBJECT_OBJECT
     return SCENARIO_TWO_BLOCKS if protocol.RED_BLOCK in spec.objects else SCENARIO_ONE_BLOCK
 
 

@@ -78,7 +78,8 @@ def mean_std(values) -> dict:
 @dataclass(frozen=True)
 class PushOutcome:
     """One scored test run: where it started, its fold, whether it moved a block, its
-    errors, and the two end states (for the end-configuration figures)."""
+    errors, the two end states (for the end-configuration figures) and the real start
+    state (which objects reality moved, e.g. the second block of object_object)."""
 
     offset: float
     fold: int
@@ -86,6 +87,7 @@ class PushOutcome:
     errors: PredictionErrors
     predicted_end: WorldState | None = None
     actual_end: WorldState | None = None
+    start: WorldState | None = None
 
 
 def summarize_push(outcomes: list[PushOutcome]) -> dict:

@@ -159,15 +159,17 @@ def push_outcome(run: RecordedRun, predicted_end: WorldState) -> PushOutcome:
     return PushOutcome(offset=run.spec.offset, fold=run.spec.fold,
                        interacting=bool(moved_objects(run.worlds[0], actual_end)),
                        errors=prediction_errors(predicted_end, actual_end),
-                       predicted_end=predicted_end, actual_end=actual_end)
+                       predicted_end=predicted_end, actual_end=actual_end,
+                       start=run.worlds[0])
 
 
 def evaluate_push_fold(runs: list[RecordedRun], model_spec: ModelSpec,
                        n_list=protocol.LEARNING_CURVE_RUNS) -> list[dict]:
     """One fold of one push experiment for one model: a list of points
     ``{"n", "outcomes", "node_counts"}`` — one per N of ``n_list`` for the learning curve
-    (one model trained incrementally: the first N training runs of the fold), one for the
-    other experiments (all their training runs; 0 for the online variant)."""
+    (one model trained incrementally: the first N training runs of the fold), one per N of
+    ``protocol.OBJECT_OBJECT_RUNS`` and one for all its training runs for object_object, one
+    for the other experiments (all their training runs; 0 for the online variant)."""
     experiment = runs[0].spec.experiment
     train_runs = [r for r in runs if r.spec.role == protocol.TRAIN]
     test_runs = [r for r in runs if r.spec.role == protocol.TEST]
@@ -179,6 +181,9 @@ def evaluate_push_fold(runs: list[RecordedRun], model_spec: ModelSpec,
         return [{"n": 0, "outcomes": outcomes, "node_counts": model.node_counts()}]
     if experiment == "learning_curve":
         ns = sorted({n for n in n_list if n <= len(train_runs)})
+    elif experiment == "object_object":  # its own N list, and every training run recorded
+        ns = sorted({n for n in protocol.OBJECT_OBJECT_RUNS if n <= len(train_runs)}
+                    | {len(train_runs)})
     else:
         ns = [len(train_runs)]
     points, trained = [], 0

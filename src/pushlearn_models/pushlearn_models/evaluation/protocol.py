@@ -34,6 +34,22 @@ FIXED_TRAIN_OFFSETS = (-0.18, 0.0, 0.18)
 TWO_OBJECT_TRAIN_OFFSETS = (-0.7, -0.6, -0.5, -0.18, 0.0, 0.18)
 TWO_OBJECT_SEPARATING_OFFSET = -0.35
 
+# Object-object interactions (§3.3.3, §6.1.4: "an object pushes another object", the
+# thesis's open problem): the red block (Table 5.1) behind the blue block along the push,
+# placed by the lateral offset of its centre from the blue block's and the gap between the
+# blue block's far edge and its near edge (m). Random training placements within the
+# ranges; the test grid is every push test offset at every test placement.
+SECOND_BLOCK = RED_BLOCK
+SECOND_BLOCK_HALF_DEPTH = 0.15  # half the red block's extent along y (Table 5.1)
+FIRST_BLOCK_HALF_DEPTH = 0.05
+OBJECT_OBJECT_LATERAL_RANGE = (-0.35, 0.35)
+OBJECT_OBJECT_GAP_RANGE = (0.05, 0.45)
+OBJECT_OBJECT_TEST_PLACEMENTS = ((0.0, 0.1), (0.25, 0.2), (-0.3, 0.35))  # (lateral, gap)
+OBJECT_OBJECT_RUNS = (5, 10, 30)
+# The second block moved in a test run when reality moved it by more than this (m / rad).
+SECOND_MOVED_POSITION = 0.005
+SECOND_MOVED_ORIENTATION = 0.05
+
 # §5.3: Move to Target.
 TARGET_OBJECT = BLUE_BLOCK
 TARGET_TRAINING_RUNS = (  # Fig. 5.12: actuator start (m) -> constant action (m/s)
@@ -58,8 +74,11 @@ TARGET_TOLERANCE = 0.01  # norm of [dx, dy, wrapped dyaw] (§5.3.1)
 TARGET_REPETITIONS = 5
 TARGET_JITTER = 0.005  # ±5 mm start jitter of the jittered variant
 
-PUSH_EXPERIMENTS = ("learning_curve", "fixed_training", "online", "two_objects")
+PUSH_EXPERIMENTS = ("learning_curve", "fixed_training", "online", "two_objects",
+                    "object_object")
 EXPERIMENTS = (*PUSH_EXPERIMENTS, "move_to_target")
+# Experiments whose folds draw their own random training runs (the test runs are shared).
+RANDOM_TRAINING_EXPERIMENTS = ("learning_curve", "object_object")
 
 TRAIN = "train"
 TEST = "test"
@@ -208,6 +227,44 @@ def two_object_plan(fold: int, separating_run: bool = False) -> list[RunSpec]:
             for i, (role, o) in enumerate(offsets)]
 
 
+def second_block_pose(lateral: float, gap: float) -> tuple[float, float, float]:
+    """The red block's resting pose (x, y, yaw) for an object-object placement: its centre
+    ``lateral`` m beside the blue block's, its near edge ``gap`` m beyond the blue block's
+    far edge."""
+    x, y, _ = BLUE_BLOCK_POSE
+    return (round(x + lateral, 6),
+            round(y + FIRST_BLOCK_HALF_DEPTH + gap + SECOND_BLOCK_HALF_DEPTH, 6), 0.0)
+
+
+def object_object_train_runs(seed: int, count: int = max(OBJECT_OBJECT_RUNS)):
+    """``count`` (actuator offset, lateral, gap) triples for the fold with ``seed``: offset ~
+    U(-0.25, 0.25) as §5.2.4, the placement uniform within the ranges. Drawn one run at a
+    time from one generator, so the runs of a smaller N are a prefix of a larger N's."""
+    if count < 0:
+        raise ProtocolError(f"number of training runs must be >= 0, got {count}")
+    rng = random.Random(f"object_object/{seed}")
+    runs = []
+    for _ in range(count):
+        offset = round(rng.uniform(*TRAIN_OFFSET_RANGE), 6)
+        lateral = round(rng.uniform(*OBJECT_OBJECT_LATERAL_RANGE), 6)
+        runs.append((offset, lateral, round(rng.uniform(*OBJECT_OBJECT_GAP_RANGE), 6)))
+    return tuple(runs)
+
+
+def object_object_plan(fold: int, seed: int | None = None,
+                       train_runs: int = max(OBJECT_OBJECT_RUNS)) -> list[RunSpec]:
+    """Object-object interactions: ``train_runs`` random training runs (actuator offset and
+    red-block placement), then the test grid — the 21 test offsets of §5.2.4 at each of the
+    ``OBJECT_OBJECT_TEST_PLACEMENTS`` — open loop for 150 frames each (§5.2.1)."""
+    seed = fold if seed is None else seed
+    runs = [(TRAIN, *run) for run in object_object_train_runs(seed, train_runs)]
+    runs += [(TEST, offset, lateral, gap) for lateral, gap in OBJECT_OBJECT_TEST_PLACEMENTS
+             for offset in push_test_offsets()]
+    return [_push_run("object_object", role, i, fold, offset,
+                      {BLUE_BLOCK: BLUE_BLOCK_POSE, SECOND_BLOCK: second_block_pose(lateral, gap)})
+            for i, (role, offset, lateral, gap) in enumerate(runs)]
+
+
 def move_to_target_plan(target_index: int, repetition: int, jitter: float = 0.0,
                         seed: int = 0, train_frames: int = PUSH_FRAMES,
                         max_frames: int = TARGET_MAX_FRAMES) -> list[RunSpec]:
@@ -239,7 +296,8 @@ def move_to_target_plan(target_index: int, repetition: int, jitter: float = 0.0,
 def push_plan(experiment: str, fold: int, **options) -> list[RunSpec]:
     """The plan of one fold of a push-task experiment, by name."""
     builders = {"learning_curve": learning_curve_plan, "fixed_training": fixed_training_plan,
-                "online": online_plan, "two_objects": two_object_plan}
+                "online": online_plan, "two_objects": two_object_plan,
+                "object_object": object_object_plan}
     try:
         builder = builders[experiment]
     except KeyError:

@@ -12,7 +12,7 @@ import json
 import math
 from pathlib import Path
 
-from . import protocol
+from . import object_object, protocol
 
 # §5.2.4 (Fig. 5.3/5.4): (position mean, std, orientation mean, std) over all 21 positions.
 THESIS_CURVE = {
@@ -45,6 +45,7 @@ EXPERIMENT_TITLES = {
     "fixed_training": "Push task, fixed training at -0.18, 0, 0.18 (§5.2.4, Fig. 5.5/5.6)",
     "online": "Push task with constant feedback (§5.2.4, online variant)",
     "two_objects": "Push task with two objects (§5.2.5, Fig. 5.9-5.11)",
+    "object_object": "Object-object interactions (§3.3.3, §6.1.4)",
     "move_to_target": "Move to target (§5.3, Tables 5.6/5.7)",
 }
 
@@ -212,6 +213,8 @@ def write_report(out_dir: Path, rows: list[dict], meta: dict, figures: list[str]
     for (experiment, _variant), items in sections.items():
         if experiment == "move_to_target":
             lines += _target_section(items)
+        elif experiment == object_object.EXPERIMENT:
+            lines += object_object.report_section(meta.get(object_object.EXPERIMENT, []))
         else:
             lines += _push_section(items)
     if figures:
@@ -377,6 +380,16 @@ def training_offsets(experiment: str, variant: str) -> tuple[float, ...]:
     return ()
 
 
+def _largest_n_rows(rows: list[dict], experiment: str) -> list[dict]:
+    """The rows of ``experiment`` at each model's largest N (and its recorded rows)."""
+    largest = {}
+    for row in rows:
+        if row["experiment"] == experiment and row["n"] is not None:
+            largest[row["model"]] = max(largest.get(row["model"], 0), row["n"])
+    return [row for row in rows if row["experiment"] == experiment
+            and row["n"] == largest.get(row["model"])]
+
+
 def _draw_figure(task) -> list[str]:
     """One figure job of ``write_figures``: (figure function, arguments) -> file names."""
     function, args = task
@@ -393,13 +406,10 @@ def write_figures(out_dir: Path, push_rows: list[dict], push_outcomes: dict,
     from .offline import run_tasks
 
     jobs = [(learning_curve_figure, (out_dir, push_rows))]
-    largest_n = {}
-    for row in push_rows:
-        if row["experiment"] == "learning_curve" and row["n"] is not None:
-            largest_n[row["model"]] = max(largest_n.get(row["model"], 0), row["n"])
+    curve_ends = {id(row) for row in _largest_n_rows(push_rows, "learning_curve")}
     for row in push_rows:
         detailed = row["experiment"] in ("fixed_training", "two_objects", "online") or (
-            row["experiment"] == "learning_curve" and row["n"] == largest_n.get(row["model"]))
+            id(row) in curve_ends)
         if detailed:
             jobs.append((per_position_figure, (
                 out_dir, row, training_offsets(row["experiment"], row["variant"]))))
@@ -410,6 +420,10 @@ def write_figures(out_dir: Path, push_rows: list[dict], push_outcomes: dict,
                     f"{row['experiment']} {row['variant']}"
                     f"{'' if row['n'] is None else ' N=' + str(row['n'])}".replace("  ", " "),
                     push_outcomes[key])))
+    jobs += [(object_object.end_configuration_figure,
+              (out_dir, f"{row['model']}{'' if row['n'] is None else ' N=' + str(row['n'])}",
+               push_outcomes[(row["experiment"], row["variant"], row["model"], row["n"])]))
+             for row in _largest_n_rows(push_rows, object_object.EXPERIMENT)]
     for (variant, label), outcomes in target_outcomes.items():
         jobs.append((target_trace_figure, (out_dir, label, variant, outcomes)))
     return [name for names in run_tasks(_draw_figure, jobs, "figures", workers)
