@@ -195,6 +195,10 @@ class GatingConfig:
     ``direct_push_rule``: when a direct approach that the gate says touches the object is
     still taken (§4.3.2) — "target": the predicted push reduces ‖difference‖ (reference
     implementation); "dimension": it reduces the difference in the AIM's dimension.
+    ``object_pairs``: every pair of two movable objects has a gate and a predictor of its
+    own, so that an object moving another is learned and predicted (§3.3 "gated per
+    pair", the open problem of §3.3.3 / §6.1.4; ``core.object_pairs``); false = the
+    thesis's model, in which only the actuator changes objects.
     """
 
     change_threshold: float = 0.0
@@ -211,6 +215,7 @@ class GatingConfig:
     observed_velocity: bool = True
     nearest_alternative: bool = False
     direct_push_rule: str = "target"
+    object_pairs: bool = False
 
     def __post_init__(self):
         _check(self.change_threshold >= 0, "gating.change_threshold", "must be >= 0")
@@ -496,6 +501,9 @@ def default_config() -> ModelConfig:
             # A direct push that reduces the AIM's dimension is taken (§6.2): tuning.md
             # "gating.direct_push_rule".
             direct_push_rule="dimension",
+            # Object-object pairs (§3.3, the open problem of §3.3.3 / §6.1.4): a block
+            # pushed by another block; README "Object-object interactions".
+            object_pairs=True,
         ),
         interaction=InteractionConfig(
             # S per object, at most four ACs (§7.1 "combine both concepts"): tuning.md

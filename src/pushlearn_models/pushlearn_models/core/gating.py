@@ -55,6 +55,7 @@ from .move_to_target import (
     plan_action,
     target_difference,
 )
+from .object_pairs import ObjectPairs, nearest_cause
 from .state import (
     Action,
     ObjectState,
@@ -151,6 +152,10 @@ class GatingModel(PushModelBase):
         self._inverse: dict[int, AIM] = {}
         self._group_names: dict[int, str] = {}
         self._observed = ObservedSteps() if self.settings.observed_velocity else None
+        self._pairs = ObjectPairs(
+            self._new_gate, self._new_predictor, self._gate_input,
+            lambda features: features.take(self._predictor_columns),
+        ) if self.settings.object_pairs else None
 
     def _aitm_config(self, scale, **overrides):
         return dataclasses.replace(self.config.aitm, input_scale=tuple(scale), **overrides)
@@ -213,6 +218,9 @@ class GatingModel(PushModelBase):
             if self.settings.decimals is not None:
                 change = np.round(change, self.settings.decimals)
             changed = math.sqrt(change @ change) > self.settings.change_threshold
+            if self._pairs is not None and not self._learn_pairs(
+                    world, next_world, old, features, changed, change, steps):
+                continue  # another object is the cause: the actuator's learners skip it
             self._gate.learn_one(self._gate_input(features), int(changed))
             if changed:
                 self._predictor(old).learn_one(features.take(self._predictor_columns),
@@ -221,15 +229,44 @@ class GatingModel(PushModelBase):
         if self._observed is not None:
             self._observed.observe(world, next_world)
 
+    def _pair_features(self, world: WorldState, next_world: WorldState, old: ObjectState,
+                       steps) -> dict[str, np.ndarray]:
+        """Per other movable object: the relative features of its new state (and its step
+        into it) in the frame of ``old`` (``core.object_pairs``)."""
+        found = {}
+        for other in next_world.objects:
+            if other.name in (old.name, self.actuator) or other.is_static \
+                    or other.name not in world:
+                continue
+            before = world.get(other.name)
+            found[other.name] = self._features(old, other, (other.x - before.x,
+                                                            other.y - before.y),
+                                               self._object_step(old, steps))
+        return found
+
+    def _learn_pairs(self, world, next_world, old, features, changed, change, steps) -> bool:
+        """Teach the object-object pairs of ``old`` (§3.3, ``core.object_pairs``); True when
+        the actuator is the cause (or nothing changed), so its own learners learn too."""
+        pair_features = self._pair_features(world, next_world, old, steps)
+        cause = nearest_cause(features, pair_features) if changed else None
+        for name, values in pair_features.items():
+            other = next_world.get(name)
+            self._pairs.learn((old.id, other.id), (old.name, name), values, changed,
+                              cause == name, change)
+        return cause is None
+
+    def _new_predictor(self) -> AITM:
+        overrides = {key: value for key, value in
+                     (("lr_linear", self.settings.predictor_lr_linear),
+                      ("lr_out", self.settings.predictor_lr_out),
+                      ("lr_in", self.settings.predictor_lr_in),
+                      ("sigma", self.settings.predictor_sigma)) if value is not None}
+        config = self._aitm_config(self.settings.predictor_scale, **overrides)
+        return AITM(len(self.settings.predictor_inputs), 3, config=config)
+
     def _predictor(self, obj: ObjectState) -> AITM:
         if obj.id not in self._predictors:
-            overrides = {key: value for key, value in
-                         (("lr_linear", self.settings.predictor_lr_linear),
-                          ("lr_out", self.settings.predictor_lr_out),
-                          ("lr_in", self.settings.predictor_lr_in),
-                          ("sigma", self.settings.predictor_sigma)) if value is not None}
-            config = self._aitm_config(self.settings.predictor_scale, **overrides)
-            self._predictors[obj.id] = AITM(len(self.settings.predictor_inputs), 3, config=config)
+            self._predictors[obj.id] = self._new_predictor()
             self._inverse[obj.id] = AIM(3, self.config.aim, n_preconditions=N_FEATURES)
             self._group_names[obj.id] = obj.name
         return self._predictors[obj.id]
@@ -266,11 +303,7 @@ class GatingModel(PushModelBase):
         predictor = self._predictors.get(obj.id)
         if predictor is None or not self._gate_says_contact(features):
             return obj.with_motion(obj.x, obj.y, obj.yaw, 0.0, 0.0, 0.0)
-        change = predictor.predict_one(features.take(self._predictor_columns))
-        x, y, yaw = apply_local_change(obj, change, self.settings.decimals)
-        return obj.with_motion(x, y, yaw, (x - obj.x) / self.frame_period,
-                               (y - obj.y) / self.frame_period,
-                               wrap_angle(yaw - obj.yaw) / self.frame_period)
+        return self._moved_by(obj, predictor.predict_one(features.take(self._predictor_columns)))
 
     def predict(self, world: WorldState, action: Action) -> WorldState:
         actuator, step = self._predict_actuator(world.get(self.actuator), action)
@@ -283,8 +316,51 @@ class GatingModel(PushModelBase):
             else:
                 objects.append(self._predict_object(obj, actuator, step,
                                                     self._displacement(obj)))
+        if self._pairs is not None:
+            objects = self._predict_pushed(world, objects)
         return WorldState(frame=world.frame + 1, objects=tuple(objects), run=world.run,
                           time=world.time + self.frame_period)
+
+    def _predict_pushed(self, world: WorldState, objects: list) -> list:
+        """§3.3 with object pairs: objects left in place by the actuator, moved by an object
+        predicted to move (nearest first); repeated while the chain grows."""
+        before = {obj.name: obj for obj in world.objects}
+
+        def moved(obj):
+            old = before[obj.name]
+            return (obj.x, obj.y, obj.yaw) != (old.x, old.y, old.yaw)
+
+        movers = {obj.name for obj in objects if obj.name != self.actuator and moved(obj)}
+        for _ in range(len(objects)):
+            pushed = {}
+            for i, obj in enumerate(objects):
+                if obj.name in movers or obj.name == self.actuator or obj.is_static:
+                    continue
+                old = before[obj.name]
+                candidates = {}
+                for cause in objects:
+                    if cause.name in movers:
+                        step = (cause.x - before[cause.name].x, cause.y - before[cause.name].y)
+                        candidates[cause] = self._features(old, cause, step,
+                                                           self._displacement(old))
+                for cause in sorted(candidates, key=lambda c: candidates[c][DISTANCE]):
+                    change = self._pairs.predict((old.id, cause.id), candidates[cause])
+                    if change is not None:
+                        pushed[i] = self._moved_by(old, change)
+                        break
+            if not pushed:
+                break
+            for i, obj in pushed.items():
+                objects[i] = obj
+                movers.add(obj.name)
+        return objects
+
+    def _moved_by(self, obj: ObjectState, change) -> ObjectState:
+        """``obj`` after a predicted local change, with the velocity the change implies."""
+        x, y, yaw = apply_local_change(obj, change, self.settings.decimals)
+        return obj.with_motion(x, y, yaw, (x - obj.x) / self.frame_period,
+                               (y - obj.y) / self.frame_period,
+                               wrap_angle(yaw - obj.yaw) / self.frame_period)
 
     # -- acting (§3.3.2, §4.3.2) ----------------------------------------------------------
 
@@ -344,10 +420,14 @@ class GatingModel(PushModelBase):
         counts = {"actuator": self._actuator_model.n_nodes, "gate": self._gate.n_nodes}
         for group, predictor in sorted(self._predictors.items()):
             counts[f"predictor:{self._group_names[group]}"] = predictor.n_nodes
+        if self._pairs is not None:
+            counts.update(self._pairs.node_counts())
         return counts
 
     def _learned_state(self) -> dict:
+        pairs = {} if self._pairs is None else {"object_pairs": self._pairs.state_dict()}
         return {
+            **pairs,
             "actuator_model": self._actuator_model.state_dict(),
             "gate": self._gate.state_dict(),
             "groups": [
@@ -367,3 +447,5 @@ class GatingModel(PushModelBase):
             self._group_names[gid] = str(group["name"])
             self._predictors[gid] = AITM.from_state_dict(group["predictor"])
             self._inverse[gid] = AIM.from_state_dict(group["inverse"], self.config.aim)
+        if self._pairs is not None:
+            self._pairs.restore(state.get("object_pairs", []), gate_type)

@@ -1,0 +1,137 @@
+"""Object-object pairs of the gating model (``core.object_pairs``; thesis §3.3 "gated per
+pair", the open problem of §3.3.3 / §6.1.4) on a scripted chain of pushes (no physics).
+
+The scripted world: the actuator pushes the blue block straight up (as in test_gating), and
+once the blue block's far edge would overlap the red block (0.3 x 0.3 m) behind it, the red
+block is carried along by the same displacement.
+"""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from pushlearn_models.core.config import preset
+from pushlearn_models.core.gating import GatingModel
+from pushlearn_models.core.object_pairs import nearest_cause
+from pushlearn_models.core.state import SHAPE_BOX, ObjectState, WorldState
+from streams import DT, HALF_DEPTH, PUSH, RADIUS, learn_run, make_world, rollout
+
+RED_HALF = 0.15
+
+
+def chain_run(offset, red_xy, frames=150, run=0):
+    """Actuator -> blue block -> red block, pure translations along +y."""
+    ax, ay, bx, by = offset, 0.0, 0.0, 0.25
+    rx, ry = red_xy
+    states = []
+    block_v = red_v = (0.0, 0.0)
+    for frame in range(frames + 1):
+        if frame:
+            ax, ay = ax + PUSH.vx * DT, ay + PUSH.vy * DT
+            block_v = red_v = (0.0, 0.0)
+            gap = (by - HALF_DEPTH) - (ay + RADIUS)
+            if abs(ax - bx) < 0.25 + RADIUS * 0.5 and gap < -1e-9 and ay < by:
+                by += -gap
+                block_v = (0.0, -gap / DT)
+            overlap = (by + HALF_DEPTH) - (ry - RED_HALF)
+            if abs(rx - bx) < 0.25 + RED_HALF and overlap > 1e-9 and by < ry:
+                ry += overlap
+                red_v = (0.0, overlap / DT)
+        world = make_world(frame, run, (ax, ay), (bx, by), (PUSH.vx, PUSH.vy), block_v)
+        red = ObjectState("red", 2, SHAPE_BOX, (0.3, 0.3, 0.1), rx, ry, 0.0, *red_v)
+        states.append(WorldState(frame=frame, objects=(*world.objects, red), run=run,
+                                 time=frame * DT))
+    return states
+
+
+def paired(enabled: bool):
+    config = preset("default")
+    return dataclasses.replace(config, gating=dataclasses.replace(config.gating,
+                                                                  object_pairs=enabled))
+
+
+def trained(config, runs):
+    model = GatingModel(config)
+    for i, (offset, red) in enumerate(runs):
+        model.reset_episode()
+        learn_run(model, chain_run(offset, red, run=i))
+    return model
+
+
+TRAINING = ((0.0, (0.0, 0.55)), (0.1, (0.1, 0.6)), (-0.1, (-0.1, 0.5)))
+
+
+def test_presets_switch_object_pairs():
+    assert preset("thesis").gating.object_pairs is False
+    assert preset("default").gating.object_pairs is True
+
+
+def test_nearest_cause_is_the_closest_outline_after_the_move():
+    actuator = np.zeros(8)
+    actuator[2] = 0.1
+    near, far = np.zeros(8), np.zeros(8)
+    near[2], far[2] = 0.01, 0.5
+    assert nearest_cause(actuator, {"blue": near, "green": far}) == "blue"
+    assert nearest_cause(actuator, {"green": far}) is None
+    assert nearest_cause(actuator, {}) is None
+
+
+def test_the_red_block_pushed_by_the_blue_one_is_learned_and_predicted():
+    model = trained(paired(True), TRAINING)
+    counts = model.node_counts()
+    assert counts["pair_predictor:red<-blue"] >= 1
+    assert "pair_predictor:blue<-red" not in counts  # red never pushed blue
+    test = chain_run(0.05, (0.05, 0.57), run=9)
+    predicted = rollout(model, test[0], 150)[-1]
+    actual = test[-1]
+    moved = actual.get("red").y - test[0].get("red").y
+    assert moved > 0.2
+    assert abs(predicted.get("red").y - actual.get("red").y) < 0.02
+    assert abs(predicted.get("blue").y - actual.get("blue").y) < 0.01
+
+
+def test_a_red_block_out_of_reach_is_predicted_to_stay_exactly():
+    model = trained(paired(True), TRAINING)
+    test = chain_run(0.0, (0.0, 1.2), run=9)
+    assert test[-1].get("red").y == test[0].get("red").y
+    predicted = rollout(model, test[0], 150)[-1]
+    assert predicted.get("red").y == test[0].get("red").y
+    assert predicted.get("red").x == test[0].get("red").x
+
+
+def test_without_pairs_the_actuator_is_blamed_for_the_red_blocks_change():
+    """The thesis's model: the red block's change is learned against the actuator, whose
+    gate then reaches as far as the red block was pushed from (§3.3.3)."""
+    model = trained(paired(False), TRAINING)
+    assert not any(name.startswith("pair_") for name in model.node_counts())
+    # the red block changed while the actuator was a block's depth (0.1 m) away from it
+    assert model._gate.boundary > 0.05
+    assert abs(trained(paired(True), TRAINING)._gate.boundary) < 0.01
+
+
+def test_single_block_streams_are_learned_exactly_as_without_pairs():
+    """Reuse of the single-block model: with one block there is no pair, and the switch
+    changes no prediction (bit-identical on this machine)."""
+    from test_gating import scripted_run
+
+    models = [GatingModel(paired(enabled)) for enabled in (True, False)]
+    for model in models:
+        for i, offset in enumerate((0.0, 0.15, -0.2)):
+            learn_run(model, scripted_run(offset, run=i))
+    start = scripted_run(0.05, run=7)[0]
+    with_pairs, without = (rollout(m, start, 150) for m in models)
+    assert [w.objects for w in with_pairs] == [w.objects for w in without]
+    assert models[0].node_counts() == models[1].node_counts()
+
+
+def test_snapshot_keeps_the_pairs(tmp_path):
+    model = trained(paired(True), TRAINING[:1])
+    path = tmp_path / "model.npz"
+    model.save(path)
+    loaded = GatingModel.load(path)
+    assert loaded.node_counts() == model.node_counts()
+    test = chain_run(0.0, (0.0, 0.55), run=9)
+    a, b = rollout(model, test[0], 150)[-1], rollout(loaded, test[0], 150)[-1]
+    assert a.get("red").y == pytest.approx(b.get("red").y, abs=1e-12)
+    assert math.isfinite(a.get("red").y)
