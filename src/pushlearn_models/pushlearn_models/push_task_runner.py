@@ -7,19 +7,22 @@ variant it also learns, §5.2.4), 150 frames of the constant action (0, 0.5) m/s
 run is announced on ``run_info`` so a recorder's bag can be evaluated offline; the scores of
 the model's live predictions go to ``<out>/results.json``.
 
-Parameters: ``experiment`` (learning_curve | fixed_training | online | two_objects),
-``folds``, ``first_fold`` (folds first_fold ... first_fold + folds - 1, so that two graphs
-can share the folds of one experiment), ``seed`` (fold f uses seed + f), ``train_runs`` (the
-N list of the learning curve; the tests run after each N), ``tested_folds`` (folds whose
-test runs are run live, -1 = all; the offline evaluation scores every N of every fold from
-the recorded training runs), ``test_offsets`` (test positions in m instead of the
-protocol's 21; unset = the protocol's), ``separating_run`` (two objects: the seventh
-training run, Fig. 5.10), ``out``, ``timeout``, ``model_namespace``.
+Parameters: ``experiment`` (learning_curve | fixed_training | online | two_objects |
+object_object, the last with the simulator's ``scenario:=object_object``), ``folds``,
+``first_fold`` (folds first_fold ... first_fold + folds - 1, so that two graphs can share
+the folds of one experiment), ``seed`` (fold f uses seed + f), ``train_runs`` (the N list of
+the learning curve and of object_object; the tests run after each N), ``tested_folds``
+(folds whose test runs are run live, -1 = all; the offline evaluation scores every N of
+every fold from the recorded training runs), ``test_offsets`` (test positions in m instead
+of the protocol's 21, at each placement of object_object; unset = the protocol's),
+``separating_run`` (two objects: the seventh training run, Fig. 5.10), ``out``, ``timeout``,
+``model_namespace``.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
 import sys
 import time
@@ -57,6 +60,8 @@ class PushTaskRunner(RunnerNode):
     def plan(self, fold: int) -> list[protocol.RunSpec]:
         if self.experiment == "learning_curve":
             plan = protocol.learning_curve_plan(fold, self.seed + fold, max(self.train_runs))
+        elif self.experiment == "object_object":
+            plan = protocol.object_object_plan(fold, self.seed + fold, max(self.train_runs))
         elif self.experiment == "two_objects":
             plan = protocol.two_object_plan(fold, separating_run=self.separating_run)
         else:
@@ -64,9 +69,14 @@ class PushTaskRunner(RunnerNode):
         if not self.test_offsets:
             return plan
         train = [s for s in plan if s.role == protocol.TRAIN]
-        test = next(s for s in plan if s.role == protocol.TEST)
-        return train + [dataclasses.replace(test, index=len(train) + i, start=(offset, 0.0))
-                        for i, offset in enumerate(self.test_offsets)]
+        placements = {}  # the test offsets at every placement of the objects (object_object)
+        for spec in plan:
+            if spec.role == protocol.TEST:
+                placements.setdefault(json.dumps(spec.objects, sort_keys=True), spec)
+        tests = [dataclasses.replace(test, start=(offset, 0.0))
+                 for test in placements.values() for offset in self.test_offsets]
+        return train + [dataclasses.replace(test, index=len(train) + i)
+                        for i, test in enumerate(tests)]
 
     def push(self, spec, mode: int):
         """One run: place, drive ``spec.frames`` frames, return (start, end, prediction)."""
@@ -116,8 +126,8 @@ class PushTaskRunner(RunnerNode):
             tests = [s for s in plan if s.role == protocol.TEST]
             live_tests = self.tested_folds < 0 or fold - self.first_fold < self.tested_folds
             test_mode = ONLINE if self.experiment == "online" else TEST
-            checkpoints = (self.train_runs if self.experiment == "learning_curve"
-                           else [len(train)])
+            checkpoints = (self.train_runs if self.experiment in
+                           protocol.RANDOM_TRAINING_EXPERIMENTS else [len(train)])
             if not train and live_tests:
                 self.run_tests(tests, test_mode, fold, 0, outcomes, points)
             for i, spec in enumerate(train, start=1):
