@@ -8,8 +8,8 @@
 #   graph A (gating model):      two objects with and without the separating run (scenario
 #                                two_blocks); then learning-curve fold 0 with live test runs,
 #                                fixed training, move to target
-#   graph B (interaction model): learning-curve fold F/2 with live test runs, online variant,
-#                                move to target
+#   graph B (interaction model): object-object (scenario object_object), learning-curve
+#                                fold F/2 with live test runs, online variant, move to target
 # and then both take the other learning-curve folds, C at a time, from one shared queue, so
 # that they finish together.
 # Move to target runs the exact protocol once per target (in the deterministic lock-step
@@ -25,7 +25,7 @@
 # Usage: scripts/reproduce.sh [--out DIR] [--folds F] [--repetitions R] [--jitter M]
 #                             [--chunk C]
 #   --out DIR        output directory (default out/reproduce): report/, graph_a/, graph_b/
-#   --folds F        learning-curve folds (default 20)
+#   --folds F        learning-curve and object-object folds (default 20)
 #   --repetitions R  jittered move-to-target repetitions per target (default 5)
 #   --jitter M       their start jitter in m (default 0.005)
 #   --chunk C        learning-curve folds per job of the shared queue (default 2)
@@ -166,6 +166,8 @@ graph_a() {
 }
 graph_b() {
   start_graph graph_b interaction
+  job object_object object_object "$PUSH_RUNNER" experiment:=object_object "folds:=$FOLDS" \
+    "train_runs:=[30]" tested_folds:=1
   if [ "$FOLDS" -gt "$half" ]; then
     learning_curve "$half" 1 1
   fi
