@@ -356,7 +356,7 @@ def test_predicted_displacement_is_rounded_in_world_coordinates(name, expected):
     old, new = before.get("actuator"), after.get("actuator")
     block = before.get("blue")
     predicted = model._predict_object(block, new, (new.x - old.x, new.y - old.y),
-                                      model._displacement(block))
+                                      model._displacement(block), before)
     assert (predicted.x - block.x, predicted.y - block.y) == \
         pytest.approx(expected, abs=1e-5 if name == "default" else 1e-12)
 

@@ -135,3 +135,29 @@ def test_snapshot_keeps_the_pairs(tmp_path):
     a, b = rollout(model, test[0], 150)[-1], rollout(loaded, test[0], 150)[-1]
     assert a.get("red").y == pytest.approx(b.get("red").y, abs=1e-12)
     assert math.isfinite(a.get("red").y)
+
+
+def test_blocking_is_the_gap_to_the_nearest_other_block_as_a_fraction_of_its_range():
+    from pushlearn_models.core.object_pairs import BLOCKING_RANGE, blocking
+
+    state = chain_run(0.0, (0.0, 0.55))[0]  # red's near edge 0.1 m beyond blue's far edge
+    blue = state.get("blue")
+    assert blocking(blue, state, "actuator") == 1.0
+    near = chain_run(0.0, (0.0, 0.45 + 0.5 * BLOCKING_RANGE))[0]
+    assert blocking(blue, near, "actuator") == pytest.approx(0.5)
+    touching = chain_run(0.0, (0.0, 0.45))[0]  # red's near edge on blue's far edge
+    assert blocking(blue, touching, "actuator") == pytest.approx(0.0, abs=1e-12)
+    alone = WorldState(frame=0, objects=state.objects[:2])
+    assert blocking(blue, alone, "actuator") == 1.0
+
+
+def test_pair_input_adds_the_relative_yaw_modulo_a_half_turn_and_the_turn():
+    from pushlearn_models.core.object_pairs import YAW_STEP_SCALE, pair_input
+
+    state = chain_run(0.0, (0.0, 0.55))[0]
+    red, blue = state.get("red"), state.get("blue")
+    turned = blue.moved(blue.x, blue.y, math.pi - 0.2)
+    inputs = pair_input(np.array([1.0, 2.0]), red, turned, 0.01)
+    assert inputs[:2].tolist() == [1.0, 2.0]
+    assert inputs[2] == pytest.approx(-0.2)  # pi - 0.2 is -0.2 for a box
+    assert inputs[3] == pytest.approx(0.01 * YAW_STEP_SCALE)

@@ -55,7 +55,7 @@ from .move_to_target import (
     plan_action,
     target_difference,
 )
-from .object_pairs import ObjectPairs, nearest_cause
+from .object_pairs import PAIR_EXTRA_INPUTS, ObjectPairs, blocking, nearest_cause, pair_input
 from .state import (
     Action,
     ObjectState,
@@ -153,8 +153,7 @@ class GatingModel(PushModelBase):
         self._group_names: dict[int, str] = {}
         self._observed = ObservedSteps() if self.settings.observed_velocity else None
         self._pairs = ObjectPairs(
-            self._new_gate, self._new_predictor, self._gate_input,
-            lambda features: features.take(self._predictor_columns),
+            self._new_gate, lambda: self._new_predictor(PAIR_EXTRA_INPUTS), self._gate_input,
         ) if self.settings.object_pairs else None
 
     def _aitm_config(self, scale, **overrides):
@@ -223,8 +222,8 @@ class GatingModel(PushModelBase):
                 continue  # another object is the cause: the actuator's learners skip it
             self._gate.learn_one(self._gate_input(features), int(changed))
             if changed:
-                self._predictor(old).learn_one(features.take(self._predictor_columns),
-                                               change)
+                self._predictor(old).learn_one(
+                    self._actuator_predictor_input(features, old, world), change)
                 self._inverse[old.id].learn_one(features, change)
         if self._observed is not None:
             self._observed.observe(world, next_world)
@@ -251,22 +250,37 @@ class GatingModel(PushModelBase):
         cause = nearest_cause(features, pair_features) if changed else None
         for name, values in pair_features.items():
             other = next_world.get(name)
-            self._pairs.learn((old.id, other.id), (old.name, name), values, changed,
+            inputs = pair_input(values.take(self._predictor_columns), old, other,
+                                wrap_angle(other.yaw - world.get(name).yaw))
+            self._pairs.learn((old.id, other.id), (old.name, name), values, inputs, changed,
                               cause == name, change)
         return cause is None
 
-    def _new_predictor(self) -> AITM:
+    def _new_predictor(self, extra_inputs: int = 0) -> AITM:
+        """A predictor AITM on ``predictor_inputs`` and ``extra_inputs`` more (weight 1)."""
         overrides = {key: value for key, value in
                      (("lr_linear", self.settings.predictor_lr_linear),
                       ("lr_out", self.settings.predictor_lr_out),
                       ("lr_in", self.settings.predictor_lr_in),
                       ("sigma", self.settings.predictor_sigma)) if value is not None}
-        config = self._aitm_config(self.settings.predictor_scale, **overrides)
-        return AITM(len(self.settings.predictor_inputs), 3, config=config)
+        scale = self.settings.predictor_scale
+        if extra_inputs and scale:
+            scale = (*scale, *(1.0,) * extra_inputs)
+        config = self._aitm_config(scale, **overrides)
+        return AITM(len(self.settings.predictor_inputs) + extra_inputs, 3, config=config)
+
+    def _actuator_predictor_input(self, features: np.ndarray, obj: ObjectState,
+                                  world: WorldState) -> np.ndarray:
+        """The actuator predictor's input: the selected features and, with object pairs,
+        how near the object is to being blocked by another (``object_pairs.blocking``)."""
+        selected = features.take(self._predictor_columns)
+        if self._pairs is None:
+            return selected
+        return np.append(selected, blocking(obj, world, self.actuator))
 
     def _predictor(self, obj: ObjectState) -> AITM:
         if obj.id not in self._predictors:
-            self._predictors[obj.id] = self._new_predictor()
+            self._predictors[obj.id] = self._new_predictor(0 if self._pairs is None else 1)
             self._inverse[obj.id] = AIM(3, self.config.aim, n_preconditions=N_FEATURES)
             self._group_names[obj.id] = obj.name
         return self._predictors[obj.id]
@@ -298,12 +312,13 @@ class GatingModel(PushModelBase):
         return moved, (dx, dy)
 
     def _predict_object(self, obj: ObjectState, actuator: ObjectState, step,
-                        obj_step) -> ObjectState:
+                        obj_step, world: WorldState) -> ObjectState:
         features = self._features(obj, actuator, step, obj_step)
         predictor = self._predictors.get(obj.id)
         if predictor is None or not self._gate_says_contact(features):
             return obj.with_motion(obj.x, obj.y, obj.yaw, 0.0, 0.0, 0.0)
-        return self._moved_by(obj, predictor.predict_one(features.take(self._predictor_columns)))
+        return self._moved_by(obj, predictor.predict_one(
+            self._actuator_predictor_input(features, obj, world)))
 
     def predict(self, world: WorldState, action: Action) -> WorldState:
         actuator, step = self._predict_actuator(world.get(self.actuator), action)
@@ -315,7 +330,7 @@ class GatingModel(PushModelBase):
                 objects.append(obj)
             else:
                 objects.append(self._predict_object(obj, actuator, step,
-                                                    self._displacement(obj)))
+                                                    self._displacement(obj), world))
         if self._pairs is not None:
             objects = self._predict_pushed(world, objects)
         return WorldState(frame=world.frame + 1, objects=tuple(objects), run=world.run,
@@ -344,7 +359,10 @@ class GatingModel(PushModelBase):
                         candidates[cause] = self._features(old, cause, step,
                                                            self._displacement(old))
                 for cause in sorted(candidates, key=lambda c: candidates[c][DISTANCE]):
-                    change = self._pairs.predict((old.id, cause.id), candidates[cause])
+                    features = candidates[cause]
+                    inputs = pair_input(features.take(self._predictor_columns), old, cause,
+                                        wrap_angle(cause.yaw - before[cause.name].yaw))
+                    change = self._pairs.predict((old.id, cause.id), features, inputs)
                     if change is not None:
                         pushed[i] = self._moved_by(old, change)
                         break
@@ -389,7 +407,7 @@ class GatingModel(PushModelBase):
             moved, step = self._predict_actuator(actuator, candidate)
             if not self._gate_says_contact(self._features(obj, moved, step, obj_step)):
                 return False
-            predicted = self._predict_object(obj, moved, step, obj_step)
+            predicted = self._predict_object(obj, moved, step, obj_step, world)
             after = target_difference(predicted, target)
             # the yaw on the same branch as ``difference`` (YawFollower)
             after[2] = difference[2] - wrap_angle(predicted.yaw - obj.yaw)

@@ -8,6 +8,9 @@ a block pushed by another block is never predicted to move. Here every ordered p
 the other object with its displacement in the frame (as §4.3 pairs the old object with the
 new actuator).
 
+The actuator's own predictor gets one more input, ``blocking``: how near the object is to
+another one, since a block pushed into another moves otherwise than a free one.
+
 Learning attributes a change to one cause: the nearest of the actuator and the other
 objects after their move (smallest outline distance, the ``distance`` feature). The cause's
 gate learns "changed" and its predictor the change; when the object did not change, every
@@ -19,12 +22,18 @@ answer; objects moved in turn become causes too, until nothing more moves.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
 
 from .aitm import AITM
-from .features import DISTANCE
+from .features import DISTANCE, closest_distance
+
+# How near another object must be to change how the actuator moves an object (m): the
+# actuator's predictor gets the gap to the nearest other object, clipped to this, as a
+# fraction of it (0 = touching, 1 = free).
+BLOCKING_RANGE = 0.05
 
 PairKey = tuple[int, int]  # (id of the object that changes, id of the object that causes it)
 
@@ -33,13 +42,13 @@ class ObjectPairs:
     """The gates and predictors of the object-object pairs, created on first sight.
 
     ``new_gate()`` and ``new_predictor()`` create one learner of each (the gating model's
-    gate and predictor kinds), ``gate_input(features)`` and ``predictor_input(features)``
-    select their inputs from the relative feature vector."""
+    gate and predictor kinds), ``gate_input(features)`` selects the gate's input from the
+    relative feature vector; the predictor's input comes with every sample
+    (``pair_input``)."""
 
-    def __init__(self, new_gate: Callable, new_predictor: Callable, gate_input: Callable,
-                 predictor_input: Callable):
+    def __init__(self, new_gate: Callable, new_predictor: Callable, gate_input: Callable):
         self._new_gate, self._new_predictor = new_gate, new_predictor
-        self._gate_input, self._predictor_input = gate_input, predictor_input
+        self._gate_input = gate_input
         self.gates: dict[PairKey, object] = {}
         self.predictors: dict[PairKey, AITM] = {}
         self.names: dict[PairKey, tuple[str, str]] = {}
@@ -51,7 +60,7 @@ class ObjectPairs:
         return self.gates[key]
 
     def learn(self, key: PairKey, names: tuple[str, str], features: np.ndarray,
-              changed: bool, is_cause: bool, change: np.ndarray) -> None:
+              inputs: np.ndarray, changed: bool, is_cause: bool, change: np.ndarray) -> None:
         """One sample of the pair: the object ``changed`` or not, and whether this pair is
         the cause the model attributes a change to."""
         if changed and not is_cause:
@@ -60,15 +69,16 @@ class ObjectPairs:
         if changed:
             if key not in self.predictors:
                 self.predictors[key] = self._new_predictor()
-            self.predictors[key].learn_one(self._predictor_input(features), change)
+            self.predictors[key].learn_one(inputs, change)
 
-    def predict(self, key: PairKey, features: np.ndarray) -> np.ndarray | None:
+    def predict(self, key: PairKey, features: np.ndarray,
+                inputs: np.ndarray) -> np.ndarray | None:
         """The pair's predicted local change, or None where its gate predicts no contact or
         it never learned a change."""
         predictor = self.predictors.get(key)
         if predictor is None or self.gates[key].predict_one(self._gate_input(features)) != 1:
             return None
-        return predictor.predict_one(self._predictor_input(features))
+        return predictor.predict_one(inputs)
 
     def node_counts(self) -> dict[str, int]:
         """Nodes of the pairs that have learned a change (a pair that never saw one
@@ -95,6 +105,33 @@ class ObjectPairs:
             self.gates[key] = gate_type.from_state_dict(pair["gate"])
             if pair["predictor"] is not None:
                 self.predictors[key] = AITM.from_state_dict(pair["predictor"])
+
+
+PAIR_EXTRA_INPUTS = 2  # pair_input's inputs beyond the selected features
+YAW_STEP_SCALE = 40.0  # rad per frame -> the weight of a per-frame displacement (x 40)
+
+
+def pair_input(selected: np.ndarray, obj, cause, cause_yaw_step: float) -> np.ndarray:
+    """A pair predictor's input: the selected relative features, the cause's yaw relative
+    to the object's (modulo a half turn: a box is the same box turned by pi) and the cause's
+    turn in the frame. Two boxes touch at a corner or along an edge depending on the one,
+    and a turning pusher sweeps its corner across the other: the actuator, a sphere, has
+    neither."""
+    relative = math.remainder(cause.yaw - obj.yaw, math.pi)
+    return np.append(selected, (relative, YAW_STEP_SCALE * cause_yaw_step))
+
+
+def blocking(obj, world, actuator: str) -> float:
+    """How free ``obj`` is of the other movable objects of ``world``: the smallest outline
+    gap (§4.3.1 distance) over them, clipped to [0, BLOCKING_RANGE], divided by it; 1.0
+    with no other object. A block pushed into another moves and turns otherwise than a
+    free one, and the actuator's predictor can only tell the two apart by this."""
+    gap = BLOCKING_RANGE
+    for other in world.objects:
+        if other.name in (obj.name, actuator) or other.is_static:
+            continue
+        gap = min(gap, max(0.0, closest_distance(obj, other)[0]))
+    return gap / BLOCKING_RANGE
 
 
 def nearest_cause(actuator_features: np.ndarray, pair_features: dict) -> str | None:
