@@ -3,6 +3,7 @@
 import copy
 import math
 
+import numpy as np
 import pytest
 import yaml
 from pushlearn_sim.physics import ScenarioError, load_scenario, parse_scenario, shipped_scenarios
@@ -59,9 +60,32 @@ def test_two_blocks_adds_the_red_block_of_section_5_2_5():
     assert scenario.names[:2] == ("actuator", "blue")
 
 
+@pytest.mark.parametrize("name, second, pose", [("object_object", "red", (0.0, 0.55)),
+                                                ("object_object_blue", "blue_2", (0.2, 0.45))])
+def test_object_object_scenarios_put_a_second_block_behind_the_blue_one(name, second, pose):
+    """Issue 17: the blue block at its thesis start, a second block behind it (+y), and
+    a central push of 150 frames drives the blue block into it (blue-block contact named)."""
+    from pushlearn_sim.physics import World
+
+    scenario = load_scenario(name)
+    assert scenario.names == ("actuator", "blue", second)
+    obj = scenario.objects[2]
+    assert (obj.start_x, obj.start_y) == pose and obj.mass == 1.0
+    with World(scenario) as world:
+        start = world.snapshot().positions[2].copy()
+        contacts = set()
+        for _ in range(150):
+            world.step(0.0, 0.5)
+            contacts |= {frozenset((c.object_a, c.object_b)) for c in world.snapshot().contacts}
+        moved = world.snapshot().positions[2] - start
+    assert frozenset(("blue", second)) in contacts
+    assert float(np.hypot(moved[0], moved[1])) > 0.05
+
+
 def test_shipped_scenarios_are_listed_and_load():
     names = shipped_scenarios()
-    assert {"thesis", "two_blocks", "many_objects"} <= set(names)
+    assert {"thesis", "two_blocks", "many_objects", "object_object",
+            "object_object_blue"} <= set(names)
     many = load_scenario("many_objects")
     assert len(many.objects) == 25 and len(set(many.names)) == 25
 
