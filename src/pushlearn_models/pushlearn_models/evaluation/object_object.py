@@ -130,8 +130,8 @@ def report_section(items: list[dict]) -> list[str]:
             f"{_cell(item['nodes'], 1)} | {goals} |")
     if items:
         runs = items[0]["test_runs"]
-        lines += ["", f"Test runs per fold and model: {runs['second_moved']} with the second "
-                  f"block moved, {runs['second_static']} with it static (all folds pooled)."]
+        lines += ["", f"Test runs of one model and N, all folds pooled: {runs['second_moved']} "
+                  f"with the second block moved, {runs['second_static']} with it static."]
     return lines + [""]
 
 
