@@ -138,17 +138,24 @@ def test_snapshot_keeps_the_pairs(tmp_path):
 
 
 def test_blocking_is_the_gap_to_the_nearest_other_block_as_a_fraction_of_its_range():
-    from pushlearn_models.core.object_pairs import BLOCKING_RANGE, blocking
+    from pushlearn_models.core.object_pairs import BLOCKING_RANGE, Neighbours, blocking
 
-    state = chain_run(0.0, (0.0, 0.55))[0]  # red's near edge 0.1 m beyond blue's far edge
-    blue = state.get("blue")
-    assert blocking(blue, state, "actuator") == 1.0
+    neighbours = Neighbours("actuator")
+
+    def free(world):
+        return blocking(world.get("blue"), world, neighbours.of(world)["blue"])
+
+    far = chain_run(0.0, (0.0, 1.0))[0]  # bounding circles (0.255, 0.212 m) 0.28 m apart
+    assert neighbours.of(far)["blue"] == () and free(far) == 1.0
+    state = chain_run(0.0, (0.0, 0.55))[0]  # 0.1 m: within the bounding circles' reach
+    assert neighbours.of(state) == {"blue": ("red",), "red": ("blue",)}
+    assert free(state) == 1.0  # the outlines are 0.1 m apart: clipped to the range
     near = chain_run(0.0, (0.0, 0.45 + 0.5 * BLOCKING_RANGE))[0]
-    assert blocking(blue, near, "actuator") == pytest.approx(0.5)
+    assert free(near) == pytest.approx(0.5)
     touching = chain_run(0.0, (0.0, 0.45))[0]  # red's near edge on blue's far edge
-    assert blocking(blue, touching, "actuator") == pytest.approx(0.0, abs=1e-12)
+    assert free(touching) == pytest.approx(0.0, abs=1e-12)
     alone = WorldState(frame=0, objects=state.objects[:2])
-    assert blocking(blue, alone, "actuator") == 1.0
+    assert neighbours.of(alone) == {"blue": ()} and free(alone) == 1.0
 
 
 def test_pair_input_adds_the_relative_yaw_modulo_a_half_turn_and_the_turn():

@@ -55,7 +55,16 @@ from .move_to_target import (
     plan_action,
     target_difference,
 )
-from .object_pairs import PAIR_EXTRA_INPUTS, ObjectPairs, blocking, nearest_cause, pair_input
+from .object_pairs import (
+    BLOCKING_RANGE,
+    PAIR_EXTRA_INPUTS,
+    Neighbours,
+    ObjectPairs,
+    blocking,
+    nearest_cause,
+    pair_input,
+    within_range,
+)
 from .state import (
     Action,
     ObjectState,
@@ -155,6 +164,7 @@ class GatingModel(PushModelBase):
         self._pairs = ObjectPairs(
             self._new_gate, lambda: self._new_predictor(PAIR_EXTRA_INPUTS), self._gate_input,
         ) if self.settings.object_pairs else None
+        self._neighbours = Neighbours(self.actuator, BLOCKING_RANGE + 0.01)  # + a frame's move
 
     def _aitm_config(self, scale, **overrides):
         return dataclasses.replace(self.config.aitm, input_scale=tuple(scale), **overrides)
@@ -230,12 +240,13 @@ class GatingModel(PushModelBase):
 
     def _pair_features(self, world: WorldState, next_world: WorldState, old: ObjectState,
                        steps) -> dict[str, np.ndarray]:
-        """Per other movable object: the relative features of its new state (and its step
-        into it) in the frame of ``old`` (``core.object_pairs``)."""
+        """Per other movable object within reach (``object_pairs.within_range``): the
+        relative features of its new state (and its step into it) in the frame of ``old``
+        (``core.object_pairs``)."""
         found = {}
-        for other in next_world.objects:
-            if other.name in (old.name, self.actuator) or other.is_static \
-                    or other.name not in world:
+        for name in self._neighbours.of(next_world).get(old.name, ()):
+            other = next_world.get(name)
+            if other.name not in world or not within_range(old, other):
                 continue
             before = world.get(other.name)
             found[other.name] = self._features(old, other, (other.x - before.x,
@@ -276,7 +287,9 @@ class GatingModel(PushModelBase):
         selected = features.take(self._predictor_columns)
         if self._pairs is None:
             return selected
-        return np.append(selected, blocking(obj, world, self.actuator))
+        near = [name for name in self._neighbours.of(world).get(obj.name, ())
+                if within_range(obj, world.get(name))]
+        return np.append(selected, blocking(obj, world, near))
 
     def _predictor(self, obj: ObjectState) -> AITM:
         if obj.id not in self._predictors:
@@ -346,6 +359,8 @@ class GatingModel(PushModelBase):
             return (obj.x, obj.y, obj.yaw) != (old.x, old.y, old.yaw)
 
         movers = {obj.name for obj in objects if obj.name != self.actuator and moved(obj)}
+        index = {obj.name: i for i, obj in enumerate(objects)}
+        near = self._neighbours.of(world)
         for _ in range(len(objects)):
             pushed = {}
             for i, obj in enumerate(objects):
@@ -353,8 +368,9 @@ class GatingModel(PushModelBase):
                     continue
                 old = before[obj.name]
                 candidates = {}
-                for cause in objects:
-                    if cause.name in movers:
+                for name in near.get(obj.name, ()):
+                    cause = objects[index[name]]
+                    if name in movers and within_range(old, cause):
                         step = (cause.x - before[cause.name].x, cause.y - before[cause.name].y)
                         candidates[cause] = self._features(old, cause, step,
                                                            self._displacement(old))

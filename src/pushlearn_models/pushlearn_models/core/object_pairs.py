@@ -29,10 +29,12 @@ import numpy as np
 
 from .aitm import AITM
 from .features import DISTANCE, closest_distance
+from .state import SHAPE_SPHERE, WorldState
 
 # How near another object must be to change how the actuator moves an object (m): the
 # actuator's predictor gets the gap to the nearest other object, clipped to this, as a
-# fraction of it (0 = touching, 1 = free).
+# fraction of it (0 = touching, 1 = free). Pairs farther apart than this (by their bounding
+# circles) are not looked at: in one frame (0.01 s) no object moves 0.05 m.
 BLOCKING_RANGE = 0.05
 
 PairKey = tuple[int, int]  # (id of the object that changes, id of the object that causes it)
@@ -121,16 +123,58 @@ def pair_input(selected: np.ndarray, obj, cause, cause_yaw_step: float) -> np.nd
     return np.append(selected, (relative, YAW_STEP_SCALE * cause_yaw_step))
 
 
-def blocking(obj, world, actuator: str) -> float:
-    """How free ``obj`` is of the other movable objects of ``world``: the smallest outline
-    gap (§4.3.1 distance) over them, clipped to [0, BLOCKING_RANGE], divided by it; 1.0
-    with no other object. A block pushed into another moves and turns otherwise than a
-    free one, and the actuator's predictor can only tell the two apart by this."""
+def bounding_radius(obj) -> float:
+    """The radius of the object's bounding circle (scale: sphere radius, box extents)."""
+    if obj.shape == SHAPE_SPHERE:
+        return float(obj.scale[0])
+    return 0.5 * math.hypot(obj.scale[0], obj.scale[1])
+
+
+def within_range(obj, other, margin: float = BLOCKING_RANGE) -> bool:
+    """Whether the two outlines may be closer than ``margin``: their bounding circles are
+    (a lower bound of the outline distance, a few operations instead of eight corner-edge
+    distances, so that worlds of many objects stay cheap)."""
+    reach = bounding_radius(obj) + bounding_radius(other) + margin
+    dx, dy = other.x - obj.x, other.y - obj.y
+    return dx * dx + dy * dy <= reach * reach
+
+
+class Neighbours:
+    """Per world state, the movable objects within reach of each (``within_range`` of
+    every pair at once, with numpy), kept for the last two worlds asked about: a stream of
+    transitions asks about each world twice (as the next world, then as the world)."""
+
+    def __init__(self, actuator: str, margin: float = BLOCKING_RANGE):
+        self.actuator, self.margin = actuator, margin
+        self._cache: list[tuple[WorldState, dict[str, tuple[str, ...]]]] = []
+
+    def of(self, world: WorldState) -> dict[str, tuple[str, ...]]:
+        for cached, found in self._cache:
+            if cached is world:
+                return found
+        movable = [o for o in world.objects if o.name != self.actuator and not o.is_static]
+        found = {o.name: () for o in movable}
+        if len(movable) > 1:
+            xy = np.array([(o.x, o.y) for o in movable])
+            reach = np.array([bounding_radius(o) for o in movable])
+            limit = reach[:, None] + reach[None, :] + self.margin
+            gaps = ((xy[:, None, :] - xy[None, :, :]) ** 2).sum(axis=2)
+            close = gaps <= limit * limit
+            np.fill_diagonal(close, False)
+            found = {o.name: tuple(movable[j].name for j in np.flatnonzero(close[i]))
+                     for i, o in enumerate(movable)}
+        self._cache = [*self._cache[-1:], (world, found)]
+        return found
+
+
+def blocking(obj, world, near: tuple[str, ...]) -> float:
+    """How free ``obj`` is of the movable objects ``near`` it in ``world``: the smallest
+    outline gap (§4.3.1 distance) over them, clipped to [0, BLOCKING_RANGE], divided by it;
+    1.0 with none. A block pushed into another moves and turns otherwise than a free one,
+    and the actuator's predictor can only tell the two apart by this."""
     gap = BLOCKING_RANGE
-    for other in world.objects:
-        if other.name in (obj.name, actuator) or other.is_static:
-            continue
-        gap = min(gap, max(0.0, closest_distance(obj, other)[0]))
+    for name in near:
+        gap = min(gap, max(0.0, closest_distance(obj, world.get(name))[0]))
     return gap / BLOCKING_RANGE
 
 
