@@ -8,8 +8,8 @@
 #   graph A (gating model):      two objects with and without the separating run (scenario
 #                                two_blocks); then learning-curve fold 0 with live test runs,
 #                                fixed training, move to target
-#   graph B (interaction model): learning-curve fold F/2 with live test runs, online variant,
-#                                move to target
+#   graph B (interaction model): object-object (scenario object_object), learning-curve
+#                                fold F/2 with live test runs, online variant, move to target
 # and then both take the other learning-curve folds, C at a time, from one shared queue, so
 # that they finish together.
 # Move to target runs the exact protocol once per target (in the deterministic lock-step
@@ -25,12 +25,12 @@
 # Usage: scripts/reproduce.sh [--out DIR] [--folds F] [--repetitions R] [--jitter M]
 #                             [--chunk C] [--only JOBS] [--hosts N]
 #   --out DIR        output directory (default out/reproduce): report/, graph_a/, graph_b/
-#   --folds F        learning-curve folds (default 20)
+#   --folds F        learning-curve and object-object folds (default 20)
 #   --repetitions R  jittered move-to-target repetitions per target (default 5)
 #   --jitter M       their start jitter in m (default 0.005)
 #   --chunk C        learning-curve folds per job of the shared queue (default 2)
 #   --only JOBS      only these experiments (comma-separated: two_objects, learning_curve,
-#                    fixed_training, online, move_to_target)
+#                    fixed_training, online, move_to_target, object_object)
 #   --hosts N        (root) the graphs on N >= 2 simulator+model host pairs, network
 #                    namespaces on one test network, each pair on its own ROS_DOMAIN_ID:
 #                    graph_a and graph_b on pairs 1 and 2, pairs 3..N take learning-curve folds
@@ -59,9 +59,9 @@ while [ $# -gt 0 ]; do
 done
 [[ "$FOLDS" =~ ^[1-9][0-9]*$ ]] || { echo "reproduce.sh: --folds must be >= 1" >&2; exit 2; }
 [[ "$CHUNK" =~ ^[1-9][0-9]*$ ]] || { echo "reproduce.sh: --chunk must be >= 1" >&2; exit 2; }
-[[ "$ONLY" =~ ^((two_objects|learning_curve|fixed_training|online|move_to_target),?)*$ ]] || {
+[[ "$ONLY" =~ ^((two_objects|learning_curve|fixed_training|online|move_to_target|object_object),?)*$ ]] || {
   echo "reproduce.sh: --only takes two_objects, learning_curve, fixed_training, online," \
-    "move_to_target" >&2; exit 2; }
+    "move_to_target, object_object" >&2; exit 2; }
 [[ -z "$HOSTS" || "$HOSTS" =~ ^([2-9]|1[0-9]|2[0-6])$ ]] || {
   echo "reproduce.sh: --hosts must be 2..26 (a pair for each of graph_a and graph_b)" >&2; exit 2; }
 mkdir -p "$OUT"
@@ -199,6 +199,8 @@ graph_a() {
 }
 graph_b() {
   start_graph graph_b interaction
+  job object_object object_object "$PUSH_RUNNER" experiment:=object_object "folds:=$FOLDS" \
+    "train_runs:=[30]" tested_folds:=1
   if [ "$FOLDS" -gt "$half" ]; then
     learning_curve "$half" 1 1
   fi

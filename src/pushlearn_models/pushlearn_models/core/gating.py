@@ -55,6 +55,16 @@ from .move_to_target import (
     plan_action,
     target_difference,
 )
+from .object_pairs import (
+    BLOCKING_RANGE,
+    PAIR_EXTRA_INPUTS,
+    Neighbours,
+    ObjectPairs,
+    blocking,
+    nearest_cause,
+    pair_input,
+    within_range,
+)
 from .state import (
     Action,
     ObjectState,
@@ -151,6 +161,10 @@ class GatingModel(PushModelBase):
         self._inverse: dict[int, AIM] = {}
         self._group_names: dict[int, str] = {}
         self._observed = ObservedSteps() if self.settings.observed_velocity else None
+        self._pairs = ObjectPairs(
+            self._new_gate, lambda: self._new_predictor(PAIR_EXTRA_INPUTS), self._gate_input,
+        ) if self.settings.object_pairs else None
+        self._neighbours = Neighbours(self.actuator, BLOCKING_RANGE + 0.01)  # + a frame's move
 
     def _aitm_config(self, scale, **overrides):
         return dataclasses.replace(self.config.aitm, input_scale=tuple(scale), **overrides)
@@ -213,23 +227,73 @@ class GatingModel(PushModelBase):
             if self.settings.decimals is not None:
                 change = np.round(change, self.settings.decimals)
             changed = math.sqrt(change @ change) > self.settings.change_threshold
+            if self._pairs is not None and not self._learn_pairs(
+                    world, next_world, old, features, changed, change, steps):
+                continue  # another object is the cause: the actuator's learners skip it
             self._gate.learn_one(self._gate_input(features), int(changed))
             if changed:
-                self._predictor(old).learn_one(features.take(self._predictor_columns),
-                                               change)
+                self._predictor(old).learn_one(
+                    self._actuator_predictor_input(features, old, world), change)
                 self._inverse[old.id].learn_one(features, change)
         if self._observed is not None:
             self._observed.observe(world, next_world)
 
+    def _pair_features(self, world: WorldState, next_world: WorldState, old: ObjectState,
+                       steps) -> dict[str, np.ndarray]:
+        """Per other movable object within reach (``object_pairs.within_range``): the
+        relative features of its new state (and its step into it) in the frame of ``old``
+        (``core.object_pairs``)."""
+        found = {}
+        for name in self._neighbours.of(next_world).get(old.name, ()):
+            other = next_world.get(name)
+            if other.name not in world or not within_range(old, other):
+                continue
+            before = world.get(other.name)
+            found[other.name] = self._features(old, other, (other.x - before.x,
+                                                            other.y - before.y),
+                                               self._object_step(old, steps))
+        return found
+
+    def _learn_pairs(self, world, next_world, old, features, changed, change, steps) -> bool:
+        """Teach the object-object pairs of ``old`` (§3.3, ``core.object_pairs``); True when
+        the actuator is the cause (or nothing changed), so its own learners learn too."""
+        pair_features = self._pair_features(world, next_world, old, steps)
+        cause = nearest_cause(features, pair_features) if changed else None
+        for name, values in pair_features.items():
+            other = next_world.get(name)
+            inputs = pair_input(values.take(self._predictor_columns), old, other,
+                                wrap_angle(other.yaw - world.get(name).yaw))
+            self._pairs.learn((old.id, other.id), (old.name, name), values, inputs, changed,
+                              cause == name, change)
+        return cause is None
+
+    def _new_predictor(self, extra_inputs: int = 0) -> AITM:
+        """A predictor AITM on ``predictor_inputs`` and ``extra_inputs`` more (weight 1)."""
+        overrides = {key: value for key, value in
+                     (("lr_linear", self.settings.predictor_lr_linear),
+                      ("lr_out", self.settings.predictor_lr_out),
+                      ("lr_in", self.settings.predictor_lr_in),
+                      ("sigma", self.settings.predictor_sigma)) if value is not None}
+        scale = self.settings.predictor_scale
+        if extra_inputs and scale:
+            scale = (*scale, *(1.0,) * extra_inputs)
+        config = self._aitm_config(scale, **overrides)
+        return AITM(len(self.settings.predictor_inputs) + extra_inputs, 3, config=config)
+
+    def _actuator_predictor_input(self, features: np.ndarray, obj: ObjectState,
+                                  world: WorldState) -> np.ndarray:
+        """The actuator predictor's input: the selected features and, with object pairs,
+        how near the object is to being blocked by another (``object_pairs.blocking``)."""
+        selected = features.take(self._predictor_columns)
+        if self._pairs is None:
+            return selected
+        near = [name for name in self._neighbours.of(world).get(obj.name, ())
+                if within_range(obj, world.get(name))]
+        return np.append(selected, blocking(obj, world, near))
+
     def _predictor(self, obj: ObjectState) -> AITM:
         if obj.id not in self._predictors:
-            overrides = {key: value for key, value in
-                         (("lr_linear", self.settings.predictor_lr_linear),
-                          ("lr_out", self.settings.predictor_lr_out),
-                          ("lr_in", self.settings.predictor_lr_in),
-                          ("sigma", self.settings.predictor_sigma)) if value is not None}
-            config = self._aitm_config(self.settings.predictor_scale, **overrides)
-            self._predictors[obj.id] = AITM(len(self.settings.predictor_inputs), 3, config=config)
+            self._predictors[obj.id] = self._new_predictor(0 if self._pairs is None else 1)
             self._inverse[obj.id] = AIM(3, self.config.aim, n_preconditions=N_FEATURES)
             self._group_names[obj.id] = obj.name
         return self._predictors[obj.id]
@@ -261,16 +325,13 @@ class GatingModel(PushModelBase):
         return moved, (dx, dy)
 
     def _predict_object(self, obj: ObjectState, actuator: ObjectState, step,
-                        obj_step) -> ObjectState:
+                        obj_step, world: WorldState) -> ObjectState:
         features = self._features(obj, actuator, step, obj_step)
         predictor = self._predictors.get(obj.id)
         if predictor is None or not self._gate_says_contact(features):
             return obj.with_motion(obj.x, obj.y, obj.yaw, 0.0, 0.0, 0.0)
-        change = predictor.predict_one(features.take(self._predictor_columns))
-        x, y, yaw = apply_local_change(obj, change, self.settings.decimals)
-        return obj.with_motion(x, y, yaw, (x - obj.x) / self.frame_period,
-                               (y - obj.y) / self.frame_period,
-                               wrap_angle(yaw - obj.yaw) / self.frame_period)
+        return self._moved_by(obj, predictor.predict_one(
+            self._actuator_predictor_input(features, obj, world)))
 
     def predict(self, world: WorldState, action: Action) -> WorldState:
         actuator, step = self._predict_actuator(world.get(self.actuator), action)
@@ -282,9 +343,58 @@ class GatingModel(PushModelBase):
                 objects.append(obj)
             else:
                 objects.append(self._predict_object(obj, actuator, step,
-                                                    self._displacement(obj)))
+                                                    self._displacement(obj), world))
+        if self._pairs is not None:
+            objects = self._predict_pushed(world, objects)
         return WorldState(frame=world.frame + 1, objects=tuple(objects), run=world.run,
                           time=world.time + self.frame_period)
+
+    def _predict_pushed(self, world: WorldState, objects: list) -> list:
+        """§3.3 with object pairs: objects left in place by the actuator, moved by an object
+        predicted to move (nearest first); repeated while the chain grows."""
+        before = {obj.name: obj for obj in world.objects}
+
+        def moved(obj):
+            old = before[obj.name]
+            return (obj.x, obj.y, obj.yaw) != (old.x, old.y, old.yaw)
+
+        movers = {obj.name for obj in objects if obj.name != self.actuator and moved(obj)}
+        index = {obj.name: i for i, obj in enumerate(objects)}
+        near = self._neighbours.of(world)
+        for _ in range(len(objects)):
+            pushed = {}
+            for i, obj in enumerate(objects):
+                if obj.name in movers or obj.name == self.actuator or obj.is_static:
+                    continue
+                old = before[obj.name]
+                candidates = {}
+                for name in near.get(obj.name, ()):
+                    cause = objects[index[name]]
+                    if name in movers and within_range(old, cause):
+                        step = (cause.x - before[cause.name].x, cause.y - before[cause.name].y)
+                        candidates[cause] = self._features(old, cause, step,
+                                                           self._displacement(old))
+                for cause in sorted(candidates, key=lambda c: candidates[c][DISTANCE]):
+                    features = candidates[cause]
+                    inputs = pair_input(features.take(self._predictor_columns), old, cause,
+                                        wrap_angle(cause.yaw - before[cause.name].yaw))
+                    change = self._pairs.predict((old.id, cause.id), features, inputs)
+                    if change is not None:
+                        pushed[i] = self._moved_by(old, change)
+                        break
+            if not pushed:
+                break
+            for i, obj in pushed.items():
+                objects[i] = obj
+                movers.add(obj.name)
+        return objects
+
+    def _moved_by(self, obj: ObjectState, change) -> ObjectState:
+        """``obj`` after a predicted local change, with the velocity the change implies."""
+        x, y, yaw = apply_local_change(obj, change, self.settings.decimals)
+        return obj.with_motion(x, y, yaw, (x - obj.x) / self.frame_period,
+                               (y - obj.y) / self.frame_period,
+                               wrap_angle(yaw - obj.yaw) / self.frame_period)
 
     # -- acting (§3.3.2, §4.3.2) ----------------------------------------------------------
 
@@ -313,7 +423,7 @@ class GatingModel(PushModelBase):
             moved, step = self._predict_actuator(actuator, candidate)
             if not self._gate_says_contact(self._features(obj, moved, step, obj_step)):
                 return False
-            predicted = self._predict_object(obj, moved, step, obj_step)
+            predicted = self._predict_object(obj, moved, step, obj_step, world)
             after = target_difference(predicted, target)
             # the yaw on the same branch as ``difference`` (YawFollower)
             after[2] = difference[2] - wrap_angle(predicted.yaw - obj.yaw)
@@ -344,10 +454,14 @@ class GatingModel(PushModelBase):
         counts = {"actuator": self._actuator_model.n_nodes, "gate": self._gate.n_nodes}
         for group, predictor in sorted(self._predictors.items()):
             counts[f"predictor:{self._group_names[group]}"] = predictor.n_nodes
+        if self._pairs is not None:
+            counts.update(self._pairs.node_counts())
         return counts
 
     def _learned_state(self) -> dict:
+        pairs = {} if self._pairs is None else {"object_pairs": self._pairs.state_dict()}
         return {
+            **pairs,
             "actuator_model": self._actuator_model.state_dict(),
             "gate": self._gate.state_dict(),
             "groups": [
@@ -367,3 +481,5 @@ class GatingModel(PushModelBase):
             self._group_names[gid] = str(group["name"])
             self._predictors[gid] = AITM.from_state_dict(group["predictor"])
             self._inverse[gid] = AIM.from_state_dict(group["inverse"], self.config.aim)
+        if self._pairs is not None:
+            self._pairs.restore(state.get("object_pairs", []), gate_type)
