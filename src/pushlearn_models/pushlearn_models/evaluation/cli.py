@@ -21,6 +21,9 @@ from pathlib import Path
 
 from . import protocol
 from .follow import END_OF_LIST, FollowError, follow_bags
+from .generalisation import DEFAULT_FOLDS as DEFAULT_SUITE_FOLDS
+from .generalisation import JITTER_REPETITIONS as SUITE_JITTER_REPETITIONS
+from .generalisation import REPORT_DRAW, TUNING_DRAW
 from .offline import (
     BASELINE,
     LEARNERS,
@@ -38,6 +41,7 @@ from .offline import (
 )
 
 DEFAULT_MODELS = ",".join(m.label for m in (*LEARNERS, BASELINE))
+SUITES = ("generalisation",)
 
 
 def _int_list(text: str) -> tuple[int, ...]:
@@ -74,13 +78,24 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--simulate", default="",
                         help="comma-separated experiments to run in process on the physics "
                              f"core ({', '.join(protocol.EXPERIMENTS)}, move_to_target_jitter)")
-    parser.add_argument("--folds", type=int, default=20, help="folds per push experiment")
+    parser.add_argument("--folds", type=int, default=None,
+                        help="folds per push experiment (default 20; with --suite "
+                             f"generalisation {DEFAULT_SUITE_FOLDS})")
+    parser.add_argument("--suite", choices=SUITES,
+                        help="run a suite instead of bags / --simulate: 'generalisation' = "
+                             "push-task learning curves (N = 5, 30) in worlds of other block "
+                             "sizes, orientations and frictions beside the benchmark world, "
+                             "and move to target towards drawn targets")
+    parser.add_argument("--draw", type=int, default=REPORT_DRAW,
+                        help=f"--suite: the seed of its conditions and targets (default "
+                             f"{REPORT_DRAW}, the reported draw; {TUNING_DRAW} tunes)")
     parser.add_argument("--train-runs", type=int, default=max(protocol.LEARNING_CURVE_RUNS),
                         help="random training runs per learning-curve fold")
     parser.add_argument("--repetitions", type=int, default=protocol.TARGET_REPETITIONS,
                         help="move-to-target repetitions per target")
-    parser.add_argument("--jitter-repetitions", type=int, default=10,
-                        help="repetitions per target of move_to_target_jitter")
+    parser.add_argument("--jitter-repetitions", type=int, default=None,
+                        help="repetitions per target of move_to_target_jitter (default 10; "
+                             f"with --suite generalisation {SUITE_JITTER_REPETITIONS})")
     parser.add_argument("--max-frames", type=int, default=protocol.TARGET_MAX_FRAMES,
                         help="move-to-target frame limit")
     parser.add_argument("--command-jitter-steps", type=int, default=0,
@@ -161,6 +176,35 @@ def _git_commit() -> str | None:
                               check=True, cwd=Path(__file__).parent).stdout.strip() or None
     except (OSError, subprocess.CalledProcessError):
         return None
+
+
+def run_generalisation(args) -> int:
+    """``--suite generalisation``: the suite, results.json, report.md and its figure."""
+    from .generalisation_report import edge_figure, write_suite_report, write_suite_results
+    from .generalisation_run import run_suite
+
+    if args.bags or args.simulate or args.follow:
+        print("evaluate: --suite runs on its own (no bags, --follow or --simulate)",
+              file=sys.stderr)
+        return 2
+    started = time.monotonic()
+    models, skipped = _usable_models(parse_model_specs(args.models.split(",")))
+    if BASELINE not in models:
+        print("evaluate: --suite compares with the baseline: keep nearest_neighbour in "
+              "--models", file=sys.stderr)
+        return 2
+    result = run_suite(models, args.draw, args.folds, args.jitter_repetitions,
+                       args.max_frames, args.workers)
+    args.out.mkdir(parents=True, exist_ok=True)
+    figures = [] if args.no_figures else [edge_figure(args.out, result["conditions"])]
+    result = {"suite": args.suite, "commit": _git_commit(),
+              "models": [m.label for m in models], "skipped_models": skipped, **result,
+              "wall_time_s": round(time.monotonic() - started, 2)}
+    write_suite_results(args.out, result)
+    report = write_suite_report(args.out, result, figures)
+    print(f"[evaluate] suite {args.suite} draw {args.draw}: {len(result['conditions'])} "
+          f"conditions in {result['wall_time_s']} s -> {report}", file=sys.stderr)
+    return 0
 
 
 def run(args) -> int:
@@ -256,6 +300,10 @@ def run(args) -> int:
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
+    if args.folds is None:
+        args.folds = DEFAULT_SUITE_FOLDS if args.suite else 20
+    if args.jitter_repetitions is None:
+        args.jitter_repetitions = SUITE_JITTER_REPETITIONS if args.suite else 10
     if args.workers < 1 or args.folds < 1 or args.repetitions < 1 or args.max_frames < 1:
         print("evaluate: --workers, --folds, --repetitions and --max-frames must be >= 1",
               file=sys.stderr)
@@ -266,7 +314,7 @@ def main(argv=None) -> int:
         return 2
     signal.signal(signal.SIGTERM, _interrupt)
     try:
-        return run(args)
+        return run_generalisation(args) if args.suite else run(args)
     except KeyboardInterrupt:
         print("evaluate: interrupted, nothing written", file=sys.stderr)
         return 130
