@@ -187,17 +187,3 @@ def test_actuator_inside_the_block_measures_to_the_nearest_edge():
     d, n = closest_distance(blue(), actuator(0.2, 0.52))
     assert d == pytest.approx(0.03 - 0.025)
     assert n == pytest.approx((0.0, -1.0))
-
-
-def test_position_in_extents_measures_the_position_in_the_objects_size():
-    from pushlearn_models.core.features import half_extents, position_in_extents
-
-    red = ObjectState("red", 2, SHAPE_BOX, (0.3, 0.2, 0.1), 1.0, 2.0, math.pi / 2)
-    actuator = ObjectState("actuator", 0, SHAPE_SPHERE, (0.025,) * 3, 1.0 - 0.1, 2.0 + 0.15)
-    features = relative_features(red, actuator)
-    assert features[4:6] == pytest.approx([0.15, 0.1])  # the block's frame, metres
-    scaled = position_in_extents(features, red)
-    assert scaled[4:6] == pytest.approx([1.0, 1.0])  # a corner of the outline
-    np.testing.assert_array_equal(np.delete(scaled, [4, 5]), np.delete(features, [4, 5]))
-    assert features[4] == pytest.approx(0.15)  # the input is left as it was
-    assert half_extents(actuator) == (0.025, 0.025)

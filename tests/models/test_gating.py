@@ -422,26 +422,3 @@ def test_the_kept_actuator_step_follows_what_the_actuator_model_learns():
         predicted = model.predict(steps[-1], action).get("actuator")
         assert (predicted.x, predicted.y) == (0.0 + float(np.round(step[0], 3)),
                                               0.01 + float(np.round(step[1], 3)))
-
-
-def test_extent_features_let_one_push_teach_blocks_of_every_width():
-    # Trained on a push at 0.8 of the half width of a 0.5 m block, the predictor with
-    # positions in extents (rel_x / half width) answers a push at 0.8 of the half width of
-    # a 0.25 m block the same; in metres the query lies 0.1 m from the only nodes.
-    config = preset("default")
-    extent = dataclasses.replace(config, gating=dataclasses.replace(
-        config.gating, extent_features=True))
-    model = GatingModel(extent)
-    learn_run(model, scripted_run(0.2))
-    narrow = make_world(0, 5, (0.1, 0.175), (0.0, 0.25))
-    narrow = dataclasses.replace(narrow, objects=(narrow.objects[0], dataclasses.replace(
-        narrow.objects[1], scale=(0.25, 0.1, 0.1))))
-    wide = make_world(0, 5, (0.2, 0.175), (0.0, 0.25))
-    assert model._predictor_input(model._features(
-        narrow.get("blue"), narrow.get("actuator"), (0.0, 0.005), (0.0, 0.0)),
-        narrow.get("blue")) == pytest.approx(model._predictor_input(model._features(
-            wide.get("blue"), wide.get("actuator"), (0.0, 0.005), (0.0, 0.0)),
-            wide.get("blue")))
-    moved = model.predict(narrow, PUSH).get("blue").y - 0.25
-    assert moved > 0.004  # a push (0.005 m per frame in training), not "nothing changes"
-    assert moved == pytest.approx(model.predict(wide, PUSH).get("blue").y - 0.25, abs=1e-9)

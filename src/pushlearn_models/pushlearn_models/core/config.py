@@ -192,9 +192,6 @@ class GatingConfig:
     the velocity its world state carries. ``nearest_alternative``: pursue the AIM
     alternative whose actuator position is nearest to the actuator (else the AIM's choice,
     §4.4.1).
-    ``extent_features``: the predictors see the actuator's position in the object's frame
-    divided by the object's half extents (``features.position_in_extents``; false = in
-    metres, thesis).
     ``direct_push_rule``: when a direct approach that the gate says touches the object is
     still taken (§4.3.2) — "target": the predicted push reduces ‖difference‖ (reference
     implementation); "dimension": it reduces the difference in the AIM's dimension.
@@ -214,7 +211,6 @@ class GatingConfig:
     observed_velocity: bool = True
     nearest_alternative: bool = False
     direct_push_rule: str = "target"
-    extent_features: bool = False
 
     def __post_init__(self):
         _check(self.change_threshold >= 0, "gating.change_threshold", "must be >= 0")

@@ -180,26 +180,6 @@ def relative_features(ref: ObjectState, other: ObjectState,
     return features
 
 
-def half_extents(obj: ObjectState) -> tuple[float, float]:
-    """Half extents of an object's footprint in its own frame (m): a box's half width and
-    depth, a sphere's radius twice."""
-    if obj.shape == SHAPE_SPHERE:
-        return float(obj.scale[0]), float(obj.scale[0])
-    return 0.5 * float(obj.scale[0]), 0.5 * float(obj.scale[1])
-
-
-def position_in_extents(features: np.ndarray, ref: ObjectState) -> np.ndarray:
-    """``features`` (of :func:`relative_features`, reference ``ref``) with rel_x, rel_y
-    divided by the reference object's half extents: the other object's position in the
-    reference frame in units of its size (±1 = on the outline's edge lines), so that one
-    metric fits objects of every size (improvement "feature scaling", §6.1, §7.1)."""
-    hx, hy = half_extents(ref)
-    scaled = features.copy()
-    scaled[REL_X] /= hx
-    scaled[REL_Y] /= hy
-    return scaled
-
-
 def local_change(old: ObjectState, new: ObjectState) -> np.ndarray:
     """The change [dx, dy, dyaw] from ``old`` to ``new`` in the frame of ``old`` (§4.3,
     T_pre⁻¹ applied to the displacement, eq. 4.4); dyaw wrapped to (−π, π]."""

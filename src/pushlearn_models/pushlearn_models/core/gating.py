@@ -48,7 +48,6 @@ from .features import (
     REL_Y,
     apply_local_change,
     local_change,
-    position_in_extents,
     relative_features,
 )
 from .model import PushModelBase
@@ -188,11 +187,6 @@ class GatingModel(PushModelBase):
             return float(features[DISTANCE])
         return features.take(self._gate_columns)
 
-    def _predictor_input(self, features: np.ndarray, obj: ObjectState) -> np.ndarray:
-        if self.settings.extent_features:
-            features = position_in_extents(features, obj)
-        return features.take(self._predictor_columns)
-
     def _gate_says_contact(self, features: np.ndarray) -> bool:
         return self._gate.predict_one(self._gate_input(features)) == 1
 
@@ -221,7 +215,8 @@ class GatingModel(PushModelBase):
             changed = math.sqrt(change @ change) > self.settings.change_threshold
             self._gate.learn_one(self._gate_input(features), int(changed))
             if changed:
-                self._predictor(old).learn_one(self._predictor_input(features, old), change)
+                self._predictor(old).learn_one(features.take(self._predictor_columns),
+                                               change)
                 self._inverse[old.id].learn_one(features, change)
         if self._observed is not None:
             self._observed.observe(world, next_world)
@@ -271,7 +266,7 @@ class GatingModel(PushModelBase):
         predictor = self._predictors.get(obj.id)
         if predictor is None or not self._gate_says_contact(features):
             return obj.with_motion(obj.x, obj.y, obj.yaw, 0.0, 0.0, 0.0)
-        change = predictor.predict_one(self._predictor_input(features, obj))
+        change = predictor.predict_one(features.take(self._predictor_columns))
         x, y, yaw = apply_local_change(obj, change, self.settings.decimals)
         return obj.with_motion(x, y, yaw, (x - obj.x) / self.frame_period,
                                (y - obj.y) / self.frame_period,
