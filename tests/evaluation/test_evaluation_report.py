@@ -86,3 +86,24 @@ def test_figures_drawn_on_two_workers_are_those_drawn_in_process(tmp_path):
     shared = report.write_figures(tmp_path / "two", rows, outcomes, t_outcomes, workers=2)
     assert shared == alone and len(alone) == 4
     assert all((tmp_path / "two" / name).stat().st_size > 1000 for name in shared)
+
+
+def test_push_rows_pair_every_learner_with_the_baseline_fold_by_fold(tmp_path):
+    baseline = ModelSpec("nearest_neighbour")
+    results = _push_results()
+    for fold, position in enumerate((0.012, 0.008)):
+        key = ("learning_curve", "", fold, None)
+        results.append((key, baseline, [
+            {"n": n, "outcomes": [_outcome(o, fold, e, 0.03) for o in (-0.35, 0.0)],
+             "node_counts": {"object 1 transitions": 4500}}
+            for n, e in ((5, 0.1), (30, position))]))
+    rows, _ = push_rows(results)
+    learner = next(r for r in rows if r["model"] == "gating/default" and r["n"] == 30)
+    paired = learner["vs_baseline"]["position"]
+    assert paired["per_fold"] == pytest.approx([0.01 - 0.012, 0.01 - 0.008])
+    assert paired["folds_not_worse"] == 1 and paired["mean"] == pytest.approx(0.0)
+    assert learner["vs_baseline"]["orientation"]["per_fold"] == pytest.approx([0.0, 0.0])
+    assert "vs_baseline" not in next(r for r in rows if r["kind"] == "nearest_neighbour")
+    text = report.write_report(tmp_path, rows, {"sources": [], "models": []}, []).read_text()
+    assert "| +0.0000 / +0.0000 (1/2 folds not worse) |" in text
+    assert "-0.0400 / +0.1700 (2/2 folds not worse)" in text  # N = 5: 0.06 vs 0.1 m

@@ -14,6 +14,7 @@ import numpy as np
 from . import generalisation as suite
 from . import protocol
 from .inprocess import move_to_target, simulate_run
+from .metrics import fold_means, paired_difference
 from .offline import (
     BASELINE,
     evaluate_push_groups,
@@ -53,13 +54,6 @@ def simulate_conditions(conditions, draw: int, folds: int, workers: int = 2) -> 
             for run in runs]
 
 
-def _fold_errors(outcomes, quantity: str) -> dict[int, float]:
-    per_fold = defaultdict(list)
-    for outcome in outcomes:
-        per_fold[outcome.fold].append(getattr(outcome.errors, quantity))
-    return {fold: float(np.mean(values)) for fold, values in sorted(per_fold.items())}
-
-
 def _point_summary(condition, points) -> dict:
     """One (condition, model, N) from its folds' points (fold -> point)."""
     outcomes = [o for point in points.values() for o in point["outcomes"]]
@@ -67,9 +61,10 @@ def _point_summary(condition, points) -> dict:
                "nodes": float(np.mean([sum(p["node_counts"].values())
                                        for p in points.values()]))}
     for quantity in ("position", "orientation"):
-        per_fold = _fold_errors(outcomes, quantity)
+        per_fold = fold_means(outcomes, quantity)
         summary[quantity] = {"mean": float(np.mean(list(per_fold.values()))),
-                             "per_fold": [per_fold[f] for f in sorted(per_fold)]}
+                             "per_fold": [per_fold[f] for f in sorted(per_fold)],
+                             "folds": sorted(per_fold)}
     per_offset = defaultdict(list)
     for outcome in outcomes:
         per_offset[outcome.offset].append(outcome.errors.position)
@@ -83,13 +78,10 @@ def _point_summary(condition, points) -> dict:
 
 def _paired(summary: dict, baseline: dict) -> dict:
     """Per-fold differences model - baseline (the same fold's frames)."""
-    paired = {}
-    for quantity in ("position", "orientation"):
-        diffs = [a - b for a, b in zip(summary[quantity]["per_fold"],
-                                       baseline[quantity]["per_fold"], strict=True)]
-        paired[quantity] = {"mean": float(np.mean(diffs)), "per_fold": diffs,
-                            "folds_not_worse": sum(d <= 0 for d in diffs)}
-    return paired
+    return {quantity: paired_difference(
+        dict(zip(summary[quantity]["folds"], summary[quantity]["per_fold"], strict=True)),
+        dict(zip(baseline[quantity]["folds"], baseline[quantity]["per_fold"], strict=True)))
+        for quantity in ("position", "orientation")}
 
 
 def summarise_push(conditions, push_results) -> list[dict]:

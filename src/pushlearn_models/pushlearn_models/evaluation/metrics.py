@@ -123,6 +123,23 @@ def summarize_push(outcomes: list[PushOutcome]) -> dict:
     return summary
 
 
+def fold_means(outcomes: list[PushOutcome], quantity: str) -> dict[int, float]:
+    """Per fold the mean ``quantity`` ("position" / "orientation") error of its test runs."""
+    per_fold: dict[int, list[float]] = {}
+    for outcome in outcomes:
+        per_fold.setdefault(outcome.fold, []).append(getattr(outcome.errors, quantity))
+    return {fold: float(np.mean(values)) for fold, values in sorted(per_fold.items())}
+
+
+def paired_difference(mine: dict[int, float], baseline: dict[int, float]) -> dict:
+    """Per-fold differences mine - baseline over the folds both have (the same frames):
+    their mean, the values in fold order and how many folds are not worse (<= 0)."""
+    folds = sorted(set(mine) & set(baseline))
+    diffs = [mine[f] - baseline[f] for f in folds]
+    return {"mean": float(np.mean(diffs)) if diffs else math.nan, "per_fold": diffs,
+            "folds": folds, "folds_not_worse": sum(d <= 0 for d in diffs)}
+
+
 @dataclass(frozen=True)
 class TargetOutcome:
     """One move-to-target run (§5.3.2): reached within the frame limit or not, frames used,

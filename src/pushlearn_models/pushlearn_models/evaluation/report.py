@@ -100,14 +100,26 @@ def where_errors_come_from(metrics: dict) -> str:
             f"contact; worst start offsets {listed}")
 
 
+def _paired_text(row: dict) -> str:
+    """Mean per-fold difference to the nearest-neighbour baseline on the same frames, and in
+    how many folds the model is not worse (position)."""
+    paired = row.get("vs_baseline")
+    if not paired or not paired["position"]["per_fold"]:
+        return ""
+    position, orientation = paired["position"], paired["orientation"]
+    return (f"{position['mean']:+.4f} / {orientation['mean']:+.4f} "
+            f"({position['folds_not_worse']}/{len(position['per_fold'])} folds not worse)")
+
+
 def _push_section(rows: list[dict]) -> list[str]:
     experiment, variant = rows[0]["experiment"], rows[0]["variant"]
     misses = []
     lines = [f"## {_variant_title(experiment, variant)}", "",
              "| model | N | folds | position all (m) | orientation all (rad) | "
              "position interacting (m) | orientation interacting (rad) | actuator (m) | "
-             "thesis (m / rad) | reference impl. (m / rad) | goal |",
-             "|---|---|---|---|---|---|---|---|---|---|---|"]
+             "vs baseline, paired (m / rad) | thesis (m / rad) | reference impl. (m / rad) | "
+             "goal |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for row in rows:
         m = row["metrics"]
         kind, n = row["kind"], row["n"]
@@ -133,7 +145,8 @@ def _push_section(rows: list[dict]) -> list[str]:
             f"| {row['model']} | {'' if n is None else n} | {row['folds']} | "
             f"{_fmt(m['all']['position'])} | {_fmt(m['all']['orientation'])} | "
             f"{_fmt(m['interacting']['position'])} | {_fmt(m['interacting']['orientation'])} | "
-            f"{_fmt(m['all']['actuator'], 4)} | {thesis} | {reference} | {goal} |")
+            f"{_fmt(m['all']['actuator'], 4)} | {_paired_text(row)} | {thesis} | {reference} "
+            f"| {goal} |")
     if misses:
         lines += ["", "Where the errors of missed goals come from:", ""] + misses
     several = [r for r in rows if len(r["metrics"].get("objects", {})) > 1]

@@ -6,7 +6,8 @@ from __future__ import annotations
 
 from collections import defaultdict
 
-from .metrics import mean_std, summarize_push, summarize_targets
+from .metrics import fold_means, mean_std, paired_difference, summarize_push, summarize_targets
+from .offline import BASELINE_KIND
 
 
 def _node_count_stats(counts: list[dict]) -> dict:
@@ -42,8 +43,23 @@ def push_rows(push_results, recorded=None) -> tuple[list[dict], dict]:
                      "kind": spec.kind, "preset": spec.preset, "n": n,
                      "folds": len(folds[row_key]),
                      "metrics": summarize_push(outcomes[row_key]),
-                     "node_counts": _node_count_stats(counts.get(row_key, []))})
+                     "node_counts": _node_count_stats(counts.get(row_key, [])),
+                     "per_fold": {q: fold_means(outcomes[row_key], q)
+                                  for q in ("position", "orientation")}})
+    _add_paired_baseline(rows)
     return rows, dict(outcomes)
+
+
+def _add_paired_baseline(rows: list[dict]) -> None:
+    """Each learner's row gets ``vs_baseline``: per-fold differences to the baseline row of
+    the same experiment, variant and N (the same frames), when there is one."""
+    baselines = {(r["experiment"], r["variant"], r["n"]): r for r in rows
+                 if r["kind"] == BASELINE_KIND}
+    for row in rows:
+        base = baselines.get((row["experiment"], row["variant"], row["n"]))
+        if base is not None and row is not base and row["n"] is not None:
+            row["vs_baseline"] = {q: paired_difference(row["per_fold"][q], base["per_fold"][q])
+                                  for q in ("position", "orientation")}
 
 
 def target_rows(target_results, max_frames: int) -> tuple[list[dict], dict]:
