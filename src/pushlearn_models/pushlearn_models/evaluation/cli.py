@@ -187,7 +187,7 @@ def run_generalisation(args) -> int:
         print("evaluate: --suite runs on its own (no bags, --follow or --simulate)",
               file=sys.stderr)
         return 2
-    started = time.monotonic()
+    started, commit = time.monotonic(), _git_commit()  # the code that runs, not a later one
     models, skipped = _usable_models(parse_model_specs(args.models.split(",")))
     if BASELINE not in models:
         print("evaluate: --suite compares with the baseline: keep nearest_neighbour in "
@@ -197,7 +197,7 @@ def run_generalisation(args) -> int:
                        args.max_frames, args.workers)
     args.out.mkdir(parents=True, exist_ok=True)
     figures = [] if args.no_figures else [edge_figure(args.out, result["conditions"])]
-    result = {"suite": args.suite, "commit": _git_commit(),
+    result = {"suite": args.suite, "commit": commit,
               "models": [m.label for m in models], "skipped_models": skipped, **result,
               "wall_time_s": round(time.monotonic() - started, 2)}
     write_suite_results(args.out, result)
