@@ -23,6 +23,7 @@ from pushlearn_cli.verbs import (
     topic,
 )
 from pushlearn_cli.verbs.doctor import DOCTOR
+from pushlearn_cli.verbs.launch import LAUNCH
 
 COMMANDS = {
     "action": ("Various action related sub-commands", action.VERBS),
@@ -30,6 +31,7 @@ COMMANDS = {
     "daemon": ("Various daemon related sub-commands (no daemon is used)", daemon.VERBS),
     "doctor": ("Check ROS setup and other potential issues", DOCTOR),
     "interface": ("Show information about ROS interfaces", interface.VERBS),
+    "launch": ("Run a launch file", LAUNCH),
     "node": ("Various node related sub-commands", node.VERBS),
     "param": ("Various param related sub-commands", param.VERBS),
     "pkg": ("Various package related sub-commands", pkg.VERBS),
