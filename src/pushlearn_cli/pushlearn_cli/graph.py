@@ -9,6 +9,7 @@ import time
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.expand_topic_name import expand_topic_name
+from rclpy.parameter import Parameter
 from rclpy.signals import SignalHandlerOptions
 from rclpy.topic_or_service_is_hidden import topic_or_service_is_hidden
 from rclpy.validate_full_topic_name import validate_full_topic_name
@@ -92,11 +93,13 @@ class CliNode:
     """Context manager: rclpy initialised, a node (hidden `_ros2cli_<role>_<pid>` unless
     `name` is given) and, when `spin_time` > 0, discovery waited for on entry until it
     settles (at most `spin_time` s, see wait_for_discovery); node destroyed and rclpy shut
-    down on exit."""
+    down on exit. `use_sim_time`: the node's clock follows /clock (ros2cli's -s)."""
 
-    def __init__(self, role, spin_time=0.0, name=None, keep_running_on_sigint=False):
+    def __init__(self, role, spin_time=0.0, name=None, keep_running_on_sigint=False,
+                 use_sim_time=False):
         self.name = name or f"{HIDDEN_NODE_PREFIX}ros2cli_{role}_{os.getpid()}"
         self.spin_time = spin_time
+        self.use_sim_time = use_sim_time
         # rclpy's own SIGINT handler shuts the context down, after which nothing (e.g. a
         # goal cancel request) can be sent any more; without it Ctrl-C only raises
         # KeyboardInterrupt.
@@ -111,8 +114,9 @@ class CliNode:
             signal.signal(signal.SIGINT, signal.default_int_handler)
             signal.signal(signal.SIGTERM, signal.default_int_handler)
         try:
-            self.node = rclpy.create_node(self.name, start_parameter_services=False,
-                                          enable_rosout=False)
+            self.node = rclpy.create_node(
+                self.name, start_parameter_services=False, enable_rosout=False,
+                parameter_overrides=[Parameter("use_sim_time", value=self.use_sim_time)])
         except Exception:
             if rclpy.ok():
                 raise

@@ -1,12 +1,20 @@
 """Message-rate statistics of `ros2 topic hz`, computed and printed as ros2cli Jazzy does:
 over a window of the last N inter-arrival intervals, a report at most once per second of
-message time."""
+message time. `summarize` is shared with `topic delay`."""
 
 import math
 from collections import deque
 
 DEFAULT_WINDOW_SIZE = 10000
 REPORT_PERIOD_NS = 1_000_000_000
+
+
+def summarize(values):
+    """(mean, min, max, population std dev, count) of a non-empty sequence."""
+    n = len(values)
+    mean = sum(values) / n
+    std_dev = math.sqrt(sum((x - mean) ** 2 for x in values) / n)
+    return mean, min(values), max(values), std_dev, n
 
 
 class RateStatistics:
@@ -37,14 +45,11 @@ class RateStatistics:
 
     def statistics(self):
         """(rate Hz, min s, max s, std dev s, window) of the intervals, None without any."""
-        n = len(self.intervals)
-        if n == 0:
+        if not self.intervals:
             return None
-        mean = sum(self.intervals) / n
-        std_dev = math.sqrt(sum((x - mean) ** 2 for x in self.intervals) / n)
+        mean, minimum, maximum, std_dev, n = summarize(self.intervals)
         rate = 1e9 / mean if mean > 0 else 0.0
-        return (rate, min(self.intervals) * 1e-9, max(self.intervals) * 1e-9,
-                std_dev * 1e-9, n)
+        return rate, minimum * 1e-9, maximum * 1e-9, std_dev * 1e-9, n
 
     def report(self):
         """The statistics when a report is due: the first call with intervals only starts

@@ -1,4 +1,4 @@
-"""`ros2 topic list|info|type|find|echo|hz|pub`."""
+"""`ros2 topic list|info|type|find|echo|hz|bw|delay|pub`."""
 
 import time
 
@@ -13,6 +13,8 @@ from pushlearn_cli.graph import (
 )
 from pushlearn_cli.verbs import Verb
 from pushlearn_cli.verbs.named_entities import TOPICS, find_verb, list_verb, type_verb
+from pushlearn_cli.verbs.topic_bw import BW
+from pushlearn_cli.verbs.topic_delay import DELAY
 from pushlearn_cli.verbs.topic_echo import ECHO
 from pushlearn_cli.verbs.topic_hz import HZ
 from pushlearn_cli.verbs.topic_pub import PUB
@@ -65,6 +67,8 @@ def _info_main(args):
 
 
 VERBS = {
+    "bw": BW,
+    "delay": DELAY,
     "echo": ECHO,
     "find": find_verb(TOPICS),
     "hz": HZ,
