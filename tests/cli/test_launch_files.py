@@ -4,8 +4,11 @@ installed launch files, and the process supervision (prefixed output, on_exit=sh
 SIGINT escalated to SIGTERM) with plain Python processes."""
 
 import os
+import signal
+import subprocess
 import sys
 import textwrap
+import time
 
 import pytest
 from ament_index_python.packages import get_package_share_directory
@@ -278,3 +281,57 @@ def test_a_process_ignoring_sigint_is_escalated_to_sigterm(capfd, tmp_path):
             "receiving 'SIGINT', escalating to 'SIGTERM'") in out
     assert "[ERROR] [stubborn-1]: process has died [pid " in out
     assert "exit code -15" in out
+
+
+SLEEPER = '''#!{python}
+import pathlib, signal, sys, time
+signal.signal(signal.SIGINT, lambda *_: sys.exit(0))
+pathlib.Path(sys.argv[1]).write_text(str(__import__("os").getpid()))
+time.sleep(120)
+'''
+
+
+def launch_sleeper(prefix, tmp_path):
+    """`ros2 launch` (a subprocess) of a file starting cli_probe/sleeper, which exits 0 on
+    SIGINT; returns (launch process, the sleeper's pid once it handles SIGINT)."""
+    sleeper = prefix / "lib" / "cli_probe" / "sleeper"
+    sleeper.write_text(SLEEPER.format(python=sys.executable))
+    sleeper.chmod(0o755)
+    ready = tmp_path / "sleeper.pid"
+    path = write_launch(tmp_path / "sleeper.launch.xml",
+                        f'<node pkg="cli_probe" exec="sleeper" args="{ready}"/>')
+    launch = subprocess.Popen([sys.executable, "-m", "pushlearn_cli", "launch", str(path)],
+                              stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    deadline = time.monotonic() + 60
+    while not (ready.exists() and ready.read_text()):
+        assert launch.poll() is None and time.monotonic() < deadline, launch.stdout.read()
+        time.sleep(0.05)
+    return launch, int(ready.read_text())
+
+
+def gone(pid, timeout=30.0):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def test_sigterm_to_ros2_launch_stops_its_processes_like_ctrl_c(prefix, tmp_path):
+    launch, sleeper = launch_sleeper(prefix, tmp_path)
+    launch.send_signal(signal.SIGTERM)
+    output = launch.communicate(timeout=30)[0]
+    assert launch.returncode == 0, output
+    assert "[WARNING] [launch]: received SIGTERM, shutting down" in output
+    assert f"[INFO] [sleeper-1]: process has finished cleanly [pid {sleeper}]" in output
+    assert gone(sleeper)
+
+
+def test_a_killed_ros2_launch_leaves_no_process(prefix, tmp_path):
+    launch, sleeper = launch_sleeper(prefix, tmp_path)
+    launch.kill()  # no chance to stop anything: the kernel's PR_SET_PDEATHSIG does
+    launch.communicate(timeout=30)
+    assert gone(sleeper)
