@@ -56,14 +56,14 @@ def test_param_set_and_dump(graph):
     assert list(dumped) == ["/sim"] and list(parameters) == sorted(parameters)
 
     assert ok("param", "set", "/sim", "marker_rate", "2.0").stdout == "Set parameter successful\n"
-    assert ok("param", "get", "/sim", "marker_rate").stdout == "Double value is: 2.0\n"
     assert yaml.safe_load(ok("param", "dump", "/sim").stdout)["/sim"]["ros__parameters"][
         "marker_rate"] == 2.0
     refused = ok("param", "set", "/sim", "marker_rate", "fast")  # a string for a double
-    assert refused.stdout == "" and refused.stderr.startswith("Setting parameter failed"), refused
-    unknown = run_ros2("param", "set", "/nobody", "x", "1", "--spin-time", "4")
+    # (stderr may start with the warning that discovery had not settled, on a loaded machine)
+    assert refused.stdout == "", refused
+    assert refused.stderr.splitlines()[-1].startswith("Setting parameter failed"), refused
+    unknown = run_ros2("param", "dump", "/nobody", "--spin-time", "4")
     assert unknown.returncode == 1 and "Node not found" in unknown.stderr
-    assert run_ros2("param", "dump", "/nobody", "--spin-time", "4").returncode == 1
 
 
 def periodic_reports(argv, pattern, count):

@@ -5,13 +5,12 @@ messages, divided by the time from the oldest of them to now)."""
 import sys
 from collections import deque
 
-import rclpy
-from rclpy.qos import qos_profile_sensor_data
-
-from pushlearn_cli.graph import CliNode, discovered_topic_type, expand_name
-from pushlearn_cli.interface_types import import_interface
-from pushlearn_cli.verbs import Verb, int_at_least
-from pushlearn_cli.verbs.topic_delay import add_direct_node_arguments
+from pushlearn_cli.verbs import Verb
+from pushlearn_cli.verbs.topic_watch import (
+    add_direct_node_arguments,
+    add_window_argument,
+    watch_topic,
+)
 
 DEFAULT_WINDOW_SIZE = 100
 
@@ -60,33 +59,22 @@ def format_bandwidth(bandwidth):
 
 def _add_arguments(parser):
     parser.add_argument("topic", help="Topic name to monitor for bandwidth utilization")
-    parser.add_argument("--window", "-w", type=int_at_least(1, "positive_int"),
-                        default=DEFAULT_WINDOW_SIZE, metavar="WINDOW",
-                        help="maximum window size, in # of messages, for calculating rate "
-                             f"(default: {DEFAULT_WINDOW_SIZE})")
+    add_window_argument(parser, DEFAULT_WINDOW_SIZE, "maximum window size, in # of messages, "
+                        "for calculating rate", metavar="WINDOW")
     add_direct_node_arguments(parser)
 
 
 def _main(args):
     statistics = BandwidthStatistics(args.window)
-    with CliNode("bw", use_sim_time=args.use_sim_time) as node:
-        topic = expand_name(node, args.topic)
-        message_class = import_interface(discovered_topic_type(node, topic, float("inf")), "msg")
-        clock = node.get_clock()
 
-        def on_timer():
-            bandwidth = statistics.bandwidth(clock.now().nanoseconds)
-            if bandwidth is not None:
-                print(format_bandwidth(bandwidth), flush=True)
+    def report(now_ns):
+        bandwidth = statistics.bandwidth(now_ns)
+        if bandwidth is not None:
+            print(format_bandwidth(bandwidth), flush=True)
 
-        node.create_subscription(
-            message_class, topic,
-            lambda serialized: statistics.add(clock.now().nanoseconds, len(serialized)),
-            qos_profile_sensor_data, raw=True)
-        print(f"Subscribed to [{topic}]", flush=True)
-        node.create_timer(1.0, on_timer)
-        while True:
-            rclpy.spin_once(node, timeout_sec=0.1)
+    watch_topic("bw", args, lambda now_ns, serialized: statistics.add(now_ns, len(serialized)),
+                report, raw=True,
+                subscribed=lambda topic: print(f"Subscribed to [{topic}]", flush=True))
 
 
 BW = Verb("Display bandwidth used by topic", _add_arguments, _main)

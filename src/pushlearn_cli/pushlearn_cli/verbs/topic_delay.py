@@ -4,28 +4,19 @@ only starts the window; 'no new messages' when none arrived since the last repor
 
 from collections import deque
 
-import rclpy
-from rclpy.qos import qos_profile_sensor_data
 from rclpy.time import Time
 
 from pushlearn_cli.errors import CliError
-from pushlearn_cli.graph import CliNode, discovered_topic_type, expand_name
-from pushlearn_cli.interface_types import import_interface
 from pushlearn_cli.rate_statistics import summarize
-from pushlearn_cli.verbs import Verb, int_at_least
+from pushlearn_cli.verbs import Verb
+from pushlearn_cli.verbs.topic_watch import (
+    add_direct_node_arguments,
+    add_window_argument,
+    watch_topic,
+)
 
 DEFAULT_WINDOW_SIZE = 10000
 NO_NEW_MESSAGES = "no new messages"
-
-
-def add_direct_node_arguments(parser):
-    """ros2cli's DirectNode options: --spin-time (accepted; the topic is waited for instead)
-    and -s/--use-sim-time (the CLI node's clock follows /clock)."""
-    parser.add_argument("--spin-time", type=float, default=0.5,
-                        help="Spin time in seconds to wait for discovery (accepted for "
-                             "compatibility: the topic's discovery is waited for)")
-    parser.add_argument("-s", "--use-sim-time", action="store_true",
-                        help="Enable ROS simulation time")
 
 
 class DelayStatistics:
@@ -78,36 +69,29 @@ def format_delay(report):
 
 def _add_arguments(parser):
     parser.add_argument("topic", help="Topic name to calculate the delay for")
-    parser.add_argument("--window", "-w", type=int_at_least(1, "positive_int"),
-                        default=DEFAULT_WINDOW_SIZE,
-                        help="window size, in # of messages, for calculating rate, "
-                             f"string to (default: {DEFAULT_WINDOW_SIZE})")
+    add_window_argument(parser, DEFAULT_WINDOW_SIZE,
+                        "window size, in # of messages, for calculating rate, string to")
     add_direct_node_arguments(parser)
+
+
+def _require_header(message_class):
+    if "header" not in message_class.get_fields_and_field_types():
+        raise CliError("msg does not have header")
 
 
 def _main(args):
     statistics = DelayStatistics(args.window)
-    with CliNode("delay", use_sim_time=args.use_sim_time) as node:
-        topic = expand_name(node, args.topic)
-        message_class = import_interface(discovered_topic_type(node, topic, float("inf")), "msg")
-        if "header" not in message_class.get_fields_and_field_types():
-            raise CliError("msg does not have header")
-        clock = node.get_clock()
 
-        def on_message(message):
-            if statistics.add(clock.now().nanoseconds,
-                              Time.from_msg(message.header.stamp).nanoseconds):
-                print("time has reset, resetting counters", flush=True)
+    def on_message(now_ns, message):
+        if statistics.add(now_ns, Time.from_msg(message.header.stamp).nanoseconds):
+            print("time has reset, resetting counters", flush=True)
 
-        def on_timer():
-            report = statistics.report()
-            if report is not None:
-                print(format_delay(report), flush=True)
+    def report(_now_ns):
+        delay = statistics.report()
+        if delay is not None:
+            print(format_delay(delay), flush=True)
 
-        node.create_subscription(message_class, topic, on_message, qos_profile_sensor_data)
-        node.create_timer(1.0, on_timer)
-        while True:
-            rclpy.spin_once(node, timeout_sec=0.1)
+    watch_topic("delay", args, on_message, report, check_type=_require_header)
 
 
 DELAY = Verb("Display delay of topic from timestamp in header", _add_arguments, _main)

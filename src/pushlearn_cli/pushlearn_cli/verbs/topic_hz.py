@@ -11,15 +11,14 @@ from pushlearn_cli.rate_statistics import (
     RateStatistics,
     format_statistics,
 )
-from pushlearn_cli.verbs import Verb, int_at_least
+from pushlearn_cli.verbs import Verb
+from pushlearn_cli.verbs.topic_watch import add_window_argument
 
 
 def _add_arguments(parser):
     parser.add_argument("topic_name", help="Name of the ROS topic to listen to (e.g. '/chatter')")
-    parser.add_argument("--window", "-w", type=int_at_least(1, "positive_int"),
-                        default=DEFAULT_WINDOW_SIZE,
-                        help="window size, in # of messages, for calculating rate "
-                             f"(default: {DEFAULT_WINDOW_SIZE})")
+    add_window_argument(parser, DEFAULT_WINDOW_SIZE,
+                        "window size, in # of messages, for calculating rate")
     parser.add_argument("--wall-time", action="store_true",
                         help="calculates rate using wall time which can be helpful when clock "
                              "is not published during simulation")
