@@ -270,6 +270,17 @@ def test_processes_output_is_prefixed_and_on_exit_shuts_the_rest_down(capfd, tmp
     assert any(line.startswith("[INFO] [waiter-1]: process has finished cleanly") for line in out)
 
 
+def test_a_process_that_cannot_start_is_reported_and_the_others_run(capfd, tmp_path):
+    description = LaunchDescription([
+        ProcessDescription("missing", (str(tmp_path / "no_such_program"),)),
+        python_process("fine", "print('ran')")])
+    assert LaunchRun(description).run() == 0
+    out = capfd.readouterr().out.splitlines()
+    assert out[0] == (f"[ERROR] [missing-1]: exception occurred while executing process: "
+                      f"{tmp_path / 'no_such_program'}: No such file or directory")
+    assert "[fine-2] ran" in out
+
+
 def test_a_process_ignoring_sigint_is_escalated_to_sigterm(capfd, tmp_path):
     ready = tmp_path / "ready"
     description = LaunchDescription([

@@ -114,7 +114,12 @@ class LaunchRun:
         return 0
 
     def _start(self, description, number):
-        process = _Process(description, number)
+        try:
+            process = _Process(description, number)
+        except OSError as error:  # as launch: reported, the other processes go on
+            log("ERROR", f"{description.name}-{number}", "exception occurred while executing "
+                f"process: {description.command[0]}: {error.strerror}")
+            return
         self.running.append(process)
         for stream in (process.popen.stdout, process.popen.stderr):
             os.set_blocking(stream.fileno(), False)
