@@ -18,12 +18,13 @@ def test_unknown_command_and_verb_list_what_is_supported(capsys):
     assert exit_info.value.code != 0
     stderr = capsys.readouterr().err
     assert "invalid choice: 'fly'" in stderr
-    assert ("'action', 'bag', 'daemon', 'doctor', 'interface', 'node', 'param', 'pkg', 'run', "
-            "'service', 'topic'") in stderr
+    assert ("'action', 'bag', 'daemon', 'doctor', 'interface', 'launch', 'node', 'param', "
+            "'pkg', 'run', 'service', 'topic'") in stderr
     with pytest.raises(SystemExit) as exit_info:
         main(["topic", "subscribe", "/x"])
     assert exit_info.value.code == 2
-    assert "'echo', 'find', 'hz', 'info', 'list', 'pub', 'type'" in capsys.readouterr().err
+    assert ("'bw', 'delay', 'echo', 'find', 'hz', 'info', 'list', 'pub', 'type'"
+            in capsys.readouterr().err)
     assert main(["topic"]) == 2  # a command without a verb prints its verbs
 
 
