@@ -48,22 +48,34 @@ def ok(*argv):
 
 
 def test_param_set_and_dump(graph):
+    assert ok("param", "set", "/sim", "marker_rate", "2.0").stdout == "Set parameter successful\n"
     dumped = yaml.safe_load(ok("param", "dump", "/sim").stdout)
     parameters = dumped["/sim"]["ros__parameters"]
+    assert parameters["marker_rate"] == 2.0  # the value just set (declared default 10.0)
     assert parameters["mode"] == "realtime" and parameters["scenario"] == "thesis"
     assert parameters["steps_per_frame"] == 10 and parameters["physics_step"] == 0.001
     assert parameters["wait_for_recorder"] is False
     assert list(dumped) == ["/sim"] and list(parameters) == sorted(parameters)
-
-    assert ok("param", "set", "/sim", "marker_rate", "2.0").stdout == "Set parameter successful\n"
-    assert yaml.safe_load(ok("param", "dump", "/sim").stdout)["/sim"]["ros__parameters"][
-        "marker_rate"] == 2.0
-    refused = ok("param", "set", "/sim", "marker_rate", "fast")  # a string for a double
-    # (stderr may start with the warning that discovery had not settled, on a loaded machine)
-    assert refused.stdout == "", refused
+    refused, unknown = side_by_side(["param", "set", "/sim", "marker_rate", "fast"],
+                                    ["param", "dump", "/nobody", "--spin-time", "4"])
+    # a string for a double: refused by the node, exit 0 as ros2cli (stderr may start with the
+    # warning that discovery had not settled, on a loaded machine)
+    assert refused.returncode == 0 and refused.stdout == "", refused
     assert refused.stderr.splitlines()[-1].startswith("Setting parameter failed"), refused
-    unknown = run_ros2("param", "dump", "/nobody", "--spin-time", "4")
     assert unknown.returncode == 1 and "Node not found" in unknown.stderr
+
+
+def side_by_side(*argvs):
+    """`ros2 ARGV` for each of `argvs`, run at the same time (each waits for discovery);
+    their CompletedProcess results."""
+    processes = [subprocess.Popen([sys.executable, "-m", "pushlearn_cli", *argv],
+                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                 for argv in argvs]
+    results = []
+    for argv, process in zip(argvs, processes, strict=True):
+        stdout, stderr = process.communicate(timeout=60)
+        results.append(subprocess.CompletedProcess(argv, process.returncode, stdout, stderr))
+    return results
 
 
 def periodic_reports(argv, pattern, count):
