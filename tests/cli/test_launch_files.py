@@ -266,7 +266,8 @@ def test_processes_output_is_prefixed_and_on_exit_shuts_the_rest_down(capfd, tmp
     assert "[talker-2] one" in out and "[talker-2] two" in out and "[talker-2] partial" in out
     assert any(line.startswith("[INFO] [waiter-1]: process started with pid [") for line in out)
     assert any(line.startswith("[INFO] [talker-2]: process has finished cleanly") for line in out)
-    assert "[INFO] [launch]: process[talker-2] exited: shutting down (on_exit=shutdown)" in out
+    assert ("[INFO] [launch]: process[talker-2] was required: shutting down launched system"
+            in out)
     assert any(line.startswith("[INFO] [waiter-1]: process has finished cleanly") for line in out)
 
 

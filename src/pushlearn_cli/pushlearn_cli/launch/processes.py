@@ -171,8 +171,8 @@ class LaunchRun:
                 log("ERROR", process.name, f"process has died [pid {pid}, exit code "
                                            f"{returncode}, cmd '{command}'].")
             if process.description.shutdown_on_exit and self.shutdown_at is None:
-                log("INFO", "launch", f"process[{process.name}] exited: shutting down "
-                                      "(on_exit=shutdown)")
+                log("INFO", "launch", f"process[{process.name}] was required: shutting down "
+                                      "launched system")
                 self.shut_down()
 
     def _escalate(self):
