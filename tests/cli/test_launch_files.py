@@ -186,6 +186,7 @@ def test_include_passes_args_and_keeps_them_set(prefix, tmp_path):
     ('<node exec="param_node"/>', "attribute 'pkg' is required"),
     ('<node pkg="cli_probe" exec="no_such_exe"/>', "No executable 'no_such_exe'"),
     ('<include file="/nonexistent.launch.xml"/>', "cannot read launch file"),
+    ('<include file="$(dirname)/other.launch.py"/>', "only XML launch files (.xml) are supported"),
 ])
 def test_unsupported_or_invalid_content_is_one_clear_error(prefix, tmp_path, capsys, body,
                                                            message):

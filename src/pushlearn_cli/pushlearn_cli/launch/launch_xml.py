@@ -76,6 +76,9 @@ class _Reader:
     def read_file(self, path, configurations, depth=0):
         if depth > MAX_INCLUDE_DEPTH:
             raise LaunchFileError(f"{path}: more than {MAX_INCLUDE_DEPTH} nested includes")
+        if not path.endswith(".xml"):
+            raise LaunchFileError(f"{path}: only XML launch files (.xml) are supported by this "
+                                  "ros2 launch")
         root = parse_xml(path)
         self._attributes(root, path, allowed=("version",))
         self._children(root, Context(configurations, path), depth)
