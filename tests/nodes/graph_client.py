@@ -34,6 +34,7 @@ class GraphClient:
         rclpy.init(context=self.context)
         self.node = Node("test_client", context=self.context)
         self.worlds, self.commands, self.predictions, self.status = [], [], [], []
+        self.sent = []  # (frame, cmd, vx, vy) of the commands this client published itself
         self.node.create_subscription(WorldState, "world_state", self.worlds.append, QOS)
         self.node.create_subscription(ActuatorCommand, "actuator_command",
                                       self.commands.append, QOS)
@@ -89,10 +90,13 @@ class GraphClient:
         return self.call("start_run", request)
 
     def wait_model_ready(self):
-        """The model node has seen a world state (the simulator republishes the frame it
-        waits for when the model subscribes; this client may only see the next one)."""
+        """The model node has seen a world state, and so has this client (the simulator
+        republishes the frame it waits for when a subscriber matches). This client's DDS
+        match with the simulator is its own, apart from its match with the model node: a test
+        that read ``world_frame()`` as soon as the model node had the stream could get None."""
         self.wait(lambda: self.status and self.status[-1]["frames"] > 0, 30,
                   "the model's first world state")
+        self.wait(lambda: self.worlds, 30, "this client's first world state")
 
     def drive(self, frames, mode=StartRun.Request.MODE_TRAIN, velocity=(0.0, 0.5)):
         """A scripted run of ``frames`` frames; returns the frame its first command answered
@@ -110,6 +114,7 @@ class GraphClient:
         msg = ActuatorCommand(cmd=cmd, frame=frame)
         msg.direction.x, msg.direction.y = velocity
         self.command_pub.publish(msg)
+        self.sent.append((frame, cmd, *velocity))
 
     def fresh_status(self, timeout=10.0):
         count = len(self.status)

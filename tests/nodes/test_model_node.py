@@ -69,14 +69,16 @@ def goal(obj="blue", x=0.6, y=0.7, yaw=0.0, tolerance=0.01, max_frames=3000):
                              max_frames=max_frames)
 
 
-def wait_for_stop(client, since):
-    """Index of the first stop (NOTHING) command at or after ``client.commands[since]``, once
-    it has arrived. A goal's result and its commands come on different topics, and this
-    client may take the result first: under load it was 90-160 commands behind the node when
-    the result of a canceled goal came."""
+def wait_for_stop(client, after_frame):
+    """Index in ``client.commands`` of the first stop (NOTHING) command that answers a frame
+    after ``after_frame``, once it has arrived. A goal's result and its commands come on
+    different topics, and this client may take the result first: under load it was 90-160
+    commands behind the node when the result of a canceled goal came. (An earlier goal's stop
+    may come more than once: the node sends its last command again while the frame it leads
+    to has not come, and the simulator ignores the copy.)"""
     def first():
-        return next((i for i in range(since, len(client.commands))
-                     if client.commands[i].cmd == ActuatorCommand.NOTHING), None)
+        return next((i for i, c in enumerate(client.commands)
+                     if c.cmd == ActuatorCommand.NOTHING and c.frame > after_frame), None)
 
     client.wait(lambda: first() is not None, what="a goal's stop command")
     return first()
@@ -117,7 +119,7 @@ def test_move_to_target_bad_goals_max_frames_and_cancel(client, sim, start_model
     client.wait(lambda: len(frames_fed_back()) >= len(expected), what="last feedback")
     assert frames_fed_back() == expected
     assert result.position_error > 0.4
-    since = wait_for_stop(client, 0) + 1
+    first_goal_stop = client.commands[wait_for_stop(client, -1)].frame
 
     feedback = []
     handle = send(client, goal(max_frames=3000), feedback.append)
@@ -125,17 +127,16 @@ def test_move_to_target_bad_goals_max_frames_and_cancel(client, sim, start_model
     client.result(handle.cancel_goal_async())
     outcome = client.result(handle.get_result_async())
     assert outcome.result.message == "canceled"
-    first_stop = wait_for_stop(client, since)
+    first_stop = wait_for_stop(client, first_goal_stop)
     stop = client.commands[first_stop]
     assert stop.direction.x == stop.direction.y == 0.0
-    assert all(c.cmd == ActuatorCommand.MOVE for c in client.commands[since:first_stop])
+    assert all(c.cmd == ActuatorCommand.MOVE for c in client.commands[:first_stop]
+               if c.frame > first_goal_stop)
     # The stop is applied (the simulator steps the frame it answers), then nothing drives:
     # the lock-step simulator waits for the next command while the model node is matched.
-    # No MOVE follows the stop (the node publishes its commands in order) and the actuator
-    # stands still in the frame after it.
+    # The actuator stands still in the frame after the stop.
     client.wait(lambda: client.world_frame() > stop.frame, timeout=30,
                 what="the frame after the stop")
-    assert [c for c in client.commands[first_stop:] if c.cmd == ActuatorCommand.MOVE] == []
     after_stop = [w for w in client.worlds if w.frame == stop.frame + 1]
     assert after_stop
     for after in after_stop:
@@ -164,6 +165,18 @@ def test_move_to_target_bad_goals_max_frames_and_cancel(client, sim, start_model
     # (status comes on another topic than the world states: waited for)
     client.wait(lambda: client.status[-1]["learned"] >= learned + len(passive) - 1,
                 what="status: the passive frames learned")
+
+    # No MOVE after the stop: of every actuator_command this client received after it, in
+    # order, with the frame each answers, the MOVEs are exactly the passive answers this
+    # client sent itself (it receives its own), each once; the model node sent none.
+    def moves_after_stop():
+        return [(c.frame, c.cmd, c.direction.x, c.direction.y)
+                for c in client.commands[first_stop:] if c.cmd == ActuatorCommand.MOVE]
+
+    client.wait(lambda: len(moves_after_stop()) >= len(client.sent),
+                what="this client's own passive answers")
+    assert moves_after_stop() == client.sent
+    assert [frame for frame, *_ in client.sent] == passive
 
 
 def test_silent_stream_is_reported_aborts_the_goal_and_is_served_again(client, sim,
