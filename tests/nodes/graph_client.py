@@ -116,6 +116,15 @@ class GraphClient:
         self.command_pub.publish(msg)
         self.sent.append((frame, cmd, *velocity))
 
+    def destroy_command_publisher(self):
+        """Destroy this client's actuator_command publisher (the model node is then the only
+        controller), in the executor's thread: destroyed from the test's thread while the
+        executor built its wait set, rclpy 7.1 raised InvalidHandle there (the publisher's
+        event handler) and the executor thread died, so no message came any more."""
+        task = self.executor.create_task(self.node.destroy_publisher, self.command_pub)
+        self.wait(task.done, what="the command publisher destroyed")
+        assert task.result()
+
     def fresh_status(self, timeout=10.0):
         count = len(self.status)
         self.wait(lambda: len(self.status) > count, timeout, "a model_status message")

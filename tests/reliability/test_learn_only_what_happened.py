@@ -31,12 +31,17 @@ from centre_push import (
 )
 from std_srvs.srv import Trigger
 
-from pushlearn_msgs.msg import ActuatorCommand
+from pushlearn_msgs.msg import ActuatorCommand, WorldState
 from pushlearn_msgs.srv import StartRun
 
 pytest_plugins = ("node_fixtures",)
 
 STALL = 3.0  # s the model node is stopped: three times the simulator's command_timeout (1 s)
+# A model node that takes at least 20 ms a frame (150 frames: >= 3 s), so that the stop comes
+# within the run. The stop used to follow this client's 50th command of the run, but under
+# load this client was ~100 commands behind and the whole run had passed.
+SLOW_MODEL = ("processing_delay:=0.02", "frame_budget:=0.0")
+WAITED = "has waited"  # the simulator's warning that a matched controller is silent
 
 
 def fresh_model(client):
@@ -54,11 +59,11 @@ def control_prediction(client):
             start)
 
 
-def control_then_fault_graph(client, sim, start_model, start_process):
-    """A gating model node; the control (``control_prediction``) in a simulator started
-    afresh; then another fresh simulator and a fresh model for the fault. (model process,
-    simulator process, control)."""
-    model = start_model("model:=gating")
+def control_then_fault_graph(client, sim, start_model, start_process, *params):
+    """A gating model node (with ``params``); the control (``control_prediction``) in a
+    simulator started afresh; then another fresh simulator and a fresh model for the fault.
+    (model process, simulator process, control)."""
+    model = start_model("model:=gating", *params)
     client.wait_model_ready()
     sim = restart_simulator(client, sim, start_process)
     control = control_prediction(client)
@@ -78,39 +83,48 @@ def settled_status(client):
 def test_a_model_node_stopped_longer_than_command_timeout_learns_what_it_would_have(
         client, sim, start_model, start_process):
     model, sim, (control, control_learned, control_counts, control_start) = \
-        control_then_fault_graph(client, sim, start_model, start_process)
-    reset_world(client)
+        control_then_fault_graph(client, sim, start_model, start_process, *SLOW_MODEL)
+    run = reset_world(client)
     assert simulated_time(client.worlds[-1]) == control_start
-    client.node.destroy_publisher(client.command_pub)  # the model node is the only controller
+    client.destroy_command_publisher()  # the model node is the only controller
     learned = settled_status(client)["learned"]
     sent = len(client.commands)
-    answer = client.start_run(TRAINING_FRAMES)
+    waits_before = len(waited_lines(sim))
+    answer = client.start_run(TRAINING_FRAMES)  # answered after the run's first command
     assert answer.success, answer.message
-    client.wait(lambda: len(client.commands) >= sent + 50, what="50 commands of the run")
     os.killpg(model.proc.pid, signal.SIGSTOP)
+    stopped = time.monotonic()
     try:
-        # the fault itself, a stopped process for a fixed time; half-way this client has
-        # seen the frame the simulator waits at (the old simulator stepped one per second)
-        time.sleep(STALL / 2)
-        waiting_at = client.world_frame()
-        time.sleep(STALL / 2)
-        assert client.world_frame() == waiting_at
+        # command_timeout (1 s) after the frame it waits at, the simulator names it (30 s:
+        # generous for a loaded machine); the fault itself is a stopped process for STALL s
+        client.wait(lambda: len(waited_lines(sim)) > waits_before, timeout=30,
+                    what="the simulator's warning that the model node is silent")
+        line = waited_lines(sim)[waits_before]
+        time.sleep(max(0.0, STALL - (time.monotonic() - stopped)))
     finally:
         os.killpg(model.proc.pid, signal.SIGCONT)
+    waiting_at = int(line.split(f"{WAITED} ")[0].split("frame ")[-1].split()[0])
     client.wait(lambda: len(client.commands) >= sent + TRAINING_FRAMES,
                 what="the rest of the run after the stall")
     first = client.commands[sent].frame
+    assert first < waiting_at < first + TRAINING_FRAMES, (first, line)  # stopped within the run
+    assert "publishers /model are matched" in line, line
     client.wait(lambda: client.world_frame() == first + TRAINING_FRAMES, what="the run's end")
+    # the simulator waited at that frame: the model's command, not a timeout, stepped it
+    assert [w.applied_status for w in client.worlds
+            if (w.run, w.frame) == (run, waiting_at + 1)] == [WorldState.APPLIED_ANSWERED]
     status = settled_status(client)
     assert status["not_applied"] == 0 and status["learned"] - learned == control_learned
     assert status["node_counts"] == control_counts
 
     assert standard_prediction(client) == control
-    line = next(x for x in sim.output().splitlines()
-                if f"frame {waiting_at} of run" in x and "matched but silent" in x)
-    assert "publishers /model are matched" in line, line
     assert "stepping with zero velocity" not in sim.output(), sim.output()
     assert_no_traceback(sim, model)
+
+
+def waited_lines(sim):
+    """The simulator's warnings that a frame has waited for a matched, silent controller."""
+    return [x for x in sim.output().splitlines() if WAITED in x and "matched but silent" in x]
 
 
 def answer_on_the_topic(client, frames, cmd, velocity=(0.0, 0.5)):
