@@ -83,11 +83,20 @@ class GraphClient:
 
     def start_run(self, frames, mode=StartRun.Request.MODE_TRAIN, velocity=(0.0, 0.5)):
         """A scripted run from the newest world state the model node reports."""
-        status = self.fresh_status()
-        request = StartRun.Request(mode=mode, cmd=ActuatorCommand.MOVE, frames=frames,
-                                   run=status["run"], frame=status["frame"])
-        request.direction.x, request.direction.y = velocity
-        return self.call("start_run", request)
+        return self.call("start_run", run_request(self.fresh_status(), frames, mode, velocity))
+
+    def settled_status(self):
+        """A model_status that reports the same run and frame as this client's newest world
+        state: in lock-step while nothing drives, the frame the simulator waits at. Under load
+        this client takes messages late, status too: one status taken alone once named a
+        frame that had passed, and a run from it waited for ever."""
+        def agrees(status):
+            newest = self.worlds[-1] if self.worlds else None
+            return newest is not None and (status["run"], status["frame"]) == (newest.run,
+                                                                             newest.frame)
+        self.wait(lambda: agrees(self.fresh_status()), 30,
+                  "a model_status at this client's newest world state")
+        return self.status[-1]
 
     def wait_model_ready(self):
         """The model node has seen a world state, and so has this client (the simulator
@@ -99,14 +108,20 @@ class GraphClient:
         self.wait(lambda: self.worlds, 30, "this client's first world state")
 
     def drive(self, frames, mode=StartRun.Request.MODE_TRAIN, velocity=(0.0, 0.5)):
-        """A scripted run of ``frames`` frames; returns the frame its first command answered
-        once the world state after its last command has arrived."""
-        sent = len(self.commands)
-        answer = self.start_run(frames, mode, velocity)
+        """A lock-step scripted run of ``frames`` frames from the frame the simulator waits
+        at; returns the frame its first command answered, once the world state after its last
+        command and that command have arrived. (Known from the request, not from the next
+        command to arrive: under load this client was ~100 commands behind the node, and the
+        next ones were an earlier goal's.)"""
+        request = run_request(self.settled_status(), frames, mode, velocity)
+        answer = self.call("start_run", request)
         assert answer.success, answer.message
-        self.wait(lambda: len(self.commands) >= sent + frames, what=f"{frames} commands")
-        first = self.commands[sent].frame
-        self.wait(lambda: self.world_frame() == first + frames, what=f"frame {first + frames}")
+        run, first = request.run, request.frame
+        last = first + frames - 1
+        self.wait(lambda: self.worlds and (self.worlds[-1].run, self.worlds[-1].frame)
+                  >= (run, last + 1), what=f"frame {last + 1} of run {run}")
+        self.wait(lambda: self.commands and self.commands[-1].frame == last,
+                  what=f"the command for frame {last}")
         return first
 
     def command(self, frame, velocity=(0.0, 0.5), cmd=ActuatorCommand.MOVE):
@@ -137,6 +152,14 @@ class GraphClient:
         self.executor.shutdown()
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.context)
+
+
+def run_request(status, frames, mode, velocity):
+    """A StartRun request from the run and frame ``status`` reports."""
+    request = StartRun.Request(mode=mode, cmd=ActuatorCommand.MOVE, frames=frames,
+                               run=status["run"], frame=status["frame"])
+    request.direction.x, request.direction.y = velocity
+    return request
 
 
 @pytest.fixture
