@@ -34,6 +34,9 @@ SERIALIZATION_FORMAT = "cdr"
 # custom_data keys of the recorder's frame accounting (pushlearn_bag.progress)
 FRAME_ACCOUNTING_KEYS = ("pushlearn.frame_topic", "pushlearn.frames_missing",
                          "pushlearn.samples_lost")
+# custom_data key prefix of a topic's message accounting (pushlearn_bag.sequence_gaps); the
+# topic name follows
+SEQUENCE_ACCOUNTING_PREFIX = "pushlearn.messages_missing:"
 
 
 @dataclass

@@ -22,6 +22,7 @@ from pushlearn_bag.definitions import split_type_name
 from pushlearn_bag.metadata import (
     FRAME_ACCOUNTING_KEYS,
     METADATA_FILENAME,
+    SEQUENCE_ACCOUNTING_PREFIX,
     SERIALIZATION_FORMAT,
     STORAGE_IDENTIFIER,
     BagMetadata,
@@ -285,6 +286,9 @@ def format_bag_info(info):
         topic, gaps, lost = (info.custom_data[key] for key in FRAME_ACCOUNTING_KEYS)
         lines.append(f"Missing frames:    {gaps} of {topic} (gaps in the frame counter), "
                      f"{lost} samples reported lost by the middleware")
+    lines += [f"Missing messages:  {count} of {key[len(SEQUENCE_ACCOUNTING_PREFIX):]} (gaps in "
+              "the publisher's sequence numbers)" for key, count in info.custom_data.items()
+              if key.startswith(SEQUENCE_ACCOUNTING_PREFIX)]
     lines += [f"unfinished: {count} messages readable in {name}, run `ros2 bag reindex`"
               for name, count in info.unfinished]
     if info.damaged is not None:

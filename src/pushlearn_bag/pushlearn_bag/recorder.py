@@ -7,7 +7,8 @@
 Subscriptions are raw (serialised bytes go straight into the bag) with QoS adapted to the
 publishers found on the graph; the graph is polled so that topics appearing later are picked
 up. Parameters: discovery_period_s (0.2), queue_depth (1000), flush_period_s (1.0),
-chunk_size (786432), frame_topic (/world_state), progress (false). SIGINT/SIGTERM close the
+chunk_size (786432), frame_topic (/world_state), progress (false), sequence_topics
+([/prediction, /actuator_command]). SIGINT/SIGTERM close the
 bag cleanly; an unusable output directory or a full disk ends the recorder with a one-line
 error and exit status 1.
 
@@ -19,6 +20,12 @@ for gaps in its (run, frame) counter and the middleware's sample-lost events are
 every frame-topic message it has written, which a lock-step sim_node with
 ``wait_for_recorder:=true`` waits for before it steps past that frame. Its own progress topic
 is never recorded.
+
+Message accounting: the topics of ``sequence_topics`` are taken with their message info
+(every POLL_PERIOD s, and at the stop) and checked for gaps in the publisher's sequence numbers
+(pushlearn_bag.sequence_gaps): the last log line and the bag's metadata say how many messages
+of each are missing. The EventsExecutor cannot pass the message info to a callback (rclpy
+7.1.6 raises SystemError), so these subscriptions are not seen by it.
 """
 
 import argparse
@@ -43,16 +50,19 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 from rclpy.topic_or_service_is_hidden import topic_or_service_is_hidden
+from rclpy.type_support import check_is_valid_msg_type
 
 from pushlearn_bag.cli_args import split_ros_args
 from pushlearn_bag.metadata import FRAME_ACCOUNTING_KEYS
 from pushlearn_bag.progress import FrameProgress
 from pushlearn_bag.qos import profiles_to_yaml, subscription_profile
 from pushlearn_bag.reader import message_class
+from pushlearn_bag.sequence_gaps import SequenceGaps
 from pushlearn_bag.writer import COMPRESSIONS, DEFAULT_CHUNK_SIZE, BagWriter
 from pushlearn_msgs.msg import RecorderProgress
 
 STORAGE_IDS = ("mcap",)
+POLL_PERIOD = 0.05  # s between two takes from the sequence-counted subscriptions
 
 
 def default_bag_name(now=None):
@@ -124,6 +134,8 @@ class Recorder(Node):
         self.declare_parameter("chunk_size", DEFAULT_CHUNK_SIZE)
         self._frame_topic = self.declare_parameter("frame_topic", "/world_state").value
         publish_progress = self.declare_parameter("progress", False).value
+        self._sequence_topics = set(self.declare_parameter(
+            "sequence_topics", ["/prediction", "/actuator_command"]).value)
         self._selection = selection
         self._depth = int(self.get_parameter("queue_depth").value)
         period = float(self.get_parameter("discovery_period_s").value)
@@ -133,6 +145,7 @@ class Recorder(Node):
             flush_period_s=float(self.get_parameter("flush_period_s").value),
             chunk_size=int(self.get_parameter("chunk_size").value))
         self._subscriptions_by_topic = {}
+        self._sequenced = {}  # topic -> (rcl subscription, message type, SequenceGaps)
         self._skipped = set()
         self.frames = FrameProgress()
         self._progress = self.create_publisher(RecorderProgress, PROGRESS_TOPIC,
@@ -143,10 +156,12 @@ class Recorder(Node):
         self._discover()
         self.create_timer(period, self._discover)
         self.create_timer(min(period, 0.25), lambda: self._guarded(self.writer.flush_if_due))
+        self.create_timer(POLL_PERIOD, self._take_sequenced)
 
     def _discover(self):
         for topic, types in self.get_topic_names_and_types():
-            if topic in self._subscriptions_by_topic or topic in self._skipped:
+            if topic in self._subscriptions_by_topic or topic in self._sequenced \
+                    or topic in self._skipped:
                 continue
             if not self._selection.wants(topic):
                 continue
@@ -168,13 +183,21 @@ class Recorder(Node):
         self.writer.add_topic(topic, type_name, profiles_to_yaml(offered),
                               digest if digest.startswith("RIHS") else None)
         is_frame_topic = topic == self._frame_topic
+        qos = subscription_profile(offered, self._depth)
+        if topic in self._sequence_topics and not is_frame_topic:
+            check_is_valid_msg_type(cls)  # imports its type support
+            with self.handle:
+                handle = _rclpy.Subscription(self.handle, cls, topic, qos.get_c_qos_profile())
+            self._sequenced[topic] = (handle, cls, SequenceGaps(topic))
+            self.get_logger().info(f"Subscribed to topic '{topic}' (sequence numbers counted)")
+            return
         callback = self._record_frame if is_frame_topic else functools.partial(self._record,
                                                                                topic)
         events = SubscriptionEventCallbacks(
             message_lost=lambda info: self.frames.add_lost(info.total_count_change)) \
             if is_frame_topic else None
         self._subscriptions_by_topic[topic] = self.create_subscription(
-            cls, topic, callback, subscription_profile(offered, self._depth), raw=True,
+            cls, topic, callback, qos, raw=True,
             event_callbacks=events)
         self.get_logger().info(f"Subscribed to topic '{topic}'")
 
@@ -214,6 +237,33 @@ class Recorder(Node):
                 run=key[0], frame=key[1], messages=self.writer.message_count,
                 missing=self.frames.missing))
 
+    def _take_sequenced(self):
+        """Write every message waiting on the sequence-counted subscriptions and count the
+        gaps in their publishers' sequence numbers. Returns how many were written."""
+        taken_count = 0
+        for topic, (handle, msg_type, sequence) in self._sequenced.items():
+            sequence.publishers_matched(self.count_publishers(topic))
+            with handle:
+                while (taken := handle.take_message(msg_type, True)) is not None:
+                    data, info = taken
+                    received = info["received_timestamp"] or time.time_ns()
+                    if not self._guarded(self.writer.write, topic, data, received,
+                                         info["source_timestamp"] or received):
+                        return taken_count
+                    sequence.add(info["publication_sequence_number"])
+                    taken_count += 1
+        return taken_count
+
+    def close_sequenced(self):
+        """Destroy the sequence-counted subscriptions (before the node); their accounting
+        stays."""
+        for handle, _, _ in self._sequenced.values():
+            handle.destroy_when_not_in_use()
+
+    @property
+    def sequences(self):
+        return [sequence for _, _, sequence in self._sequenced.values()]
+
     def drain(self):
         """Take and write every message still waiting on any subscription (when the recording
         stops, a recorder that lags behind the graph still holds some); their log time is
@@ -232,7 +282,7 @@ class Recorder(Node):
                     else:
                         self._guarded(self.writer.write, topic, data, received, sent)
                     drained += 1
-        return drained
+        return drained + self._take_sequenced()
 
 
 def spin(node, stop: Future | None = None):
@@ -276,14 +326,18 @@ def _close(node, bag_dir, status):
     if recorded_frames:
         node.writer.custom_data.update(zip(FRAME_ACCOUNTING_KEYS, (
             node._frame_topic, str(node.frames.gaps), str(node.frames.lost)), strict=True))
+    for sequence in node.sequences:
+        node.writer.custom_data.update(sequence.custom_data())
     try:
         node.writer.close()
     except (OSError, ValueError) as exc:
         if status == 0:
             status = _fail(f"cannot finish bag '{bag_dir}': {exc.strerror or exc}")
+    node.close_sequenced()
     node.destroy_node()
     # Logged after destroy_node: the node's /rosout publisher may already be unusable.
     missing = f"; {node._frame_topic}: {node.frames.summary()}" if recorded_frames else ""
+    missing += "".join(f"; {s.topic}: {s.summary()}" for s in node.sequences)
     rclpy.logging.get_logger("rosbag2_recorder").info(
         f"Recording stopped: {node.writer.message_count} messages in "
         f"'{node.writer.bag_dir}'{missing}")
