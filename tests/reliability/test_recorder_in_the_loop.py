@@ -66,3 +66,8 @@ def test_the_graph_under_cpu_load_records_every_frame(start_process, start_model
     assert "0 frames missing (gaps in the frame counter)" in recorder.output()
     assert "0 samples reported lost" in recorder.output()
     assert bag_info(bag).custom_data["pushlearn.frames_missing"] == "0"
+    # By the publisher's sequence numbers; the client's command publisher makes two on
+    # /actuator_command, whose numbers cannot be told apart: not counted, not guessed.
+    assert "/prediction: 0 messages missing" in recorder.output(), recorder.output()
+    assert "/actuator_command: missing messages not counted (several publishers)" \
+        in recorder.output(), recorder.output()
