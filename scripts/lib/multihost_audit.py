@@ -10,7 +10,9 @@ Reads the bag once and writes JSON with
   (``metadata.yaml``);
 - ``model_status``: the model node's last counters in the bag (learned, not_applied, ...);
 - ``predictions``: predictions in the bag, answered frames without one (a prediction lost on
-  its way to the recorder: counted, not hidden), predictions of no answered frame, repeated;
+  its way to the recorder: counted, not hidden), predictions of no answered frame, repeated,
+  and the recorder's own count of missing ones (gaps in the model's sequence numbers,
+  ``metadata.yaml``);
 - ``faults``: for each fault of FILE (lines ``NAME START END``, wall-clock seconds since the
   epoch, as the multi-host script writes them), the world states the recorder logged while
   it lasted, the longest pause between two world states that overlaps it, the time from
@@ -37,6 +39,7 @@ import json
 import sys
 from collections import Counter, defaultdict
 
+from pushlearn_bag.metadata import SEQUENCE_ACCOUNTING_PREFIX
 from pushlearn_bag.reader import bag_info, read_messages
 
 APPLIED_NAMES = {0: "UNKNOWN", 1: "NONE", 2: "ANSWERED", 3: "CAPPED", 4: "TIMED_OUT",
@@ -103,7 +106,8 @@ def audit(bag, faults) -> dict:
                          "recorder_frames_missing": int(custom.get("pushlearn.frames_missing", -1)),
                          "recorder_samples_lost": int(custom.get("pushlearn.samples_lost", -1))},
         "model_status": {key: last_status.get(key) for key in STATUS_COUNTERS},
-        "predictions": prediction_figures(answered, predicted),
+        "predictions": {**prediction_figures(answered, predicted), "recorder_missing": custom.get(
+            f"{SEQUENCE_ACCOUNTING_PREFIX}/prediction", "not recorded")},
         "faults": {name: fault_figures(times, start, end) for name, start, end in faults},
     }
     if len(times) > 1:

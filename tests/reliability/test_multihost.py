@@ -118,6 +118,9 @@ def test_multihost_with_faults_gives_the_demo_results_and_leaves_nothing(tmp_pat
         assert counted["other"] == 0 and counted["repeated"] == 0, counted
     print(f"predictions missing: {predictions['missing']} across hosts, "
           f"{demo_predictions['missing']} on loopback")
+    # The recorder counted them itself (gaps in the model's sequence numbers): one
+    # prediction per answered frame, so the two counts agree.
+    assert predictions["recorder_missing"] == str(predictions["missing"]), predictions
     if predictions["missing"] == demo_predictions["missing"] == 0:
         _assert_close(evaluation_rows(out / "report"),
                       evaluation_rows(tmp_path / "demo" / "report"))
