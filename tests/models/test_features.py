@@ -15,6 +15,7 @@ from pushlearn_models.core.features import (
     apply_local_change,
     closest_distance,
     local_change,
+    outline,
     relative_features,
     to_global,
     to_local,
@@ -154,8 +155,8 @@ def test_box_sphere_shortcut_matches_the_corner_edge_search():
         ball = actuator(*rng.uniform(-0.6, 0.6, 2))
         fast = features.closest_distance(box, ball)  # box reference, sphere: the shortcut
         corners, _ = features.outline(box)
-        d, corner, on_box = features._closest_corner_to_segment(
-            ((ball.x, ball.y),), features._segments(corners))
+        d, corner, on_box = features._closest_corner_to_edge(((ball.x, ball.y),),
+                                                             features._edges(corners))
         assert fast[0] == pytest.approx(d - 0.025, abs=1e-12)
         if d > 1e-9:
             n = ((corner[0] - on_box[0]) / d, (corner[1] - on_box[1]) / d)
@@ -187,3 +188,86 @@ def test_actuator_inside_the_block_measures_to_the_nearest_edge():
     d, n = closest_distance(blue(), actuator(0.2, 0.52))
     assert d == pytest.approx(0.03 - 0.025)
     assert n == pytest.approx((0.0, -1.0))
+
+
+# -- closest_distance against the scalar corner-edge search it replaced ---------------------
+# The definition below is the one closest_distance had before its per-outline edges and
+# shared cos/sin (kept here as the reference): the evaluation figures depend on every bit.
+
+def _reference_outline(obj):
+    if obj.shape == SHAPE_SPHERE:
+        return ((obj.x, obj.y),), float(obj.scale[0])
+    hx, hy = 0.5 * obj.scale[0], 0.5 * obj.scale[1]
+    local = ((-hx, hy), (-hx, -hy), (hx, -hy), (hx, hy))
+    return tuple(to_global(obj.x, obj.y, obj.yaw, px, py) for px, py in local), 0.0
+
+
+def _reference_point_on_segment(ax, ay, bx, by, px, py):
+    ex, ey = bx - ax, by - ay
+    length2 = ex * ex + ey * ey
+    if length2 == 0.0:
+        return ax, ay
+    t = ((px - ax) * ex + (py - ay) * ey) / length2
+    t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
+    return ax + t * ex, ay + t * ey
+
+
+def _reference_corner_to_segment(corners, other_corners):
+    if len(other_corners) == 1:
+        segments = ((other_corners[0], other_corners[0]),)
+    else:
+        segments = tuple((other_corners[i], other_corners[(i + 1) % len(other_corners)])
+                         for i in range(len(other_corners)))
+    best = (math.inf, None, None)
+    for px, py in corners:
+        for (ax, ay), (bx, by) in segments:
+            qx, qy = _reference_point_on_segment(ax, ay, bx, by, px, py)
+            d = math.hypot(px - qx, py - qy)
+            if d < best[0]:
+                best = (d, (px, py), (qx, qy))
+    return best
+
+
+def _reference_closest_distance(ref, other):
+    ref_corners, ref_radius = _reference_outline(ref)
+    other_corners, other_radius = _reference_outline(other)
+    d_other, corner, on_ref = _reference_corner_to_segment(other_corners, ref_corners)
+    d_ref, corner_ref, on_other = _reference_corner_to_segment(ref_corners, other_corners)
+    start, end = (corner_ref, on_other) if d_ref < d_other else (on_ref, corner)
+    nx, ny = end[0] - start[0], end[1] - start[1]
+    length = math.hypot(nx, ny)
+    unit = (nx / length, ny / length) if length > 0.0 else (0.0, 0.0)
+    return min(d_ref, d_other) - ref_radius - other_radius, unit
+
+
+@pytest.mark.parametrize("ref, other, distance", [
+    (blue(0.0, 0.0), red(0.0, 0.2), 0.0),                     # face to face, touching
+    (blue(0.0, 0.0), red(0.4, 0.2), 0.0),                     # corner to corner, touching
+    (blue(0.0, 0.0), red(0.0, 0.3), 0.1),                     # separated along y
+    (blue(0.0, 0.0), red(0.6, 0.0), 0.2),                     # separated along x
+    (blue(0.0, 0.0), red(0.0, 0.1), 0.0),                     # overlapping: a corner inside
+    (blue(0.0, 0.0, math.pi / 2), red(0.2, 0.0), 0.0),        # turned, touching
+    (blue(0.0, 0.0), red(0.0, 0.0), 0.1),                     # same centre: outline gap
+    (actuator(0.0, -0.1), blue(0.0, 0.0), 0.025),             # sphere reference, box
+])
+def test_closest_distance_equals_the_scalar_search_on_known_boxes(ref, other, distance):
+    assert closest_distance(ref, other) == _reference_closest_distance(ref, other)
+    assert closest_distance(other, ref)[0] == _reference_closest_distance(other, ref)[0]
+    assert closest_distance(ref, other)[0] == pytest.approx(distance, abs=1e-12)
+
+
+def test_closest_distance_equals_the_scalar_search_bit_for_bit_on_random_pairs():
+    rng = np.random.default_rng(23)
+    for _ in range(2000):
+        first = blue(*rng.uniform(-0.4, 0.4, 2), rng.uniform(-math.pi, math.pi))
+        second = red(*rng.uniform(-0.4, 0.4, 2), rng.uniform(-math.pi, math.pi))
+        ball = actuator(*rng.uniform(-0.6, 0.6, 2))
+        for ref, other in ((first, second), (second, first), (ball, first), (ball, ball)):
+            assert closest_distance(ref, other) == _reference_closest_distance(ref, other)
+
+
+def test_outline_equals_to_global_of_the_local_corners_bit_for_bit():
+    rng = np.random.default_rng(29)
+    for _ in range(500):
+        box = red(*rng.uniform(-1.0, 1.0, 2), rng.uniform(-math.pi, math.pi))
+        assert outline(box) == _reference_outline(box)

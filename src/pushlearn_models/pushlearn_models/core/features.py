@@ -68,45 +68,56 @@ def outline(obj: ObjectState):
     """The planar outline used for distances: (corners in world coordinates, radius).
 
     A box contributes its four footprint corners (scale = full extents) and radius 0; a
-    sphere its centre as the only corner and its radius (§4.3.1)."""
+    sphere its centre as the only corner and its radius (§4.3.1). The box corners are
+    :func:`to_global` of (−hx, hy), (−hx, −hy), (hx, −hy), (hx, hy) with one cos/sin of the
+    yaw shared between them (the same arithmetic, a quarter of the trigonometry)."""
     if obj.shape == SHAPE_SPHERE:
         return ((obj.x, obj.y),), float(obj.scale[0])
     if obj.shape == SHAPE_BOX:
         hx, hy = 0.5 * obj.scale[0], 0.5 * obj.scale[1]
-        local = ((-hx, hy), (-hx, -hy), (hx, -hy), (hx, hy))
-        return tuple(to_global(obj.x, obj.y, obj.yaw, px, py) for px, py in local), 0.0
+        c, s = math.cos(obj.yaw), math.sin(obj.yaw)
+        x, y = obj.x, obj.y
+        return ((x + c * -hx - s * hy, y + s * -hx + c * hy),
+                (x + c * -hx - s * -hy, y + s * -hx + c * -hy),
+                (x + c * hx - s * -hy, y + s * hx + c * -hy),
+                (x + c * hx - s * hy, y + s * hx + c * hy)), 0.0
     raise ValueError(f"object '{obj.name}' has unknown shape {obj.shape} "
                      f"(known: {SHAPE_SPHERE} sphere, {SHAPE_BOX} box)")
 
 
-def closest_point_on_segment(ax, ay, bx, by, px, py):
-    """The point of segment a–b closest to p."""
-    ex, ey = bx - ax, by - ay
-    length2 = ex * ex + ey * ey
-    if length2 == 0.0:
-        return ax, ay
-    t = ((px - ax) * ex + (py - ay) * ey) / length2
-    t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
-    return ax + t * ex, ay + t * ey
-
-
-def _segments(corners):
-    """The edges of a polygon outline; a single corner (sphere centre) is a point segment."""
+def _edges(corners):
+    """The edges of a polygon outline as (ax, ay, ex, ey, |e|²): start corner a and edge
+    vector e = b − a, computed once per outline instead of once per corner it is checked
+    against. A single corner (sphere centre) is a point edge (e = 0)."""
     if len(corners) == 1:
-        return ((corners[0], corners[0]),)
-    return tuple((corners[i], corners[(i + 1) % len(corners)]) for i in range(len(corners)))
+        ((ax, ay),) = corners
+        return ((ax, ay, 0.0, 0.0, 0.0),)
+    edges = []
+    for i, (ax, ay) in enumerate(corners):
+        bx, by = corners[(i + 1) % len(corners)]
+        ex, ey = bx - ax, by - ay
+        edges.append((ax, ay, ex, ey, ex * ex + ey * ey))
+    return edges
 
 
-def _closest_corner_to_segment(corners, segments):
-    """(distance, corner, closest point) of the closest pair of a corner and a segment."""
-    best = (math.inf, None, None)
+def _closest_corner_to_edge(corners, edges):
+    """(distance, corner, closest point) of the closest pair of a corner and an edge: for
+    each corner p and edge a + t·e, t = clamp((p − a)·e / |e|², 0, 1) (the point a itself
+    for a point edge) and the distance |p − (a + t·e)|; the first smallest pair wins."""
+    hypot = math.hypot
+    best, best_corner, best_point = math.inf, None, None
     for px, py in corners:
-        for (ax, ay), (bx, by) in segments:
-            qx, qy = closest_point_on_segment(ax, ay, bx, by, px, py)
-            d = math.hypot(px - qx, py - qy)
-            if d < best[0]:
-                best = (d, (px, py), (qx, qy))
-    return best
+        for ax, ay, ex, ey, length2 in edges:
+            if length2 == 0.0:
+                qx, qy = ax, ay
+            else:
+                t = ((px - ax) * ex + (py - ay) * ey) / length2
+                t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
+                qx, qy = ax + t * ex, ay + t * ey
+            d = hypot(px - qx, py - qy)
+            if d < best:
+                best, best_corner, best_point = d, (px, py), (qx, qy)
+    return best, best_corner, best_point
 
 
 def _box_to_sphere(box: ObjectState, sphere: ObjectState, c: float, s: float):
@@ -144,9 +155,8 @@ def closest_distance(ref: ObjectState, other: ObjectState):
         return distance, unit
     ref_corners, ref_radius = outline(ref)
     other_corners, other_radius = outline(other)
-    d_other, corner, on_ref = _closest_corner_to_segment(other_corners, _segments(ref_corners))
-    d_ref, corner_ref, on_other = _closest_corner_to_segment(ref_corners,
-                                                             _segments(other_corners))
+    d_other, corner, on_ref = _closest_corner_to_edge(other_corners, _edges(ref_corners))
+    d_ref, corner_ref, on_other = _closest_corner_to_edge(ref_corners, _edges(other_corners))
     if d_ref < d_other:
         best, normal = d_ref, (on_other[0] - corner_ref[0], on_other[1] - corner_ref[1])
     else:
