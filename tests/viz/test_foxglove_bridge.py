@@ -55,7 +55,8 @@ class RawWorldStates:
         rclpy.init(context=self.context, domain_id=domain)
         self.node = rclpy.create_node("raw_world_states", context=self.context)
         self.received = []
-        self.node.create_subscription(WorldState, "world_state", self.received.append,
+        self.first = threading.Event()  # set with the first world state received
+        self.node.create_subscription(WorldState, "world_state", self._append,
                                       QoSProfile(depth=1000,
                                                  reliability=ReliabilityPolicy.RELIABLE),
                                       raw=True)
@@ -63,6 +64,10 @@ class RawWorldStates:
         self.executor.add_node(self.node)
         self.thread = threading.Thread(target=self.executor.spin, daemon=True)
         self.thread.start()
+
+    def _append(self, data):
+        self.received.append(data)
+        self.first.set()
 
     def close(self):
         self.executor.shutdown()
@@ -84,6 +89,9 @@ def test_a_websocket_client_gets_the_graph_with_schemas_and_decodes_world_states
                                                                                  ros_domain):
     direct = RawWorldStates(ros_domain)
     try:
+        # Matched first: its DDS match with the simulator is apart from the bridge's, and a
+        # session begun before it saw no frame in common (0 of 100+, once in 3 runs).
+        assert direct.first.wait(START_TIMEOUT), "no world state at the ROS subscriber"
         client = asyncio.run(session(bridge_url))
     finally:
         direct.close()
