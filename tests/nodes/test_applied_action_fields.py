@@ -26,12 +26,12 @@ from pushlearn_models.core.state import (
 from pushlearn_models.evaluation.cdr_decode import decode_world_state as decode_recorded
 from rclpy.serialization import deserialize_message, serialize_message
 
-from pushlearn_common import cdr
+from pushlearn_common import applied_status, cdr
 from pushlearn_msgs.msg import Contact
 from pushlearn_msgs.msg import WorldState as WorldStateMsg
 
 STATUS_NAMES = ("UNKNOWN", "NONE", "ANSWERED", "CAPPED", "TIMED_OUT", "UNSUPPORTED",
-                "NON_FINITE")
+                "NON_FINITE", "RESTORED")
 
 
 def _world(applied=None):
@@ -66,10 +66,13 @@ def _cut_after_contacts(msg) -> bytes:
 
 def test_applied_status_constants_are_the_message_constants():
     for name in STATUS_NAMES:
-        assert getattr(cdr, f"APPLIED_{name}") == getattr(WorldStateMsg, f"APPLIED_{name}")
-    for name in STATUS_NAMES[1:]:
-        assert getattr(state, f"APPLIED_{name}") == getattr(WorldStateMsg, f"APPLIED_{name}")
-    assert set(state.APPLIED_STATUSES) == set(cdr.APPLIED_STATUSES) - {cdr.APPLIED_UNKNOWN}
+        assert getattr(applied_status, f"APPLIED_{name}") == \
+            getattr(WorldStateMsg, f"APPLIED_{name}")
+    assert set(applied_status.STATUS_NAMES) == {
+        getattr(WorldStateMsg, f"APPLIED_{name}") for name in STATUS_NAMES}
+    assert state.APPLIED_STATUSES == tuple(
+        getattr(WorldStateMsg, f"APPLIED_{name}") for name in STATUS_NAMES[1:])
+    assert cdr.APPLIED_STATUSES is applied_status.STATUS_NAMES
 
 
 @pytest.mark.parametrize("contacts", [0, 1, 3])

@@ -25,6 +25,18 @@ from typing import NamedTuple
 
 import numpy as np
 
+from pushlearn_common.applied_status import (  # noqa: F401 (re-exported for the nodes)
+    APPLIED_ANSWERED,
+    APPLIED_CAPPED,
+    APPLIED_NON_FINITE,
+    APPLIED_NONE,
+    APPLIED_RESTORED,
+    APPLIED_TIMED_OUT,
+    APPLIED_UNKNOWN,
+    APPLIED_UNSUPPORTED,
+    STATUS_NAMES,
+)
+
 WORLD_FRAME = "world"
 # ModelState.shape of the scenario's shape names (pushlearn_msgs/ModelState constants).
 SHAPE_CODES = {"sphere": 0, "box": 1}
@@ -43,19 +55,8 @@ _OBJECT_HEAD = struct.Struct("<I?B")  # id, is_static, shape (after the name)
 _SCALE = _VECTOR3
 _APPLIED_HEAD = struct.Struct("<BB")  # applied_status, applied_cmd (then applied_velocity)
 
-# WorldState.applied_status (pushlearn_msgs/WorldState constants).
-APPLIED_UNKNOWN = 0  # not reported: the command that answered the previous frame counts
-APPLIED_NONE = 1  # no step led here: frame 0 of a run, the awaited frame republished
-APPLIED_ANSWERED = 2  # the command that answered the previous frame, as asked
-APPLIED_CAPPED = 3  # a MOVE above max_speed, scaled down to it
-APPLIED_TIMED_OUT = 4  # no command answered the previous frame: the actuator stood still
-APPLIED_UNSUPPORTED = 5  # GRAB or RELEASE: the actuator stood still
-APPLIED_NON_FINITE = 6  # a MOVE with a non-finite velocity, refused: the actuator stood still
-APPLIED_RESTORED = 7  # the step gave an implausible world: the previous state was restored
-APPLIED_STATUSES = {APPLIED_UNKNOWN: "unknown", APPLIED_NONE: "none",
-                    APPLIED_ANSWERED: "answered", APPLIED_CAPPED: "capped",
-                    APPLIED_TIMED_OUT: "timed out", APPLIED_UNSUPPORTED: "unsupported",
-                    APPLIED_NON_FINITE: "non-finite", APPLIED_RESTORED: "restored"}
+# WorldState.applied_status (pushlearn_msgs/WorldState constants), re-exported for the nodes.
+APPLIED_STATUSES = STATUS_NAMES
 
 
 class AppliedFields(NamedTuple):

@@ -10,6 +10,17 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from pushlearn_common.applied_status import (  # noqa: F401 (the core's names for them)
+    APPLIED_ANSWERED,
+    APPLIED_CAPPED,
+    APPLIED_NON_FINITE,
+    APPLIED_NONE,
+    APPLIED_RESTORED,
+    APPLIED_TIMED_OUT,
+    APPLIED_UNSUPPORTED,
+    REPORTED_STATUSES,
+)
+
 SHAPE_SPHERE = 0
 SHAPE_BOX = 1
 
@@ -19,18 +30,9 @@ CMD_MOVE = 1
 CMD_GRAB = 2
 CMD_RELEASE = 3
 
-# Why the action the simulator applied to reach a frame is what it is: the values of
-# pushlearn_msgs/WorldState.applied_status (APPLIED_UNKNOWN, "not reported", has no
-# AppliedAction: WorldState.applied is None).
-APPLIED_NONE = 1  # no step led to the frame: frame 0 of a run, the awaited frame republished
-APPLIED_ANSWERED = 2  # the command that answered the previous frame, as asked
-APPLIED_CAPPED = 3  # a MOVE above the simulator's max_speed, scaled down to it
-APPLIED_TIMED_OUT = 4  # no command answered the previous frame: the actuator stood still
-APPLIED_UNSUPPORTED = 5  # GRAB or RELEASE: the actuator stood still
-APPLIED_NON_FINITE = 6  # a non-finite velocity, refused: the actuator stood still
-APPLIED_RESTORED = 7  # the step gave an implausible world: the previous state was restored
-APPLIED_STATUSES = (APPLIED_NONE, APPLIED_ANSWERED, APPLIED_CAPPED, APPLIED_TIMED_OUT,
-                    APPLIED_UNSUPPORTED, APPLIED_NON_FINITE, APPLIED_RESTORED)
+# Why the action the simulator applied to reach a frame is what it is (APPLIED_UNKNOWN,
+# "not reported", has no AppliedAction: WorldState.applied is None).
+APPLIED_STATUSES = REPORTED_STATUSES
 
 # Name of the actuator in every scenario shipped with pushlearn_sim.
 ACTUATOR_NAME = "actuator"
