@@ -239,19 +239,17 @@ class Recorder(Node):
 
     def _take_sequenced(self):
         """Write every message waiting on the sequence-counted subscriptions and count the
-        gaps in their publishers' sequence numbers. Returns how many were written."""
+        gaps in their publishers' sequence numbers. The publishers are counted before each
+        take (not at discovery's slower pace), so that the samples of a second publisher are
+        not counted as the first one's. Returns how many were written."""
         taken_count = 0
         for topic, (handle, msg_type, sequence) in self._sequenced.items():
             sequence.publishers_matched(self.count_publishers(topic))
-            with handle:
-                while (taken := handle.take_message(msg_type, True)) is not None:
-                    data, info = taken
-                    received = info["received_timestamp"] or time.time_ns()
-                    if not self._guarded(self.writer.write, topic, data, received,
-                                         info["source_timestamp"] or received):
-                        return taken_count
-                    sequence.add(info["publication_sequence_number"])
-                    taken_count += 1
+            for data, received, sent, sequence_number in _waiting(handle, msg_type):
+                if not self._guarded(self.writer.write, topic, data, received, sent):
+                    return taken_count
+                sequence.add(sequence_number)
+                taken_count += 1
         return taken_count
 
     def close_sequenced(self):
@@ -271,18 +269,26 @@ class Recorder(Node):
         (both wall clock, as rosbag2 writes them). Returns how many were written."""
         drained = 0
         for topic, subscription in self._subscriptions_by_topic.items():
-            handle, msg_type = subscription.handle, subscription.msg_type
-            with handle:
-                while (taken := handle.take_message(msg_type, True)) is not None:
-                    data, info = taken
-                    received = info["received_timestamp"] or time.time_ns()
-                    sent = info["source_timestamp"] or received
-                    if topic == self._frame_topic:
-                        self._record_frame(data, received, sent)
-                    else:
-                        self._guarded(self.writer.write, topic, data, received, sent)
-                    drained += 1
+            for data, received, sent, _ in _waiting(subscription.handle, subscription.msg_type):
+                if topic == self._frame_topic:
+                    self._record_frame(data, received, sent)
+                else:
+                    self._guarded(self.writer.write, topic, data, received, sent)
+                drained += 1
         return drained + self._take_sequenced()
+
+
+def _waiting(handle, msg_type):
+    """Take the messages waiting on an rcl subscription, one at a time, as (serialized data,
+    receive time, send time, publication sequence number): the times are the middleware's
+    (wall clock, ns; the receive time is now where it reports none, the send time the
+    receive time)."""
+    with handle:
+        while (taken := handle.take_message(msg_type, True)) is not None:
+            data, info = taken
+            received = info["received_timestamp"] or time.time_ns()
+            yield data, received, info["source_timestamp"] or received, \
+                info["publication_sequence_number"]
 
 
 def spin(node, stop: Future | None = None):
