@@ -53,6 +53,8 @@ def test_target_errors_wrap_yaw():
 @pytest.mark.parametrize("target, tolerance, frames, text", [
     (Target("blue", math.nan, 0.0, 0.0), 0.01, 10, "x not finite"),
     (Target("blue", 0.0, 0.0, math.inf), 0.01, 10, "yaw not finite"),
+    (Target("blue", 10.5, -11.0, 0.0), 0.01, 10,
+     "goal x 10.5, y -11 outside the workspace [-10, 10] m"),
     (Target("blue", 0.0, 0.0, 0.0), 0.0, 10, "tolerance must be > 0"),
     (Target("blue", 0.0, 0.0, 0.0), 0.01, 0, "max_frames must be > 0"),
     (Target("green", 0.0, 0.0, 0.0), 0.01, 10, "unknown object 'green' (known: actuator, blue)"),
@@ -64,6 +66,7 @@ def test_bad_goals_have_a_reason(target, tolerance, frames, text):
 def test_goal_needs_a_world_and_a_good_goal_passes():
     assert validate_goal(Target("blue", 0, 0, 0), 0.01, 10, None) == "no world state received yet"
     assert validate_goal(Target("blue", 0.6, 0.7, -2.1), 0.01, 3000, world()) == ""
+    assert validate_goal(Target("blue", -10.0, 10.0, 0.0), 0.01, 3000, world()) == ""
 
 
 def test_pursuit_reaches_within_tolerance_and_gives_up_after_max_frames():

@@ -14,6 +14,7 @@ import pytest
 from conftest import installed_executable
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from pushlearn_common.plausibility import WORKSPACE_HALF_WIDTH
 from pushlearn_models.action_source import validate_goal
 from pushlearn_models.core.state import Target
 from pushlearn_models.evaluation.inprocess import make_world, world_state
@@ -113,6 +114,7 @@ def test_bad_goals_always_have_a_reason_and_good_ones_none(thesis_state, obj, x,
     state = thesis_state
     reason = validate_goal(Target(obj, x, y, yaw), tolerance, max_frames, state)
     bad = (not all(math.isfinite(v) for v in (x, y, yaw, tolerance)) or tolerance <= 0
+           or max(abs(x), abs(y)) > WORKSPACE_HALF_WIDTH
            or max_frames <= 0 or obj not in state)
     assert bool(reason) == bad, (reason, obj, x, y, yaw, tolerance, max_frames)
     assert validate_goal(Target("blue", 0.1, 0.5, 0.0), 0.01, 10, None) == \

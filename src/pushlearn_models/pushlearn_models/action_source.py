@@ -13,6 +13,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from pushlearn_common.plausibility import WORKSPACE_XY
+
 from pushlearn_models.core.state import Action, Target, WorldState, wrap_angle
 
 TRAIN = 0
@@ -99,6 +101,10 @@ def validate_goal(target: Target, tolerance: float, max_frames: int,
     bad = [name for name, value in values.items() if not math.isfinite(value)]
     if bad:
         return f"goal {', '.join(bad)} not finite"
+    outside = [f"{name} {value:g}" for name, value in (("x", target.x), ("y", target.y))
+               if value not in WORKSPACE_XY]
+    if outside:  # the simulator refuses to place anything there (pushlearn_common.plausibility)
+        return f"goal {', '.join(outside)} outside the workspace {WORKSPACE_XY}"
     if tolerance <= 0:
         return f"tolerance must be > 0, got {tolerance}"
     if max_frames <= 0:
