@@ -221,7 +221,7 @@ for ((pair = 3; pair <= ${HOSTS:-2}; pair++)); do
   tag="graph_$(printf "\\x$(printf %x $((96 + pair)))")"
   { start_graph "$tag" gating && run_queue; } & pids_queue+=($!)
 done
-graph_start evaluation nice -n 10 "$ROOT/scripts/evaluate.sh" --follow "$FINISHED" \
+graph_start evaluation nice -n 10 "$ROOT/scripts/evaluate.sh" --follow "$FINISHED" --writer-pid $$ \
   --out "$OUT/report" --workers 2
 tail -n +1 -F --pid="${GRAPH_PIDS[evaluation]}" "$GRAPH_LOGS/evaluation.log" 2>/dev/null \
   | sed -u 's/^\(\[evaluate\] \)*/[evaluate] /' >&2 &

@@ -3,11 +3,14 @@ evaluating all bags at once."""
 
 import dataclasses
 import json
+import os
+import subprocess
 from pathlib import Path
 
 import pytest
 from evaluation_helpers import write_bag
 from pushlearn_models.evaluation import follow, inprocess, offline, protocol
+from pushlearn_models.evaluation.cli import _read_bag as read_bag
 from pushlearn_models.evaluation.cli import main as evaluate_main
 
 SHORT = 60  # frames per run
@@ -155,3 +158,36 @@ def test_evaluate_follow_reports_a_bad_listed_bag(tmp_path, capsys):
     assert evaluate_main(["--follow", str(listed), "--out", str(tmp_path / "o"),
                           "--models", "nearest_neighbour", "--workers", "1"]) == 2
     assert f"evaluate: {tmp_path / 'missing'}:" in capsys.readouterr().err
+
+
+def test_follow_stops_when_the_list_writer_ended_without_end(tmp_path, fixed_runs):
+    """A killed reproduce.sh never writes END: the follower stops with an error at once
+    instead of waiting for ever; a list that has its END line is read whole regardless."""
+    write_bag(tmp_path / "fold0" / "bag", _learning_curve_fold(fixed_runs, 0))
+    listed = tmp_path / "finished_bags"
+    listed.write_text(f"{tmp_path / 'fold0' / 'bag'}\n")
+    with pytest.raises(follow.FollowError, match="ended before its 'END' line"):
+        follow.follow_bags(listed, read_bag, [offline.BASELINE], (3,), workers=1,
+                           writer_alive=lambda: False)
+    listed.write_text(f"{tmp_path / 'fold0' / 'bag'}\nEND\n")
+    bags, runs, _ = follow.follow_bags(listed, read_bag, [offline.BASELINE], (3,),
+                                       workers=1, writer_alive=lambda: False)
+    assert bags == [tmp_path / "fold0" / "bag"] and runs
+
+
+def test_evaluate_follow_with_a_dead_writer_pid_exits_with_an_error(tmp_path, capsys):
+    gone = _ended_pid()
+    listed = tmp_path / "finished_bags"
+    listed.write_text("")
+    assert evaluate_main(["--follow", str(listed), "--writer-pid", str(gone), "--out",
+                          str(tmp_path / "o"), "--models", "nearest_neighbour",
+                          "--workers", "1"]) == 2
+    assert "ended before its 'END' line" in capsys.readouterr().err
+    assert follow.process_alive(os.getpid())
+
+
+def _ended_pid() -> int:
+    """The pid of a child that has exited and been reaped (not reused this soon)."""
+    child = subprocess.Popen(["true"])
+    child.wait()
+    return child.pid

@@ -9,7 +9,7 @@ runs compared (PERFORMANCE.md); they are compared within 1e-9 m / rad, as in
 test_multihost.py, far below the errors themselves (1e-3 to 1e-1 m). The killed run
 (SIGKILL to its whole process group, so that only its setsid nodes survive, on its hosts)
 leaves its namespaces and nodes; its evaluation, which follows the bag list in the root
-namespace and has no parent to watch, is stopped by the test (not this test's subject). Needs
+namespace in its own session, must stop by itself (it watches the script's pid). Needs
 root and network namespaces (skipped otherwise); 3-5 min on the loaded 2-core host.
 """
 
@@ -73,13 +73,26 @@ def _kill_mid_experiment(out, log, env, marker) -> str:
         time.sleep(0.2)
     os.killpg(script.pid, signal.SIGKILL)
     script.wait(timeout=60)
-    for pid in processes_with(marker):  # the evaluation in the root namespace, if it started
+    # The evaluation in the root namespace (if it had started) sees the script gone within
+    # its 0.2 s poll; 60 s leave room for its worker pool to stop on the loaded host.
+    deadline = time.monotonic() + 60
+    while (followers := _followers(marker)) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    for pid in followers:
+        os.kill(pid, signal.SIGKILL)
+    assert followers == [], "evaluate --follow kept running after its script was killed"
+    return prefix
+
+
+def _followers(marker) -> list[int]:
+    pids = []
+    for pid in processes_with(marker):
         try:
             if b"--follow" in open(f"/proc/{pid}/cmdline", "rb").read():
-                os.kill(pid, signal.SIGKILL)
+                pids.append(pid)
         except OSError:
             continue
-    return prefix
+    return pids
 
 
 @pytest.mark.timeout(3 * SCRIPT_TIMEOUT)

@@ -20,7 +20,7 @@ import time
 from pathlib import Path
 
 from . import object_object, protocol
-from .follow import END_OF_LIST, FollowError, follow_bags
+from .follow import END_OF_LIST, FollowError, follow_bags, process_alive
 from .generalisation import DEFAULT_FOLDS as DEFAULT_SUITE_FOLDS
 from .generalisation import JITTER_REPETITIONS as SUITE_JITTER_REPETITIONS
 from .generalisation import REPORT_DRAW, TUNING_DRAW
@@ -66,6 +66,10 @@ def build_parser() -> argparse.ArgumentParser:
                         help="also the bag directories appended to the file LIST, one per "
                              "line, while they are still being recorded: each is evaluated "
                              f"as soon as it is listed, up to a line '{END_OF_LIST}'")
+    parser.add_argument("--writer-pid", type=int, metavar="PID",
+                        help="with --follow: the process that appends to LIST; should it end "
+                             f"before the '{END_OF_LIST}' line (killed), stop with an error "
+                             "instead of waiting")
     parser.add_argument("--out", type=Path, required=True, help="output directory")
     parser.add_argument("--models", default=DEFAULT_MODELS,
                         help=f"comma-separated kind[/preset] list (default: {DEFAULT_MODELS})")
@@ -241,8 +245,10 @@ def run(args) -> int:
     bags, known = list(args.bags), {}
     if args.follow:
         try:
+            writer_alive = None if args.writer_pid is None else \
+                functools.partial(process_alive, args.writer_pid)
             followed, followed_runs, known = follow_bags(args.follow, read_bag, models, args.n,
-                                                         args.workers, plan)
+                                                         args.workers, plan, writer_alive)
         except FollowError as err:
             print(f"evaluate: {err}", file=sys.stderr)
             return 2

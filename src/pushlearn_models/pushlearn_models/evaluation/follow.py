@@ -17,6 +17,7 @@ are therefore those of evaluating all bags at once.
 
 from __future__ import annotations
 
+import os
 import time
 from pathlib import Path
 
@@ -137,18 +138,35 @@ class _Evaluation:
         return [run for bag in sorted(self.runs_by_bag) for run in self.runs_by_bag[bag]]
 
 
+def process_alive(pid: int) -> bool:
+    """True while the process ``pid`` exists (signal 0 is not sent, only checked)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True  # it exists, under another user
+    return True
+
+
 def follow_bags(list_path: Path, read_bag, models, n_list, workers: int = 2,
-                plan=None) -> tuple[list[Path], list, dict]:
+                plan=None, writer_alive=None) -> tuple[list[Path], list, dict]:
     """(bags, runs, known points) of every bag listed in ``list_path`` up to its ``END``
     line. ``read_bag((bag, plan))`` -> (bag, runs, error) runs on the workers like the
-    folds; ``known`` is for ``offline.evaluate_push_groups``. Raises FollowError for a bag
-    that cannot be read."""
+    folds; ``known`` is for ``offline.evaluate_push_groups``. ``writer_alive()`` (when given)
+    says whether the process appending to the list still runs: once it has ended without
+    the ``END`` line (killed), no bag will come and FollowError is raised instead of waiting
+    for ever. Raises FollowError for a bag that cannot be read."""
     bag_list = BagList(list_path)
     with worker_pool(max(workers, 1)) as pool, Progress(1, "follow bags") as bar:
         evaluation = _Evaluation(pool, read_bag, models, n_list, plan)
         while not bag_list.ended or evaluation.busy:
+            writer_ended = writer_alive is not None and not writer_alive()
             for bag in bag_list.new_entries():
                 evaluation.add_bag(bag)
+            if writer_ended and not bag_list.ended:
+                raise FollowError(f"{list_path}: the process writing it ended before its "
+                                  f"'{END_OF_LIST}' line; stopping")
             bar.total = max(1, len(evaluation.reading) + len(evaluation.runs_by_bag)
                             + len(evaluation.evaluating) + len(evaluation.known))
             done = evaluation.collect()
