@@ -17,13 +17,20 @@ DOMAIN_RANGE = range(20, 120)
 LOCK_DIR = Path("/tmp/pushlearn-test-domains")
 
 
+def _released_at(domain) -> float:
+    try:
+        return (LOCK_DIR / f"{domain}.lock").stat().st_mtime
+    except FileNotFoundError:
+        return 0.0
+
+
 def _acquire_domain():
+    """The free domain id released longest ago, locked. A domain just released may still
+    hold the nodes of the test before it (a process that takes a while to stop under load):
+    taking the least recently used one keeps the next test out of their way."""
     LOCK_DIR.mkdir(exist_ok=True)
-    start = os.getpid() % len(DOMAIN_RANGE)
-    ids = list(DOMAIN_RANGE)
-    for offset in range(len(ids)):
-        domain = ids[(start + offset) % len(ids)]
-        handle = open(LOCK_DIR / f"{domain}.lock", "w")
+    for domain in sorted(DOMAIN_RANGE, key=_released_at):
+        handle = open(LOCK_DIR / f"{domain}.lock", "a")  # "a": opening leaves its mtime
         try:
             fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
@@ -31,6 +38,12 @@ def _acquire_domain():
             continue
         return domain, handle
     raise RuntimeError(f"no free ROS_DOMAIN_ID in {DOMAIN_RANGE}")
+
+
+def _release_domain(handle):
+    """Stamp the release time (the lock file's mtime) and unlock."""
+    os.utime(handle.name)
+    handle.close()
 
 
 @pytest.fixture
@@ -43,7 +56,7 @@ def ros_domain(monkeypatch):
     try:
         yield domain
     finally:
-        handle.close()
+        _release_domain(handle)
 
 
 class NodeProcess:

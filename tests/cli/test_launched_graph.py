@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from conftest import NodeProcess, _acquire_domain
+from conftest import NodeProcess, _acquire_domain, _release_domain
 from ros2_helpers import run_ros2
 
 SCRIPT = Path(__file__).with_name("ros2cli_script.sh")
@@ -38,7 +38,7 @@ def graph(tmp_path_factory):
             yield launch
         finally:
             launch.stop()
-            handle.close()
+            _release_domain(handle)
 
 
 def ok(*argv):
