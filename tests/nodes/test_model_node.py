@@ -202,6 +202,28 @@ def test_silent_stream_is_reported_aborts_the_goal_and_is_served_again(client, s
     assert client.fresh_status()["driving"] == ""
 
 
+def test_a_model_that_got_no_cpu_does_not_take_it_for_silence(client, sim, start_model):
+    """A model process stopped (SIGSTOP, as a starved one) for longer than silence_timeout
+    finds its world states waiting when it runs again: the goal goes on, it is not aborted
+    for a silence of its own making."""
+    model = start_model("model:=gating", "silence_timeout:=1.0")
+    client.wait_model_ready()
+    feedback = []
+    handle = send(client, goal(max_frames=3000), feedback.append)
+    client.wait(lambda: len(feedback) >= 3, what="feedback of a running goal")
+    os.killpg(model.proc.pid, signal.SIGSTOP)
+    try:
+        time.sleep(2.5)  # 2.5 x silence_timeout without a single tick of the model
+    finally:
+        os.killpg(model.proc.pid, signal.SIGCONT)
+    resumed = len(feedback)
+    client.wait(lambda: len(feedback) >= resumed + 20, what="feedback after the stop")
+    client.result(handle.cancel_goal_async())
+    outcome = client.result(handle.get_result_async(), timeout=30)
+    assert not outcome.result.message.startswith("no world state"), outcome.result.message
+    assert "no world state for" not in model.output(), model.output()
+
+
 def test_status_keeps_its_rate_while_every_frame_takes_longer_than_its_period(client, sim,
                                                                                start_model):
     start_model("model:=gating", "processing_delay:=1.5", "frame_budget:=1.0")

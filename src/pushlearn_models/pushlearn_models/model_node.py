@@ -27,7 +27,8 @@ Parameters: ``model`` (gating | interaction), ``preset`` (default | thesis),
 ``marker_alpha``, ``max_jump`` / ``max_turn`` (per-frame teleport limits, m / rad),
 ``processing_delay`` (s slept on every accepted frame: an artificially slow model for overload
 tests, 0 = none), ``silence_timeout`` (s without a world state once frames have arrived:
-warn with how long the stream has been silent, abort a running goal; 0 = never).
+warn with how long the stream has been silent, abort a running goal; 0 = never; judged
+only while the node itself runs: after a stall of its own it first takes what waited).
 """
 
 from __future__ import annotations
@@ -91,6 +92,10 @@ STATUS_PERIOD = 0.5  # s of wall time between model_status messages
 STOP = Action(0.0, 0.0, CMD_NOTHING)
 UNSUPPORTED_COMMANDS = {CMD_GRAB: "GRAB", CMD_RELEASE: "RELEASE"}
 WATCHDOG_PERIOD = 0.05  # s of wall time between checks for cancels and lost commands
+# A watchdog tick this much later than its period means this process itself did not run (no
+# CPU, stopped, or one callback that long): the world states of that time may be waiting in
+# its queue, so silence is judged at the next tick, after them.
+WATCHDOG_LATE = 1.0  # s
 RESEND_AFTER = 0.25  # s without the next frame after which the last command is sent again
 
 
@@ -143,6 +148,7 @@ class ModelNode(Node):
         self.stop_at = None  # (run, frame) a canceled goal's last move leads to: answered STOP
         self.command_sent_at = -math.inf
         self.world_at = time.monotonic()  # when the newest world state arrived
+        self.watchdog_at = self.world_at  # when the watchdog last ran
         self.silent_since = None  # when the stream went silent, while reported as silent
 
         self.command_pub = self.create_publisher(ActuatorCommand, "actuator_command",
@@ -478,12 +484,15 @@ class ModelNode(Node):
         before DDS matched the simulator is lost; the simulator ignores a second copy once it
         has stepped), and handle a goal canceled while no world state arrives."""
         now = time.monotonic()
+        late = now - self.watchdog_at > WATCHDOG_PERIOD + WATCHDOG_LATE
+        self.watchdog_at = now
         if self.last_command is not None and now - self.command_sent_at > RESEND_AFTER:
             self.command_sent_at = now
             self.command_pub.publish(self.last_command)
         if self.goal_handle is not None and self.goal_handle.is_cancel_requested:
             self.cancel_now()
-        self.check_silence(now)
+        if not late:
+            self.check_silence(now)
 
     def check_silence(self, now: float):
         """Report a world-state stream that has stopped (simulator killed or paused): a
