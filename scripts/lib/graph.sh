@@ -59,7 +59,9 @@ graph_start() {
   local name="$1"; shift
   mkdir -p "$GRAPH_LOGS"
   if [ -n "${GRAPH_HOSTS[$name]:-}" ]; then set -- ip netns exec "${GRAPH_HOSTS[$name]}" "$@"; fi
-  setsid "$@" > "$GRAPH_LOGS/$name.log" 2>&1 < /dev/null &
+  # Its own session (a Ctrl-C reaches it once, from here); PUSHLEARN_STOP_WITH_PID makes a
+  # pushlearn node stop by itself should this script be SIGKILLed (pushlearn_common.starter_watch).
+  PUSHLEARN_STOP_WITH_PID=$$ setsid "$@" > "$GRAPH_LOGS/$name.log" 2>&1 < /dev/null &
   GRAPH_PIDS[$name]=$!
   GRAPH_NAMES+=("$name")
 }

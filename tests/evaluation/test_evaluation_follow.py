@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 from evaluation_helpers import write_bag
+from pushlearn_common.starter_watch import process_alive
 from pushlearn_models.evaluation import follow, inprocess, offline, protocol
 from pushlearn_models.evaluation.cli import _read_bag as read_bag
 from pushlearn_models.evaluation.cli import main as evaluate_main
@@ -183,7 +184,7 @@ def test_evaluate_follow_with_a_dead_writer_pid_exits_with_an_error(tmp_path, ca
                           str(tmp_path / "o"), "--models", "nearest_neighbour",
                           "--workers", "1"]) == 2
     assert "ended before its 'END' line" in capsys.readouterr().err
-    assert follow.process_alive(os.getpid())
+    assert process_alive(os.getpid())
 
 
 def _ended_pid() -> int:

@@ -81,6 +81,30 @@ def test_ctrl_c_on_demo_leaves_no_orphans_and_a_closed_bag(tmp_path):
     assert "interrupted: stopping the graph" in log_path.read_text()
 
 
+def test_sigkill_on_demo_its_nodes_stop_by_themselves_and_close_the_bag(tmp_path):
+    """SIGKILL runs no trap: the nodes see the script gone (PUSHLEARN_STOP_WITH_PID, polled
+    every 0.25 s) and stop as on SIGTERM; the recorder closes its bag."""
+    log_path = tmp_path / "demo.log"
+    with marked_script([str(REPO_ROOT / "scripts" / "demo.sh"), "--out", str(tmp_path)],
+                       log_path) as (demo, marker):
+        started = ("sim_node", "model_node", "recorder", "push_task_runner")
+        deadline = time.monotonic() + 180
+        while not all(any(name in line for line in command_lines(marker)) for name in started):
+            assert demo.poll() is None and time.monotonic() < deadline, log_path.read_text()
+            time.sleep(0.2)
+        os.killpg(demo.pid, signal.SIGKILL)
+        demo.wait(30)
+        # 30 s: the recorder's flush and close of its bag on the loaded 2-core host
+        deadline = time.monotonic() + 30
+        while command_lines(marker) and time.monotonic() < deadline:
+            time.sleep(0.2)
+        leftovers = command_lines(marker)
+    assert leftovers == []
+    assert (tmp_path / "bag" / "metadata.yaml").is_file()
+    logs = "".join(path.read_text(errors="replace") for path in (tmp_path / "logs").glob("*"))
+    assert logs.count("has ended: stopping") >= len(started), logs
+
+
 def test_reproduce_rejects_bad_arguments():
     script = str(REPO_ROOT / "scripts" / "reproduce.sh")
     for args, message in ((["--folds", "0"], "--folds must be >= 1"),

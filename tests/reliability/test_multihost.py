@@ -9,8 +9,9 @@ twice while discovery across the hosts was still going on, which left the errors
 1e-9 m / 1e-9 rad: five orders of magnitude above that float noise and six below the
 errors themselves (1e-3 to 1e-1 m). What the faults could corrupt is also counted directly:
 frames learned, not applied, missing. The multi-host run starts right after a first
-one killed with SIGKILL mid-experiment, which leaves its namespaces and nodes behind: the
-second run must remove them and work. Each run names its hosts pl<PID>-* (PID: its
+one killed with SIGKILL mid-experiment, which leaves its namespaces behind (its nodes stop
+by themselves once the script is gone, PUSHLEARN_STOP_WITH_PID, the recorder closing its
+bag): the second run must remove them and work. Each run names its hosts pl<PID>-* (PID: its
 script's), so that a multihost.sh of another checkout's tests on the same machine neither
 refuses this one nor tears down its hosts, and the checks of what is left look at this test's
 runs only. Needs root and network namespaces (skipped otherwise); 2.5-5 min on the loaded
@@ -91,7 +92,11 @@ def test_multihost_with_faults_gives_the_demo_results_and_leaves_nothing(tmp_pat
                                             signal.SIGKILL)
     assert status == -signal.SIGKILL
     assert f"{killed}model" in namespaces(killed), "the killed run must leave its hosts"
-    assert processes_with(marker), "the killed run must leave its nodes for the check"
+    deadline = time.monotonic() + 30  # the recorder's close of its bag on the loaded host
+    while processes_with(marker) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert processes_with(marker) == [], "the killed run's nodes must stop by themselves"
+    assert (tmp_path / "killed" / "bag" / "metadata.yaml").is_file(), "its bag must be closed"
 
     out = tmp_path / "multihost"
     multihost = [str(REPO_ROOT / "scripts" / "multihost.sh"), "--out", str(out), "--faults"]

@@ -8,8 +8,9 @@ are lock-step, same seeds, same machine: their results.json values were bit-iden
 runs compared (PERFORMANCE.md); they are compared within 1e-9 m / rad, as in
 test_multihost.py, far below the errors themselves (1e-3 to 1e-1 m). The killed run
 (SIGKILL to its whole process group, so that only its setsid nodes survive, on its hosts)
-leaves its namespaces and nodes; its evaluation, which follows the bag list in the root
-namespace in its own session, must stop by itself (it watches the script's pid). Needs
+leaves its namespaces; its nodes stop by themselves (PUSHLEARN_STOP_WITH_PID), and so must
+its evaluation, which follows the bag list in the root namespace in its own session (it
+watches the script's pid, --writer-pid). Needs
 root and network namespaces (skipped otherwise); 3-5 min on the loaded 2-core host.
 """
 

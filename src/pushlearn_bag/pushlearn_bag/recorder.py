@@ -359,7 +359,7 @@ def main(argv=None):
                                args.include_hidden_topics)
     os.environ.setdefault(*PUBLICATION_MODE)
     rclpy.init(args=[argv[0], *ros_args], signal_handler_options=SignalHandlerOptions.NO)
-    stop = stop_on_signals()
+    stop = stop_on_signals("recorder")
     node = None
     status = 0
     try:

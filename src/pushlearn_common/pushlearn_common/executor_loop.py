@@ -22,7 +22,7 @@ from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.signals import SignalHandlerOptions
 from rclpy.task import Future
 
-from . import dds_profiles
+from . import dds_profiles, starter_watch
 
 SPIN_TIMEOUT = 0.1  # s per executor slice; a completed future ends a slice at once
 # Fast DDS writes each message in the publishing thread instead of handing it to a sender
@@ -44,12 +44,14 @@ def use_middleware_defaults() -> str | None:
     return dds_profiles.configure(os.environ)
 
 
-def stop_on_signals() -> Future:
+def stop_on_signals(name: str = "node") -> Future:
     """A future that SIGINT and SIGTERM complete. ``spin_until`` returns between two callbacks
     once it is done and the context goes down only after it, so no callback ever publishes
     or subscribes (the recorder's discovery) into a shut-down context (the EventsExecutor
-    would log that as a fatal callback exception)."""
+    would log that as a fatal callback exception). The end of the script that started the
+    node (``starter_watch``) sends SIGTERM too."""
     stop = Future()
+    starter_watch.stop_with_starter(name)
 
     def complete(signum, frame):
         if not stop.done():
@@ -103,7 +105,7 @@ def run_node(create: Callable, startup_errors: tuple[type[Exception], ...], logg
         return 1
     if profile_note:
         rclpy.logging.get_logger(logger_name).info(profile_note)
-    stop = stop_on_signals()
+    stop = stop_on_signals(logger_name)
     node = None
     try:
         try:

@@ -21,6 +21,7 @@ from pathlib import Path
 import rclpy
 from pushlearn_common.cdr import frame_and_run
 from pushlearn_common.executor_loop import init_or_report, spin_until
+from pushlearn_common.starter_watch import stop_with_starter
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -299,7 +300,8 @@ def interrupt_on_signals():
     """SIGINT and SIGTERM raise KeyboardInterrupt in the main thread, once: the experiment
     stops where it waits, and the clean-up after it is not cut short by a second signal. The
     context stays up until the executor thread has ended (the EventsExecutor logs a callback
-    that hits a shut-down context as a fatal exception)."""
+    that hits a shut-down context as a fatal exception). The end of the script that started
+    the runner (``starter_watch``) sends SIGTERM too."""
 
     def interrupt(signum, frame):
         for each in (signal.SIGINT, signal.SIGTERM):
@@ -308,6 +310,7 @@ def interrupt_on_signals():
 
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, interrupt)
+    stop_with_starter("runner")
 
 
 def run_experiment(node_factory, experiment) -> int:

@@ -19,8 +19,10 @@ import sys
 import time
 from pathlib import Path
 
+from pushlearn_common.starter_watch import process_alive
+
 from . import object_object, protocol
-from .follow import END_OF_LIST, FollowError, follow_bags, process_alive
+from .follow import END_OF_LIST, FollowError, follow_bags
 from .generalisation import DEFAULT_FOLDS as DEFAULT_SUITE_FOLDS
 from .generalisation import JITTER_REPETITIONS as SUITE_JITTER_REPETITIONS
 from .generalisation import REPORT_DRAW, TUNING_DRAW

@@ -17,7 +17,6 @@ are therefore those of evaluating all bags at once.
 
 from __future__ import annotations
 
-import os
 import time
 from pathlib import Path
 
@@ -136,17 +135,6 @@ class _Evaluation:
     def runs(self) -> list:
         """Every run read, bag by bag in the order of their paths."""
         return [run for bag in sorted(self.runs_by_bag) for run in self.runs_by_bag[bag]]
-
-
-def process_alive(pid: int) -> bool:
-    """True while the process ``pid`` exists (signal 0 is not sent, only checked)."""
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True  # it exists, under another user
-    return True
 
 
 def follow_bags(list_path: Path, read_bag, models, n_list, workers: int = 2,
