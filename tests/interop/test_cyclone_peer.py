@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 import rclpy
 from conftest import installed_executable
-from pushlearn_common.cdr import APPLIED_ANSWERED, APPLIED_NONE
+from pushlearn_common.applied_status import APPLIED_ANSWERED, APPLIED_NONE
 from rclpy.context import Context
 from std_srvs.srv import Trigger
 

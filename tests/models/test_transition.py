@@ -2,7 +2,7 @@
 replay obeying it."""
 
 import pytest
-from pushlearn_models.core.state import (
+from pushlearn_common.applied_status import (
     APPLIED_ANSWERED,
     APPLIED_CAPPED,
     APPLIED_NON_FINITE,
@@ -10,6 +10,8 @@ from pushlearn_models.core.state import (
     APPLIED_RESTORED,
     APPLIED_TIMED_OUT,
     APPLIED_UNSUPPORTED,
+)
+from pushlearn_models.core.state import (
     CMD_GRAB,
     CMD_MOVE,
     CMD_NOTHING,

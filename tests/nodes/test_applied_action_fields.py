@@ -26,7 +26,7 @@ from pushlearn_models.core.state import (
 from pushlearn_models.evaluation.cdr_decode import decode_world_state as decode_recorded
 from rclpy.serialization import deserialize_message, serialize_message
 
-from pushlearn_common import applied_status, cdr
+from pushlearn_common import applied_status
 from pushlearn_msgs.msg import Contact
 from pushlearn_msgs.msg import WorldState as WorldStateMsg
 
@@ -72,7 +72,6 @@ def test_applied_status_constants_are_the_message_constants():
         getattr(WorldStateMsg, f"APPLIED_{name}") for name in STATUS_NAMES}
     assert state.APPLIED_STATUSES == tuple(
         getattr(WorldStateMsg, f"APPLIED_{name}") for name in STATUS_NAMES[1:])
-    assert cdr.APPLIED_STATUSES is applied_status.STATUS_NAMES
 
 
 @pytest.mark.parametrize("contacts", [0, 1, 3])
@@ -101,7 +100,7 @@ def test_encoder_writes_the_applied_fields_as_rclpy_does():
             world.step(0.0, 0.5)
         snapshot = world.snapshot()
         data = WorldStateEncoder(world.objects).encode(
-            snapshot, AppliedFields(cdr.APPLIED_UNSUPPORTED, 2, 0.0, 0.0))
+            snapshot, AppliedFields(applied_status.APPLIED_UNSUPPORTED, 2, 0.0, 0.0))
     assert snapshot.contacts
     msg = deserialize_message(data, WorldStateMsg)
     assert len(msg.contacts) == len(snapshot.contacts)

@@ -25,17 +25,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from pushlearn_common.applied_status import (  # noqa: F401 (re-exported for the nodes)
-    APPLIED_ANSWERED,
-    APPLIED_CAPPED,
-    APPLIED_NON_FINITE,
-    APPLIED_NONE,
-    APPLIED_RESTORED,
-    APPLIED_TIMED_OUT,
-    APPLIED_UNKNOWN,
-    APPLIED_UNSUPPORTED,
-    STATUS_NAMES,
-)
+from pushlearn_common.applied_status import APPLIED_UNKNOWN
 
 WORLD_FRAME = "world"
 # ModelState.shape of the scenario's shape names (pushlearn_msgs/ModelState constants).
@@ -55,8 +45,6 @@ _OBJECT_HEAD = struct.Struct("<I?B")  # id, is_static, shape (after the name)
 _SCALE = _VECTOR3
 _APPLIED_HEAD = struct.Struct("<BB")  # applied_status, applied_cmd (then applied_velocity)
 
-# WorldState.applied_status (pushlearn_msgs/WorldState constants), re-exported for the nodes.
-APPLIED_STATUSES = STATUS_NAMES
 
 
 class AppliedFields(NamedTuple):

@@ -23,8 +23,8 @@ from __future__ import annotations
 
 import math
 
+from pushlearn_common.applied_status import APPLIED_UNKNOWN
 from pushlearn_common.cdr import (
-    APPLIED_UNKNOWN,
     NOT_REPORTED,
     AppliedFields,
     WorldFields,

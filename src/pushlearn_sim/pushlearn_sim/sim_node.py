@@ -52,7 +52,7 @@ import math
 import sys
 import time
 
-from pushlearn_common.cdr import (
+from pushlearn_common.applied_status import (
     APPLIED_ANSWERED,
     APPLIED_CAPPED,
     APPLIED_NON_FINITE,
@@ -60,6 +60,8 @@ from pushlearn_common.cdr import (
     APPLIED_RESTORED,
     APPLIED_TIMED_OUT,
     APPLIED_UNSUPPORTED,
+)
+from pushlearn_common.cdr import (
     AppliedFields,
     WorldStateEncoder,
     decode_actuator_command,

@@ -10,16 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
-from pushlearn_common.applied_status import (  # noqa: F401 (the core's names for them)
-    APPLIED_ANSWERED,
-    APPLIED_CAPPED,
-    APPLIED_NON_FINITE,
-    APPLIED_NONE,
-    APPLIED_RESTORED,
-    APPLIED_TIMED_OUT,
-    APPLIED_UNSUPPORTED,
-    REPORTED_STATUSES,
-)
+from pushlearn_common.applied_status import REPORTED_STATUSES
 
 SHAPE_SPHERE = 0
 SHAPE_BOX = 1

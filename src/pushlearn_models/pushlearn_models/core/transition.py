@@ -29,7 +29,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .state import APPLIED_ANSWERED, APPLIED_CAPPED, CMD_MOVE, CMD_NOTHING, Action, WorldState
+from pushlearn_common.applied_status import APPLIED_ANSWERED, APPLIED_CAPPED
+
+from .state import CMD_MOVE, CMD_NOTHING, Action, WorldState
 
 CAPPED = "capped"
 OTHER_ACTION = "other_action"
