@@ -27,8 +27,8 @@ Parameters: ``model`` (gating | interaction), ``preset`` (default | thesis),
 ``marker_alpha``, ``max_jump`` / ``max_turn`` (per-frame teleport limits, m / rad),
 ``processing_delay`` (s slept on every accepted frame: an artificially slow model for overload
 tests, 0 = none), ``silence_timeout`` (s without a world state once frames have arrived:
-warn with how long the stream has been silent, abort a running goal; 0 = never; judged
-only while the node itself runs: after a stall of its own it first takes what waited).
+warn with how long the stream has been silent, abort a running goal; 0 = never; counted
+in the time the node itself runs, so that a stall of its own is not the simulator's silence).
 """
 
 from __future__ import annotations
@@ -92,10 +92,11 @@ STATUS_PERIOD = 0.5  # s of wall time between model_status messages
 STOP = Action(0.0, 0.0, CMD_NOTHING)
 UNSUPPORTED_COMMANDS = {CMD_GRAB: "GRAB", CMD_RELEASE: "RELEASE"}
 WATCHDOG_PERIOD = 0.05  # s of wall time between checks for cancels and lost commands
-# A watchdog tick this much later than its period means this process itself did not run (no
-# CPU, stopped, or one callback that long): the world states of that time may be waiting in
-# its queue, so silence is judged at the next tick, after them.
-WATCHDOG_LATE = 1.0  # s
+# Silence is counted in the time this process ran: one watchdog tick adds at most this much,
+# so that a stall of its own (no CPU, stopped, one callback that long) is not taken for a
+# silent simulator; the world states sent meanwhile come after it (those its middleware missed
+# while stopped are repaired at the writer's next heartbeat, up to 3 s later).
+SILENCE_PER_TICK = 0.5  # s
 RESEND_AFTER = 0.25  # s without the next frame after which the last command is sent again
 
 
@@ -149,6 +150,7 @@ class ModelNode(Node):
         self.command_sent_at = -math.inf
         self.world_at = time.monotonic()  # when the newest world state arrived
         self.watchdog_at = self.world_at  # when the watchdog last ran
+        self.silence = 0.0  # s this process ran since the newest world state (SILENCE_PER_TICK)
         self.silent_since = None  # when the stream went silent, while reported as silent
 
         self.command_pub = self.create_publisher(ActuatorCommand, "actuator_command",
@@ -209,6 +211,7 @@ class ModelNode(Node):
         """A world state, serialized (from the subscription) or as a message."""
         started = time.perf_counter()
         self.world_at = time.monotonic()
+        self.silence = 0.0
         if self.silent_since is not None:
             self.get_logger().info(f"world states resumed after "
                                    f"{self.world_at - self.silent_since:.1f} s of silence")
@@ -484,21 +487,22 @@ class ModelNode(Node):
         before DDS matched the simulator is lost; the simulator ignores a second copy once it
         has stepped), and handle a goal canceled while no world state arrives."""
         now = time.monotonic()
-        late = now - self.watchdog_at > WATCHDOG_PERIOD + WATCHDOG_LATE
+        self.silence += min(now - max(self.watchdog_at, self.world_at), SILENCE_PER_TICK)
         self.watchdog_at = now
         if self.last_command is not None and now - self.command_sent_at > RESEND_AFTER:
             self.command_sent_at = now
             self.command_pub.publish(self.last_command)
         if self.goal_handle is not None and self.goal_handle.is_cancel_requested:
             self.cancel_now()
-        if not late:
-            self.check_silence(now)
+        self.check_silence(now)
 
     def check_silence(self, now: float):
-        """Report a world-state stream that has stopped (simulator killed or paused): a
-        throttled warning with the time since the last frame, and a running goal aborted."""
+        """Report a world-state stream that has stopped (simulator killed or paused): once
+        this process has run ``silence_timeout`` s without a world state, a throttled warning
+        with the time since the last frame, and a running goal aborted."""
         silent = now - self.world_at
-        if self.world is None or self.silence_timeout <= 0 or silent <= self.silence_timeout:
+        if self.world is None or self.silence_timeout <= 0 or \
+                self.silence <= self.silence_timeout:
             return
         if self.silent_since is None:
             self.silent_since = self.world_at
