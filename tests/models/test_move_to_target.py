@@ -139,6 +139,31 @@ def test_yaw_follower_reset_forgets_the_branch():
     assert follower.follow(-3.1) == pytest.approx(-3.1)
 
 
+def test_yaw_follower_turns_mirrored_targets_near_the_seam_the_same_way():
+    # Targets at +-(pi - 0.05) from a block at rest: within seam_margin 0.1 of the seam
+    # both take the clockwise branch, the +pi side 0.1 rad longer than the wrapped one.
+    for direction, expected in ((-1, (-math.pi - 0.05, -math.pi + 0.05)),
+                                (1, (math.pi - 0.05, math.pi + 0.05))):
+        turned = []
+        for wrapped in (math.pi - 0.05, -math.pi + 0.05):
+            follower = YawFollower(seam_margin=0.1, seam_direction=direction)
+            turned.append(follower.follow(wrapped))
+        assert turned == pytest.approx(expected)
+
+
+def test_yaw_follower_keeps_the_wrapped_difference_outside_the_seam_margin():
+    # 0.15 rad short of the seam with a margin of 0.1: the short way, whatever its sign.
+    for wrapped in (math.pi - 0.15, -math.pi + 0.15, 1.0, -1.0):
+        assert YawFollower(seam_margin=0.1).follow(wrapped) == pytest.approx(wrapped)
+    # Without a seam margin (the thesis) the first frame's sign decides, as before.
+    assert YawFollower().follow(math.pi - 0.01) == pytest.approx(math.pi - 0.01)
+    # The chosen branch is followed: later frames stay on it as the block turns.
+    follower = YawFollower(seam_margin=0.1)
+    assert follower.follow(math.pi - 0.05) == pytest.approx(-math.pi - 0.05)
+    assert follower.follow(math.pi - 0.3) == pytest.approx(-math.pi - 0.3)
+    assert follower.follow(-2.0) == pytest.approx(-2.0)
+
+
 def test_straight_path_is_clear_on_the_near_side_and_blocked_through_the_object():
     # Goal point 0.02 m below the block's lower face (y = 0.2 - 0.025 - 0.02).
     assert straight_path_clear(blue(), actuator(0.4, 0.0), 0.0, 0.155, 0.04)

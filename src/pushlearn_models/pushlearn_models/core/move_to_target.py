@@ -42,7 +42,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .config import MoveToTargetConfig
+from .config import SEAM_MARGIN_MAX, MoveToTargetConfig
 from .features import closest_distance, local_change, to_global, to_local, vector_to_global
 from .state import Action, ObjectState, Target
 
@@ -74,10 +74,20 @@ class YawFollower:
     +π a frame ago, and the AIM turns to the opposite prototype (§4.4.1) and circles to its
     other side. ``follow`` keeps the representation w, w - 2π or w + 2π nearest to the last
     one as long as it stays within π + ``margin``; beyond that the block has been turned far
-    enough the other way that the shorter way is the wrapped one again."""
+    enough the other way that the shorter way is the wrapped one again.
 
-    def __init__(self, margin: float = 0.5):
+    The first difference of an episode is the wrapped one, unless it lies within
+    ``seam_margin`` of ±π (improvement "one turn direction at the seam", §6.2): both ways
+    round are then nearly as long, and the wrapped sign — which a few milliradians of the
+    block's start yaw flip — would send targets that mirror each other around ±π opposite
+    ways. There the branch of sign ``seam_direction`` (+1 counter-clockwise, -1 clockwise)
+    is taken instead, at most ``2 seam_margin`` longer."""
+
+    def __init__(self, margin: float = SEAM_MARGIN_MAX, seam_margin: float = 0.0,
+                 seam_direction: int = -1):
         self.margin = float(margin)
+        self.seam_margin = float(seam_margin)
+        self.seam_direction = 1.0 if seam_direction > 0 else -1.0
         self._last: float | None = None
 
     def reset(self) -> None:
@@ -90,6 +100,8 @@ class YawFollower:
                           key=lambda v: abs(v - self._last))
             if abs(nearest) <= math.pi + self.margin:
                 value = nearest
+        elif abs(wrapped) > math.pi - self.seam_margin and wrapped * self.seam_direction < 0:
+            value = wrapped + self.seam_direction * 2.0 * math.pi
         self._last = value
         return value
 
