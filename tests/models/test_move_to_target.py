@@ -19,6 +19,7 @@ from pushlearn_models.core.move_to_target import (
     straight_path_clear,
     target_difference,
     target_reached,
+    target_side,
 )
 from pushlearn_models.core.state import SHAPE_BOX, SHAPE_SPHERE, Action, ObjectState, Target
 
@@ -141,7 +142,7 @@ def test_yaw_follower_reset_forgets_the_branch():
 
 def test_yaw_follower_turns_mirrored_targets_near_the_seam_the_same_way():
     # Targets at +-(pi - 0.05) from a block at rest: within seam_margin 0.1 of the seam
-    # both take the clockwise branch, the +pi side 0.1 rad longer than the wrapped one.
+    # both take the branch of the fixed direction, one of them 0.1 rad longer than wrapped.
     for direction, expected in ((-1, (-math.pi - 0.05, -math.pi + 0.05)),
                                 (1, (math.pi - 0.05, math.pi + 0.05))):
         turned = []
@@ -151,16 +152,38 @@ def test_yaw_follower_turns_mirrored_targets_near_the_seam_the_same_way():
         assert turned == pytest.approx(expected)
 
 
+def test_yaw_follower_at_the_seam_turns_towards_the_targets_side():
+    # seam_direction 0: the sign of ``side`` decides, for both mirrored targets alike.
+    for side, sign in ((0.2, 1.0), (-0.2, -1.0)):
+        for wrapped in (math.pi - 0.05, -math.pi + 0.05):
+            turned = YawFollower(seam_margin=0.1).follow(wrapped, side)
+            assert math.copysign(1.0, turned) == sign
+            assert abs(turned) == pytest.approx(math.pi - sign * math.copysign(0.05, wrapped))
+    # No side (the target on the push line): the wrapped difference.
+    assert YawFollower(seam_margin=0.1).follow(-math.pi + 0.05, 0.0) == \
+        pytest.approx(-math.pi + 0.05)
+
+
+def test_target_side_is_the_side_of_the_push_line():
+    block, pusher = blue(), actuator(0.0, 0.0)   # pushing along +y
+    assert target_side(block, pusher, Target("blue", -0.5, 0.6, 3.0)) > 0  # to the left
+    assert target_side(block, pusher, Target("blue", 0.5, -0.6, 3.0)) < 0  # to the right
+    assert target_side(block, pusher, Target("blue", 0.0, 0.8, 3.0)) == 0.0
+    # The same geometry turned by 90 degrees: the same side.
+    turned, behind = blue(x=-0.25, y=0.0, yaw=math.pi / 2), actuator(0.0, 0.0)
+    assert target_side(turned, behind, Target("blue", -0.6, -0.5, 3.0)) > 0
+
+
 def test_yaw_follower_keeps_the_wrapped_difference_outside_the_seam_margin():
     # 0.15 rad short of the seam with a margin of 0.1: the short way, whatever its sign.
     for wrapped in (math.pi - 0.15, -math.pi + 0.15, 1.0, -1.0):
-        assert YawFollower(seam_margin=0.1).follow(wrapped) == pytest.approx(wrapped)
+        assert YawFollower(seam_margin=0.1).follow(wrapped, -1.0) == pytest.approx(wrapped)
     # Without a seam margin (the thesis) the first frame's sign decides, as before.
-    assert YawFollower().follow(math.pi - 0.01) == pytest.approx(math.pi - 0.01)
+    assert YawFollower().follow(math.pi - 0.01, -1.0) == pytest.approx(math.pi - 0.01)
     # The chosen branch is followed: later frames stay on it as the block turns.
     follower = YawFollower(seam_margin=0.1)
-    assert follower.follow(math.pi - 0.05) == pytest.approx(-math.pi - 0.05)
-    assert follower.follow(math.pi - 0.3) == pytest.approx(-math.pi - 0.3)
+    assert follower.follow(math.pi - 0.05, -1.0) == pytest.approx(-math.pi - 0.05)
+    assert follower.follow(math.pi - 0.3, 1.0) == pytest.approx(-math.pi - 0.3)
     assert follower.follow(-2.0) == pytest.approx(-2.0)
 
 

@@ -203,8 +203,9 @@ class GatingConfig:
     thesis's model, in which only the actuator changes objects.
     ``seam_margin``, ``seam_direction``: move to target's first yaw difference within
     ``seam_margin`` (rad) of +-pi turns the way of sign ``seam_direction`` (+1
-    counter-clockwise, -1 clockwise; ``move_to_target.YawFollower``); 0 = the wrapped
-    difference's sign (thesis).
+    counter-clockwise, -1 clockwise, 0 = towards the side of the push line the target lies
+    on, ``move_to_target.target_side``; ``move_to_target.YawFollower``); ``seam_margin`` 0
+    = the wrapped difference's sign (thesis).
     """
 
     change_threshold: float = 0.0
@@ -223,14 +224,14 @@ class GatingConfig:
     direct_push_rule: str = "target"
     object_pairs: bool = False
     seam_margin: float = 0.0
-    seam_direction: int = -1
+    seam_direction: int = 0
 
     def __post_init__(self):
         _check(self.change_threshold >= 0, "gating.change_threshold", "must be >= 0")
         _check(0 <= self.seam_margin <= SEAM_MARGIN_MAX, "gating.seam_margin",
                f"must lie in [0, {SEAM_MARGIN_MAX}] (the yaw follower's margin)")
-        _check(self.seam_direction in (-1, 1), "gating.seam_direction",
-               f"must be -1 or 1, got {self.seam_direction}")
+        _check(self.seam_direction in (-1, 0, 1), "gating.seam_direction",
+               f"must be -1, 0 or 1, got {self.seam_direction}")
         _check(self.gate in ("aitm", "distance"), "gating.gate",
                f"must be 'aitm' or 'distance', got {self.gate!r}")
         for name in ("gate", "predictor"):
@@ -516,10 +517,10 @@ def default_config() -> ModelConfig:
             # Object-object pairs (§3.3, the open problem of §3.3.3 / §6.1.4): a block
             # pushed by another block; README "Object-object interactions".
             object_pairs=True,
-            # One turn direction for targets about half a turn away (§6.2): tuning.md
-            # "gating.seam_margin = 0.15, gating.seam_direction = -1".
+            # Targets about half a turn away turn towards the target's side of the push
+            # line (§6.2): tuning.md "gating.seam_margin = 0.15, gating.seam_direction = 0".
             seam_margin=0.15,
-            seam_direction=-1,
+            seam_direction=0,
         ),
         interaction=InteractionConfig(
             # S per object, at most four ACs (§7.1 "combine both concepts"): tuning.md

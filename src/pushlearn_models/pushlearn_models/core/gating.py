@@ -55,6 +55,7 @@ from .move_to_target import (
     YawFollower,
     plan_action,
     target_difference,
+    target_side,
 )
 from .object_pairs import (
     BLOCKING_RANGE,
@@ -405,7 +406,8 @@ class GatingModel(PushModelBase):
                      difference: np.ndarray) -> Action:
         _, obj, actuator, difference = self._as_observed(world, obj, actuator, target, difference)
         difference = difference.copy()
-        difference[2] = self._yaw.follow(float(difference[2]))
+        difference[2] = self._yaw.follow(float(difference[2]),
+                                         target_side(obj, actuator, target))
         steps = self._observed_steps(world)
         obj_step = self._object_step(obj, steps)
         preconditions, dimension = None, None

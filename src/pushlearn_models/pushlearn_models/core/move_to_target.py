@@ -80,30 +80,44 @@ class YawFollower:
     ``seam_margin`` of ±π (improvement "one turn direction at the seam", §6.2): both ways
     round are then nearly as long, and the wrapped sign — which a few milliradians of the
     block's start yaw flip — would send targets that mirror each other around ±π opposite
-    ways. There the branch of sign ``seam_direction`` (+1 counter-clockwise, -1 clockwise)
-    is taken instead, at most ``2 seam_margin`` longer."""
+    ways. There the turn of sign ``seam_direction`` (+1 counter-clockwise, -1 clockwise)
+    is taken, at most ``2 seam_margin`` longer; ``seam_direction`` 0 takes the sign of
+    ``side`` (``target_side``: the turn that swings the block towards its target) and
+    keeps the wrapped difference when ``side`` is 0."""
 
     def __init__(self, margin: float = SEAM_MARGIN_MAX, seam_margin: float = 0.0,
-                 seam_direction: int = -1):
+                 seam_direction: int = 0):
         self.margin = float(margin)
         self.seam_margin = float(seam_margin)
-        self.seam_direction = 1.0 if seam_direction > 0 else -1.0
+        self.seam_direction = seam_direction
         self._last: float | None = None
 
     def reset(self) -> None:
         self._last = None
 
-    def follow(self, wrapped: float) -> float:
+    def follow(self, wrapped: float, side: float = 0.0) -> float:
         value = wrapped
         if self._last is not None:
             nearest = min((wrapped, wrapped - 2.0 * math.pi, wrapped + 2.0 * math.pi),
                           key=lambda v: abs(v - self._last))
             if abs(nearest) <= math.pi + self.margin:
                 value = nearest
-        elif abs(wrapped) > math.pi - self.seam_margin and wrapped * self.seam_direction < 0:
-            value = wrapped + self.seam_direction * 2.0 * math.pi
+        elif abs(wrapped) > math.pi - self.seam_margin:
+            direction = self.seam_direction or (side > 0.0) - (side < 0.0)
+            if wrapped * direction < 0:
+                value = wrapped + direction * 2.0 * math.pi
         self._last = value
         return value
+
+
+def target_side(obj: ObjectState, actuator: ObjectState, target: Target) -> float:
+    """On which side of the push line the target lies: the cross product of the actuator
+    → object and object → target vectors (> 0: to the left, m²). A block pushed off its
+    centre pivots round its far end, and its centre swings to the side it turns to (left
+    for a counter-clockwise turn), so the turn of this sign also moves it towards the
+    target (``YawFollower``, improvement "one turn direction at the seam")."""
+    return ((obj.x - actuator.x) * (target.y - obj.y)
+            - (obj.y - actuator.y) * (target.x - obj.x))
 
 
 def target_reached(obj: ObjectState, target: Target, tolerance: float) -> bool:
