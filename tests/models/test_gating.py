@@ -213,6 +213,37 @@ def test_target_across_pi_is_already_reached():
     assert model.act(world, Target("blue", 0.0, 0.25, math.pi)) == Action(0.0, 0.0)
 
 
+def first_yaw_asked(name: str, target: Target) -> float:
+    """The yaw difference the inverse model of a gating model of preset ``name`` (trained on
+    one central push) is first asked to reduce when acting towards ``target`` from below."""
+    model = GatingModel(preset(name))
+    learn_run(model, scripted_run(0.0))
+    asked = []
+    inverse = next(iter(model._inverse.values()))
+    query = inverse.query
+
+    def recording_query(difference, current=None):
+        asked.append(float(difference[2]))
+        return query(difference, current)
+
+    inverse.query = recording_query
+    model.act(make_world(0, 1, (0.0, 0.0), (0.0, 0.25)), target)
+    return asked[0]
+
+
+@pytest.mark.parametrize(("name", "target_x", "expected"), [
+    ("default", -0.5, (1.0, 1.0)),   # target left of the push line: both counter-clockwise
+    ("default", 0.5, (-1.0, -1.0)),  # right of it: both clockwise
+    ("thesis", -0.5, (1.0, -1.0)),   # the thesis: the wrapped sign, as the first frame has it
+])
+def test_mirrored_targets_near_pi_turn_the_same_way(name, target_x, expected):
+    """Targets at +-(pi - 0.05) (gating.seam_margin, move_to_target.target_side); the
+    actuator below the block pushes along +y."""
+    turned = tuple(math.copysign(1.0, first_yaw_asked(name, Target("blue", target_x, 0.6, yaw)))
+                   for yaw in (math.pi - 0.05, -math.pi + 0.05))
+    assert turned == expected
+
+
 def test_no_preconditions_falls_back_towards_the_object():
     model = GatingModel(preset("default"))         # nothing learned yet
     world = make_world(0, 0, (0.0, -1.0), (0.0, 0.25))
