@@ -52,8 +52,10 @@ from .features import (
 )
 from .model import PushModelBase
 from .move_to_target import (
+    YawFollower,
     plan_action,
     target_difference,
+    target_side,
 )
 from .object_pairs import (
     BLOCKING_RANGE,
@@ -149,6 +151,8 @@ class GatingModel(PushModelBase):
 
     def _new_learners(self) -> None:
         self.settings = self.config.gating
+        self._yaw = YawFollower(seam_margin=self.settings.seam_margin,
+                                seam_direction=self.settings.seam_direction)
         # column indices as arrays, built once (a list index is converted on every call)
         self._gate_columns = np.array(self.settings.gate_inputs, dtype=np.intp)
         self._predictor_columns = np.array(self.settings.predictor_inputs, dtype=np.intp)
@@ -402,7 +406,8 @@ class GatingModel(PushModelBase):
                      difference: np.ndarray) -> Action:
         _, obj, actuator, difference = self._as_observed(world, obj, actuator, target, difference)
         difference = difference.copy()
-        difference[2] = self._yaw.follow(float(difference[2]))
+        difference[2] = self._yaw.follow(float(difference[2]),
+                                         target_side(obj, actuator, target))
         steps = self._observed_steps(world)
         obj_step = self._object_step(obj, steps)
         preconditions, dimension = None, None
