@@ -11,6 +11,7 @@ run — except the parts listed in ``KERNEL_DEPENDENT``, which no stored value c
 
     python tests/models/golden_stream.py record   # simulate the stream anew (needs PyBullet)
     python tests/models/golden_stream.py outputs  # write the outputs of the current models
+    python tests/models/golden_stream.py outputs interaction/default  # only these models'
 """
 
 from __future__ import annotations
@@ -206,5 +207,12 @@ if __name__ == "__main__":
         record()
     elif sys.argv[1:] == ["outputs"]:
         save_outputs(model_outputs(load_stream()))
+    elif sys.argv[1:2] == ["outputs"] and all(a in {f"{k}/{n}" for k, n in MODELS}
+                                             for a in sys.argv[2:]):
+        # the named models' outputs anew, every other model's stored ones kept as they are
+        chosen = tuple(m for m in MODELS if f"{m[0]}/{m[1]}" in sys.argv[2:])
+        stored = load_outputs()
+        stored.update(model_outputs(load_stream(), models=chosen))
+        save_outputs(stored)
     else:
         sys.exit(__doc__)

@@ -143,8 +143,7 @@ def test_model_representation_lives_in_the_config_tree():
                                                features.REL_Y, features.REL_VX,
                                                features.REL_VY)
     assert default.interaction.selector_inputs == (
-        inter.ID_REF, inter.ID_OTHER, inter.OTHER_X, inter.OTHER_Y, inter.DISTANCE,
-        inter.CLOSING, inter.ACTION_X, inter.ACTION_Y)
+        inter.ID_REF, inter.ID_OTHER, inter.GAP, inter.ACTION_X, inter.ACTION_Y)
     assert default.interaction.other_inputs == (inter.ID_REF, inter.ID_OTHER,
                                                 inter.ACTION_X, inter.ACTION_Y)
 
@@ -172,9 +171,12 @@ def test_a_dict_fully_describes_a_model():
     ({"gating": {"predictor_lr_in": 1.2}}, "gating.predictor_lr_in"),
     ({"gating": {"predictor_sigma": 0.0}}, "gating.predictor_sigma"),
     ({"interaction": {"selector_inputs": []}}, "interaction.selector_inputs"),
-    ({"interaction": {"other_inputs": [12]}}, "interaction.other_inputs"),
+    ({"interaction": {"other_inputs": [13]}}, "interaction.other_inputs"),
     ({"interaction": {"forward_neighbours": 0}}, "interaction.forward_neighbours"),
     ({"interaction": {"forward_lr_out": 2.0}}, "interaction.forward_lr_out"),
+    ({"interaction": {"forward_lr_linear": -0.5}}, "interaction.forward_lr_linear"),
+    ({"interaction": {"forward_lr_in": 1.5}}, "interaction.forward_lr_in"),
+    ({"interaction": {"forward_sigma": 0.0}}, "interaction.forward_sigma"),
 ])
 def test_bad_model_sections_name_the_key(data, key):
     with pytest.raises(ConfigError, match=key):

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from pushlearn_models.core.aim import Preconditions
 from pushlearn_models.core.config import preset
-from pushlearn_models.core.interaction import InteractionModel
+from pushlearn_models.core.interaction import CLOSING, DISTANCE, GAP, InteractionModel
 from pushlearn_models.core.interaction_state import interaction_states
 from pushlearn_models.core.registry import create_model
 from pushlearn_models.core.snapshot import SnapshotError
@@ -341,3 +341,87 @@ def test_garbage_is_rejected_before_anything_is_learned():
     with pytest.raises(ValueError, match="non-finite action"):
         model.learn(states[0], Action(float("inf"), 0.0), states[1])
     assert model.collections() == [] and model.node_counts() == {"selector": 0}
+
+
+def test_gap_is_the_distance_after_one_frame_of_the_action():
+    """The gap (the gating model's contact feature, §4.3: old object, new actuator): the
+    block's front face at y = 0.2, the actuator (radius 0.025) at y = 0.1 is 0.075 m away;
+    one frame of +y at 0.5 m/s closes it by 0.005 m, a sideways action does not."""
+    model = InteractionModel(config("default"))
+    world = make_world(0, 0, (0.0, 0.1), (0.0, 0.25))
+    state = interaction_states(world, "actuator")[("blue", "actuator")]
+    ahead = model._situation(state, world, (0.0, 0.5))
+    sideways = model._situation(state, world, (0.5, 0.0))
+    assert ahead[DISTANCE] == pytest.approx(0.075, abs=1e-12)
+    assert ahead[GAP] == pytest.approx(0.075 - STEP, abs=1e-12)
+    assert sideways[GAP] == pytest.approx(0.075, abs=1e-12)
+    # into the block: the gap is the penetration the action would cause (negative)
+    touching = make_world(0, 0, (0.0, 0.175), (0.0, 0.25))
+    state = interaction_states(touching, "actuator")[("blue", "actuator")]
+    assert model._situation(state, touching, (0.0, 0.5))[GAP] == pytest.approx(-STEP, abs=1e-12)
+
+
+def pass_beside(offset, frames=150, run=0):
+    """The actuator moves +y past the block's end without touching it: the block rests."""
+    return [make_world(frame, run, (offset, round(STEP * frame, 9)), (0.0, 0.25))
+            for frame in range(frames + 1)]
+
+
+def test_default_selector_predicts_no_push_beside_the_block():
+    """The selector decides on the gap, not on where the actuator is: trained on pushes
+    within the block's width only, a pass 0.01 m beside its end (offset 0.285, never
+    seen) leaves the block where it is, and a push at an unseen offset still pushes."""
+    model = InteractionModel(config("default"))
+    for run, offset in enumerate((-0.2, 0.0, 0.2)):
+        learn_run(model, push_run(offset, run=run))
+    beside = rollout(model, pass_beside(0.285, run=3)[0], 150)[-1]
+    assert (beside.get("blue").x, beside.get("blue").y) == pytest.approx((0.0, 0.25))
+    assert beside.get("actuator").y == pytest.approx(0.75, abs=1e-3)
+    pushed = rollout(model, push_run(0.1, run=4)[0], 150)[-1]
+    assert pushed.get("blue").y == pytest.approx(0.825, abs=0.01)
+
+
+def test_forward_rates_apply_to_the_reference_part_only():
+    cfg = config("default")
+    cfg = dataclasses.replace(cfg, interaction=dataclasses.replace(
+        cfg.interaction, forward_lr_linear=0.2, forward_lr_in=0.05, forward_sigma=0.07,
+        forward_lr_out=0.04))
+    model = InteractionModel(cfg)
+    learn_run(model, push_run())
+    both = next(c for c in model._collections if 2 in c.features)
+    (_, _, block_part), (_, _, actuator_part) = both.parts
+    assert (block_part.config.lr_linear, block_part.config.lr_in, block_part.config.sigma,
+            block_part.config.lr_out) == (0.2, 0.05, 0.07, 0.04)
+    assert actuator_part.config == dataclasses.replace(
+        cfg.aitm, input_scale=cfg.interaction.other_scale,
+        neighbours=cfg.interaction.forward_neighbours)
+
+
+def test_closing_is_relative_to_the_moving_reference_object():
+    """eq. 4.6: closing = n . (v_actuator - v_block) per frame. An actuator pushing a block
+    that already moves with it closes nothing; against a resting block it closes one step."""
+    model = InteractionModel(config("default"))
+    resting = make_world(0, 0, (0.0, 0.175), (0.0, 0.25))
+    moving = make_world(0, 0, (0.0, 0.175), (0.0, 0.25), act_v=(0.0, 0.5), block_v=(0.0, 0.5))
+    closings = []
+    for world in (resting, moving):
+        state = interaction_states(world, "actuator")[("blue", "actuator")]
+        closings.append(model._situation(state, world, (0.0, 0.5))[CLOSING])
+    assert closings == pytest.approx([-STEP, 0.0], abs=1e-12)
+
+
+@pytest.mark.parametrize("carries", [False, True])
+def test_predicted_velocity_is_the_one_the_change_implies(carries):
+    cfg = config("default")
+    model = InteractionModel(dataclasses.replace(cfg, interaction=dataclasses.replace(
+        cfg.interaction, predicted_velocity=carries)))
+    learn_run(model, push_run())
+    touching = make_world(0, 0, (0.0, 0.3), (0.0, 0.375))
+    predicted = model.predict(touching, PUSH)
+    block, actuator = predicted.get("blue"), predicted.get("actuator")
+    if carries:  # both moved by one step of 0.005 m in 0.01 s
+        assert (block.vx, block.vy) == pytest.approx((0.0, 0.5), abs=0.01)
+        assert actuator.vy == pytest.approx(0.5, abs=0.01)
+        assert block.vy == pytest.approx((block.y - 0.375) / 0.01, rel=1e-9)
+    else:  # the velocities of the state it was predicted from
+        assert (block.vx, block.vy, actuator.vy) == (0.0, 0.0, 0.0)

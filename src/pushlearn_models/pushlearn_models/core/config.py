@@ -145,9 +145,9 @@ class AIMConfig:
 
 # Layout of the learners' input vectors (config indices point into them): the gating
 # model's relative features of Table 4.4 and the interaction model's situation vector
-# (Table 4.2 features, local action, distance, closing; ``interaction.SITUATION_NAMES``).
+# (Table 4.2 features, local action, distance, closing, gap; ``interaction.SITUATION_NAMES``).
 N_RELATIVE_FEATURES = 8
-N_SITUATION = 12
+N_SITUATION = 13
 ALL_RELATIVE_FEATURES = tuple(range(N_RELATIVE_FEATURES))
 # The interaction model's reference inputs: interaction state and local action (§4.2).
 ALL_PRECONDITIONS = tuple(range(10))
@@ -255,7 +255,9 @@ class InteractionConfig:
     feature selection, §3.2.1, §7.1) and ``forward_inputs`` serve the reference object's
     only. ``forward_neighbours`` / ``forward_lr_out``: the AC AITMs' output neighbours and
     η_out (null = the ``aitm`` section's; reference: the winner only, ``aCTestMode =
-    WINNER``). ``object_changes``: S is closed over the features of an object.
+    WINNER``); ``forward_lr_linear`` / ``forward_lr_in`` / ``forward_sigma``: their η_A,
+    η_in and σ (eqs. 4.10, 4.12; null = the ``aitm`` section's), as the gating model's
+    ``predictor_*``. ``object_changes``: S is closed over the features of an object.
     ``replay_switches``: when a pair's AC changes between frames, the ACS learns the frame
     before the switch once more. ``nearest_alternative``: of the AIM's two alternatives the
     one whose actuator position is nearer to the actuator. ``decimals``: rounding of
@@ -266,7 +268,11 @@ class InteractionConfig:
     episodes (``interaction_state.episode_difference``); false = the change of its own
     orientation. ``zero_push_stops``: a precondition without motion is the zero action at the
     goal point, as the reference implementation's interaction model acts (false = push
-    through the object's centre).
+    through the object's centre). ``predicted_velocity``: a predicted object carries the
+    velocity its predicted change implies, as the gating model's, so that the closing
+    speed (eq. 4.6: relative to the reference object) of an open-loop prediction sees the
+    block moving; false = the velocity of the state it was predicted from (the reference
+    implementation's states carry none).
     """
 
     noise_threshold: float = 0.001
@@ -277,6 +283,9 @@ class InteractionConfig:
     other_scale: tuple[float, ...] = ()
     forward_neighbours: int | None = 1
     forward_lr_out: float | None = None
+    forward_lr_linear: float | None = None
+    forward_lr_in: float | None = None
+    forward_sigma: float | None = None
     selector_inputs: tuple[int, ...] = ALL_PRECONDITIONS
     selector_scale: tuple[float, ...] = ()
     object_changes: bool = False
@@ -285,6 +294,7 @@ class InteractionConfig:
     decimals: int | None = 3
     relative_other_yaw: bool = True
     zero_push_stops: bool = True
+    predicted_velocity: bool = False
 
     def __post_init__(self):
         _check(self.noise_threshold >= 0, "interaction.noise_threshold", "must be >= 0")
@@ -295,8 +305,13 @@ class InteractionConfig:
                           allow_empty=name == "other")
         _check(self.forward_neighbours is None or self.forward_neighbours >= 1,
                "interaction.forward_neighbours", "must be >= 1 or null")
-        _check(self.forward_lr_out is None or 0 <= self.forward_lr_out <= 1,
-               "interaction.forward_lr_out", "must lie in [0, 1] or be null")
+        for name in ("forward_lr_out", "forward_lr_linear", "forward_lr_in"):
+            value = getattr(self, name)
+            _check(value is None or 0 <= value <= 1, f"interaction.{name}",
+                   "must lie in [0, 1] or be null")
+        _check(self.forward_sigma is None
+               or (self.forward_sigma > 0 and math.isfinite(self.forward_sigma)),
+               "interaction.forward_sigma", "must be > 0 or null")
         _check_decimals("interaction.decimals", self.decimals)
 
 
@@ -509,10 +524,11 @@ def default_config() -> ModelConfig:
             # S per object, at most four ACs (§7.1 "combine both concepts"): tuning.md
             # "interaction.object_changes = true".
             object_changes=True,
-            # The ACS gets the information the gate has (§6.1.1, §6.1.2): tuning.md
+            # The ACS decides on the gap the action leaves, as the gating model's gate on
+            # the new actuator state (§4.3, §6.1.1, §6.1.2): tuning.md
             # "interaction.selector_inputs, interaction.selector_scale".
-            selector_inputs=(0, 1, 5, 6, 10, 11, 8, 9),
-            selector_scale=(10.0, 10.0, 3.0, 3.0, 10.0, 10.0, 0.2, 0.2),
+            selector_inputs=(0, 1, 12, 8, 9),
+            selector_scale=(10.0, 10.0, 100.0, 0.2, 0.2),
             # Local feature selection in the ACs with feature scaling (§3.2.1, §6.1):
             # tuning.md "interaction.forward_inputs, forward_scale, other_inputs, other_scale".
             forward_inputs=(0, 1, 5, 6, 8, 9),

@@ -54,17 +54,19 @@ from .model import PushModelBase
 from .move_to_target import (
     plan_action,
 )
-from .state import Action, Target, WorldState, is_continuation
+from .state import Action, Target, WorldState, is_continuation, wrap_angle
 
 # Layout of the situation vector the learners see: the 8 interaction-state features, the
-# action in the reference frame (m/s), then the contact features of Table 4.4.
+# action in the reference frame (m/s), the contact features of Table 4.4, then the gap the
+# action leaves after one frame.
 ID_REF, ID_OTHER = 0, 1
 OTHER_X, OTHER_Y = OTHER_POSITION.start, OTHER_POSITION.start + 1
 ACTION_X, ACTION_Y = N_FEATURES, N_FEATURES + 1
 LOCAL_ACTION = slice(ACTION_X, ACTION_Y + 1)
 DISTANCE = N_FEATURES + 2
 CLOSING = N_FEATURES + 3
-SITUATION_NAMES = (*FEATURE_NAMES, "action_x", "action_y", "distance", "closing")
+GAP = N_FEATURES + 4
+SITUATION_NAMES = (*FEATURE_NAMES, "action_x", "action_y", "distance", "closing", "gap")
 # The AIM's preconditions: interaction state and local action, as in the reference (§4.2.3).
 N_PRECONDITIONS = N_FEATURES + 2
 # Feature groups of the two objects of a pair (Table 4.2).
@@ -72,8 +74,8 @@ _OBJECT_GROUPS = ((2, 3, 4), (5, 6, 7))
 
 
 def _needs_contact_features(settings: InteractionConfig) -> bool:
-    """Whether any learner's inputs include distance or closing (computed only then)."""
-    return any(i in (DISTANCE, CLOSING)
+    """Whether any learner's inputs include distance, closing or gap (computed only then)."""
+    return any(i in (DISTANCE, CLOSING, GAP)
                for i in (*settings.forward_inputs, *settings.other_inputs,
                          *settings.selector_inputs))
 
@@ -133,30 +135,39 @@ class InteractionModel(PushModelBase):
         # pre states of the transition that follows it
         self._last_states: tuple[WorldState, dict] | None = None
 
-    def _aitm_config(self, scale, neighbours: int | None = None, lr_out: float | None = None):
-        aitm = self.config.aitm
-        return dataclasses.replace(
-            aitm, input_scale=tuple(scale),
-            neighbours=aitm.neighbours if neighbours is None else neighbours,
-            lr_out=aitm.lr_out if lr_out is None else lr_out)
+    def _aitm_config(self, scale, **overrides):
+        """The shared ``aitm`` section with this metric and the given values (None = the
+        section's)."""
+        return dataclasses.replace(self.config.aitm, input_scale=tuple(scale),
+                                   **{k: v for k, v in overrides.items() if v is not None})
 
     # -- situations -----------------------------------------------------------------------
 
     def _situation(self, state: InteractionState, world: WorldState,
                    velocity: tuple[float, float]) -> np.ndarray:
-        """[interaction state, action in the reference frame, distance, closing]; the contact
-        features (§4.3.1, eq. 4.6) only where the config uses them. Closing is per frame
-        and uses the action as the velocity of the actuator; another second object counts
-        as resting (the velocities of predicted states are not predicted)."""
+        """[interaction state, action in the reference frame, distance, closing, gap]; the
+        contact features (§4.3.1, eq. 4.6) only where the config uses them. Closing is per
+        frame and uses the action as the velocity of the actuator, relative to the velocity
+        the reference object's state carries (eq. 4.6; predicted states carry one with
+        ``predicted_velocity``, else the one of the state they were predicted from);
+        another second object counts as resting. The gap is
+        the distance between the reference object and the actuator moved by the action for
+        one frame: the gating model's contact feature (§4.3: the old object state with the
+        new actuator state), which decides whether the reference object moves in this
+        frame; for another second object it is the distance."""
         situation = np.zeros(len(SITUATION_NAMES))
         situation[:N_FEATURES] = state.features
         situation[LOCAL_ACTION] = state.to_local(*velocity)
         if self._needs_contact:
-            distance, (nx, ny) = closest_distance(world.get(state.reference),
-                                                  world.get(state.other))
-            situation[DISTANCE] = distance
+            reference, other = world.get(state.reference), world.get(state.other)
+            distance, (nx, ny) = closest_distance(reference, other)
+            situation[DISTANCE] = situation[GAP] = distance
             if state.other == self.actuator:
-                situation[CLOSING] = (nx * velocity[0] + ny * velocity[1]) * self.frame_period
+                situation[CLOSING] = (nx * (velocity[0] - reference.vx)
+                                      + ny * (velocity[1] - reference.vy)) * self.frame_period
+                situation[GAP] = closest_distance(reference, other.moved(
+                    other.x + velocity[0] * self.frame_period,
+                    other.y + velocity[1] * self.frame_period, other.yaw))[0]
         return situation
 
     def _changed_set(self, difference: np.ndarray) -> tuple[int, ...]:
@@ -178,20 +189,20 @@ class InteractionModel(PushModelBase):
 
     def _forward_parts(self, features: tuple[int, ...]):
         """The forward AITMs of a new AC: one over all of S, or (``other_inputs``) one for
-        the reference object's and one for the second object's features of S."""
+        the reference object's and one for the second object's features of S; the latter
+        learns with the ``aitm`` section's rates (its linear map alone is exact)."""
         settings = self.settings
-        groups = [(features, settings.forward_inputs, settings.forward_scale,
-                   settings.forward_lr_out)]
+        rates = {"lr_out": settings.forward_lr_out, "lr_linear": settings.forward_lr_linear,
+                 "lr_in": settings.forward_lr_in, "sigma": settings.forward_sigma}
+        groups = [(features, settings.forward_inputs, settings.forward_scale, rates)]
         if settings.other_inputs:
             reference = tuple(i for i in features if i in REFERENCE_POSE_FEATURES)
             other = tuple(i for i in features if i not in REFERENCE_POSE_FEATURES)
-            groups = [(reference, settings.forward_inputs, settings.forward_scale,
-                       settings.forward_lr_out),
-                      (other, settings.other_inputs, settings.other_scale, None)]
-        return [(part, inputs, AITM(len(inputs), len(part),
-                                    config=self._aitm_config(scale, settings.forward_neighbours,
-                                                             lr_out)))
-                for part, inputs, scale, lr_out in groups if part]
+            groups = [(reference, settings.forward_inputs, settings.forward_scale, rates),
+                      (other, settings.other_inputs, settings.other_scale, {})]
+        return [(part, inputs, AITM(len(inputs), len(part), config=self._aitm_config(
+                    scale, neighbours=settings.forward_neighbours, **overrides)))
+                for part, inputs, scale, overrides in groups if part]
 
     # -- learning (Alg. 4.1) --------------------------------------------------------------
 
@@ -256,8 +267,21 @@ class InteractionModel(PushModelBase):
             else:
                 change = collection.predict(situation)
                 predicted[key] = state.with_features(state.features + change)
-        return finalize(world, predicted, self.actuator, time=world.time + self.frame_period,
-                        relative_other_yaw=self.settings.relative_other_yaw)
+        next_world = finalize(world, predicted, self.actuator,
+                              time=world.time + self.frame_period,
+                              relative_other_yaw=self.settings.relative_other_yaw)
+        if not self.settings.predicted_velocity:
+            return next_world
+        return next_world.with_objects(tuple(self._with_implied_velocity(old, new) for old, new
+                                             in zip(world.objects, next_world.objects,
+                                                    strict=True)))
+
+    def _with_implied_velocity(self, old, new):
+        """``new`` with the velocity of its change from ``old`` over one frame (as the gating
+        model's predicted objects carry)."""
+        rate = 1.0 / self.frame_period
+        return new.with_motion(new.x, new.y, new.yaw, (new.x - old.x) * rate,
+                               (new.y - old.y) * rate, wrap_angle(new.yaw - old.yaw) * rate)
 
     # -- acting (§3.2.3, §4.2.3) ----------------------------------------------------------
 
