@@ -382,16 +382,17 @@ def test_default_selector_predicts_no_push_beside_the_block():
 
 
 def test_forward_rates_apply_to_the_reference_part_only():
+    """forward_lr_linear / lr_in / sigma / lr_out reach the AITM of the block's change; the
+    actuator's part learns with the shared aitm section (its linear map alone is exact)."""
+    overrides = {"lr_linear": 0.2, "lr_in": 0.05, "sigma": 0.07, "lr_out": 0.04}
     cfg = config("default")
     cfg = dataclasses.replace(cfg, interaction=dataclasses.replace(
-        cfg.interaction, forward_lr_linear=0.2, forward_lr_in=0.05, forward_sigma=0.07,
-        forward_lr_out=0.04))
+        cfg.interaction, **{f"forward_{k}": v for k, v in overrides.items()}))
     model = InteractionModel(cfg)
     learn_run(model, push_run())
-    both = next(c for c in model._collections if 2 in c.features)
-    (_, _, block_part), (_, _, actuator_part) = both.parts
-    assert (block_part.config.lr_linear, block_part.config.lr_in, block_part.config.sigma,
-            block_part.config.lr_out) == (0.2, 0.05, 0.07, 0.04)
+    pushing = next(c for c in model._collections if 2 in c.features)
+    (_, _, block_part), (_, _, actuator_part) = pushing.parts
+    assert {k: getattr(block_part.config, k) for k in overrides} == overrides
     assert actuator_part.config == dataclasses.replace(
         cfg.aitm, input_scale=cfg.interaction.other_scale,
         neighbours=cfg.interaction.forward_neighbours)

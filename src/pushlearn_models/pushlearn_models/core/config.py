@@ -169,6 +169,18 @@ def _check_decimals(key: str, decimals: int | None) -> None:
     _check(decimals is None or decimals >= 0, key, "must be >= 0 or null (no rounding)")
 
 
+def _check_rates(config, section: str, rates: tuple[str, ...], sigma: str) -> None:
+    """Optional learner overrides of a section: the rates lie in [0, 1], σ is > 0, or
+    null (= the ``aitm`` section's)."""
+    for name in rates:
+        value = getattr(config, name)
+        _check(value is None or 0 <= value <= 1, f"{section}.{name}",
+               "must lie in [0, 1] or be null")
+    value = getattr(config, sigma)
+    _check(value is None or (value > 0 and math.isfinite(value)), f"{section}.{sigma}",
+           "must be > 0 or null")
+
+
 @dataclass(frozen=True)
 class GatingConfig:
     """Gating (object-state) model (§4.3, Alg. 4.2, Table 5.3). Defaults = the thesis and
@@ -224,13 +236,8 @@ class GatingConfig:
         for name in ("gate", "predictor"):
             _check_inputs("gating", name, getattr(self, f"{name}_inputs"),
                           getattr(self, f"{name}_scale"), N_RELATIVE_FEATURES)
-        for name in ("predictor_lr_linear", "predictor_lr_out", "predictor_lr_in"):
-            value = getattr(self, name)
-            _check(value is None or 0 <= value <= 1, f"gating.{name}",
-                   "must lie in [0, 1] or be null")
-        _check(self.predictor_sigma is None
-               or (self.predictor_sigma > 0 and math.isfinite(self.predictor_sigma)),
-               "gating.predictor_sigma", "must be > 0 or null")
+        _check_rates(self, "gating", ("predictor_lr_linear", "predictor_lr_out",
+                                      "predictor_lr_in"), "predictor_sigma")
         _check_decimals("gating.decimals", self.decimals)
         _check(self.direct_push_rule in ("target", "dimension"), "gating.direct_push_rule",
                f"must be 'target' or 'dimension', got {self.direct_push_rule!r}")
@@ -305,13 +312,8 @@ class InteractionConfig:
                           allow_empty=name == "other")
         _check(self.forward_neighbours is None or self.forward_neighbours >= 1,
                "interaction.forward_neighbours", "must be >= 1 or null")
-        for name in ("forward_lr_out", "forward_lr_linear", "forward_lr_in"):
-            value = getattr(self, name)
-            _check(value is None or 0 <= value <= 1, f"interaction.{name}",
-                   "must lie in [0, 1] or be null")
-        _check(self.forward_sigma is None
-               or (self.forward_sigma > 0 and math.isfinite(self.forward_sigma)),
-               "interaction.forward_sigma", "must be > 0 or null")
+        _check_rates(self, "interaction", ("forward_lr_out", "forward_lr_linear",
+                                           "forward_lr_in"), "forward_sigma")
         _check_decimals("interaction.decimals", self.decimals)
 
 
