@@ -531,10 +531,12 @@ def default_config() -> ModelConfig:
             # "interaction.selector_inputs, interaction.selector_scale".
             selector_inputs=(0, 1, 12, 8, 9),
             selector_scale=(10.0, 10.0, 100.0, 0.2, 0.2),
-            # Local feature selection in the ACs with feature scaling (§3.2.1, §6.1):
-            # tuning.md "interaction.forward_inputs, forward_scale, other_inputs, other_scale".
-            forward_inputs=(0, 1, 5, 6, 8, 9),
-            forward_scale=(1.0, 1.0, 3.0, 3.0, 1.0, 1.0),
+            # Local feature selection in the ACs with feature scaling (§3.2.1, §6.1), the
+            # block's change also from the closing speed relative to the block (eq. 4.6,
+            # x 20 as per frame): tuning.md "interaction.forward_inputs, forward_scale,
+            # other_inputs, other_scale" and "Generalisation suite: the forward models".
+            forward_inputs=(0, 1, 5, 6, 8, 9, 11),
+            forward_scale=(1.0, 1.0, 3.0, 3.0, 1.0, 1.0, 20.0),
             other_inputs=(0, 1, 8, 9),
             other_scale=(1.0, 1.0, 10.0, 10.0),
             # AC outputs mix the 4 nearest nodes (§6.3): tuning.md
@@ -543,6 +545,13 @@ def default_config() -> ModelConfig:
             # AC nodes whose outputs learn (η_out, §6.3): tuning.md
             # "interaction.forward_lr_out = 0.1".
             forward_lr_out=0.1,
+            # Node inputs that learn (η_in) and a wider output interpolation (σ), as the
+            # gating predictors' (§6.3): tuning.md "Generalisation suite: the forward models".
+            forward_lr_in=0.02,
+            forward_sigma=0.065,
+            # Predicted objects carry the velocity of their predicted change, so that an
+            # open-loop chain sees the block moving in the closing speed: the same section.
+            predicted_velocity=True,
             # A selector that generalises (§6.1.3): tuning.md
             # "interaction.replay_switches = true".
             replay_switches=True,
