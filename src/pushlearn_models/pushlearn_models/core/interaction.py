@@ -150,11 +150,11 @@ class InteractionModel(PushModelBase):
         frame and uses the action as the velocity of the actuator, relative to the velocity
         the reference object's state carries (eq. 4.6; predicted states carry one with
         ``predicted_velocity``, else the one of the state they were predicted from);
-        another second object counts as resting. The gap is
-        the distance between the reference object and the actuator moved by the action for
-        one frame: the gating model's contact feature (§4.3: the old object state with the
-        new actuator state), which decides whether the reference object moves in this
-        frame; for another second object it is the distance."""
+        another second object counts as resting. The gap is the distance between the
+        reference object and the actuator moved by the action for one frame: the gating
+        model's contact feature (§4.3: the old object state with the new actuator state),
+        which decides whether the reference object moves in this frame; for another second
+        object it is the distance."""
         situation = np.zeros(len(SITUATION_NAMES))
         situation[:N_FEATURES] = state.features
         situation[LOCAL_ACTION] = state.to_local(*velocity)
@@ -190,7 +190,8 @@ class InteractionModel(PushModelBase):
     def _forward_parts(self, features: tuple[int, ...]):
         """The forward AITMs of a new AC: one over all of S, or (``other_inputs``) one for
         the reference object's and one for the second object's features of S; the latter
-        learns with the ``aitm`` section's rates (its linear map alone is exact)."""
+        (the actuator's own motion, from the action) learns with the ``aitm`` section's
+        rates."""
         settings = self.settings
         rates = {"lr_out": settings.forward_lr_out, "lr_linear": settings.forward_lr_linear,
                  "lr_in": settings.forward_lr_in, "sigma": settings.forward_sigma}
