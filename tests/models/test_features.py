@@ -17,6 +17,7 @@ from pushlearn_models.core.features import (
     local_change,
     outline,
     relative_features,
+    signed_distance,
     to_global,
     to_local,
     vector_to_global,
@@ -85,6 +86,50 @@ def test_box_against_box_uses_corners_of_both():
     d, n = closest_distance(blue(0.0, 0.0), red(0.0, 0.3))    # blue top y=0.05, red bottom 0.15
     assert d == pytest.approx(0.1)
     assert n == pytest.approx((0.0, 1.0))
+
+
+def test_overlapping_boxes_have_a_positive_corner_edge_distance_but_a_negative_signed_one():
+    # Blue's far edge (y = 0.055) 5 mm into red's near edge (y = 0.05): the corner-edge
+    # distance is the 5 mm of the overlap, as a 5 mm gap would be; the signed distance is
+    # minus the depth, its normal from blue towards red.
+    overlapping, apart = red(0.0, 0.2), red(0.0, 0.21)
+    assert closest_distance(blue(0.0, 0.005), overlapping)[0] == pytest.approx(0.005)
+    assert closest_distance(blue(0.0, 0.005), apart)[0] == pytest.approx(0.005)
+    d, n = signed_distance(blue(0.0, 0.005), overlapping)
+    assert d == pytest.approx(-0.005) and n == pytest.approx((0.0, 1.0))
+    assert signed_distance(blue(0.0, 0.005), apart) == closest_distance(blue(0.0, 0.005),
+                                                                        apart)
+
+
+def test_signed_distance_sees_a_crossing_without_a_corner_inside():
+    # Blue (0.5 x 0.1) laid across red (0.3 x 0.3), turned by 90 degrees: no corner of
+    # either lies inside the other, every corner-edge distance is positive, the outlines
+    # overlap by the smaller extent along an axis (blue's 0.05 half-depth + red's 0.15).
+    crossing = blue(0.0, 0.0, math.pi / 2)
+    assert closest_distance(red(0.0, 0.0), crossing)[0] > 0.0
+    d, _ = signed_distance(red(0.0, 0.0), crossing)
+    assert d == pytest.approx(-0.2)
+    # a turned box beside the other: apart along the separating axis, the plain distance
+    assert signed_distance(red(0.0, 0.0), blue(0.3, 0.0, math.pi / 2)) == closest_distance(
+        red(0.0, 0.0), blue(0.3, 0.0, math.pi / 2))
+
+
+def test_signed_distance_of_a_sphere_with_its_centre_inside_a_box():
+    d, _ = signed_distance(blue(), actuator(0.0, 0.48))     # 0.03 inside blue's lower edge
+    assert d == pytest.approx(-(0.03 + 0.025))
+    assert signed_distance(actuator(0.0, 0.48), blue())[0] == pytest.approx(-(0.03 + 0.025))
+    outside = actuator(0.0, 0.44)                           # 0.01 below it: a gap
+    assert signed_distance(blue(), outside) == closest_distance(blue(), outside)
+
+
+def test_relative_features_with_the_signed_distance():
+    f = relative_features(blue(0.0, 0.005), red(0.0, 0.2), signed=True)
+    assert f[DISTANCE] == pytest.approx(-0.005)
+    assert f[REL_X] == pytest.approx(0.0) and f[REL_Y] == pytest.approx(0.195)
+    plain = relative_features(blue(), actuator(0.1, 0.0), other_velocity=(0.0, 0.5))
+    signed = relative_features(blue(), actuator(0.1, 0.0), other_velocity=(0.0, 0.5),
+                               signed=True)
+    assert signed == pytest.approx(plain, abs=1e-15)  # apart: the same features
 
 
 def test_sphere_reference_sees_the_box_from_the_outside():

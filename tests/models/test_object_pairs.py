@@ -137,25 +137,29 @@ def test_snapshot_keeps_the_pairs(tmp_path):
     assert math.isfinite(a.get("red").y)
 
 
-def test_blocking_is_the_gap_to_the_nearest_other_block_as_a_fraction_of_its_range():
+def test_blocking_is_the_gap_to_the_nearest_other_block_and_where_it_stands():
     from pushlearn_models.core.object_pairs import BLOCKING_RANGE, Neighbours, blocking
 
     neighbours = Neighbours("actuator")
 
-    def free(world):
+    def blocked(world):
         return blocking(world.get("blue"), world, neighbours.of(world)["blue"])
 
     far = chain_run(0.0, (0.0, 1.0))[0]  # bounding circles (0.255, 0.212 m) 0.28 m apart
-    assert neighbours.of(far)["blue"] == () and free(far) == 1.0
+    assert neighbours.of(far)["blue"] == () and blocked(far) == (1.0, 0.0, 0.0)
     state = chain_run(0.0, (0.0, 0.55))[0]  # 0.1 m: within the bounding circles' reach
     assert neighbours.of(state) == {"blue": ("red",), "red": ("blue",)}
-    assert free(state) == 1.0  # the outlines are 0.1 m apart: clipped to the range
-    near = chain_run(0.0, (0.0, 0.45 + 0.5 * BLOCKING_RANGE))[0]
-    assert free(near) == pytest.approx(0.5)
+    assert blocked(state) == (1.0, 0.0, 0.0)  # the outlines are 0.1 m apart: out of range
+    # half the range away, 0.1 m to the side: half free, the red centre (0.1, 0.225) in
+    # blue's frame times 1 - free
+    near = chain_run(0.0, (0.1, 0.45 + 0.5 * BLOCKING_RANGE))[0]
+    assert blocked(near) == pytest.approx((0.5, 0.05, 0.5 * (0.2 + 0.5 * BLOCKING_RANGE)))
     touching = chain_run(0.0, (0.0, 0.45))[0]  # red's near edge on blue's far edge
-    assert free(touching) == pytest.approx(0.0, abs=1e-12)
+    assert blocked(touching) == pytest.approx((0.0, 0.0, 0.2), abs=1e-12)
+    into = chain_run(0.0, (0.0, 0.44))[0]  # 0.01 m into it: still no gap (signed distance)
+    assert blocked(into) == pytest.approx((0.0, 0.0, 0.19), abs=1e-12)
     alone = WorldState(frame=0, objects=state.objects[:2])
-    assert neighbours.of(alone) == {"blue": ()} and free(alone) == 1.0
+    assert neighbours.of(alone) == {"blue": ()} and blocked(alone) == (1.0, 0.0, 0.0)
 
 
 def test_pair_input_adds_the_relative_yaw_modulo_a_half_turn_and_the_turn():

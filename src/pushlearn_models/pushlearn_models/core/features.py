@@ -166,15 +166,62 @@ def closest_distance(ref: ObjectState, other: ObjectState):
     return best - ref_radius - other_radius, unit
 
 
+def _box_overlap(a: ObjectState, b: ObjectState):
+    """(depth, unit axis from ``a`` towards ``b``) of two overlapping box footprints, or
+    None when they do not overlap. Separating-axis test: the footprints overlap when their
+    projections overlap on each of the four edge directions; the depth is the smallest of
+    those four overlaps (how far ``b`` must move along that axis to clear ``a``)."""
+    dx, dy = b.x - a.x, b.y - a.y
+    ca, sa, cb, sb = math.cos(a.yaw), math.sin(a.yaw), math.cos(b.yaw), math.sin(b.yaw)
+    best = None
+    for ux, uy in ((ca, sa), (-sa, ca), (cb, sb), (-sb, cb)):
+        reach = 0.5 * (a.scale[0] * abs(ux * ca + uy * sa) + a.scale[1] * abs(uy * ca - ux * sa)
+                       + b.scale[0] * abs(ux * cb + uy * sb) + b.scale[1] * abs(uy * cb - ux * sb))
+        along = ux * dx + uy * dy
+        overlap = reach - abs(along)
+        if overlap <= 0.0:
+            return None
+        if best is None or overlap < best[0]:
+            sign = 1.0 if along >= 0.0 else -1.0
+            best = (overlap, (sign * ux, sign * uy))
+    return best
+
+
+def signed_distance(ref: ObjectState, other: ObjectState):
+    """``closest_distance`` that is negative where the outlines overlap: minus the
+    penetration depth (two boxes: ``_box_overlap``; a sphere whose centre lies inside a box:
+    its depth inside plus its radius). The corner-edge distance is positive for overlapping
+    outlines too (the distance of a corner inside the other outline to its nearest edge), so
+    that a gap and an overlap of the same size look alike; an open-loop prediction that
+    pushes one block into another must see the overlap as contact."""
+    if ref.shape == SHAPE_BOX and other.shape == SHAPE_BOX:
+        overlap = _box_overlap(ref, other)
+        if overlap is not None:
+            return -overlap[0], overlap[1]
+    elif SHAPE_SPHERE in (ref.shape, other.shape) and SHAPE_BOX in (ref.shape, other.shape):
+        box, sphere = (ref, other) if ref.shape == SHAPE_BOX else (other, ref)
+        px, py = to_local(box.x, box.y, box.yaw, sphere.x, sphere.y)
+        inside = min(0.5 * box.scale[0] - abs(px), 0.5 * box.scale[1] - abs(py))
+        if inside >= 0.0:
+            _, unit = closest_distance(ref, other)
+            return -(inside + float(sphere.scale[0])), unit
+    return closest_distance(ref, other)
+
+
 def relative_features(ref: ObjectState, other: ObjectState,
                       other_velocity=(0.0, 0.0), ref_velocity=(0.0, 0.0),
-                      decimals: int | None = None) -> np.ndarray:
+                      decimals: int | None = None, signed: bool = False) -> np.ndarray:
     """The relative interaction feature vector of ``other`` in the frame of ``ref``
     (Table 4.4, eq. 4.6, 4.7). Velocities are global vectors in the unit the caller chooses
     (the gating model passes per-frame displacements, §4.3.1). ``decimals`` rounds every
-    feature like the thesis's reference implementation (3); None keeps full precision."""
+    feature like the thesis's reference implementation (3); None keeps full precision.
+    ``signed``: the distance is ``signed_distance`` (negative for overlapping outlines; the
+    object-object pairs), else the corner-edge distance of §4.3.1."""
     c, s = math.cos(ref.yaw), math.sin(ref.yaw)
-    if ref.shape == SHAPE_BOX and other.shape == SHAPE_SPHERE:
+    if signed:
+        distance, (nx, ny) = signed_distance(ref, other)
+        rel_x, rel_y = _into_frame(c, s, other.x - ref.x, other.y - ref.y)
+    elif ref.shape == SHAPE_BOX and other.shape == SHAPE_SPHERE:
         distance, (nx, ny), (rel_x, rel_y) = _box_to_sphere(ref, other, c, s)
     else:
         distance, (nx, ny) = closest_distance(ref, other)

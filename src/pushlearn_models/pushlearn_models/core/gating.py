@@ -56,6 +56,7 @@ from .move_to_target import (
     target_difference,
 )
 from .object_pairs import (
+    BLOCKING_INPUTS,
     BLOCKING_RANGE,
     PAIR_EXTRA_INPUTS,
     Neighbours,
@@ -249,10 +250,18 @@ class GatingModel(PushModelBase):
             if other.name not in world or not within_range(old, other):
                 continue
             before = world.get(other.name)
-            found[other.name] = self._features(old, other, (other.x - before.x,
-                                                            other.y - before.y),
-                                               self._object_step(old, steps))
+            found[other.name] = self._pair_relative(old, other, before,
+                                                    self._object_step(old, steps))
         return found
+
+    def _pair_relative(self, obj: ObjectState, cause: ObjectState, cause_before: ObjectState,
+                       obj_step) -> np.ndarray:
+        """The relative features of a pair: ``cause`` (new state; its step from
+        ``cause_before``) in the frame of ``obj``, with the signed outline distance (an
+        overlap is contact, ``features.signed_distance``)."""
+        step = (cause.x - cause_before.x, cause.y - cause_before.y)
+        return relative_features(obj, cause, other_velocity=step, ref_velocity=obj_step,
+                                 decimals=self.settings.decimals, signed=True)
 
     def _learn_pairs(self, world, next_world, old, features, changed, change, steps) -> bool:
         """Teach the object-object pairs of ``old`` (§3.3, ``core.object_pairs``); True when
@@ -293,7 +302,8 @@ class GatingModel(PushModelBase):
 
     def _predictor(self, obj: ObjectState) -> AITM:
         if obj.id not in self._predictors:
-            self._predictors[obj.id] = self._new_predictor(0 if self._pairs is None else 1)
+            self._predictors[obj.id] = self._new_predictor(
+                0 if self._pairs is None else BLOCKING_INPUTS)
             self._inverse[obj.id] = AIM(3, self.config.aim, n_preconditions=N_FEATURES)
             self._group_names[obj.id] = obj.name
         return self._predictors[obj.id]
@@ -371,9 +381,8 @@ class GatingModel(PushModelBase):
                 for name in near.get(obj.name, ()):
                     cause = objects[index[name]]
                     if name in movers and within_range(old, cause):
-                        step = (cause.x - before[cause.name].x, cause.y - before[cause.name].y)
-                        candidates[cause] = self._features(old, cause, step,
-                                                           self._displacement(old))
+                        candidates[cause] = self._pair_relative(old, cause, before[cause.name],
+                                                                self._displacement(old))
                 for cause in sorted(candidates, key=lambda c: candidates[c][DISTANCE]):
                     features = candidates[cause]
                     inputs = pair_input(features.take(self._predictor_columns), old, cause,

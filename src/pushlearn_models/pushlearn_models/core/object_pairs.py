@@ -8,8 +8,12 @@ a block pushed by another block is never predicted to move. Here every ordered p
 the other object with its displacement in the frame (as §4.3 pairs the old object with the
 new actuator).
 
-The actuator's own predictor gets one more input, ``blocking``: how near the object is to
-another one, since a block pushed into another moves otherwise than a free one.
+The pairs measure the outline distance signed (``features.signed_distance``): an open-loop
+chain that predicts one block a step into another must see contact, not a gap.
+
+The actuator's own predictor gets three more inputs, ``blocking``: how near the object is
+to another one and where that one stands in its frame, since a block pushed into another
+moves otherwise than a free one.
 
 Learning attributes a change to one cause: the nearest of the actuator and the other
 objects after their move (smallest outline distance, the ``distance`` feature). The cause's
@@ -28,7 +32,7 @@ from collections.abc import Callable
 import numpy as np
 
 from .aitm import AITM
-from .features import DISTANCE, closest_distance
+from .features import DISTANCE, signed_distance, to_local
 from .state import SHAPE_SPHERE, WorldState
 
 # How near another object must be to change how the actuator moves an object (m): the
@@ -167,15 +171,29 @@ class Neighbours:
         return found
 
 
-def blocking(obj, world, near: tuple[str, ...]) -> float:
-    """How free ``obj`` is of the movable objects ``near`` it in ``world``: the smallest
-    outline gap (§4.3.1 distance) over them, clipped to [0, BLOCKING_RANGE], divided by it;
-    1.0 with none. A block pushed into another moves and turns otherwise than a free one,
-    and the actuator's predictor can only tell the two apart by this."""
-    gap = BLOCKING_RANGE
+BLOCKING_INPUTS = 3  # what ``blocking`` adds to the actuator predictor's input
+
+
+def blocking(obj, world, near: tuple[str, ...]) -> tuple[float, float, float]:
+    """How ``obj`` is blocked by the movable objects ``near`` it in ``world``: (free, bx, by)
+    with free the smallest outline gap to them (§4.3.1 distance, ``signed_distance``: an
+    overlap is no gap), clipped to [0, BLOCKING_RANGE] and divided by it (1.0 with none),
+    and (bx, by) the nearest one's centre in the frame of ``obj`` times (1 - free): where it
+    blocks, 0 where nothing does. A block pushed into another moves and turns otherwise
+    than a free one, and by where the other one stands against it (centred: it is held
+    back; at one end: it turns about that end); the actuator's predictor can only tell these
+    apart by this input."""
+    gap, nearest = BLOCKING_RANGE, None
     for name in near:
-        gap = min(gap, max(0.0, closest_distance(obj, world.get(name))[0]))
-    return gap / BLOCKING_RANGE
+        other = world.get(name)
+        distance = max(0.0, signed_distance(obj, other)[0])
+        if distance < gap:
+            gap, nearest = distance, other
+    if nearest is None:
+        return (1.0, 0.0, 0.0)
+    free = gap / BLOCKING_RANGE
+    bx, by = to_local(obj.x, obj.y, obj.yaw, nearest.x, nearest.y)
+    return (free, (1.0 - free) * bx, (1.0 - free) * by)
 
 
 def nearest_cause(actuator_features: np.ndarray, pair_features: dict) -> str | None:
