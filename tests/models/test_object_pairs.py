@@ -125,12 +125,39 @@ def test_single_block_streams_are_learned_exactly_as_without_pairs():
     assert models[0].node_counts() == models[1].node_counts()
 
 
+def test_a_blocked_block_learns_apart_from_the_free_one():
+    """While the red block is within BLOCKING_RANGE of the blue one, the actuator's change
+    of the blue block goes to its blocked predictor; the free pushes of the same runs to the
+    blue block's own predictor, which predicts a free push as a model trained on the free
+    frames alone does."""
+    from pushlearn_models.core.object_pairs import BLOCKING_RANGE
+
+    model = trained(paired(True), TRAINING)
+    counts = model.node_counts()
+    assert counts["blocked_predictor:blue"] >= 1 and counts["predictor:blue"] >= 1
+    free_only = GatingModel(paired(True))
+    for i, (offset, red) in enumerate(TRAINING):
+        free_only.reset_episode()
+        states = chain_run(offset, red, run=i)
+        blocked_from = next(k for k, w in enumerate(states)
+                            if w.get("red").y - RED_HALF - (w.get("blue").y + HALF_DEPTH)
+                            < BLOCKING_RANGE)
+        learn_run(free_only, states[:blocked_from])
+    assert free_only.node_counts()["predictor:blue"] == counts["predictor:blue"]
+    assert "blocked_predictor:blue" not in free_only.node_counts()
+    # a free push (red far away): both predict the same blue block, to the last bit
+    alone = chain_run(0.05, (0.0, 1.5), run=9)[0]
+    assert rollout(model, alone, 60)[-1].get("blue") == rollout(free_only, alone, 60)[-1].get(
+        "blue")
+
+
 def test_snapshot_keeps_the_pairs(tmp_path):
     model = trained(paired(True), TRAINING[:1])
     path = tmp_path / "model.npz"
     model.save(path)
     loaded = GatingModel.load(path)
     assert loaded.node_counts() == model.node_counts()
+    assert loaded.node_counts()["blocked_predictor:blue"] >= 1
     test = chain_run(0.0, (0.0, 0.55), run=9)
     a, b = rollout(model, test[0], 150)[-1], rollout(loaded, test[0], 150)[-1]
     assert a.get("red").y == pytest.approx(b.get("red").y, abs=1e-12)

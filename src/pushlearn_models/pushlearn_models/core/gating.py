@@ -164,6 +164,7 @@ class GatingModel(PushModelBase):
         self._observed = ObservedSteps() if self.settings.observed_velocity else None
         self._pairs = ObjectPairs(
             self._new_gate, lambda: self._new_predictor(PAIR_EXTRA_INPUTS), self._gate_input,
+            lambda: self._new_predictor(BLOCKING_INPUTS),
         ) if self.settings.object_pairs else None
         self._neighbours = Neighbours(self.actuator, BLOCKING_RANGE + 0.01)  # + a frame's move
 
@@ -233,8 +234,7 @@ class GatingModel(PushModelBase):
                 continue  # another object is the cause: the actuator's learners skip it
             self._gate.learn_one(self._gate_input(features), int(changed))
             if changed:
-                self._predictor(old).learn_one(
-                    self._actuator_predictor_input(features, old, world), change)
+                self._learn_change(old, features, world, change)
                 self._inverse[old.id].learn_one(features, change)
         if self._observed is not None:
             self._observed.observe(world, next_world)
@@ -289,21 +289,44 @@ class GatingModel(PushModelBase):
         config = self._aitm_config(scale, **overrides)
         return AITM(len(self.settings.predictor_inputs) + extra_inputs, 3, config=config)
 
-    def _actuator_predictor_input(self, features: np.ndarray, obj: ObjectState,
-                                  world: WorldState) -> np.ndarray:
-        """The actuator predictor's input: the selected features and, with object pairs,
-        how near the object is to being blocked by another (``object_pairs.blocking``)."""
+    def _learn_change(self, old: ObjectState, features: np.ndarray, world: WorldState,
+                      change: np.ndarray) -> None:
+        """The actuator changed ``old``: its predictor learns the change — with object
+        pairs, the object's blocked predictor where another object blocks it
+        (``object_pairs.blocking``)."""
+        predictor = self._predictor(old)
         selected = features.take(self._predictor_columns)
+        block = self._blocking(old, world)
+        if block is None:
+            predictor.learn_one(selected, change)
+        else:
+            self._pairs.learn_blocked(old, np.append(selected, block), change)
+
+    def _predicted_change(self, predictor: AITM, obj: ObjectState, features: np.ndarray,
+                          world: WorldState) -> np.ndarray:
+        """The actuator's predicted change of ``obj``: its blocked predictor's where another
+        object blocks it and that predictor has learned, else ``predictor``'s."""
+        selected = features.take(self._predictor_columns)
+        block = self._blocking(obj, world)
+        if block is not None:
+            change = self._pairs.predict_blocked(obj, np.append(selected, block))
+            if change is not None:
+                return change
+        return predictor.predict_one(selected)
+
+    def _blocking(self, obj: ObjectState, world: WorldState):
+        """``object_pairs.blocking`` of ``obj`` in ``world``, or None without object pairs
+        or where nothing blocks it (a free object: the single-object predictor)."""
         if self._pairs is None:
-            return selected
+            return None
         near = [name for name in self._neighbours.of(world).get(obj.name, ())
                 if within_range(obj, world.get(name))]
-        return np.append(selected, blocking(obj, world, near))
+        block = blocking(obj, world, near)
+        return None if block[0] >= 1.0 else block
 
     def _predictor(self, obj: ObjectState) -> AITM:
         if obj.id not in self._predictors:
-            self._predictors[obj.id] = self._new_predictor(
-                0 if self._pairs is None else BLOCKING_INPUTS)
+            self._predictors[obj.id] = self._new_predictor()
             self._inverse[obj.id] = AIM(3, self.config.aim, n_preconditions=N_FEATURES)
             self._group_names[obj.id] = obj.name
         return self._predictors[obj.id]
@@ -340,8 +363,7 @@ class GatingModel(PushModelBase):
         predictor = self._predictors.get(obj.id)
         if predictor is None or not self._gate_says_contact(features):
             return obj.with_motion(obj.x, obj.y, obj.yaw, 0.0, 0.0, 0.0)
-        return self._moved_by(obj, predictor.predict_one(
-            self._actuator_predictor_input(features, obj, world)))
+        return self._moved_by(obj, self._predicted_change(predictor, obj, features, world))
 
     def predict(self, world: WorldState, action: Action) -> WorldState:
         actuator, step = self._predict_actuator(world.get(self.actuator), action)
@@ -468,7 +490,9 @@ class GatingModel(PushModelBase):
         return counts
 
     def _learned_state(self) -> dict:
-        pairs = {} if self._pairs is None else {"object_pairs": self._pairs.state_dict()}
+        pairs = {} if self._pairs is None else {
+            "object_pairs": self._pairs.state_dict(),
+            "blocked_predictors": self._pairs.blocked_state_dict()}
         return {
             **pairs,
             "actuator_model": self._actuator_model.state_dict(),
@@ -492,3 +516,4 @@ class GatingModel(PushModelBase):
             self._inverse[gid] = AIM.from_state_dict(group["inverse"], self.config.aim)
         if self._pairs is not None:
             self._pairs.restore(state.get("object_pairs", []), gate_type)
+            self._pairs.restore_blocked(state.get("blocked_predictors", []))

@@ -11,9 +11,10 @@ new actuator).
 The pairs measure the outline distance signed (``features.signed_distance``): an open-loop
 chain that predicts one block a step into another must see contact, not a gap.
 
-The actuator's own predictor gets three more inputs, ``blocking``: how near the object is
-to another one and where that one stands in its frame, since a block pushed into another
-moves otherwise than a free one.
+Where another object blocks an object (within ``BLOCKING_RANGE``), the actuator's change
+of it is learned and predicted by a predictor of its own, with three more inputs,
+``blocking``: how near the other one is and where it stands in the object's frame, since a
+block pushed into another moves otherwise than a free one.
 
 Learning attributes a change to one cause: the nearest of the actuator and the other
 objects after their move (smallest outline distance, the ``distance`` feature). The cause's
@@ -45,19 +46,51 @@ PairKey = tuple[int, int]  # (id of the object that changes, id of the object th
 
 
 class ObjectPairs:
-    """The gates and predictors of the object-object pairs, created on first sight.
+    """The gates and predictors of the object-object pairs, created on first sight, and
+    per object the predictor of the actuator's change of it while another object blocks it.
 
     ``new_gate()`` and ``new_predictor()`` create one learner of each (the gating model's
     gate and predictor kinds), ``gate_input(features)`` selects the gate's input from the
     relative feature vector; the predictor's input comes with every sample
-    (``pair_input``)."""
+    (``pair_input``). ``new_blocked_predictor()`` creates a blocked predictor: the actuator
+    predictor's input and ``blocking``'s. A blocked block moves and turns otherwise than a
+    free one, so it learns apart: the free object's predictor stays the single-object
+    model's (what it learned from single-block pushes is kept, and what it predicts for
+    them), and the blocked one has only blocked pushes to tell apart."""
 
-    def __init__(self, new_gate: Callable, new_predictor: Callable, gate_input: Callable):
+    def __init__(self, new_gate: Callable, new_predictor: Callable, gate_input: Callable,
+                 new_blocked_predictor: Callable):
         self._new_gate, self._new_predictor = new_gate, new_predictor
+        self._new_blocked_predictor = new_blocked_predictor
         self._gate_input = gate_input
         self.gates: dict[PairKey, object] = {}
         self.predictors: dict[PairKey, AITM] = {}
         self.names: dict[PairKey, tuple[str, str]] = {}
+        self.blocked: dict[int, AITM] = {}  # object id -> its blocked predictor
+        self.blocked_names: dict[int, str] = {}
+
+    def learn_blocked(self, obj, inputs: np.ndarray, change: np.ndarray) -> None:
+        """The actuator changed ``obj`` while another object blocked it."""
+        if obj.id not in self.blocked:
+            self.blocked[obj.id] = self._new_blocked_predictor()
+            self.blocked_names[obj.id] = obj.name
+        self.blocked[obj.id].learn_one(inputs, change)
+
+    def predict_blocked(self, obj, inputs: np.ndarray) -> np.ndarray | None:
+        """The blocked predictor's change of ``obj``, or None where it has none."""
+        predictor = self.blocked.get(obj.id)
+        return None if predictor is None else predictor.predict_one(inputs)
+
+    def blocked_state_dict(self) -> list[dict]:
+        return [{"id": key, "name": self.blocked_names[key],
+                 "predictor": self.blocked[key].state_dict()} for key in sorted(self.blocked)]
+
+    def restore_blocked(self, state: list[dict]) -> None:
+        """The blocked predictors ``blocked_state_dict`` described."""
+        for item in state:
+            key = int(item["id"])
+            self.blocked_names[key] = str(item["name"])
+            self.blocked[key] = AITM.from_state_dict(item["predictor"])
 
     def _gate(self, key: PairKey, names: tuple[str, str]):
         if key not in self.gates:
@@ -87,9 +120,10 @@ class ObjectPairs:
         return predictor.predict_one(inputs)
 
     def node_counts(self) -> dict[str, int]:
-        """Nodes of the pairs that have learned a change (a pair that never saw one
-        predicts none and is not listed)."""
-        counts = {}
+        """Nodes of the blocked predictors and of the pairs that have learned a change (a
+        pair that never saw one predicts none and is not listed)."""
+        counts = {f"blocked_predictor:{self.blocked_names[key]}": self.blocked[key].n_nodes
+                  for key in sorted(self.blocked)}
         for key in sorted(self.predictors):
             changed, cause = self.names[key]
             counts[f"pair_gate:{changed}<-{cause}"] = self.gates[key].n_nodes
