@@ -7,9 +7,10 @@ and kept in ``--cache`` (pickles, reused when present); every variant — a
 ``ModelConfig.from_dict`` overlay on the model's preset — is then trained and tested on the
 same recorded frames, so variants differ by the model alone. Prints, per variant and N, the
 second block's position / orientation error over the test runs where reality moved it, its
-position error where it stayed, and the first block's position / orientation error (means
-over every test run of every fold, as ``evaluation.object_object.entry`` takes them),
-beside the first variant (the preset itself).
+position error where it stayed and over all test runs, and the first block's position /
+orientation error (means over every test run of every fold, as
+``evaluation.object_object.entry`` takes them), beside the first variant (the preset
+itself).
 
 Tune on folds the report does not use (the README reports folds 0-4):
 
@@ -41,8 +42,9 @@ from pushlearn_models.evaluation.object_object import FIRST, SECOND, second_bloc
 from pushlearn_models.evaluation.offline import predict_open_loop, push_outcome, train
 
 METRICS = ("second_moved_position_m", "second_moved_orientation_rad",
-           "second_static_position_m", "first_position_m", "first_orientation_rad")
-HEADERS = ("2nd moved m", "2nd moved rad", "2nd static m", "1st m", "1st rad")
+           "second_static_position_m", "second_position_m", "first_position_m",
+           "first_orientation_rad")
+HEADERS = ("2nd moved m", "2nd moved rad", "2nd static m", "2nd all m", "1st m", "1st rad")
 
 
 def fold_list(text: str) -> list[int]:
@@ -125,6 +127,7 @@ def figures(outcomes) -> dict[str, float]:
     return {"second_moved_position_m": mean(moved, SECOND, 0),
             "second_moved_orientation_rad": mean(moved, SECOND, 1),
             "second_static_position_m": mean(static, SECOND, 0),
+            "second_position_m": mean(outcomes, SECOND, 0),
             "first_position_m": mean(outcomes, FIRST, 0),
             "first_orientation_rad": mean(outcomes, FIRST, 1)}
 
