@@ -197,8 +197,9 @@ class GatingConfig:
     implementation); "dimension": it reduces the difference in the AIM's dimension.
     ``object_pairs``: every pair of two movable objects has a gate and a predictor of its
     own, so that an object moving another is learned and predicted (§3.3 "gated per
-    pair", the open problem of §3.3.3 / §6.1.4; ``core.object_pairs``); false = the
-    thesis's model, in which only the actuator changes objects.
+    pair", the open problem of §3.3.3 / §6.1.4; ``core.object_pairs``), and an object
+    that another one blocks has a predictor of the actuator's change of it apart from the
+    free object's; false = the thesis's model, in which only the actuator changes objects.
     """
 
     change_threshold: float = 0.0

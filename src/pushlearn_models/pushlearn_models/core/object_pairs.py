@@ -36,10 +36,10 @@ from .aitm import AITM
 from .features import DISTANCE, signed_distance, to_local
 from .state import SHAPE_SPHERE, WorldState
 
-# How near another object must be to change how the actuator moves an object (m): the
-# actuator's predictor gets the gap to the nearest other object, clipped to this, as a
-# fraction of it (0 = touching, 1 = free). Pairs farther apart than this (by their bounding
-# circles) are not looked at: in one frame (0.01 s) no object moves 0.05 m.
+# How near another object must be to change how the actuator moves an object (m): with an
+# outline gap below this the object is blocked (its blocked predictor answers, and gets the
+# gap as a fraction of this, 0 = touching, 1 = free). Pairs farther apart than this (by
+# their bounding circles) are not looked at: in one frame (0.01 s) no object moves 0.05 m.
 BLOCKING_RANGE = 0.05
 
 PairKey = tuple[int, int]  # (id of the object that changes, id of the object that causes it)
@@ -215,8 +215,8 @@ def blocking(obj, world, near: tuple[str, ...]) -> tuple[float, float, float]:
     and (bx, by) the nearest one's centre in the frame of ``obj`` times (1 - free): where it
     blocks, 0 where nothing does. A block pushed into another moves and turns otherwise
     than a free one, and by where the other one stands against it (centred: it is held
-    back; at one end: it turns about that end); the actuator's predictor can only tell these
-    apart by this input."""
+    back; at one end: it turns about that end); the blocked predictor tells these apart by
+    this input."""
     gap, nearest = BLOCKING_RANGE, None
     for name in near:
         other = world.get(name)
