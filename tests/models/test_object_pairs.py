@@ -125,37 +125,68 @@ def test_single_block_streams_are_learned_exactly_as_without_pairs():
     assert models[0].node_counts() == models[1].node_counts()
 
 
+def test_a_blocked_block_learns_apart_from_the_free_one():
+    """While the red block is within BLOCKING_RANGE of the blue one, the actuator's change
+    of the blue block goes to its blocked predictor; the free pushes of the same runs to the
+    blue block's own predictor, which predicts a free push as a model trained on the free
+    frames alone does."""
+    from pushlearn_models.core.object_pairs import BLOCKING_RANGE
+
+    model = trained(paired(True), TRAINING)
+    counts = model.node_counts()
+    assert counts["blocked_predictor:blue"] >= 1 and counts["predictor:blue"] >= 1
+    free_only = GatingModel(paired(True))
+    for i, (offset, red) in enumerate(TRAINING):
+        free_only.reset_episode()
+        states = chain_run(offset, red, run=i)
+        blocked_from = next(k for k, w in enumerate(states)
+                            if w.get("red").y - RED_HALF - (w.get("blue").y + HALF_DEPTH)
+                            < BLOCKING_RANGE)
+        learn_run(free_only, states[:blocked_from])
+    assert free_only.node_counts()["predictor:blue"] == counts["predictor:blue"]
+    assert "blocked_predictor:blue" not in free_only.node_counts()
+    # a free push (red far away): both predict the same blue block, to the last bit
+    alone = chain_run(0.05, (0.0, 1.5), run=9)[0]
+    assert rollout(model, alone, 60)[-1].get("blue") == rollout(free_only, alone, 60)[-1].get(
+        "blue")
+
+
 def test_snapshot_keeps_the_pairs(tmp_path):
     model = trained(paired(True), TRAINING[:1])
     path = tmp_path / "model.npz"
     model.save(path)
     loaded = GatingModel.load(path)
     assert loaded.node_counts() == model.node_counts()
+    assert loaded.node_counts()["blocked_predictor:blue"] >= 1
     test = chain_run(0.0, (0.0, 0.55), run=9)
     a, b = rollout(model, test[0], 150)[-1], rollout(loaded, test[0], 150)[-1]
     assert a.get("red").y == pytest.approx(b.get("red").y, abs=1e-12)
     assert math.isfinite(a.get("red").y)
 
 
-def test_blocking_is_the_gap_to_the_nearest_other_block_as_a_fraction_of_its_range():
+def test_blocking_is_the_gap_to_the_nearest_other_block_and_where_it_stands():
     from pushlearn_models.core.object_pairs import BLOCKING_RANGE, Neighbours, blocking
 
     neighbours = Neighbours("actuator")
 
-    def free(world):
+    def blocked(world):
         return blocking(world.get("blue"), world, neighbours.of(world)["blue"])
 
     far = chain_run(0.0, (0.0, 1.0))[0]  # bounding circles (0.255, 0.212 m) 0.28 m apart
-    assert neighbours.of(far)["blue"] == () and free(far) == 1.0
+    assert neighbours.of(far)["blue"] == () and blocked(far) == (1.0, 0.0, 0.0)
     state = chain_run(0.0, (0.0, 0.55))[0]  # 0.1 m: within the bounding circles' reach
     assert neighbours.of(state) == {"blue": ("red",), "red": ("blue",)}
-    assert free(state) == 1.0  # the outlines are 0.1 m apart: clipped to the range
-    near = chain_run(0.0, (0.0, 0.45 + 0.5 * BLOCKING_RANGE))[0]
-    assert free(near) == pytest.approx(0.5)
+    assert blocked(state) == (1.0, 0.0, 0.0)  # the outlines are 0.1 m apart: out of range
+    # half the range away, 0.1 m to the side: half free, the red centre (0.1, 0.225) in
+    # blue's frame times 1 - free
+    near = chain_run(0.0, (0.1, 0.45 + 0.5 * BLOCKING_RANGE))[0]
+    assert blocked(near) == pytest.approx((0.5, 0.05, 0.5 * (0.2 + 0.5 * BLOCKING_RANGE)))
     touching = chain_run(0.0, (0.0, 0.45))[0]  # red's near edge on blue's far edge
-    assert free(touching) == pytest.approx(0.0, abs=1e-12)
+    assert blocked(touching) == pytest.approx((0.0, 0.0, 0.2), abs=1e-12)
+    into = chain_run(0.0, (0.0, 0.44))[0]  # 0.01 m into it: still no gap (signed distance)
+    assert blocked(into) == pytest.approx((0.0, 0.0, 0.19), abs=1e-12)
     alone = WorldState(frame=0, objects=state.objects[:2])
-    assert neighbours.of(alone) == {"blue": ()} and free(alone) == 1.0
+    assert neighbours.of(alone) == {"blue": ()} and blocked(alone) == (1.0, 0.0, 0.0)
 
 
 def test_pair_input_adds_the_relative_yaw_modulo_a_half_turn_and_the_turn():

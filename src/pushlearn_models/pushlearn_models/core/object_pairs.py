@@ -8,8 +8,13 @@ a block pushed by another block is never predicted to move. Here every ordered p
 the other object with its displacement in the frame (as §4.3 pairs the old object with the
 new actuator).
 
-The actuator's own predictor gets one more input, ``blocking``: how near the object is to
-another one, since a block pushed into another moves otherwise than a free one.
+The pairs measure the outline distance signed (``features.signed_distance``): an open-loop
+chain that predicts one block a step into another must see contact, not a gap.
+
+Where another object blocks an object (within ``BLOCKING_RANGE``), the actuator's change
+of it is learned and predicted by a predictor of its own, with three more inputs,
+``blocking``: how near the other one is and where it stands in the object's frame, since a
+block pushed into another moves otherwise than a free one.
 
 Learning attributes a change to one cause: the nearest of the actuator and the other
 objects after their move (smallest outline distance, the ``distance`` feature). The cause's
@@ -28,32 +33,64 @@ from collections.abc import Callable
 import numpy as np
 
 from .aitm import AITM
-from .features import DISTANCE, closest_distance
+from .features import DISTANCE, signed_distance, to_local
 from .state import SHAPE_SPHERE, WorldState
 
-# How near another object must be to change how the actuator moves an object (m): the
-# actuator's predictor gets the gap to the nearest other object, clipped to this, as a
-# fraction of it (0 = touching, 1 = free). Pairs farther apart than this (by their bounding
-# circles) are not looked at: in one frame (0.01 s) no object moves 0.05 m.
+# How near another object must be to change how the actuator moves an object (m): with an
+# outline gap below this the object is blocked (its blocked predictor answers, and gets the
+# gap as a fraction of this, 0 = touching, 1 = free). Pairs farther apart than this (by
+# their bounding circles) are not looked at: in one frame (0.01 s) no object moves 0.05 m.
 BLOCKING_RANGE = 0.05
 
 PairKey = tuple[int, int]  # (id of the object that changes, id of the object that causes it)
 
 
 class ObjectPairs:
-    """The gates and predictors of the object-object pairs, created on first sight.
+    """The gates and predictors of the object-object pairs, created on first sight, and
+    per object the predictor of the actuator's change of it while another object blocks it.
 
     ``new_gate()`` and ``new_predictor()`` create one learner of each (the gating model's
     gate and predictor kinds), ``gate_input(features)`` selects the gate's input from the
     relative feature vector; the predictor's input comes with every sample
-    (``pair_input``)."""
+    (``pair_input``). ``new_blocked_predictor()`` creates a blocked predictor: the actuator
+    predictor's input and ``blocking``'s. A blocked block moves and turns otherwise than a
+    free one, so it learns apart: the free object's predictor stays the single-object
+    model's (what it learned from single-block pushes is kept, and what it predicts for
+    them), and the blocked one has only blocked pushes to tell apart."""
 
-    def __init__(self, new_gate: Callable, new_predictor: Callable, gate_input: Callable):
+    def __init__(self, new_gate: Callable, new_predictor: Callable, gate_input: Callable,
+                 new_blocked_predictor: Callable):
         self._new_gate, self._new_predictor = new_gate, new_predictor
+        self._new_blocked_predictor = new_blocked_predictor
         self._gate_input = gate_input
         self.gates: dict[PairKey, object] = {}
         self.predictors: dict[PairKey, AITM] = {}
         self.names: dict[PairKey, tuple[str, str]] = {}
+        self.blocked: dict[int, AITM] = {}  # object id -> its blocked predictor
+        self.blocked_names: dict[int, str] = {}
+
+    def learn_blocked(self, obj, inputs: np.ndarray, change: np.ndarray) -> None:
+        """The actuator changed ``obj`` while another object blocked it."""
+        if obj.id not in self.blocked:
+            self.blocked[obj.id] = self._new_blocked_predictor()
+            self.blocked_names[obj.id] = obj.name
+        self.blocked[obj.id].learn_one(inputs, change)
+
+    def predict_blocked(self, obj, inputs: np.ndarray) -> np.ndarray | None:
+        """The blocked predictor's change of ``obj``, or None where it has none."""
+        predictor = self.blocked.get(obj.id)
+        return None if predictor is None else predictor.predict_one(inputs)
+
+    def blocked_state_dict(self) -> list[dict]:
+        return [{"id": key, "name": self.blocked_names[key],
+                 "predictor": self.blocked[key].state_dict()} for key in sorted(self.blocked)]
+
+    def restore_blocked(self, state: list[dict]) -> None:
+        """The blocked predictors ``blocked_state_dict`` described."""
+        for item in state:
+            key = int(item["id"])
+            self.blocked_names[key] = str(item["name"])
+            self.blocked[key] = AITM.from_state_dict(item["predictor"])
 
     def _gate(self, key: PairKey, names: tuple[str, str]):
         if key not in self.gates:
@@ -83,9 +120,10 @@ class ObjectPairs:
         return predictor.predict_one(inputs)
 
     def node_counts(self) -> dict[str, int]:
-        """Nodes of the pairs that have learned a change (a pair that never saw one
-        predicts none and is not listed)."""
-        counts = {}
+        """Nodes of the blocked predictors and of the pairs that have learned a change (a
+        pair that never saw one predicts none and is not listed)."""
+        counts = {f"blocked_predictor:{self.blocked_names[key]}": self.blocked[key].n_nodes
+                  for key in sorted(self.blocked)}
         for key in sorted(self.predictors):
             changed, cause = self.names[key]
             counts[f"pair_gate:{changed}<-{cause}"] = self.gates[key].n_nodes
@@ -167,15 +205,29 @@ class Neighbours:
         return found
 
 
-def blocking(obj, world, near: tuple[str, ...]) -> float:
-    """How free ``obj`` is of the movable objects ``near`` it in ``world``: the smallest
-    outline gap (§4.3.1 distance) over them, clipped to [0, BLOCKING_RANGE], divided by it;
-    1.0 with none. A block pushed into another moves and turns otherwise than a free one,
-    and the actuator's predictor can only tell the two apart by this."""
-    gap = BLOCKING_RANGE
+BLOCKING_INPUTS = 3  # what ``blocking`` adds to the actuator predictor's input
+
+
+def blocking(obj, world, near: tuple[str, ...]) -> tuple[float, float, float]:
+    """How ``obj`` is blocked by the movable objects ``near`` it in ``world``: (free, bx, by)
+    with free the smallest outline gap to them (§4.3.1 distance, ``signed_distance``: an
+    overlap is no gap), clipped to [0, BLOCKING_RANGE] and divided by it (1.0 with none),
+    and (bx, by) the nearest one's centre in the frame of ``obj`` times (1 - free): where it
+    blocks, 0 where nothing does. A block pushed into another moves and turns otherwise
+    than a free one, and by where the other one stands against it (centred: it is held
+    back; at one end: it turns about that end); the blocked predictor tells these apart by
+    this input."""
+    gap, nearest = BLOCKING_RANGE, None
     for name in near:
-        gap = min(gap, max(0.0, closest_distance(obj, world.get(name))[0]))
-    return gap / BLOCKING_RANGE
+        other = world.get(name)
+        distance = max(0.0, signed_distance(obj, other)[0])
+        if distance < gap:
+            gap, nearest = distance, other
+    if nearest is None:
+        return (1.0, 0.0, 0.0)
+    free = gap / BLOCKING_RANGE
+    bx, by = to_local(obj.x, obj.y, obj.yaw, nearest.x, nearest.y)
+    return (free, (1.0 - free) * bx, (1.0 - free) * by)
 
 
 def nearest_cause(actuator_features: np.ndarray, pair_features: dict) -> str | None:
