@@ -28,7 +28,7 @@ def test_thesis_preset_holds_table_5_3_and_reference_thresholds():
         (0.002, 0.001, 0.01)
     assert aim.max_differing_dims == 1 and aim.alternative_ratio == 0.5
     assert config.gating.change_threshold == 0.0
-    assert config.gating.seam_margin == 0.0  # the first frame's wrapped yaw difference
+    assert config.move_to_target.seam_margin == 0.0  # the first frame's wrapped yaw difference
     assert (config.interaction.noise_threshold, config.interaction.min_episodes) == (0.001, 1)
     move = config.move_to_target
     assert (move.circle_min_distance, move.circle_max_distance) == (0.04, 0.06)
@@ -101,8 +101,8 @@ def test_configs_are_frozen():
     ({"aitm": {"label_absorption": "average"}}, "aitm.label_absorption"),
     ({"move_to_target": {"circle_min_distance": 0.1}}, "move_to_target.circle_min_distance"),
     ({"move_to_target": {"push_line_band": -0.01}}, "move_to_target.push_line_band"),
-    ({"gating": {"seam_margin": 0.6}}, "gating.seam_margin"),
-    ({"gating": {"seam_direction": 2}}, "gating.seam_direction"),
+    ({"move_to_target": {"seam_margin": 0.6}}, "move_to_target.seam_margin"),
+    ({"move_to_target": {"seam_direction": 2}}, "move_to_target.seam_direction"),
 ])
 def test_bad_dicts_name_the_key(data, key):
     with pytest.raises(ConfigError, match=key):

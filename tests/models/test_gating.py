@@ -237,7 +237,7 @@ def first_yaw_asked(name: str, target: Target) -> float:
     ("thesis", -0.5, (1.0, -1.0)),   # the thesis: the wrapped sign, as the first frame has it
 ])
 def test_mirrored_targets_near_pi_turn_the_same_way(name, target_x, expected):
-    """Targets at +-(pi - 0.05) (gating.seam_margin, move_to_target.target_side); the
+    """Targets at +-(pi - 0.05) (move_to_target.seam_margin, target_side); the
     actuator below the block pushes along +y."""
     turned = tuple(math.copysign(1.0, first_yaw_asked(name, Target("blue", target_x, 0.6, yaw)))
                    for yaw in (math.pi - 0.05, -math.pi + 0.05))

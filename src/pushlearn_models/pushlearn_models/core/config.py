@@ -214,11 +214,6 @@ class GatingConfig:
     pair", the open problem of §3.3.3 / §6.1.4; ``core.object_pairs``), and an object
     that another one blocks has a predictor of the actuator's change of it apart from the
     free object's; false = the thesis's model, in which only the actuator changes objects.
-    ``seam_margin``, ``seam_direction``: move to target's first yaw difference within
-    ``seam_margin`` (rad) of +-pi turns the way of sign ``seam_direction`` (+1
-    counter-clockwise, -1 clockwise, 0 = towards the side of the push line the target lies
-    on, ``move_to_target.target_side``; ``move_to_target.YawFollower``); ``seam_margin`` 0
-    = the wrapped difference's sign (thesis).
     """
 
     change_threshold: float = 0.0
@@ -236,15 +231,9 @@ class GatingConfig:
     nearest_alternative: bool = False
     direct_push_rule: str = "target"
     object_pairs: bool = False
-    seam_margin: float = 0.0
-    seam_direction: int = 0
 
     def __post_init__(self):
         _check(self.change_threshold >= 0, "gating.change_threshold", "must be >= 0")
-        _check(0 <= self.seam_margin <= SEAM_MARGIN_MAX, "gating.seam_margin",
-               f"must lie in [0, {SEAM_MARGIN_MAX}] (the yaw follower's margin)")
-        _check(self.seam_direction in (-1, 0, 1), "gating.seam_direction",
-               f"must be -1, 0 or 1, got {self.seam_direction}")
         _check(self.gate in ("aitm", "distance"), "gating.gate",
                f"must be 'aitm' or 'distance', got {self.gate!r}")
         for name in ("gate", "predictor"):
@@ -359,6 +348,12 @@ class MoveToTargetConfig:
     # push line and less than this far (m) beside it pushes on, steering back onto the
     # line; 0 = it backs off to the approach point once close_enough beside it.
     push_line_band: float = 0.0
+    # Improvement "one turn direction at the seam" (§6.2, move_to_target.YawFollower): an
+    # episode's first yaw difference within seam_margin (rad) of +-pi turns the way of sign
+    # seam_direction (+1 counter-clockwise, -1 clockwise, 0 = towards the side of the push
+    # line the target lies on, move_to_target.target_side); 0 = the wrapped difference's sign.
+    seam_margin: float = 0.0
+    seam_direction: int = 0
 
     def __post_init__(self):
         _check(0 <= self.circle_min_distance <= self.circle_max_distance,
@@ -367,6 +362,10 @@ class MoveToTargetConfig:
             _check(getattr(self, name) > 0, f"move_to_target.{name}", "must be > 0")
         _check(self.approach_standoff >= 0, "move_to_target.approach_standoff", "must be >= 0")
         _check(self.push_line_band >= 0, "move_to_target.push_line_band", "must be >= 0")
+        _check(0 <= self.seam_margin <= SEAM_MARGIN_MAX, "move_to_target.seam_margin",
+               f"must lie in [0, {SEAM_MARGIN_MAX}] (the yaw follower's margin)")
+        _check(self.seam_direction in (-1, 0, 1), "move_to_target.seam_direction",
+               f"must be -1, 0 or 1, got {self.seam_direction}")
 
 
 @dataclass(frozen=True)
@@ -535,10 +534,6 @@ def default_config() -> ModelConfig:
             # Object-object pairs (§3.3, the open problem of §3.3.3 / §6.1.4): a block
             # pushed by another block; README "Object-object interactions".
             object_pairs=True,
-            # Targets about half a turn away turn towards the target's side of the push
-            # line (§6.2): tuning.md "gating.seam_margin = 0.15, gating.seam_direction = 0".
-            seam_margin=0.15,
-            seam_direction=0,
         ),
         interaction=InteractionConfig(
             # S per object, at most four ACs (§7.1 "combine both concepts"): tuning.md
@@ -598,6 +593,10 @@ def default_config() -> ModelConfig:
             # Circling (Alg. A.1) 0.03-0.05 m from the block instead of 0.04-0.06 m.
             circle_min_distance=0.03,
             circle_max_distance=0.05,
+            # Targets about half a turn away turn towards the target's side of the push
+            # line: tuning.md "move_to_target.seam_margin = 0.15, seam_direction = 0".
+            seam_margin=0.15,
+            seam_direction=0,
         ),
     )
 

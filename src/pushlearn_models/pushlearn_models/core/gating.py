@@ -52,7 +52,6 @@ from .features import (
 )
 from .model import PushModelBase
 from .move_to_target import (
-    YawFollower,
     plan_action,
     target_difference,
     target_side,
@@ -152,8 +151,6 @@ class GatingModel(PushModelBase):
 
     def _new_learners(self) -> None:
         self.settings = self.config.gating
-        self._yaw = YawFollower(seam_margin=self.settings.seam_margin,
-                                seam_direction=self.settings.seam_direction)
         # column indices as arrays, built once (a list index is converted on every call)
         self._gate_columns = np.array(self.settings.gate_inputs, dtype=np.intp)
         self._predictor_columns = np.array(self.settings.predictor_inputs, dtype=np.intp)

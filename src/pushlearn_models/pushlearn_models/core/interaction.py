@@ -53,6 +53,7 @@ from .interaction_state import (
 from .model import PushModelBase
 from .move_to_target import (
     plan_action,
+    target_side,
 )
 from .state import Action, Target, WorldState, is_continuation, wrap_angle
 
@@ -294,7 +295,8 @@ class InteractionModel(PushModelBase):
         # §4.2.3: the target interaction state only fixes the reference object's features.
         difference = np.zeros(N_FEATURES)
         difference[list(REFERENCE_POSE_FEATURES)] = local
-        difference[REFERENCE_POSE_FEATURES[-1]] = self._yaw.follow(float(local[2]))
+        difference[REFERENCE_POSE_FEATURES[-1]] = self._yaw.follow(
+            float(local[2]), target_side(obj, actuator, target))
         state = InteractionState.from_objects(obj, actuator, self.settings.decimals)
         current = self._situation(state, world, (actuator.vx, actuator.vy))
         chosen = self._inverse.query(difference, current=current[:N_PRECONDITIONS])

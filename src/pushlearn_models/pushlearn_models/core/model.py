@@ -74,7 +74,8 @@ class PushModelBase:
         self._rng = np.random.default_rng(self.seed)
         # (next world, its ``_rounded`` copy) of the last transition learned
         self._last_rounded: tuple[WorldState, WorldState] | None = None
-        self._yaw = YawFollower()  # move-to-target's per-episode yaw tracking
+        seam = self.config.move_to_target  # move-to-target's per-episode yaw tracking
+        self._yaw = YawFollower(seam_margin=seam.seam_margin, seam_direction=seam.seam_direction)
         self._new_learners()
 
     def _new_learners(self) -> None:
