@@ -139,7 +139,7 @@ def end_configuration_figure(out_dir: Path, label: str, outcomes) -> str:
     """Both blocks at the end of the test runs of the first fold, one row per placement of
     the second block, every second test offset (actual opaque, predicted translucent, as
     Fig. 5.7/5.11 draw them)."""
-    from .report import _draw_object, _pyplot, _save, _slug
+    from .report import _pyplot, _save, _slug, draw_end_configuration
 
     plt = _pyplot()
     first_fold = min(o.fold for o in outcomes)
@@ -159,16 +159,10 @@ def end_configuration_figure(out_dir: Path, label: str, outcomes) -> str:
             ax.axis("off")
         for ax, outcome in zip(ax_row, shown, strict=False):
             ax.axis("on")
-            for world, alpha in ((outcome.actual_end, 1.0), (outcome.predicted_end, 0.35)):
-                for obj in world.objects:
-                    _draw_object(ax, obj, alpha, colors.get(obj.name, "tab:gray"))
-            ax.set_title(f"{outcome.offset:+.3f}, red {placement[0]:+.2f}/{placement[1]:.2f}",
-                         fontsize=6)
-            ax.set_aspect("equal")
-            ax.set_xlim(-0.9, 0.9)
-            ax.set_ylim(-0.1, 1.5)
-            ax.set_xticks([])
-            ax.set_yticks([])
+            draw_end_configuration(
+                ax, outcome, colors,
+                f"{outcome.offset:+.3f}, red {placement[0]:+.2f}/{placement[1]:.2f}", 6,
+                (-0.9, 0.9), (-0.1, 1.5))
     fig.suptitle(f"End configurations, object_object: {label} (opaque actual, translucent "
                  "predicted)", fontsize=9)
     return _save(fig, out_dir, f"end_configurations_object_object_{_slug(label)}.png")

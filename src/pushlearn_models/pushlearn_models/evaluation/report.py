@@ -333,6 +333,21 @@ def _draw_object(ax, obj, alpha: float, color):
         ax.add_patch(Polygon(corners, closed=True, color=color, alpha=alpha))
 
 
+def draw_end_configuration(ax, outcome, colors: dict, title: str, title_size: float,
+                           xlim: tuple[float, float], ylim: tuple[float, float]) -> None:
+    """One panel of an end-configuration figure: the actual end state opaque, the predicted
+    one translucent, objects coloured by name (gray for others), equal axes, no ticks."""
+    for world, alpha in ((outcome.actual_end, 1.0), (outcome.predicted_end, 0.35)):
+        for obj in world.objects:
+            _draw_object(ax, obj, alpha, colors.get(obj.name, "tab:gray"))
+    ax.set_title(title, fontsize=title_size)
+    ax.set_aspect("equal")
+    ax.set_xlim(*xlim)
+    ax.set_ylim(*ylim)
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
 def end_configuration_figure(out_dir: Path, label: str, experiment: str, outcomes) -> str:
     """Fig. 5.7/5.11: actual end states opaque, predicted ones translucent, every 2nd test
     position of the first fold."""
@@ -344,16 +359,9 @@ def end_configuration_figure(out_dir: Path, label: str, experiment: str, outcome
     colors = {protocol.ACTUATOR: "black", protocol.BLUE_BLOCK: "tab:blue",
               protocol.RED_BLOCK: "tab:red"}
     for ax, outcome in zip(axes[0], shown, strict=True):
-        for world, alpha in ((outcome.actual_end, 1.0), (outcome.predicted_end, 0.35)):
-            for obj in world.objects:
-                _draw_object(ax, obj, alpha, colors.get(obj.name, "tab:gray"))
-        ax.set_title(f"{outcome.offset:+.3f}", fontsize=8)
-        ax.set_aspect("equal")
         xs = [o.x for o in outcome.actual_end.objects]
-        ax.set_xlim(min(xs) - 0.4, max(xs) + 0.4)
-        ax.set_ylim(-0.1, 1.1)
-        ax.set_xticks([])
-        ax.set_yticks([])
+        draw_end_configuration(ax, outcome, colors, f"{outcome.offset:+.3f}", 8,
+                               (min(xs) - 0.4, max(xs) + 0.4), (-0.1, 1.1))
     fig.suptitle(f"End configurations, {experiment}: {label} (opaque actual, translucent "
                  "predicted)", fontsize=9)
     return _save(fig, out_dir, f"end_configurations_{_slug(experiment)}_{_slug(label)}.png")
