@@ -171,6 +171,7 @@ def test_a_dict_fully_describes_a_model():
     ({"gating": {"predictor_lr_out": -0.1}}, "gating.predictor_lr_out"),
     ({"gating": {"predictor_lr_in": 1.2}}, "gating.predictor_lr_in"),
     ({"gating": {"predictor_sigma": 0.0}}, "gating.predictor_sigma"),
+    ({"gating": {"blocked_sigma": -0.1}}, "gating.blocked_sigma"),
     ({"interaction": {"selector_inputs": []}}, "interaction.selector_inputs"),
     ({"interaction": {"other_inputs": [12]}}, "interaction.other_inputs"),
     ({"interaction": {"forward_neighbours": 0}}, "interaction.forward_neighbours"),

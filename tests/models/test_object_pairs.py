@@ -151,6 +151,21 @@ def test_a_blocked_block_learns_apart_from_the_free_one():
         "blue")
 
 
+def test_the_blocked_predictor_has_its_own_sigma():
+    """``gating.blocked_sigma`` sets σ of the blocked predictors alone: the free block's
+    and the pairs' predictors keep ``predictor_sigma``; null = ``predictor_sigma``."""
+    base = paired(True)
+    assert base.gating.blocked_sigma != base.gating.predictor_sigma
+    for blocked_sigma, expected in ((0.2, 0.2), (None, base.gating.predictor_sigma)):
+        config = dataclasses.replace(base, gating=dataclasses.replace(
+            base.gating, blocked_sigma=blocked_sigma))
+        model = trained(config, TRAINING)
+        assert model._pairs.blocked and model._pairs.predictors and model._predictors
+        assert {p.config.sigma for p in model._pairs.blocked.values()} == {expected}
+        for predictor in (*model._pairs.predictors.values(), *model._predictors.values()):
+            assert predictor.config.sigma == base.gating.predictor_sigma
+
+
 def test_snapshot_keeps_the_pairs(tmp_path):
     model = trained(paired(True), TRAINING[:1])
     path = tmp_path / "model.npz"

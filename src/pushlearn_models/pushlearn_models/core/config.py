@@ -200,6 +200,8 @@ class GatingConfig:
     pair", the open problem of §3.3.3 / §6.1.4; ``core.object_pairs``), and an object
     that another one blocks has a predictor of the actuator's change of it apart from the
     free object's; false = the thesis's model, in which only the actuator changes objects.
+    ``blocked_sigma``: σ of the blocked predictors' output weights (eq. 4.10; null =
+    ``predictor_sigma``).
     """
 
     change_threshold: float = 0.0
@@ -217,6 +219,7 @@ class GatingConfig:
     nearest_alternative: bool = False
     direct_push_rule: str = "target"
     object_pairs: bool = False
+    blocked_sigma: float | None = None
 
     def __post_init__(self):
         _check(self.change_threshold >= 0, "gating.change_threshold", "must be >= 0")
@@ -229,9 +232,10 @@ class GatingConfig:
             value = getattr(self, name)
             _check(value is None or 0 <= value <= 1, f"gating.{name}",
                    "must lie in [0, 1] or be null")
-        _check(self.predictor_sigma is None
-               or (self.predictor_sigma > 0 and math.isfinite(self.predictor_sigma)),
-               "gating.predictor_sigma", "must be > 0 or null")
+        for name in ("predictor_sigma", "blocked_sigma"):
+            value = getattr(self, name)
+            _check(value is None or (value > 0 and math.isfinite(value)), f"gating.{name}",
+                   "must be > 0 or null")
         _check_decimals("gating.decimals", self.decimals)
         _check(self.direct_push_rule in ("target", "dimension"), "gating.direct_push_rule",
                f"must be 'target' or 'dimension', got {self.direct_push_rule!r}")
@@ -505,6 +509,9 @@ def default_config() -> ModelConfig:
             # Object-object pairs (§3.3, the open problem of §3.3.3 / §6.1.4): a block
             # pushed by another block; README "Object-object interactions".
             object_pairs=True,
+            # A blocked block's predictor interpolates wider (σ, eq. 4.10): tuning.md
+            # "Object pairs (issue 17)", "blocked predictor's σ".
+            blocked_sigma=0.13,
         ),
         interaction=InteractionConfig(
             # S per object, at most four ACs (§7.1 "combine both concepts"): tuning.md

@@ -164,7 +164,7 @@ class GatingModel(PushModelBase):
         self._observed = ObservedSteps() if self.settings.observed_velocity else None
         self._pairs = ObjectPairs(
             self._new_gate, lambda: self._new_predictor(PAIR_EXTRA_INPUTS), self._gate_input,
-            lambda: self._new_predictor(BLOCKING_INPUTS),
+            lambda: self._new_predictor(BLOCKING_INPUTS, self.settings.blocked_sigma),
         ) if self.settings.object_pairs else None
         self._neighbours = Neighbours(self.actuator, BLOCKING_RANGE + 0.01)  # + a frame's move
 
@@ -276,13 +276,15 @@ class GatingModel(PushModelBase):
                               cause == name, change)
         return cause is None
 
-    def _new_predictor(self, extra_inputs: int = 0) -> AITM:
-        """A predictor AITM on ``predictor_inputs`` and ``extra_inputs`` more (weight 1)."""
+    def _new_predictor(self, extra_inputs: int = 0, sigma: float | None = None) -> AITM:
+        """A predictor AITM on ``predictor_inputs`` and ``extra_inputs`` more (weight 1);
+        ``sigma`` its σ (eq. 4.10; None = ``predictor_sigma``)."""
         overrides = {key: value for key, value in
                      (("lr_linear", self.settings.predictor_lr_linear),
                       ("lr_out", self.settings.predictor_lr_out),
                       ("lr_in", self.settings.predictor_lr_in),
-                      ("sigma", self.settings.predictor_sigma)) if value is not None}
+                      ("sigma", sigma if sigma is not None else self.settings.predictor_sigma))
+                     if value is not None}
         scale = self.settings.predictor_scale
         if extra_inputs and scale:
             scale = (*scale, *(1.0,) * extra_inputs)
