@@ -171,16 +171,18 @@ def _check_decimals(key: str, decimals: int | None) -> None:
     _check(decimals is None or decimals >= 0, key, "must be >= 0 or null (no rounding)")
 
 
-def _check_rates(config, section: str, rates: tuple[str, ...], sigma: str) -> None:
-    """Optional learner overrides of a section: the rates lie in [0, 1], σ is > 0, or
+def _check_rates(config, section: str, rates: tuple[str, ...],
+                 sigmas: tuple[str, ...]) -> None:
+    """Optional learner overrides of a section: the rates lie in [0, 1], each σ is > 0, or
     null (= the ``aitm`` section's)."""
     for name in rates:
         value = getattr(config, name)
         _check(value is None or 0 <= value <= 1, f"{section}.{name}",
                "must lie in [0, 1] or be null")
-    value = getattr(config, sigma)
-    _check(value is None or (value > 0 and math.isfinite(value)), f"{section}.{sigma}",
-           "must be > 0 or null")
+    for name in sigmas:
+        value = getattr(config, name)
+        _check(value is None or (value > 0 and math.isfinite(value)), f"{section}.{name}",
+               "must be > 0 or null")
 
 
 @dataclass(frozen=True)
@@ -214,6 +216,8 @@ class GatingConfig:
     pair", the open problem of §3.3.3 / §6.1.4; ``core.object_pairs``), and an object
     that another one blocks has a predictor of the actuator's change of it apart from the
     free object's; false = the thesis's model, in which only the actuator changes objects.
+    ``blocked_sigma``: σ of the blocked predictors' output weights (eq. 4.10; null =
+    ``predictor_sigma``).
     """
 
     change_threshold: float = 0.0
@@ -231,6 +235,7 @@ class GatingConfig:
     nearest_alternative: bool = False
     direct_push_rule: str = "target"
     object_pairs: bool = False
+    blocked_sigma: float | None = None
 
     def __post_init__(self):
         _check(self.change_threshold >= 0, "gating.change_threshold", "must be >= 0")
@@ -240,7 +245,7 @@ class GatingConfig:
             _check_inputs("gating", name, getattr(self, f"{name}_inputs"),
                           getattr(self, f"{name}_scale"), N_RELATIVE_FEATURES)
         _check_rates(self, "gating", ("predictor_lr_linear", "predictor_lr_out",
-                                      "predictor_lr_in"), "predictor_sigma")
+                                      "predictor_lr_in"), ("predictor_sigma", "blocked_sigma"))
         _check_decimals("gating.decimals", self.decimals)
         _check(self.direct_push_rule in ("target", "dimension"), "gating.direct_push_rule",
                f"must be 'target' or 'dimension', got {self.direct_push_rule!r}")
@@ -316,7 +321,7 @@ class InteractionConfig:
         _check(self.forward_neighbours is None or self.forward_neighbours >= 1,
                "interaction.forward_neighbours", "must be >= 1 or null")
         _check_rates(self, "interaction", ("forward_lr_out", "forward_lr_linear",
-                                           "forward_lr_in"), "forward_sigma")
+                                           "forward_lr_in"), ("forward_sigma",))
         _check_decimals("interaction.decimals", self.decimals)
 
 
@@ -534,6 +539,9 @@ def default_config() -> ModelConfig:
             # Object-object pairs (§3.3, the open problem of §3.3.3 / §6.1.4): a block
             # pushed by another block; README "Object-object interactions".
             object_pairs=True,
+            # A blocked block's predictor interpolates wider (σ, eq. 4.10): tuning.md
+            # "Object pairs (issue 17)", "blocked predictor's σ".
+            blocked_sigma=0.13,
         ),
         interaction=InteractionConfig(
             # S per object, at most four ACs (§7.1 "combine both concepts"): tuning.md
