@@ -108,6 +108,8 @@ def audit(bag, faults) -> dict:
         "model_status": {key: last_status.get(key) for key in STATUS_COUNTERS},
         "predictions": {**prediction_figures(answered, predicted), "recorder_missing": custom.get(
             f"{SEQUENCE_ACCOUNTING_PREFIX}/prediction", "not recorded")},
+        "commands": {"recorder_missing": custom.get(
+            f"{SEQUENCE_ACCOUNTING_PREFIX}/actuator_command", "not recorded")},
         "faults": {name: fault_figures(times, start, end) for name, start, end in faults},
     }
     if len(times) > 1:

@@ -94,3 +94,18 @@ def bag_predictions(bag) -> dict:
     """scripts/lib/multihost_audit.py's prediction figures of a bag (count, missing: answered
     frames without a prediction in the bag, other, repeated)."""
     return multihost_audit.audit(bag, [])["predictions"]
+
+
+def commands_counted_missing(audit_commands: dict) -> int:
+    """The actuator commands the recorder counted missing from a bag (its sequence-number
+    gaps; 0 where it could not count them: several publishers, or an older bag)."""
+    value = audit_commands["recorder_missing"]
+    return int(value) if value.isdigit() else 0
+
+
+def bag_incomplete(bag) -> int:
+    """Answered frames without their prediction plus the commands the recorder counted
+    missing: the offline evaluation reads both from the bag, so a bag with either missing
+    evaluates otherwise than a complete one."""
+    audit = multihost_audit.audit(bag, [])
+    return audit["predictions"]["missing"] + commands_counted_missing(audit["commands"])

@@ -28,7 +28,9 @@ import time
 import pytest
 from conftest import REPO_ROOT, processes_with
 from namespace_hosts import (
+    bag_incomplete,
     bag_predictions,
+    commands_counted_missing,
     evaluation_rows,
     far_apart,
     links_in_root,
@@ -126,7 +128,12 @@ def test_multihost_with_faults_gives_the_demo_results_and_leaves_nothing(tmp_pat
     # The recorder counted them itself (gaps in the model's sequence numbers): one
     # prediction per answered frame, so the two counts agree.
     assert predictions["recorder_missing"] == str(predictions["missing"]), predictions
-    if predictions["missing"] == demo_predictions["missing"] == 0:
+    commands = commands_counted_missing(audit["commands"])
+    print(f"commands counted missing: {commands} across hosts")
+    # A command missing from a bag changes its evaluation too (the actions are read from
+    # the recorded commands), so the evaluations are compared only with both bags complete.
+    if predictions["missing"] == demo_predictions["missing"] == 0 and commands == 0 and \
+            bag_incomplete(tmp_path / "demo" / "bag") == 0:
         _assert_close(evaluation_rows(out / "report"),
                       evaluation_rows(tmp_path / "demo" / "report"))
     # 0 frames learned that did not happen: every frame the simulator stepped was answered,

@@ -24,7 +24,7 @@ import time
 import pytest
 from conftest import REPO_ROOT, processes_with
 from namespace_hosts import (
-    bag_predictions,
+    bag_incomplete,
     equal_leaves,
     evaluation_rows,
     far_apart,
@@ -119,10 +119,12 @@ def test_reproduce_on_two_host_pairs_gives_the_single_host_results(tmp_path):
     assert run_script([REPRODUCE, "--out", str(tmp_path / "single"), *JOBS], env, single_log,
                       SCRIPT_TIMEOUT) == 0, single_log.read_text()
 
-    # The evaluations are compared where no bag misses a prediction (see test_multihost.py).
-    missing = {f"{side}/{bag}": bag_predictions(tmp_path / side / bag)["missing"]
+    # The evaluations are compared where no bag misses a prediction or a command (see
+    # test_multihost.py; one CI run had 3 commands counted missing in a --hosts bag, no
+    # prediction, and that evaluation differed).
+    missing = {f"{side}/{bag}": bag_incomplete(tmp_path / side / bag)
                for side in ("single", "hosts") for bag in JOB_BAGS}
-    print(f"predictions missing: {missing}")
+    print(f"predictions and commands missing: {missing}")
     if not any(missing.values()):
         results = {side: evaluation_rows(tmp_path / side / "report")
                    for side in ("single", "hosts")}
