@@ -425,10 +425,7 @@ class GatingModel(PushModelBase):
 
     def _moved_by(self, obj: ObjectState, change) -> ObjectState:
         """``obj`` after a predicted local change, with the velocity the change implies."""
-        x, y, yaw = apply_local_change(obj, change, self.settings.decimals)
-        return obj.with_motion(x, y, yaw, (x - obj.x) / self.frame_period,
-                               (y - obj.y) / self.frame_period,
-                               wrap_angle(yaw - obj.yaw) / self.frame_period)
+        return self._moved_to(obj, *apply_local_change(obj, change, self.settings.decimals))
 
     # -- acting (§3.3.2, §4.3.2) ----------------------------------------------------------
 

@@ -55,7 +55,7 @@ from .move_to_target import (
     plan_action,
     target_side,
 )
-from .state import Action, Target, WorldState, is_continuation, wrap_angle
+from .state import Action, Target, WorldState, is_continuation
 
 # Layout of the situation vector the learners see: the 8 interaction-state features, the
 # action in the reference frame (m/s), the contact features of Table 4.4, then the gap the
@@ -274,16 +274,10 @@ class InteractionModel(PushModelBase):
                               relative_other_yaw=self.settings.relative_other_yaw)
         if not self.settings.predicted_velocity:
             return next_world
-        return next_world.with_objects(tuple(self._with_implied_velocity(old, new) for old, new
-                                             in zip(world.objects, next_world.objects,
-                                                    strict=True)))
-
-    def _with_implied_velocity(self, old, new):
-        """``new`` with the velocity of its change from ``old`` over one frame (as the gating
-        model's predicted objects carry)."""
-        rate = 1.0 / self.frame_period
-        return new.with_motion(new.x, new.y, new.yaw, (new.x - old.x) * rate,
-                               (new.y - old.y) * rate, wrap_angle(new.yaw - old.yaw) * rate)
+        return next_world.with_objects(tuple(self._moved_to(old, new.x, new.y, new.yaw)
+                                             for old, new in zip(world.objects,
+                                                                 next_world.objects,
+                                                                 strict=True)))
 
     # -- acting (§3.2.3, §4.2.3) ----------------------------------------------------------
 

@@ -22,7 +22,7 @@ from .move_to_target import (
     target_difference,
 )
 from .snapshot import SnapshotError, load_snapshot, save_snapshot
-from .state import ACTUATOR_NAME, Action, Target, WorldState
+from .state import ACTUATOR_NAME, Action, Target, WorldState, wrap_angle
 
 
 class PushModel(Protocol):
@@ -116,6 +116,13 @@ class PushModelBase:
             return world
         return world.with_objects(o.moved(round(o.x, decimals), round(o.y, decimals),
                                           round(o.yaw, decimals)) for o in world.objects)
+
+    def _moved_to(self, obj, x: float, y: float, yaw: float):
+        """``obj`` at (x, y, yaw), with the velocity of that move over one frame (a
+        predicted object carries the velocity its predicted change implies)."""
+        return obj.with_motion(x, y, yaw, (x - obj.x) / self.frame_period,
+                               (y - obj.y) / self.frame_period,
+                               wrap_angle(yaw - obj.yaw) / self.frame_period)
 
     def _as_observed(self, world: WorldState, obj, actuator, target: Target,
                      difference: np.ndarray):
