@@ -90,22 +90,17 @@ def evaluation_rows(report_dir) -> list[dict]:
             for row in results]
 
 
-def bag_predictions(bag) -> dict:
-    """scripts/lib/multihost_audit.py's prediction figures of a bag (count, missing: answered
-    frames without a prediction in the bag, other, repeated)."""
-    return multihost_audit.audit(bag, [])["predictions"]
+def bag_audit(bag) -> dict:
+    """scripts/lib/multihost_audit.py's figures of a bag (as in multihost.json); its
+    "predictions": count, missing (answered frames without a prediction in the bag), other,
+    repeated."""
+    return multihost_audit.audit(bag, [])
 
 
-def commands_counted_missing(audit_commands: dict) -> int:
-    """The actuator commands the recorder counted missing from a bag (its sequence-number
-    gaps; 0 where it could not count them: several publishers, or an older bag)."""
-    value = audit_commands["recorder_missing"]
-    return int(value) if value.isdigit() else 0
-
-
-def bag_incomplete(bag) -> int:
-    """Answered frames without their prediction plus the commands the recorder counted
-    missing: the offline evaluation reads both from the bag, so a bag with either missing
-    evaluates otherwise than a complete one."""
-    audit = multihost_audit.audit(bag, [])
-    return audit["predictions"]["missing"] + commands_counted_missing(audit["commands"])
+def missing_from(audit: dict) -> int:
+    """Answered frames without their prediction plus the actuator commands the recorder
+    counted missing (its sequence-number gaps; none counted where it could not count them:
+    several publishers, or an older bag), from an audit: the offline evaluation reads both
+    from the bag, so a bag with either missing evaluates otherwise than a complete one."""
+    commands = audit["commands"]["recorder_missing"]
+    return audit["predictions"]["missing"] + (int(commands) if commands.isdigit() else 0)

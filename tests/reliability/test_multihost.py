@@ -28,13 +28,12 @@ import time
 import pytest
 from conftest import REPO_ROOT, processes_with
 from namespace_hosts import (
-    bag_incomplete,
-    bag_predictions,
-    commands_counted_missing,
+    bag_audit,
     evaluation_rows,
     far_apart,
     links_in_root,
     marked_env,
+    missing_from,
     namespaces,
     run_script,
     skip_without_namespaces,
@@ -119,7 +118,8 @@ def test_multihost_with_faults_gives_the_demo_results_and_leaves_nothing(tmp_pat
     # 'predicted' 3,900), and that bag's evaluation differed (RELIABILITY.md). The offline
     # evaluations are compared where neither bag misses a prediction.
     predictions = audit["predictions"]
-    demo_predictions = bag_predictions(tmp_path / "demo" / "bag")
+    demo_audit = bag_audit(tmp_path / "demo" / "bag")
+    demo_predictions = demo_audit["predictions"]
     for counted in (predictions, demo_predictions):
         assert counted["count"] + counted["missing"] == 26 * 150, counted
         assert counted["other"] == 0 and counted["repeated"] == 0, counted
@@ -128,12 +128,11 @@ def test_multihost_with_faults_gives_the_demo_results_and_leaves_nothing(tmp_pat
     # The recorder counted them itself (gaps in the model's sequence numbers): one
     # prediction per answered frame, so the two counts agree.
     assert predictions["recorder_missing"] == str(predictions["missing"]), predictions
-    commands = commands_counted_missing(audit["commands"])
-    print(f"commands counted missing: {commands} across hosts")
+    print(f"commands counted missing: {audit['commands']['recorder_missing']} across hosts, "
+          f"{demo_audit['commands']['recorder_missing']} on loopback")
     # A command missing from a bag changes its evaluation too (the actions are read from
     # the recorded commands), so the evaluations are compared only with both bags complete.
-    if predictions["missing"] == demo_predictions["missing"] == 0 and commands == 0 and \
-            bag_incomplete(tmp_path / "demo" / "bag") == 0:
+    if missing_from(audit) == missing_from(demo_audit) == 0:
         _assert_close(evaluation_rows(out / "report"),
                       evaluation_rows(tmp_path / "demo" / "report"))
     # 0 frames learned that did not happen: every frame the simulator stepped was answered,

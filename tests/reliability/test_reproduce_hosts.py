@@ -24,12 +24,13 @@ import time
 import pytest
 from conftest import REPO_ROOT, processes_with
 from namespace_hosts import (
-    bag_incomplete,
+    bag_audit,
     equal_leaves,
     evaluation_rows,
     far_apart,
     links_in_root,
     marked_env,
+    missing_from,
     namespaces,
     run_script,
     skip_without_namespaces,
@@ -122,7 +123,7 @@ def test_reproduce_on_two_host_pairs_gives_the_single_host_results(tmp_path):
     # The evaluations are compared where no bag misses a prediction or a command (see
     # test_multihost.py; one CI run had 3 commands counted missing in a --hosts bag, no
     # prediction, and that evaluation differed).
-    missing = {f"{side}/{bag}": bag_incomplete(tmp_path / side / bag)
+    missing = {f"{side}/{bag}": missing_from(bag_audit(tmp_path / side / bag))
                for side in ("single", "hosts") for bag in JOB_BAGS}
     print(f"predictions and commands missing: {missing}")
     if not any(missing.values()):
