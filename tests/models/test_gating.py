@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 import pytest
-from pushlearn_models.core.config import preset
+from pushlearn_models.core.config import ModelConfig, preset
 from pushlearn_models.core.gating import GatingModel
 from pushlearn_models.core.registry import create_model
 from pushlearn_models.core.snapshot import SnapshotError, save_snapshot
@@ -453,3 +453,33 @@ def test_the_kept_actuator_step_follows_what_the_actuator_model_learns():
         predicted = model.predict(steps[-1], action).get("actuator")
         assert (predicted.x, predicted.y) == (0.0 + float(np.round(step[0], 3)),
                                               0.01 + float(np.round(step[1], 3)))
+
+
+def _mirrored_about_the_block(state, centre_y=0.25):
+    """``state`` reflected about the line y = ``centre_y`` (the block's axis at rest)."""
+    actuator, block = state.get("actuator"), state.get("blue")
+    return make_world(state.frame, state.run, (actuator.x, 2 * centre_y - actuator.y),
+                      (block.x, 2 * centre_y - block.y), (actuator.vx, -actuator.vy),
+                      (block.vx, -block.vy))
+
+
+def test_a_mirrored_predictor_predicts_the_mirrored_push_it_never_saw():
+    # gating.mirror "x": a push from below, learned once, serves a push from above (the
+    # block's frame mirrored about its x axis); without it the model has no such push.
+    down = Action(PUSH.vx, -PUSH.vy)
+    # the actuator's own model learns the downward action on a pass beside the block
+    beside = [_mirrored_about_the_block(s) for s in scripted_run(0.6, run=1)]
+    truth = [_mirrored_about_the_block(s) for s in scripted_run(0.0, run=2)]
+    finals = {}
+    for mirror in ("x", "none"):
+        model = GatingModel(ModelConfig.from_dict(
+            {"name": "default", "gating": {"mirror": mirror}}))
+        learn_run(model, scripted_run(0.0, run=0))
+        learn_run(model, beside, action=down)
+        finals[mirror] = rollout(model, truth[0], 150, action=down)[-1].get("blue")
+    actual, guess = truth[-1].get("blue"), finals["x"]
+    assert 0.25 - actual.y > 0.5  # pushed down by more than half a metre
+    assert math.hypot(actual.x - guess.x, actual.y - guess.y) < 0.01
+    assert abs(guess.yaw) < 0.01
+    # unmirrored, the only push it knows moves the block up
+    assert finals["none"].y > guess.y + 0.4

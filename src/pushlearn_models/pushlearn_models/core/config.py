@@ -19,6 +19,9 @@ import types
 import typing
 from dataclasses import dataclass, field
 
+from .features import REL_X, REL_Y
+from .frame_mirror import MIRROR_AXES
+
 
 class ConfigError(ValueError):
     """A config value or key is invalid; the message names the key."""
@@ -218,6 +221,10 @@ class GatingConfig:
     free object's; false = the thesis's model, in which only the actuator changes objects.
     ``blocked_sigma``: σ of the blocked predictors' output weights (eq. 4.10; null =
     ``predictor_sigma``).
+    ``mirror``: the predictors learn and predict in one half of the object's frame,
+    mirrored about its x axis ("x": where the actuator stands at y < 0), its y axis ("y":
+    at x < 0) or both ("xy", one quadrant) (``core.frame_mirror``); "none": the whole
+    frame (thesis).
     """
 
     change_threshold: float = 0.0
@@ -236,9 +243,16 @@ class GatingConfig:
     direct_push_rule: str = "target"
     object_pairs: bool = False
     blocked_sigma: float | None = None
+    mirror: str = "none"
 
     def __post_init__(self):
         _check(self.change_threshold >= 0, "gating.change_threshold", "must be >= 0")
+        _check(self.mirror in MIRROR_AXES, "gating.mirror",
+               f"must be one of {', '.join(MIRROR_AXES)}, got {self.mirror!r}")
+        _check("x" not in self.mirror or REL_Y in self.predictor_inputs, "gating.mirror",
+               "about the x axis needs rel_y among gating.predictor_inputs")
+        _check("y" not in self.mirror or REL_X in self.predictor_inputs, "gating.mirror",
+               "about the y axis needs rel_x among gating.predictor_inputs")
         _check(self.gate in ("aitm", "distance"), "gating.gate",
                f"must be 'aitm' or 'distance', got {self.gate!r}")
         for name in ("gate", "predictor"):

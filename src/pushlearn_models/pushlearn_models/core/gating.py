@@ -50,6 +50,7 @@ from .features import (
     local_change,
     relative_features,
 )
+from .frame_mirror import local_change_mirror
 from .model import PushModelBase
 from .move_to_target import (
     plan_action,
@@ -168,6 +169,11 @@ class GatingModel(PushModelBase):
             lambda: self._new_predictor(BLOCKING_INPUTS, self.settings.blocked_sigma),
         ) if self.settings.object_pairs else None
         self._neighbours = Neighbours(self.actuator, BLOCKING_RANGE + 0.01)  # + a frame's move
+        self._mirror = local_change_mirror(self.settings.predictor_inputs, (REL_X, REL_Y),
+                                           (REL_VX, REL_VY), self.settings.mirror)
+        # the blocked predictors' (free, bx, by): the blocker's centre mirrors with the frame
+        self._blocked_mirror = None if self._mirror is None else self._mirror.extended(
+            BLOCKING_INPUTS, {self._column(REL_Y): (2,), self._column(REL_X): (1,)})
 
     def _aitm_config(self, scale, **overrides):
         return dataclasses.replace(self.config.aitm, input_scale=tuple(scale), **overrides)
@@ -301,9 +307,22 @@ class GatingModel(PushModelBase):
         selected = features.take(self._predictor_columns)
         block = self._blocking(old, world)
         if block is None:
-            predictor.learn_one(selected, change)
+            inputs, signs = self._mirrored(self._mirror, selected)
+            predictor.learn_one(inputs, change * signs)
         else:
-            self._pairs.learn_blocked(old, np.append(selected, block), change)
+            inputs, signs = self._mirrored(self._blocked_mirror, np.append(selected, block))
+            self._pairs.learn_blocked(old, inputs, change * signs)
+
+    def _column(self, feature: int) -> int | None:
+        """The predictor input column of a relative feature (None: not an input)."""
+        inputs = self.settings.predictor_inputs
+        return inputs.index(feature) if feature in inputs else None
+
+    @staticmethod
+    def _mirrored(mirror, inputs: np.ndarray):
+        """``inputs`` in the predictor's half of the object's frame and the signs that take
+        a change into it and back (``gating.mirror``, ``core.frame_mirror``)."""
+        return (inputs, 1.0) if mirror is None else mirror.canonical(inputs)
 
     def _predicted_change(self, predictor: AITM, obj: ObjectState, features: np.ndarray,
                           world: WorldState) -> np.ndarray:
@@ -312,10 +331,12 @@ class GatingModel(PushModelBase):
         selected = features.take(self._predictor_columns)
         block = self._blocking(obj, world)
         if block is not None:
-            change = self._pairs.predict_blocked(obj, np.append(selected, block))
+            inputs, signs = self._mirrored(self._blocked_mirror, np.append(selected, block))
+            change = self._pairs.predict_blocked(obj, inputs)
             if change is not None:
-                return change
-        return predictor.predict_one(selected)
+                return change * signs
+        inputs, signs = self._mirrored(self._mirror, selected)
+        return predictor.predict_one(inputs) * signs
 
     def _blocking(self, obj: ObjectState, world: WorldState):
         """``object_pairs.blocking`` of ``obj`` in ``world``, or None without object pairs
