@@ -20,7 +20,16 @@ from pushlearn_models.core.state import (
     Target,
     WorldState,
 )
-from streams import DT, HALF_DEPTH, PUSH, RADIUS, learn_run, make_world, rollout
+from streams import (
+    DT,
+    HALF_DEPTH,
+    PUSH,
+    RADIUS,
+    learn_run,
+    make_world,
+    mirrored_about_the_block,
+    rollout,
+)
 
 PRESETS = ("thesis", "default")
 
@@ -455,21 +464,13 @@ def test_the_kept_actuator_step_follows_what_the_actuator_model_learns():
                                               0.01 + float(np.round(step[1], 3)))
 
 
-def _mirrored_about_the_block(state, centre_y=0.25):
-    """``state`` reflected about the line y = ``centre_y`` (the block's axis at rest)."""
-    actuator, block = state.get("actuator"), state.get("blue")
-    return make_world(state.frame, state.run, (actuator.x, 2 * centre_y - actuator.y),
-                      (block.x, 2 * centre_y - block.y), (actuator.vx, -actuator.vy),
-                      (block.vx, -block.vy))
-
-
 def test_a_mirrored_predictor_predicts_the_mirrored_push_it_never_saw():
     # gating.mirror "x": a push from below, learned once, serves a push from above (the
     # block's frame mirrored about its x axis); without it the model has no such push.
     down = Action(PUSH.vx, -PUSH.vy)
     # the actuator's own model learns the downward action on a pass beside the block
-    beside = [_mirrored_about_the_block(s) for s in scripted_run(0.6, run=1)]
-    truth = [_mirrored_about_the_block(s) for s in scripted_run(0.0, run=2)]
+    beside = [mirrored_about_the_block(s) for s in scripted_run(0.6, run=1)]
+    truth = [mirrored_about_the_block(s) for s in scripted_run(0.0, run=2)]
     finals = {}
     for mirror in ("x", "none"):
         model = GatingModel(ModelConfig.from_dict(

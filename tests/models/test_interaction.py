@@ -20,9 +20,8 @@ from pushlearn_models.core.state import (
     Target,
     WorldState,
 )
-from streams import PUSH, learn_run, make_world, rollout
+from streams import PUSH, STEP, learn_run, make_world, push_run, rollout
 
-STEP = 0.005  # 0.5 m/s for 0.01 s
 PRESETS = ("thesis", "default")
 
 
@@ -32,18 +31,6 @@ def config(name):
     cfg = preset(name)
     return dataclasses.replace(
         cfg, interaction=dataclasses.replace(cfg.interaction, noise_threshold=0.001))
-
-
-def push_run(offset=0.0, frames=150, run=0):
-    """The actuator moves +y at 0.5 m/s from (offset, 0); from contact on it carries the
-    block (front face at y = 0.2) along, 0.075 m ahead of its centre (0.05 + 0.025)."""
-    ax, ay, by = offset, 0.0, 0.25
-    states = []
-    for frame in range(frames + 1):
-        states.append(make_world(frame, run, (ax, ay), (0.0, by)))
-        ay = round(ay + STEP, 9)
-        by = max(by, round(ay + 0.075, 9))
-    return states
 
 
 def test_second_identical_push_is_predicted_open_loop():

@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 
 from .features import REL_X, REL_Y
 from .frame_mirror import MIRROR_AXES
+from .interaction_state import OTHER_YAW
 
 
 class ConfigError(ValueError):
@@ -301,7 +302,11 @@ class InteractionConfig:
     velocity its predicted change implies, as the gating model's, so that the closing
     speed (eq. 4.6: relative to the reference object) of an open-loop prediction sees the
     block moving; false = the velocity of the state it was predicted from (the reference
-    implementation's states carry none).
+    implementation's states carry none). ``mirror``: the ACs' forward models and the ACS
+    learn and predict in one half of the reference object's frame, mirrored about its x
+    axis ("x": where the second object stands at y < 0), its y axis ("y": at x < 0) or both
+    ("xy", one quadrant) (``interaction.situation_mirror``, ``core.frame_mirror``); the AIM
+    keeps the real frame; "none": the whole frame (thesis).
     """
 
     noise_threshold: float = 0.001
@@ -324,9 +329,19 @@ class InteractionConfig:
     relative_other_yaw: bool = True
     zero_push_stops: bool = True
     predicted_velocity: bool = False
+    mirror: str = "none"
 
     def __post_init__(self):
         _check(self.noise_threshold >= 0, "interaction.noise_threshold", "must be >= 0")
+        _check(self.mirror in MIRROR_AXES, "interaction.mirror",
+               f"must be one of {', '.join(MIRROR_AXES)}, got {self.mirror!r}")
+        # the actuator pair's other_yaw is minus the block's world yaw (the actuator's own
+        # yaw stays 0): a reflection about the block's axes leaves it as it is, so it has no
+        # mirror image in what is observed (interaction.situation_mirror)
+        _check(self.mirror == "none" or OTHER_YAW not in (
+                   *self.forward_inputs, *self.other_inputs, *self.selector_inputs),
+               "interaction.mirror", "cannot mirror other_yaw (situation input 7): remove it "
+               "from the forward, other and selector inputs")
         _check(self.min_episodes >= 0, "interaction.min_episodes", "must be >= 0")
         for name in ("forward", "selector", "other"):
             _check_inputs("interaction", name, getattr(self, f"{name}_inputs"),

@@ -78,16 +78,26 @@ class FrameMirror:
                             for r in self.reflections])
 
 
+def axis_mirror(axes: str, n_inputs: int, n_outputs: int,
+                flips: dict[str, tuple[int, Sequence[int], Sequence[int]]]) -> FrameMirror | None:
+    """The mirror about the object's axes named in ``axes`` (``MIRROR_AXES``; None for
+    "none"); ``flips[axis]``: (key input, inputs, outputs that change sign) of the
+    reflection about that axis ("x": y -> -y, "y": x -> -x)."""
+    if axes not in MIRROR_AXES:
+        raise ValueError(f"mirror axes must be one of {', '.join(MIRROR_AXES)}, not {axes!r}")
+    reflections = [Reflection(n_inputs, n_outputs, *flips[axis])
+                   for axis in ("x", "y") if axis in axes]
+    return FrameMirror(reflections) if reflections else None
+
+
 def local_change_mirror(inputs: Sequence[int], positions: tuple[int, int],
                         velocities: tuple[int, int], axes: str) -> FrameMirror | None:
     """The mirror of a learner from the relative features at ``inputs`` (feature indices,
     ``core.features``) to a local change [dx, dy, dyaw] (eq. 4.4). ``positions`` /
     ``velocities``: the feature indices of the actuator's (rel_x, rel_y) / (rel_vx, rel_vy)
     in the object's frame; the position's sign decides each reflection. None for "none"."""
-    if axes not in MIRROR_AXES:
-        raise ValueError(f"mirror axes must be one of {', '.join(MIRROR_AXES)}, not {axes!r}")
     column = {feature: i for i, feature in enumerate(inputs)}
-    reflections = []
+    flips = {}
     # about the x axis: y, vy, dy and dyaw change sign; about the y axis: x, vx, dx, dyaw
     for axis, position, velocity, changed in (("x", positions[1], velocities[1], (1, 2)),
                                               ("y", positions[0], velocities[0], (0, 2))):
@@ -97,5 +107,5 @@ def local_change_mirror(inputs: Sequence[int], positions: tuple[int, int],
             raise ValueError(f"mirroring about the {axis} axis needs feature {position} "
                              "among the inputs")
         flipped = [column[f] for f in (position, velocity) if f in column]
-        reflections.append(Reflection(len(inputs), 3, column[position], flipped, changed))
-    return FrameMirror(reflections) if reflections else None
+        flips[axis] = (column[position], flipped, changed)
+    return axis_mirror(axes, len(inputs), 3, flips)

@@ -39,10 +39,14 @@ from .aim import AIM
 from .aitm import AITM
 from .config import InteractionConfig
 from .features import closest_distance
+from .frame_mirror import FrameMirror, axis_mirror
 from .interaction_state import (
     FEATURE_NAMES,
     N_FEATURES,
     OTHER_POSITION,
+    OTHER_YAW,
+    REF_POSITION,
+    REF_YAW,
     REFERENCE_POSE_FEATURES,
     Episode,
     InteractionState,
@@ -72,6 +76,33 @@ SITUATION_NAMES = (*FEATURE_NAMES, "action_x", "action_y", "distance", "closing"
 N_PRECONDITIONS = N_FEATURES + 2
 # Feature groups of the two objects of a pair (Table 4.2).
 _OBJECT_GROUPS = ((2, 3, 4), (5, 6, 7))
+REF_X, REF_Y = REF_POSITION.start, REF_POSITION.start + 1
+
+
+def situation_mirror(axes: str) -> FrameMirror | None:
+    """The mirror of the situation vector and the difference vector about the reference
+    object's x axis ("x", y -> -y) and / or its y axis ("y", x -> -x) (``interaction.mirror``,
+    ``core.frame_mirror``), keyed on the second object's position in the reference frame.
+
+    Every pair has a block as its reference object (the actuator is never one,
+    ``interaction_state.interaction_states``, §4.2.1), and a box with uniform friction is
+    symmetric about both its axes, so the mirrored pair is the same block with its second
+    object (actuator or block) at the mirrored pose. Change sign: the coordinates along the
+    mirrored axis (ref, other, action), both orientations (a reflection turns the other way)
+    and, in d (eqs. 4.4, 4.5), the same features' changes (ref_x, ref_y, ref_yaw are 0 in
+    every state a learner sees; their changes are the block's own motion). Unchanged: the
+    ids, the distance, the gap (distances) and the closing speed (a scalar product of two
+    vectors mirrored together). The mirror of a second block's relative orientation θ about
+    the y axis is π - θ; it is taken as -θ, the same pose (a half turn maps a box to
+    itself), and a change of it mirrors to minus the change either way. Not mirrorable:
+    the actuator's relative orientation, minus the block's world yaw (the actuator's own
+    stays 0), which a reflection about the block's axes leaves as it is; the config refuses
+    it among the inputs of a mirrored model (its change, 0 or -d(ref_yaw), does mirror)."""
+    changed = {"x": (REF_Y, REF_YAW, OTHER_Y, OTHER_YAW), "y": (REF_X, REF_YAW, OTHER_X, OTHER_YAW)}
+    return axis_mirror(axes, len(SITUATION_NAMES), N_FEATURES, {
+        "x": (OTHER_Y, (*changed["x"], ACTION_Y), changed["x"]),
+        "y": (OTHER_X, (*changed["y"], ACTION_X), changed["y"]),
+    })
 
 
 def _needs_contact_features(settings: InteractionConfig) -> bool:
@@ -130,6 +161,7 @@ class InteractionModel(PushModelBase):
         self._selector = AITM(len(self.settings.selector_inputs), 1, mode="classification",
                               config=self._aitm_config(self.settings.selector_scale))
         self._inverse = AIM(N_FEATURES, self.config.aim, n_preconditions=N_PRECONDITIONS)
+        self._mirror = situation_mirror(self.settings.mirror)
         # Per pair: the selector input and AC of the last learned frame (replay_switches).
         self._last_selection: dict[tuple[str, str], tuple[np.ndarray, int, int]] = {}
         # (observed world, its interaction states) of the last transition's next world: the
@@ -231,13 +263,21 @@ class InteractionModel(PushModelBase):
             if post is None:
                 continue
             episode = Episode.observe(pre, action.vector, post, self.settings.relative_other_yaw)
+            # S does not change under the mirror (it only flips signs)
             collection = self._collection(self._changed_set(episode.difference))
             situation = self._situation(pre, world, action.vector)
-            collection.learn(situation, episode.difference)
+            inputs, signs = self._mirrored(situation)
+            collection.learn(inputs, episode.difference * signs)
+            # the AIM plans in the real frame (§4.2.3)
             self._inverse.learn_one(situation[:N_PRECONDITIONS], episode.difference)
             if collection.n_episodes >= self.config.interaction.min_episodes:
-                self._learn_selection(key, situation.take(self._selector_inputs),
+                self._learn_selection(key, inputs.take(self._selector_inputs),
                                       collection.id, world.frame)
+
+    def _mirrored(self, situation: np.ndarray):
+        """``situation`` in the ACs' and the ACS's half of the reference frame and the
+        signs that take a difference vector into it and back (``interaction.mirror``)."""
+        return (situation, 1.0) if self._mirror is None else self._mirror.canonical(situation)
 
     def _learn_selection(self, key, inputs: np.ndarray, label: int, frame: int) -> None:
         """Train the ACS (Alg. 4.1, l. 11); with ``replay_switches`` the previous frame of
@@ -262,12 +302,12 @@ class InteractionModel(PushModelBase):
         predicted = {}
         for key, state in interaction_states(world, self.actuator,
                                              self.settings.decimals).items():
-            situation = self._situation(state, world, action.vector)
-            collection = self._select(situation)
+            inputs, signs = self._mirrored(self._situation(state, world, action.vector))
+            collection = self._select(inputs)
             if collection is None:
                 predicted[key] = state
             else:
-                change = collection.predict(situation)
+                change = collection.predict(inputs) * signs
                 predicted[key] = state.with_features(state.features + change)
         next_world = finalize(world, predicted, self.actuator,
                               time=world.time + self.frame_period,
