@@ -183,3 +183,15 @@ def test_the_thesis_inputs_are_refused_with_a_mirror_and_both_presets_have_none(
         ModelConfig.from_dict({"name": "thesis", "interaction": {"mirror": "x"}})
     for name in ("thesis", "default"):
         assert ModelConfig.from_dict({"name": name}).interaction.mirror == "none"
+
+
+def test_a_mirrored_model_round_trips_through_its_state_dict():
+    learner = model("xy")
+    learn_run(learner, push_run(0.1, run=0))
+    restored = InteractionModel.from_state_dict(learner.state_dict())
+    assert restored.config.interaction.mirror == "xy"
+    start = mirrored_about_the_block(push_run(-0.1, run=1)[0])
+    down = Action(0.0, -0.5)
+    chain = rollout(learner, start, 60, down)
+    assert chain[-1].get("blue").y < start.get("blue").y - 0.05  # the mirrored push
+    assert [w.objects for w in rollout(restored, start, 60, down)] == [w.objects for w in chain]
