@@ -151,6 +151,7 @@ def test_a_mirrored_model_predicts_the_mirrored_push_it_never_saw():
     assert finals["none"].get("blue").y > finals["x"].get("blue").y + 0.4
 
 
+@pytest.mark.cpu_kernels  # equal node counts: the same insertions from inputs equal to ~1e-17
 def test_learning_mirrored_halves_the_inputs_the_learners_store():
     """Pushes at +-0.1 from below and their mirror images from above: mirrored about
     both axes they are one push, so the learners hold no more nodes than for one."""
