@@ -23,6 +23,12 @@ from streams import PUSH, learn_run, make_world, mirrored_about_the_block, push_
 BELOW_LEFT = np.array([1.0, 0.0, 0.0, 0.0, 0.0, -0.1, -0.075, 0.3, 0.2, 0.5,
                        0.01, -0.005, 0.005])
 CHANGE = np.array([0.0, 0.0, 0.003, 0.004, -0.02, -0.001, 0.005, 0.02])
+SITUATION, DIFFERENCE = tuple(range(13)), tuple(range(8))
+
+
+def whole(axes):
+    """The mirror of a learner from the whole situation to the whole of d."""
+    return situation_mirror(axes, SITUATION, DIFFERENCE)
 
 
 def model(mirror: str) -> InteractionModel:
@@ -31,7 +37,7 @@ def model(mirror: str) -> InteractionModel:
 
 
 def test_about_the_x_axis_the_lateral_coordinates_and_orientations_change_sign():
-    folded, signs = situation_mirror("x").canonical(BELOW_LEFT)
+    folded, signs = whole("x").canonical(BELOW_LEFT)
     np.testing.assert_array_equal(folded, [1.0, 0.0, 0.0, -0.0, -0.0, -0.1, 0.075, -0.3,
                                            0.2, -0.5, 0.01, -0.005, 0.005])
     np.testing.assert_array_equal(CHANGE * signs,
@@ -39,7 +45,7 @@ def test_about_the_x_axis_the_lateral_coordinates_and_orientations_change_sign()
 
 
 def test_about_the_y_axis_the_coordinates_along_the_block_and_orientations_change_sign():
-    folded, signs = situation_mirror("y").canonical(BELOW_LEFT)
+    folded, signs = whole("y").canonical(BELOW_LEFT)
     np.testing.assert_array_equal(folded, [1.0, 0.0, -0.0, 0.0, -0.0, 0.1, -0.075, -0.3,
                                            -0.2, 0.5, 0.01, -0.005, 0.005])
     np.testing.assert_array_equal(CHANGE * signs,
@@ -47,7 +53,7 @@ def test_about_the_y_axis_the_coordinates_along_the_block_and_orientations_chang
 
 
 def test_both_axes_are_a_half_turn_that_keeps_the_orientations():
-    folded, signs = situation_mirror("xy").canonical(BELOW_LEFT)
+    folded, signs = whole("xy").canonical(BELOW_LEFT)
     np.testing.assert_array_equal(folded[[5, 6, 7, 8, 9]], [0.1, 0.075, 0.3, -0.2, -0.5])
     np.testing.assert_array_equal(signs, [1.0, 1.0, -1.0, -1.0, 1.0, -1.0, -1.0, 1.0])
 
@@ -55,12 +61,31 @@ def test_both_axes_are_a_half_turn_that_keeps_the_orientations():
 def test_a_second_object_on_the_canonical_side_is_kept_and_none_is_no_mirror():
     above_right = BELOW_LEFT.copy()
     above_right[[5, 6]] = (0.1, 0.075)
-    folded, signs = situation_mirror("xy").canonical(above_right)
+    folded, signs = whole("xy").canonical(above_right)
     assert folded is above_right
     np.testing.assert_array_equal(signs, np.ones(8))
-    assert situation_mirror("none") is None
+    assert whole("none") is None
     with pytest.raises(ValueError, match="mirror axes"):
-        situation_mirror("z")
+        whole("z")
+
+
+def test_a_learner_without_the_position_is_folded_on_the_action():
+    """The actuator's own motion (ids, action -> other_x, other_y, other_yaw) and the ACS
+    (ids, gap, action) do not see where the actuator stands: they fold on the action's
+    sign, so that the same action is learned once whichever side it was taken on."""
+    motion = situation_mirror("xy", (0, 1, 8, 9), (5, 6, 7))
+    folded, signs = motion.canonical(np.array([0.0, 1.0, -0.2, -0.5]))
+    np.testing.assert_array_equal(folded, [0.0, 1.0, 0.2, 0.5])
+    np.testing.assert_array_equal(signs, [-1.0, -1.0, 1.0])
+    selector = situation_mirror("x", (0, 1, 12, 8, 9))
+    folded, _ = selector.canonical(np.array([1.0, 0.0, 0.004, -0.2, -0.5]))
+    np.testing.assert_array_equal(folded, [1.0, 0.0, 0.004, -0.2, 0.5])
+    # the position decides where the learner sees it, whatever the action
+    block = situation_mirror("x", (0, 1, 5, 6, 8, 9, 11), (2, 3, 4))
+    folded, signs = block.canonical(np.array([1.0, 0.0, 0.1, -0.075, 0.0, 0.5, -0.005]))
+    np.testing.assert_array_equal(folded, [1.0, 0.0, 0.1, 0.075, 0.0, -0.5, -0.005])
+    np.testing.assert_array_equal(signs, [1.0, -1.0, -1.0])
+    assert situation_mirror("xy", (0, 1, 10, 11), (2, 3, 4)) is None  # nothing flips
 
 
 def _reflect(world: WorldState, centre, axis_yaw: float, block_yaw: float) -> WorldState:
@@ -102,8 +127,8 @@ def test_a_world_reflected_about_the_blocks_axis_has_the_same_canonical_situatio
     mirrored_action = mirrored_world.get("actuator").vx, mirrored_world.get("actuator").vy
     original = learner._situation(state, world, action)
     image = learner._situation(mirrored_state, mirrored_world, mirrored_action)
-    folded, _ = learner._mirror.canonical(original)
-    folded_image, _ = learner._mirror.canonical(image)
+    folded, _ = whole(axis).canonical(original)
+    folded_image, _ = whole(axis).canonical(image)
     key = 5 if axis == "y" else 6
     assert np.sign(original[key]) != np.sign(image[key])
     keep = [i for i in range(13) if i != OTHER_YAW]
@@ -126,7 +151,7 @@ def test_a_reflected_episode_has_the_mirrored_difference(axis, offset, relative_
                      for w in reflected)
     post = interaction_states(after, "actuator")[("blue", "actuator")]
     difference = episode_difference(pre, post, relative_other_yaw)
-    _, signs = situation_mirror(axis).canonical(model(axis)._situation(pre, before, (0, 0)))
+    _, signs = whole(axis).canonical(model(axis)._situation(pre, before, (0, 0)))
     assert np.any(signs < 0)
     np.testing.assert_allclose(episode_difference(pre_r, post_r, relative_other_yaw),
                                difference * signs, rtol=0, atol=1e-12)

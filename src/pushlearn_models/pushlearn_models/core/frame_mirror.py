@@ -80,13 +80,13 @@ class FrameMirror:
 
 def axis_mirror(axes: str, n_inputs: int, n_outputs: int,
                 flips: dict[str, tuple[int, Sequence[int], Sequence[int]]]) -> FrameMirror | None:
-    """The mirror about the object's axes named in ``axes`` (``MIRROR_AXES``; None for
-    "none"); ``flips[axis]``: (key input, inputs, outputs that change sign) of the
-    reflection about that axis ("x": y -> -y, "y": x -> -x)."""
+    """The mirror about the object's axes named in ``axes`` (``MIRROR_AXES``) that
+    ``flips`` holds; None where none is left. ``flips[axis]``: (key input, inputs, outputs
+    that change sign) of the reflection about that axis ("x": y -> -y, "y": x -> -x)."""
     if axes not in MIRROR_AXES:
         raise ValueError(f"mirror axes must be one of {', '.join(MIRROR_AXES)}, not {axes!r}")
     reflections = [Reflection(n_inputs, n_outputs, *flips[axis])
-                   for axis in ("x", "y") if axis in axes]
+                   for axis in ("x", "y") if axis in axes and axis in flips]
     return FrameMirror(reflections) if reflections else None
 
 

@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -79,10 +80,21 @@ _OBJECT_GROUPS = ((2, 3, 4), (5, 6, 7))
 REF_X, REF_Y = REF_POSITION.start, REF_POSITION.start + 1
 
 
-def situation_mirror(axes: str) -> FrameMirror | None:
-    """The mirror of the situation vector and the difference vector about the reference
-    object's x axis ("x", y -> -y) and / or its y axis ("y", x -> -x) (``interaction.mirror``,
-    ``core.frame_mirror``), keyed on the second object's position in the reference frame.
+# Per axis of the reference frame: the situation features a reflection about it changes in
+# sign, the features of d it changes, and the inputs that may decide it, in this order.
+_REFLECTIONS = {
+    "x": ((REF_Y, REF_YAW, OTHER_Y, OTHER_YAW, ACTION_Y), (REF_Y, REF_YAW, OTHER_Y, OTHER_YAW),
+          (OTHER_Y, ACTION_Y)),
+    "y": ((REF_X, REF_YAW, OTHER_X, OTHER_YAW, ACTION_X), (REF_X, REF_YAW, OTHER_X, OTHER_YAW),
+          (OTHER_X, ACTION_X)),
+}
+
+
+def situation_mirror(axes: str, inputs: Sequence[int],
+                     outputs: Sequence[int] = ()) -> FrameMirror | None:
+    """The mirror of a learner from the situation features ``inputs`` to the features
+    ``outputs`` of d about the reference object's x axis ("x", y -> -y) and / or its y axis
+    ("y", x -> -x) (``interaction.mirror``, ``core.frame_mirror``).
 
     Every pair has a block as its reference object (the actuator is never one,
     ``interaction_state.interaction_states``, §4.2.1), and a box with uniform friction is
@@ -97,12 +109,20 @@ def situation_mirror(axes: str) -> FrameMirror | None:
     itself), and a change of it mirrors to minus the change either way. Not mirrorable:
     the actuator's relative orientation, minus the block's world yaw (the actuator's own
     stays 0), which a reflection about the block's axes leaves as it is; the config refuses
-    it among the inputs of a mirrored model (its change, 0 or -d(ref_yaw), does mirror)."""
-    changed = {"x": (REF_Y, REF_YAW, OTHER_Y, OTHER_YAW), "y": (REF_X, REF_YAW, OTHER_X, OTHER_YAW)}
-    return axis_mirror(axes, len(SITUATION_NAMES), N_FEATURES, {
-        "x": (OTHER_Y, (*changed["x"], ACTION_Y), changed["x"]),
-        "y": (OTHER_X, (*changed["y"], ACTION_X), changed["y"]),
-    })
+    it among the inputs of a mirrored model (its change, 0 or -d(ref_yaw), does mirror).
+
+    Each reflection is decided by an input the learner sees — the second object's position,
+    else the action (the actuator's own motion and the ACS do not see the position) — so
+    that inputs the learner cannot tell apart fold alike; without either it learns the
+    real frame."""
+    flips = {}
+    for axis, (flipped_inputs, flipped_outputs, keys) in _REFLECTIONS.items():
+        key = next((k for k in keys if k in inputs), None)
+        if axis in axes and key is not None:
+            flips[axis] = (inputs.index(key), [inputs.index(i) for i in flipped_inputs
+                                               if i in inputs],
+                           [outputs.index(o) for o in flipped_outputs if o in outputs])
+    return axis_mirror(axes, len(inputs), max(len(outputs), 1), flips)
 
 
 def _needs_contact_features(settings: InteractionConfig) -> bool:
@@ -115,16 +135,17 @@ def _needs_contact_features(settings: InteractionConfig) -> bool:
 class AbstractCollection:
     """The episodes whose changed-feature set is ``features`` and their local forward model
     (§3.2.1): one AITM per part of ``features`` with its own inputs (``parts``: (features,
-    input indices, AITM)). An AC of the empty set predicts no change."""
+    input indices, AITM)), each folded with its ``situation_mirror`` about the ``mirror``
+    axes. An AC of the empty set predicts no change."""
 
     def __init__(self, identifier: int, features: tuple[int, ...],
-                 parts: list[tuple[tuple[int, ...], tuple[int, ...], AITM]]):
+                 parts: list[tuple[tuple[int, ...], tuple[int, ...], AITM]], mirror: str):
         self.id = identifier
         self.features = features
         self.parts = parts
         # the same indices as arrays, built once (a list index is converted on every call)
-        self._indices = [(np.array(f, dtype=np.intp), np.array(i, dtype=np.intp), forward)
-                         for f, i, forward in parts]
+        self._indices = [(np.array(f, dtype=np.intp), np.array(i, dtype=np.intp), forward,
+                          situation_mirror(mirror, i, f)) for f, i, forward in parts]
         self.n_episodes = 0
 
     @property
@@ -133,18 +154,26 @@ class AbstractCollection:
 
     def learn(self, situation: np.ndarray, difference: np.ndarray) -> None:
         self.n_episodes += 1
-        for features, inputs, forward in self._indices:
-            forward.learn_one(situation.take(inputs), difference.take(features))
+        for features, inputs, forward, mirror in self._indices:
+            part_inputs, signs = folded(mirror, situation.take(inputs))
+            forward.learn_one(part_inputs, difference.take(features) * signs)
 
     def predict(self, situation: np.ndarray) -> np.ndarray:
         """The predicted difference vector d (zero outside ``features``)."""
         change = np.zeros(N_FEATURES)
-        for features, inputs, forward in self._indices:
-            change[features] = forward.predict_one(situation.take(inputs))
+        for features, inputs, forward, mirror in self._indices:
+            part_inputs, signs = folded(mirror, situation.take(inputs))
+            change[features] = forward.predict_one(part_inputs) * signs
         return change
 
     def n_nodes(self) -> int:
         return sum(forward.n_nodes for _, _, forward in self.parts)
+
+
+def folded(mirror: FrameMirror | None, inputs: np.ndarray):
+    """``inputs`` in the learner's half of the reference frame and the signs that take its
+    outputs there and back (``interaction.mirror``; 1 without a mirror)."""
+    return (inputs, 1.0) if mirror is None else mirror.canonical(inputs)
 
 
 class InteractionModel(PushModelBase):
@@ -161,7 +190,8 @@ class InteractionModel(PushModelBase):
         self._selector = AITM(len(self.settings.selector_inputs), 1, mode="classification",
                               config=self._aitm_config(self.settings.selector_scale))
         self._inverse = AIM(N_FEATURES, self.config.aim, n_preconditions=N_PRECONDITIONS)
-        self._mirror = situation_mirror(self.settings.mirror)
+        self._selector_mirror = situation_mirror(self.settings.mirror,
+                                                 self.settings.selector_inputs)
         # Per pair: the selector input and AC of the last learned frame (replay_switches).
         self._last_selection: dict[tuple[str, str], tuple[np.ndarray, int, int]] = {}
         # (observed world, its interaction states) of the last transition's next world: the
@@ -215,7 +245,7 @@ class InteractionModel(PushModelBase):
         collection = self._by_features.get(features)
         if collection is None:
             collection = AbstractCollection(len(self._collections), features,
-                                            self._forward_parts(features))
+                                            self._forward_parts(features), self.settings.mirror)
             self._collections.append(collection)
             self._by_features[features] = collection
         return collection
@@ -263,21 +293,19 @@ class InteractionModel(PushModelBase):
             if post is None:
                 continue
             episode = Episode.observe(pre, action.vector, post, self.settings.relative_other_yaw)
-            # S does not change under the mirror (it only flips signs)
+            # S does not change under the mirror (it only flips signs); the ACs and the ACS
+            # fold the situation with their mirrors, the AIM plans in the real frame (§4.2.3)
             collection = self._collection(self._changed_set(episode.difference))
             situation = self._situation(pre, world, action.vector)
-            inputs, signs = self._mirrored(situation)
-            collection.learn(inputs, episode.difference * signs)
-            # the AIM plans in the real frame (§4.2.3)
+            collection.learn(situation, episode.difference)
             self._inverse.learn_one(situation[:N_PRECONDITIONS], episode.difference)
             if collection.n_episodes >= self.config.interaction.min_episodes:
-                self._learn_selection(key, inputs.take(self._selector_inputs),
-                                      collection.id, world.frame)
+                self._learn_selection(key, self._selector_view(situation), collection.id,
+                                      world.frame)
 
-    def _mirrored(self, situation: np.ndarray):
-        """``situation`` in the ACs' and the ACS's half of the reference frame and the
-        signs that take a difference vector into it and back (``interaction.mirror``)."""
-        return (situation, 1.0) if self._mirror is None else self._mirror.canonical(situation)
+    def _selector_view(self, situation: np.ndarray) -> np.ndarray:
+        """The ACS's inputs, folded with its mirror (a label does not change sign)."""
+        return folded(self._selector_mirror, situation.take(self._selector_inputs))[0]
 
     def _learn_selection(self, key, inputs: np.ndarray, label: int, frame: int) -> None:
         """Train the ACS (Alg. 4.1, l. 11); with ``replay_switches`` the previous frame of
@@ -295,19 +323,18 @@ class InteractionModel(PushModelBase):
     def _select(self, situation: np.ndarray) -> AbstractCollection | None:
         if self._selector.n_nodes == 0:
             return None
-        return self._collections[self._selector.predict_one(
-            situation.take(self._selector_inputs))]
+        return self._collections[self._selector.predict_one(self._selector_view(situation))]
 
     def predict(self, world: WorldState, action: Action) -> WorldState:
         predicted = {}
         for key, state in interaction_states(world, self.actuator,
                                              self.settings.decimals).items():
-            inputs, signs = self._mirrored(self._situation(state, world, action.vector))
-            collection = self._select(inputs)
+            situation = self._situation(state, world, action.vector)
+            collection = self._select(situation)
             if collection is None:
                 predicted[key] = state
             else:
-                change = collection.predict(inputs) * signs
+                change = collection.predict(situation)
                 predicted[key] = state.with_features(state.features + change)
         next_world = finalize(world, predicted, self.actuator,
                               time=world.time + self.frame_period,
@@ -387,7 +414,8 @@ class InteractionModel(PushModelBase):
             parts = [(tuple(int(i) for i in part["features"]),
                       tuple(int(i) for i in part["inputs"]),
                       AITM.from_state_dict(part["forward"])) for part in entry["parts"]]
-            collection = AbstractCollection(len(self._collections), features, parts)
+            collection = AbstractCollection(len(self._collections), features, parts,
+                                            self.settings.mirror)
             collection.n_episodes = int(entry["episodes"])
             self._collections.append(collection)
             self._by_features[features] = collection
