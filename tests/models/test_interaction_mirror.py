@@ -204,11 +204,11 @@ def test_bad_mirror_settings_name_the_key(section):
         ModelConfig.from_dict({"name": "default", "interaction": section})
 
 
-def test_the_thesis_inputs_are_refused_with_a_mirror_and_both_presets_have_none():
+def test_the_thesis_inputs_are_refused_with_a_mirror_and_the_presets_mirror():
     with pytest.raises(ConfigError, match="other_yaw"):
         ModelConfig.from_dict({"name": "thesis", "interaction": {"mirror": "x"}})
-    for name in ("thesis", "default"):
-        assert ModelConfig.from_dict({"name": name}).interaction.mirror == "none"
+    assert ModelConfig.from_dict({"name": "thesis"}).interaction.mirror == "none"
+    assert ModelConfig.from_dict({"name": "default"}).interaction.mirror == "y"
 
 
 def test_a_mirrored_model_round_trips_through_its_state_dict():

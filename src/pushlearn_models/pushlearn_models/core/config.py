@@ -615,6 +615,10 @@ def default_config() -> ModelConfig:
             relative_other_yaw=False,
             # Push through the object's centre: tuning.md "interaction.zero_push_stops".
             zero_push_stops=False,
+            # The ACs and the ACS learn and predict in one half of the block's frame,
+            # mirrored about its y axis where the actuator (or the action) points to x < 0:
+            # tuning.md "interaction.mirror".
+            mirror="y",
         ),
         # tuning.md "Move-to-target section": one subsection per switch below.
         move_to_target=MoveToTargetConfig(
