@@ -304,9 +304,10 @@ class InteractionConfig:
     block moving; false = the velocity of the state it was predicted from (the reference
     implementation's states carry none). ``mirror``: the ACs' forward models and the ACS
     learn and predict in one half of the reference object's frame, mirrored about its x
-    axis ("x": where the second object stands at y < 0), its y axis ("y": at x < 0) or both
-    ("xy", one quadrant) (``interaction.situation_mirror``, ``core.frame_mirror``); the AIM
-    keeps the real frame; "none": the whole frame (thesis).
+    axis ("x": where the second object stands at y < 0; a learner that does not see its
+    position: where the action points to y < 0), its y axis ("y": at x < 0) or both ("xy",
+    one quadrant) (``interaction.situation_mirror``, ``core.frame_mirror``); the AIM keeps
+    the real frame; "none": the whole frame (thesis).
     """
 
     noise_threshold: float = 0.001
@@ -616,8 +617,9 @@ def default_config() -> ModelConfig:
             # Push through the object's centre: tuning.md "interaction.zero_push_stops".
             zero_push_stops=False,
             # The ACs and the ACS learn and predict in one half of the block's frame,
-            # mirrored about its y axis where the actuator (or the action) points to x < 0:
-            # tuning.md "interaction.mirror".
+            # mirrored about its y axis where the actuator stands at x < 0 (learners that do
+            # not see its position: where the action points to x < 0): tuning.md
+            # "interaction.mirror".
             mirror="y",
         ),
         # tuning.md "Move-to-target section": one subsection per switch below.
