@@ -14,7 +14,7 @@ import pytest
 from pushlearn_models.core.config import preset
 from pushlearn_models.core.gating import GatingModel
 from pushlearn_models.core.object_pairs import nearest_cause
-from pushlearn_models.core.state import SHAPE_BOX, ObjectState, WorldState
+from pushlearn_models.core.state import SHAPE_BOX, Action, ObjectState, WorldState
 from streams import DT, HALF_DEPTH, PUSH, RADIUS, learn_run, make_world, rollout
 
 RED_HALF = 0.15
@@ -214,3 +214,69 @@ def test_pair_input_adds_the_relative_yaw_modulo_a_half_turn_and_the_turn():
     assert inputs[:2].tolist() == [1.0, 2.0]
     assert inputs[2] == pytest.approx(-0.2)  # pi - 0.2 is -0.2 for a box
     assert inputs[3] == pytest.approx(0.01 * YAW_STEP_SCALE)
+
+
+def test_a_pair_input_folds_with_the_cause_and_its_turn():
+    """``gating.mirror`` for the pair predictors (``object_pairs.pair_mirror``): keyed on the
+    cause's position in the object's frame; the cause's relative yaw and its turn change
+    sign under either reflection, and under both (a half turn) they stay."""
+    from pushlearn_models.core.features import REL_VX, REL_VY, REL_X, REL_Y
+    from pushlearn_models.core.frame_mirror import local_change_mirror
+    from pushlearn_models.core.object_pairs import pair_input, pair_mirror
+
+    red = ObjectState("red", 2, SHAPE_BOX, (0.3, 0.3, 0.1), 0.0, 0.55, 0.1, 0.0, 0.0)
+    blue = ObjectState("blue", 1, SHAPE_BOX, (0.5, 0.1, 0.1), 0.05, 0.25, 0.3, 0.0, 0.5)
+    # closing, rel_x, rel_y, rel_vx, rel_vy of the blue block in the red one's frame
+    selected = np.array([0.004, -0.06, -0.3, 0.001, 0.005])
+    inputs = pair_input(selected, red, blue, 0.01)
+    np.testing.assert_allclose(inputs[5:], [0.2, 0.4], atol=1e-12)
+
+    def folded(axes):
+        mirror = local_change_mirror((3, 4, 5, 6, 7), (REL_X, REL_Y), (REL_VX, REL_VY), axes)
+        return pair_mirror(mirror).canonical(inputs)
+
+    about_x, signs = folded("x")
+    np.testing.assert_allclose(about_x, [0.004, -0.06, 0.3, 0.001, -0.005, -0.2, -0.4],
+                               atol=1e-12)
+    np.testing.assert_array_equal(signs, [1.0, -1.0, -1.0])
+    about_y, signs = folded("y")
+    np.testing.assert_allclose(about_y, [0.004, 0.06, -0.3, -0.001, 0.005, -0.2, -0.4],
+                               atol=1e-12)
+    np.testing.assert_array_equal(signs, [-1.0, 1.0, -1.0])
+    half_turn, signs = folded("xy")
+    np.testing.assert_allclose(half_turn, [0.004, 0.06, 0.3, -0.001, -0.005, 0.2, 0.4],
+                               atol=1e-12)
+    np.testing.assert_array_equal(signs, [-1.0, -1.0, 1.0])
+    assert pair_mirror(None) is None
+
+
+def reflected(states, centre_y=0.25):
+    """``states`` reflected about the line y = ``centre_y`` (the blue block's axis at rest)."""
+    return [WorldState(frame=s.frame, objects=tuple(
+        dataclasses.replace(o, y=2 * centre_y - o.y, yaw=-o.yaw, vy=-o.vy, wz=-o.wz)
+        for o in s.objects),
+        run=s.run, time=s.time) for s in states]
+
+
+def test_a_mirrored_pair_predicts_the_mirrored_chain_it_never_saw():
+    """``gating.mirror`` "x": chains pushed up (the blue block below the red one), learned,
+    serve a chain pushed down (the blue block above): the red block moves down as far as
+    in reality. Unmirrored, the only chains the model knows move the blocks up."""
+    down = Action(PUSH.vx, -PUSH.vy)
+    # the actuator's own model learns the downward action on a pass beside the blocks
+    beside = reflected(chain_run(0.6, (0.0, 0.55), run=len(TRAINING)))
+    truth = reflected(chain_run(0.05, (0.05, 0.57), run=9))
+    finals = {}
+    for mirror in ("x", "none"):
+        config = paired(True)
+        model = trained(dataclasses.replace(config, gating=dataclasses.replace(
+            config.gating, mirror=mirror)), TRAINING)
+        learn_run(model, beside, action=down)
+        finals[mirror] = rollout(model, truth[0], 150, action=down)[-1]
+    start, actual, guess = truth[0].get("red"), truth[-1].get("red"), finals["x"].get("red")
+    assert start.y - actual.y > 0.2  # pushed down by more than 0.2 m
+    assert abs(guess.y - actual.y) < 0.02 and abs(guess.x - actual.x) < 0.01
+    assert abs(guess.yaw) < 0.01
+    assert abs(finals["x"].get("blue").y - truth[-1].get("blue").y) < 0.01
+    # unmirrored, the red block is not predicted down with the blue one
+    assert finals["none"].get("red").y > guess.y + 0.15

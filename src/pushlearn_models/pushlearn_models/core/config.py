@@ -223,8 +223,9 @@ class GatingConfig:
     ``predictor_sigma``).
     ``mirror``: the predictors learn and predict in one half of the object's frame,
     mirrored about its x axis ("x": where the actuator stands at y < 0), its y axis ("y":
-    at x < 0) or both ("xy", one quadrant) (``core.frame_mirror``); "none": the whole
-    frame (thesis).
+    at x < 0) or both ("xy", one quadrant) (``core.frame_mirror``); the pair predictors
+    of ``object_pairs`` likewise, keyed on where the other object stands; "none": the
+    whole frame (thesis).
     """
 
     change_threshold: float = 0.0

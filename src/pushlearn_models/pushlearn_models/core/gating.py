@@ -66,6 +66,7 @@ from .object_pairs import (
     blocking,
     nearest_cause,
     pair_input,
+    pair_mirror,
     within_range,
 )
 from .state import (
@@ -164,13 +165,14 @@ class GatingModel(PushModelBase):
         self._inverse: dict[int, AIM] = {}
         self._group_names: dict[int, str] = {}
         self._observed = ObservedSteps() if self.settings.observed_velocity else None
+        self._mirror = local_change_mirror(self.settings.predictor_inputs, (REL_X, REL_Y),
+                                           (REL_VX, REL_VY), self.settings.mirror)
         self._pairs = ObjectPairs(
             self._new_gate, lambda: self._new_predictor(PAIR_EXTRA_INPUTS), self._gate_input,
             lambda: self._new_predictor(BLOCKING_INPUTS, self.settings.blocked_sigma),
+            pair_mirror(self._mirror),
         ) if self.settings.object_pairs else None
         self._neighbours = Neighbours(self.actuator, BLOCKING_RANGE + 0.01)  # + a frame's move
-        self._mirror = local_change_mirror(self.settings.predictor_inputs, (REL_X, REL_Y),
-                                           (REL_VX, REL_VY), self.settings.mirror)
         # the blocked predictors' (free, bx, by): the blocker's centre mirrors with the frame
         self._blocked_mirror = None if self._mirror is None else self._mirror.extended(
             BLOCKING_INPUTS, {self._column(REL_Y): (2,), self._column(REL_X): (1,)})

@@ -16,6 +16,10 @@ of it is learned and predicted by a predictor of its own, with three more inputs
 ``blocking``: how near the other one is and where it stands in the object's frame, since a
 block pushed into another moves otherwise than a free one.
 
+With ``gating.mirror`` the pair predictors learn and predict in one half (quadrant) of the
+object's frame as the actuator's do (``core.frame_mirror``), keyed on where the cause stands
+in it (``pair_mirror``).
+
 Learning attributes a change to one cause: the nearest of the actuator and the other
 objects after their move (smallest outline distance, the ``distance`` feature). The cause's
 gate learns "changed" and its predictor the change; when the object did not change, every
@@ -34,6 +38,7 @@ import numpy as np
 
 from .aitm import AITM
 from .features import DISTANCE, signed_distance, to_local
+from .frame_mirror import FrameMirror
 from .state import SHAPE_SPHERE, WorldState
 
 # How near another object must be to change how the actuator moves an object (m): with an
@@ -56,11 +61,13 @@ class ObjectPairs:
     predictor's input and ``blocking``'s. A blocked block moves and turns otherwise than a
     free one, so it learns apart: the free object's predictor stays the single-object
     model's (what it learned from single-block pushes is kept, and what it predicts for
-    them), and the blocked one has only blocked pushes to tell apart."""
+    them), and the blocked one has only blocked pushes to tell apart. ``mirror``: the fold
+    of the pair predictors' inputs (``pair_mirror``; None: the whole frame)."""
 
     def __init__(self, new_gate: Callable, new_predictor: Callable, gate_input: Callable,
-                 new_blocked_predictor: Callable):
+                 new_blocked_predictor: Callable, mirror: FrameMirror | None = None):
         self._new_gate, self._new_predictor = new_gate, new_predictor
+        self._mirror = mirror
         self._new_blocked_predictor = new_blocked_predictor
         self._gate_input = gate_input
         self.gates: dict[PairKey, object] = {}
@@ -108,7 +115,8 @@ class ObjectPairs:
         if changed:
             if key not in self.predictors:
                 self.predictors[key] = self._new_predictor()
-            self.predictors[key].learn_one(inputs, change)
+            folded, signs = self._folded(inputs)
+            self.predictors[key].learn_one(folded, change * signs)
 
     def predict(self, key: PairKey, features: np.ndarray,
                 inputs: np.ndarray) -> np.ndarray | None:
@@ -117,7 +125,13 @@ class ObjectPairs:
         predictor = self.predictors.get(key)
         if predictor is None or self.gates[key].predict_one(self._gate_input(features)) != 1:
             return None
-        return predictor.predict_one(inputs)
+        folded, signs = self._folded(inputs)
+        return predictor.predict_one(folded) * signs
+
+    def _folded(self, inputs: np.ndarray):
+        """A pair input in the predictors' half of the object's frame and the signs that
+        take a change into it and back."""
+        return (inputs, 1.0) if self._mirror is None else self._mirror.canonical(inputs)
 
     def node_counts(self) -> dict[str, int]:
         """Nodes of the blocked predictors and of the pairs that have learned a change (a
@@ -159,6 +173,15 @@ def pair_input(selected: np.ndarray, obj, cause, cause_yaw_step: float) -> np.nd
     neither."""
     relative = math.remainder(cause.yaw - obj.yaw, math.pi)
     return np.append(selected, (relative, YAW_STEP_SCALE * cause_yaw_step))
+
+
+def pair_mirror(mirror: FrameMirror | None) -> FrameMirror | None:
+    """The fold of ``pair_input`` from ``mirror``, the fold of the selected features (keyed on
+    the cause's position in the object's frame, ``frame_mirror.local_change_mirror``): the
+    cause's relative yaw and its turn change sign under either reflection, as a turn does."""
+    if mirror is None:
+        return None
+    return mirror.extended(PAIR_EXTRA_INPUTS, {r.key: (0, 1) for r in mirror.reflections})
 
 
 def bounding_radius(obj) -> float:
