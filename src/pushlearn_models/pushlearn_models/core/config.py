@@ -557,6 +557,10 @@ def default_config() -> ModelConfig:
             # A blocked block's predictor interpolates wider (σ, eq. 4.10): tuning.md
             # "Object pairs (issue 17)", "blocked predictor's σ".
             blocked_sigma=0.13,
+            # The box's mirror symmetry about its y axis (a push from the left learned as
+            # the mirrored push from the right; pairs keyed on where the other block
+            # stands): tuning.md "Object pairs (issue 17)", "gating.mirror".
+            mirror="y",
         ),
         interaction=InteractionConfig(
             # S per object, at most four ACs (§7.1 "combine both concepts"): tuning.md
