@@ -224,8 +224,9 @@ class GatingConfig:
     ``predictor_sigma``).
     ``mirror``: the predictors learn and predict in one half of the object's frame,
     mirrored about its x axis ("x": where the actuator stands at y < 0), its y axis ("y":
-    at x < 0) or both ("xy", one quadrant) (``core.frame_mirror``); "none": the whole
-    frame (thesis).
+    at x < 0) or both ("xy", one quadrant) (``core.frame_mirror``); the pair predictors
+    of ``object_pairs`` likewise, keyed on where the other object stands; "none": the
+    whole frame (thesis).
     """
 
     change_threshold: float = 0.0
@@ -572,6 +573,10 @@ def default_config() -> ModelConfig:
             # A blocked block's predictor interpolates wider (σ, eq. 4.10): tuning.md
             # "Object pairs (issue 17)", "blocked predictor's σ".
             blocked_sigma=0.13,
+            # The box's mirror symmetry about its y axis (a push from the left learned as
+            # the mirrored push from the right; pairs keyed on where the other block
+            # stands): tuning.md "Object pairs (issue 17)", "gating.mirror".
+            mirror="y",
         ),
         interaction=InteractionConfig(
             # S per object, at most four ACs (§7.1 "combine both concepts"): tuning.md
