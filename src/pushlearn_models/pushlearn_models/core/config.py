@@ -556,6 +556,10 @@ def default_config() -> ModelConfig:
             # A blocked block's predictor interpolates wider (σ, eq. 4.10): tuning.md
             # "Object pairs (issue 17)", "blocked predictor's σ".
             blocked_sigma=0.13,
+            # The predictors learn in one half of the object's frame, mirrored about its y
+            # axis where the actuator stands at x < 0 (a uniform box's symmetry,
+            # core.frame_mirror): tuning.md "gating.mirror".
+            mirror="y",
         ),
         interaction=InteractionConfig(
             # S per object, at most four ACs (§7.1 "combine both concepts"): tuning.md
