@@ -573,9 +573,10 @@ def default_config() -> ModelConfig:
             # A blocked block's predictor interpolates wider (σ, eq. 4.10): tuning.md
             # "Object pairs (issue 17)", "blocked predictor's σ".
             blocked_sigma=0.13,
-            # The box's mirror symmetry about its y axis (a push from the left learned as
-            # the mirrored push from the right; pairs keyed on where the other block
-            # stands): tuning.md "Object pairs (issue 17)", "gating.mirror".
+            # The predictors learn in one half of the object's frame, mirrored about its y
+            # axis where the actuator stands at x < 0 (a uniform box's symmetry,
+            # core.frame_mirror; the pairs keyed on where the other block stands):
+            # tuning.md "gating.mirror = y" and "The frame mirror for the pairs".
             mirror="y",
         ),
         interaction=InteractionConfig(
