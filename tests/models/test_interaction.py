@@ -332,6 +332,37 @@ def test_alternative_nearer_to_the_actuator(name, expected_speed):
         assert (action.vx, action.vy) == pytest.approx((0.0, -speed))
 
 
+@pytest.mark.parametrize("keep_zero_dims", [False, True])
+def test_aim_keep_zero_dims_keeps_the_centred_push(keep_zero_dims):
+    # A centred push and one 0.2 m left of the centre move the block +y alike (the same
+    # contact frames, |d_y| = 0.005 each): their sign combinations differ in other_x only
+    # and merge (Alg. 4.3). The weighted average puts the goal point at x = -0.1, and an
+    # actuator on the centred push line moves left to it; ``aim_keep_zero_dims`` keeps the
+    # centred push's x = 0 (aim.keep_zero_dims) and the actuator pushes at once.
+    cfg = config("default")
+    model = InteractionModel(dataclasses.replace(cfg, interaction=dataclasses.replace(
+        cfg.interaction, aim_keep_zero_dims=keep_zero_dims)))
+    assert model._inverse.config.keep_zero_dims is keep_zero_dims
+    learn_run(model, push_run(0.0, run=0))
+    learn_run(model, push_run(-0.2, run=1))
+    standoff = model.config.move_to_target.approach_standoff
+    behind = make_world(0, 2, (0.0, 0.25 - 0.075 - standoff), (0.0, 0.25))
+    action = model.act(behind, Target("blue", 0.0, 0.6, 0.0))
+    speed = model.config.move_to_target.push_speed
+    expected = (0.0, speed) if keep_zero_dims else (-speed, 0.0)
+    assert (action.vx, action.vy) == pytest.approx(expected, abs=1e-9)
+
+
+def test_aim_keep_zero_dims_null_is_the_aim_sections():
+    cfg = preset("thesis")
+    assert cfg.interaction.aim_keep_zero_dims is None
+    for section_value in (False, True):
+        model = InteractionModel(dataclasses.replace(
+            cfg, aim=dataclasses.replace(cfg.aim, keep_zero_dims=section_value)))
+        assert model._inverse.config.keep_zero_dims is section_value
+    assert preset("default").interaction.aim_keep_zero_dims is True
+
+
 def test_garbage_is_rejected_before_anything_is_learned():
     model = InteractionModel(config("default"))
     states = push_run()

@@ -287,7 +287,8 @@ class InteractionConfig:
     velocity its predicted change implies, as the gating model's, so that the closing
     speed (eq. 4.6: relative to the reference object) of an open-loop prediction sees the
     block moving; false = the velocity of the state it was predicted from (the reference
-    implementation's states carry none).
+    implementation's states carry none). ``aim_keep_zero_dims``: the ``aim`` section's
+    ``keep_zero_dims`` for this model's AIM (null = the section's value).
     """
 
     noise_threshold: float = 0.001
@@ -310,6 +311,7 @@ class InteractionConfig:
     relative_other_yaw: bool = True
     zero_push_stops: bool = True
     predicted_velocity: bool = False
+    aim_keep_zero_dims: bool | None = None
 
     def __post_init__(self):
         _check(self.noise_threshold >= 0, "interaction.noise_threshold", "must be >= 0")
@@ -586,6 +588,10 @@ def default_config() -> ModelConfig:
             relative_other_yaw=False,
             # Push through the object's centre: tuning.md "interaction.zero_push_stops".
             zero_push_stops=False,
+            # A merged AIM precondition keeps the centred pushes' zeros (§6.2, problem 1),
+            # so that the push for a position does not drift to the block's end while the
+            # model learns on: tuning.md "interaction.aim_keep_zero_dims = true".
+            aim_keep_zero_dims=True,
         ),
         # tuning.md "Move-to-target section": one subsection per switch below.
         move_to_target=MoveToTargetConfig(

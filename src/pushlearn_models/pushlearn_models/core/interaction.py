@@ -129,12 +129,19 @@ class InteractionModel(PushModelBase):
         self._by_features: dict[tuple[int, ...], AbstractCollection] = {}
         self._selector = AITM(len(self.settings.selector_inputs), 1, mode="classification",
                               config=self._aitm_config(self.settings.selector_scale))
-        self._inverse = AIM(N_FEATURES, self.config.aim, n_preconditions=N_PRECONDITIONS)
+        self._inverse = AIM(N_FEATURES, self._aim_config(), n_preconditions=N_PRECONDITIONS)
         # Per pair: the selector input and AC of the last learned frame (replay_switches).
         self._last_selection: dict[tuple[str, str], tuple[np.ndarray, int, int]] = {}
         # (observed world, its interaction states) of the last transition's next world: the
         # pre states of the transition that follows it
         self._last_states: tuple[WorldState, dict] | None = None
+
+    def _aim_config(self):
+        """The ``aim`` section with ``interaction.aim_keep_zero_dims`` where that is set."""
+        keep_zero_dims = self.config.interaction.aim_keep_zero_dims
+        if keep_zero_dims is None:
+            return self.config.aim
+        return dataclasses.replace(self.config.aim, keep_zero_dims=keep_zero_dims)
 
     def _aitm_config(self, scale, **overrides):
         """The shared ``aitm`` section with this metric and the given values (None = the
@@ -339,7 +346,7 @@ class InteractionModel(PushModelBase):
 
     def _restore_learned(self, state: dict) -> None:
         self._selector = AITM.from_state_dict(state["selector"])
-        self._inverse = AIM.from_state_dict(state["inverse"], self.config.aim)
+        self._inverse = AIM.from_state_dict(state["inverse"], self._aim_config())
         for entry in state["collections"]:
             features = tuple(int(i) for i in entry["features"])
             if not all(0 <= i < N_FEATURES for i in features) or features in self._by_features:
