@@ -309,6 +309,8 @@ class InteractionConfig:
     position: where the action points to y < 0), its y axis ("y": at x < 0) or both ("xy",
     one quadrant) (``interaction.situation_mirror``, ``core.frame_mirror``); the AIM keeps
     the real frame; "none": the whole frame (thesis).
+    ``aim_keep_zero_dims``: the ``aim`` section's ``keep_zero_dims`` for this model's AIM
+    (null = the section's value).
     """
 
     noise_threshold: float = 0.001
@@ -332,6 +334,7 @@ class InteractionConfig:
     zero_push_stops: bool = True
     predicted_velocity: bool = False
     mirror: str = "none"
+    aim_keep_zero_dims: bool | None = None
 
     def __post_init__(self):
         _check(self.noise_threshold >= 0, "interaction.noise_threshold", "must be >= 0")
@@ -627,6 +630,10 @@ def default_config() -> ModelConfig:
             # not see its position: where the action points to x < 0): tuning.md
             # "interaction.mirror".
             mirror="y",
+            # A merged AIM precondition keeps the centred pushes' zeros (§6.2, problem 1),
+            # so that the push for a position does not drift to the block's end while the
+            # model learns on: tuning.md "interaction.aim_keep_zero_dims = true".
+            aim_keep_zero_dims=True,
         ),
         # tuning.md "Move-to-target section": one subsection per switch below.
         move_to_target=MoveToTargetConfig(
