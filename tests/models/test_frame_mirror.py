@@ -7,6 +7,7 @@ import pytest
 from pushlearn_models.core.config import ConfigError, ModelConfig
 from pushlearn_models.core.features import REL_VX, REL_VY, REL_X, REL_Y
 from pushlearn_models.core.frame_mirror import FrameMirror, Reflection, local_change_mirror
+from pushlearn_models.core.registry import create_model
 
 # the default gating predictor's inputs: closing, rel_x, rel_y, rel_vx, rel_vy
 INPUTS = (3, 4, 5, 6, 7)
@@ -120,6 +121,18 @@ def test_keyed_on_the_velocity_the_side_the_actuator_moves_to_decides_the_fold()
         local_change_mirror(INPUTS, (REL_X, REL_Y), (REL_VX, REL_VY), "y", key="speed")
     with pytest.raises(ConfigError, match="gating.mirror_key"):
         ModelConfig.from_dict({"gating": {"mirror": "y", "mirror_key": "speed"}})
+
+
+def test_the_gating_predictors_fold_as_configured():
+    def fold(**gating):
+        config = ModelConfig.from_dict({"name": "default", "gating": gating})
+        return create_model("gating", config)._mirror
+
+    default = fold()
+    assert default.overlap == 0.0
+    assert default.reflections[0].key == INPUTS.index(REL_X)
+    assert fold(mirror_overlap=0.01).overlap == 0.01
+    assert fold(mirror_key="velocity").reflections[0].key == INPUTS.index(REL_VX)
 
 
 def test_a_negative_overlap_is_a_clear_error():
