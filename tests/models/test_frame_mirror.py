@@ -7,7 +7,6 @@ import pytest
 from pushlearn_models.core.config import ConfigError, ModelConfig
 from pushlearn_models.core.features import REL_VX, REL_VY, REL_X, REL_Y
 from pushlearn_models.core.frame_mirror import FrameMirror, Reflection, local_change_mirror
-from pushlearn_models.core.registry import create_model
 
 # the default gating predictor's inputs: closing, rel_x, rel_y, rel_vx, rel_vy
 INPUTS = (3, 4, 5, 6, 7)
@@ -75,71 +74,6 @@ def test_none_is_no_mirror_and_missing_inputs_are_a_clear_error():
         mirror("z")
     with pytest.raises(ValueError, match="key input"):
         FrameMirror([Reflection(3, 3, 0, (1,), (1,))])
-
-
-def test_without_overlap_a_transition_is_learned_once_in_its_canonical_form():
-    fold = mirror("y")
-    for inputs in (np.array([0.0, -0.003, -0.06, 0.005, 0.01]),
-                   np.array([0.0, 0.003, -0.06, 0.005, 0.01])):
-        (learned, learned_signs), = fold.learned(inputs)
-        folded, signs = fold.canonical(inputs)
-        np.testing.assert_array_equal(learned, folded)
-        np.testing.assert_array_equal(learned_signs, signs)
-
-
-def test_within_the_overlap_a_transition_is_learned_on_both_sides_of_the_seam():
-    fold = local_change_mirror(INPUTS, (REL_X, REL_Y), (REL_VX, REL_VY), "y", overlap=0.005)
-    near = np.array([0.0, -0.003, -0.06, 0.005, 0.01])
-    copies = fold.learned(near)
-    assert len(copies) == 2
-    np.testing.assert_array_equal(copies[0][0], near)
-    np.testing.assert_array_equal(copies[0][1], [1.0, 1.0, 1.0])
-    np.testing.assert_array_equal(copies[1][0], [0.0, 0.003, -0.06, -0.005, 0.01])
-    np.testing.assert_array_equal(copies[1][1], [-1.0, 1.0, -1.0])
-    # queries within the band are not folded; beyond it, as without overlap
-    assert fold.canonical(near)[0] is near
-    far = np.array([0.0, -0.03, -0.06, 0.005, 0.01])
-    (learned, signs), = fold.learned(far)
-    np.testing.assert_array_equal(learned, [0.0, 0.03, -0.06, -0.005, 0.01])
-    np.testing.assert_array_equal(fold.canonical(far)[0], learned)
-    np.testing.assert_array_equal(signs, [-1.0, 1.0, -1.0])
-
-
-def test_keyed_on_the_velocity_the_side_the_actuator_moves_to_decides_the_fold():
-    fold = local_change_mirror(INPUTS, (REL_X, REL_Y), (REL_VX, REL_VY), "y", key="velocity")
-    # standing at x < 0 but moving towards +x: kept
-    kept = np.array([0.0, -0.2, -0.06, 0.002, 0.01])
-    assert fold.canonical(kept)[0] is kept
-    # standing at x > 0 and moving towards -x: folded, position and velocity alike
-    folded, signs = fold.canonical(np.array([0.0, 0.2, -0.06, -0.002, 0.01]))
-    np.testing.assert_array_equal(folded, [0.0, -0.2, -0.06, 0.002, 0.01])
-    np.testing.assert_array_equal(signs, [-1.0, 1.0, -1.0])
-    with pytest.raises(ValueError, match="feature 6"):
-        local_change_mirror((3, 4, 5, 7), (REL_X, REL_Y), (REL_VX, REL_VY), "y",
-                            key="velocity")
-    with pytest.raises(ValueError, match="mirror key"):
-        local_change_mirror(INPUTS, (REL_X, REL_Y), (REL_VX, REL_VY), "y", key="speed")
-    with pytest.raises(ConfigError, match="gating.mirror_key"):
-        ModelConfig.from_dict({"gating": {"mirror": "y", "mirror_key": "speed"}})
-
-
-def test_the_gating_predictors_fold_as_configured():
-    def fold(**gating):
-        config = ModelConfig.from_dict({"name": "default", "gating": gating})
-        return create_model("gating", config)._mirror
-
-    default = fold()
-    assert default.overlap == 0.0
-    assert default.reflections[0].key == INPUTS.index(REL_X)
-    assert fold(mirror_overlap=0.01).overlap == 0.01
-    assert fold(mirror_key="velocity").reflections[0].key == INPUTS.index(REL_VX)
-
-
-def test_a_negative_overlap_is_a_clear_error():
-    with pytest.raises(ValueError, match="overlap"):
-        local_change_mirror(INPUTS, (REL_X, REL_Y), (REL_VX, REL_VY), "y", overlap=-0.01)
-    with pytest.raises(ConfigError, match="gating.mirror_overlap"):
-        ModelConfig.from_dict({"gating": {"mirror": "y", "mirror_overlap": -0.01}})
 
 
 @pytest.mark.parametrize("section, key", [

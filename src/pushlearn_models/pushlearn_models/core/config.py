@@ -20,7 +20,7 @@ import typing
 from dataclasses import dataclass, field
 
 from .features import REL_X, REL_Y
-from .frame_mirror import MIRROR_AXES, MIRROR_KEYS
+from .frame_mirror import MIRROR_AXES
 from .interaction_state import OTHER_YAW
 
 
@@ -226,12 +226,7 @@ class GatingConfig:
     mirrored about its x axis ("x": where the actuator stands at y < 0), its y axis ("y":
     at x < 0) or both ("xy", one quadrant) (``core.frame_mirror``); the pair predictors
     of ``object_pairs`` likewise, keyed on where the other object stands; "none": the
-    whole frame (thesis). ``mirror_overlap``: the half-width (m) of a band about the
-    seam of the single-object predictors' fold that both halves share (``FrameMirror``:
-    the transitions within it learned on both sides); 0: the halves meet at the seam.
-    ``mirror_key``: which of the actuator's inputs in the object's frame decides the
-    single-object predictors' fold: "position" (rel_x / rel_y, the side it stands on) or
-    "velocity" (rel_vx / rel_vy, the side it moves to; ``local_change_mirror``).
+    whole frame (thesis).
     """
 
     change_threshold: float = 0.0
@@ -251,8 +246,6 @@ class GatingConfig:
     object_pairs: bool = False
     blocked_sigma: float | None = None
     mirror: str = "none"
-    mirror_overlap: float = 0.0
-    mirror_key: str = "position"
 
     def __post_init__(self):
         _check(self.change_threshold >= 0, "gating.change_threshold", "must be >= 0")
@@ -262,9 +255,6 @@ class GatingConfig:
                "about the x axis needs rel_y among gating.predictor_inputs")
         _check("y" not in self.mirror or REL_X in self.predictor_inputs, "gating.mirror",
                "about the y axis needs rel_x among gating.predictor_inputs")
-        _check(self.mirror_overlap >= 0, "gating.mirror_overlap", "must be >= 0")
-        _check(self.mirror_key in MIRROR_KEYS, "gating.mirror_key",
-               f"must be one of {', '.join(MIRROR_KEYS)}, got {self.mirror_key!r}")
         _check(self.gate in ("aitm", "distance"), "gating.gate",
                f"must be 'aitm' or 'distance', got {self.gate!r}")
         for name in ("gate", "predictor"):

@@ -25,8 +25,6 @@ import numpy as np
 
 # "x": about the object's x axis (y -> -y), "y": about its y axis (x -> -x), "xy": both
 MIRROR_AXES = ("none", "x", "y", "xy")
-# which input's sign decides a reflection of local_change_mirror
-MIRROR_KEYS = ("position", "velocity")
 
 
 class Reflection:
@@ -53,33 +51,11 @@ class Reflection:
 
 
 class FrameMirror:
-    """The reflections of an object's frame a learner folds its inputs with.
+    """The reflections of an object's frame a learner folds its inputs with."""
 
-    ``overlap``: the half-width of a band about each seam (in the key input's unit) that
-    both halves share: the canonical half reaches to key = -overlap, and a transition
-    whose key lies within the band is learned as observed and mirrored (``learned``), so
-    that the nodes at the seam see it from both sides; 0: the halves meet at the seam."""
-
-    def __init__(self, reflections: Sequence[Reflection], overlap: float = 0.0):
-        if overlap < 0.0:
-            raise ValueError("a mirror's overlap must be >= 0")
+    def __init__(self, reflections: Sequence[Reflection]):
         self.reflections = tuple(reflections)
-        self.overlap = float(overlap)
         self._identity = np.ones(self.reflections[0].n_outputs)
-
-    def learned(self, inputs: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
-        """The (inputs, output signs) to learn one observed transition as: its canonical
-        form, and within the seams' band its other side as well."""
-        copies = [(inputs, self._identity)]
-        for reflection in self.reflections:
-            key = inputs[reflection.key]
-            if abs(key) < self.overlap:
-                copies += [(x * reflection.input_signs, s * reflection.output_signs)
-                           for x, s in copies]
-            elif key < -self.overlap:
-                copies = [(x * reflection.input_signs, s * reflection.output_signs)
-                          for x, s in copies]
-        return copies
 
     def canonical(self, inputs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``inputs`` in the canonical half (quadrant) and the output signs of the
@@ -87,7 +63,7 @@ class FrameMirror:
         canonical prediction by them to get the real one)."""
         in_signs, out_signs = None, self._identity
         for reflection in self.reflections:
-            if inputs[reflection.key] < -self.overlap:
+            if inputs[reflection.key] < 0.0:
                 in_signs = (reflection.input_signs if in_signs is None
                             else in_signs * reflection.input_signs)
                 out_signs = out_signs * reflection.output_signs
@@ -115,16 +91,11 @@ def axis_mirror(axes: str, n_inputs: int, n_outputs: int,
 
 
 def local_change_mirror(inputs: Sequence[int], positions: tuple[int, int],
-                        velocities: tuple[int, int], axes: str,
-                        overlap: float = 0.0, key: str = "position") -> FrameMirror | None:
+                        velocities: tuple[int, int], axes: str) -> FrameMirror | None:
     """The mirror of a learner from the relative features at ``inputs`` (feature indices,
     ``core.features``) to a local change [dx, dy, dyaw] (eq. 4.4). ``positions`` /
     ``velocities``: the feature indices of the actuator's (rel_x, rel_y) / (rel_vx, rel_vy)
-    in the object's frame; the position's sign decides each reflection, or with ``key``
-    "velocity" the velocity's (the side the actuator moves to; ``overlap``: the band about
-    each seam both halves share, ``FrameMirror``). None for "none"."""
-    if key not in MIRROR_KEYS:
-        raise ValueError(f"mirror key must be one of {', '.join(MIRROR_KEYS)}, not {key!r}")
+    in the object's frame; the position's sign decides each reflection. None for "none"."""
     column = {feature: i for i, feature in enumerate(inputs)}
     flips = {}
     # about the x axis: y, vy, dy and dyaw change sign; about the y axis: x, vx, dx, dyaw
@@ -136,10 +107,5 @@ def local_change_mirror(inputs: Sequence[int], positions: tuple[int, int],
             raise ValueError(f"mirroring about the {axis} axis needs feature {position} "
                              "among the inputs")
         flipped = [column[f] for f in (position, velocity) if f in column]
-        keyed = position if key == "position" else velocity
-        if keyed not in column:
-            raise ValueError(f"mirroring keyed on the {key} needs feature {keyed} "
-                             "among the inputs")
-        flips[axis] = (column[keyed], flipped, changed)
-    mirror = axis_mirror(axes, len(inputs), 3, flips)
-    return None if mirror is None else FrameMirror(mirror.reflections, overlap)
+        flips[axis] = (column[position], flipped, changed)
+    return axis_mirror(axes, len(inputs), 3, flips)

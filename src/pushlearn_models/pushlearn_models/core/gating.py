@@ -166,9 +166,7 @@ class GatingModel(PushModelBase):
         self._group_names: dict[int, str] = {}
         self._observed = ObservedSteps() if self.settings.observed_velocity else None
         self._mirror = local_change_mirror(self.settings.predictor_inputs, (REL_X, REL_Y),
-                                           (REL_VX, REL_VY), self.settings.mirror,
-                                           self.settings.mirror_overlap,
-                                           self.settings.mirror_key)
+                                           (REL_VX, REL_VY), self.settings.mirror)
         self._pairs = ObjectPairs(
             self._new_gate, lambda: self._new_predictor(PAIR_EXTRA_INPUTS), self._gate_input,
             lambda: self._new_predictor(BLOCKING_INPUTS, self.settings.blocked_sigma),
@@ -311,11 +309,8 @@ class GatingModel(PushModelBase):
         selected = features.take(self._predictor_columns)
         block = self._blocking(old, world)
         if block is None:
-            if self._mirror is None:
-                predictor.learn_one(selected, change)
-            else:
-                for inputs, signs in self._mirror.learned(selected):
-                    predictor.learn_one(inputs, change * signs)
+            inputs, signs = self._mirrored(self._mirror, selected)
+            predictor.learn_one(inputs, change * signs)
         else:
             inputs, signs = self._mirrored(self._blocked_mirror, np.append(selected, block))
             self._pairs.learn_blocked(old, inputs, change * signs)
