@@ -6,7 +6,12 @@ import numpy as np
 import pytest
 from pushlearn_models.core.config import ConfigError, ModelConfig
 from pushlearn_models.core.features import REL_VX, REL_VY, REL_X, REL_Y
-from pushlearn_models.core.frame_mirror import FrameMirror, Reflection, local_change_mirror
+from pushlearn_models.core.frame_mirror import (
+    FrameMirror,
+    Reflection,
+    folded,
+    local_change_mirror,
+)
 
 # the default gating predictor's inputs: closing, rel_x, rel_y, rel_vx, rel_vy
 INPUTS = (3, 4, 5, 6, 7)
@@ -84,3 +89,11 @@ def test_none_is_no_mirror_and_missing_inputs_are_a_clear_error():
 def test_bad_mirror_settings_name_the_key(section, key):
     with pytest.raises(ConfigError, match=key):
         ModelConfig.from_dict({"gating": section})
+
+
+def test_folded_without_a_mirror_keeps_the_inputs_and_their_signs():
+    inputs = np.array([0.0, -0.06, -0.02, 0.005, -0.001])
+    same, signs = folded(None, inputs)
+    assert same is inputs and signs == 1.0
+    np.testing.assert_array_equal(folded(mirror("x"), inputs)[0],
+                                  mirror("x").canonical(inputs)[0])

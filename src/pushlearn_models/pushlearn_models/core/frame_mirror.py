@@ -78,6 +78,13 @@ class FrameMirror:
                             for r in self.reflections])
 
 
+def folded(mirror: FrameMirror | None, inputs: np.ndarray):
+    """``inputs`` in a learner's half (quadrant) of the object's frame and the signs that
+    take its outputs there and back: ``mirror.canonical``, or the inputs as they are and 1
+    without a mirror."""
+    return (inputs, 1.0) if mirror is None else mirror.canonical(inputs)
+
+
 def axis_mirror(axes: str, n_inputs: int, n_outputs: int,
                 flips: dict[str, tuple[int, Sequence[int], Sequence[int]]]) -> FrameMirror | None:
     """The mirror about the object's axes named in ``axes`` (``MIRROR_AXES``) that

@@ -50,7 +50,7 @@ from .features import (
     local_change,
     relative_features,
 )
-from .frame_mirror import local_change_mirror
+from .frame_mirror import folded, local_change_mirror
 from .model import PushModelBase
 from .move_to_target import (
     plan_action,
@@ -309,22 +309,16 @@ class GatingModel(PushModelBase):
         selected = features.take(self._predictor_columns)
         block = self._blocking(old, world)
         if block is None:
-            inputs, signs = self._mirrored(self._mirror, selected)
+            inputs, signs = folded(self._mirror, selected)
             predictor.learn_one(inputs, change * signs)
         else:
-            inputs, signs = self._mirrored(self._blocked_mirror, np.append(selected, block))
+            inputs, signs = folded(self._blocked_mirror, np.append(selected, block))
             self._pairs.learn_blocked(old, inputs, change * signs)
 
     def _column(self, feature: int) -> int | None:
         """The predictor input column of a relative feature (None: not an input)."""
         inputs = self.settings.predictor_inputs
         return inputs.index(feature) if feature in inputs else None
-
-    @staticmethod
-    def _mirrored(mirror, inputs: np.ndarray):
-        """``inputs`` in the predictor's half of the object's frame and the signs that take
-        a change into it and back (``gating.mirror``, ``core.frame_mirror``)."""
-        return (inputs, 1.0) if mirror is None else mirror.canonical(inputs)
 
     def _predicted_change(self, predictor: AITM, obj: ObjectState, features: np.ndarray,
                           world: WorldState) -> np.ndarray:
@@ -333,11 +327,11 @@ class GatingModel(PushModelBase):
         selected = features.take(self._predictor_columns)
         block = self._blocking(obj, world)
         if block is not None:
-            inputs, signs = self._mirrored(self._blocked_mirror, np.append(selected, block))
+            inputs, signs = folded(self._blocked_mirror, np.append(selected, block))
             change = self._pairs.predict_blocked(obj, inputs)
             if change is not None:
                 return change * signs
-        inputs, signs = self._mirrored(self._mirror, selected)
+        inputs, signs = folded(self._mirror, selected)
         return predictor.predict_one(inputs) * signs
 
     def _blocking(self, obj: ObjectState, world: WorldState):

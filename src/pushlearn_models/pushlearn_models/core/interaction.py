@@ -40,7 +40,7 @@ from .aim import AIM
 from .aitm import AITM
 from .config import InteractionConfig
 from .features import closest_distance
-from .frame_mirror import FrameMirror, axis_mirror
+from .frame_mirror import FrameMirror, axis_mirror, folded
 from .interaction_state import (
     FEATURE_NAMES,
     N_FEATURES,
@@ -169,11 +169,6 @@ class AbstractCollection:
     def n_nodes(self) -> int:
         return sum(forward.n_nodes for _, _, forward in self.parts)
 
-
-def folded(mirror: FrameMirror | None, inputs: np.ndarray):
-    """``inputs`` in the learner's half of the reference frame and the signs that take its
-    outputs there and back (``interaction.mirror``; 1 without a mirror)."""
-    return (inputs, 1.0) if mirror is None else mirror.canonical(inputs)
 
 
 class InteractionModel(PushModelBase):

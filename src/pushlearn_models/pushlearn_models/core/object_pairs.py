@@ -38,7 +38,7 @@ import numpy as np
 
 from .aitm import AITM
 from .features import DISTANCE, signed_distance, to_local
-from .frame_mirror import FrameMirror
+from .frame_mirror import FrameMirror, folded
 from .state import SHAPE_SPHERE, WorldState
 
 # How near another object must be to change how the actuator moves an object (m): with an
@@ -115,8 +115,8 @@ class ObjectPairs:
         if changed:
             if key not in self.predictors:
                 self.predictors[key] = self._new_predictor()
-            folded, signs = self._folded(inputs)
-            self.predictors[key].learn_one(folded, change * signs)
+            inputs, signs = folded(self._mirror, inputs)
+            self.predictors[key].learn_one(inputs, change * signs)
 
     def predict(self, key: PairKey, features: np.ndarray,
                 inputs: np.ndarray) -> np.ndarray | None:
@@ -125,13 +125,8 @@ class ObjectPairs:
         predictor = self.predictors.get(key)
         if predictor is None or self.gates[key].predict_one(self._gate_input(features)) != 1:
             return None
-        folded, signs = self._folded(inputs)
-        return predictor.predict_one(folded) * signs
-
-    def _folded(self, inputs: np.ndarray):
-        """A pair input in the predictors' half of the object's frame and the signs that
-        take a change into it and back."""
-        return (inputs, 1.0) if self._mirror is None else self._mirror.canonical(inputs)
+        inputs, signs = folded(self._mirror, inputs)
+        return predictor.predict_one(inputs) * signs
 
     def node_counts(self) -> dict[str, int]:
         """Nodes of the blocked predictors and of the pairs that have learned a change (a
