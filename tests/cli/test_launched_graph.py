@@ -80,7 +80,7 @@ def side_by_side(*argvs):
 
 def periodic_reports(argv, pattern, count):
     """Start `ros2 ARGV`, collect `count` matches of `pattern` (a report of two lines) in its
-    stdout, then stop it with SIGINT; returns (matches, exit status)."""
+    stdout, then stop it with SIGINT; returns (matches, exit status, all it printed)."""
     process = subprocess.Popen([sys.executable, "-m", "pushlearn_cli", *argv],
                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     text, matches = "", []
@@ -94,12 +94,13 @@ def periodic_reports(argv, pattern, count):
         timer.cancel()
         process.send_signal(signal.SIGINT)
         status = process.wait(timeout=30)
+        text += process.stdout.read()
     finally:
         if process.poll() is None:
             process.kill()
             process.wait()
     assert len(matches) >= count, text
-    return matches, status
+    return matches, status, text
 
 
 def _kill_after(process, seconds):
@@ -115,8 +116,9 @@ DELAY_REPORT = re.compile(r"average delay: (-?[\d.]+)\n\tmin: (-?[\d.]+)s max: (
 
 
 def test_topic_bw(graph):
-    reports, status = periodic_reports(["topic", "bw", "/world_state", "-w", "20"], BW_REPORT, 3)
-    assert status == 2  # Ctrl-C, as ros2cli
+    reports, status, text = periodic_reports(["topic", "bw", "/world_state", "-w", "20"],
+                                             BW_REPORT, 3)
+    assert status == 2, text[-3000:]  # Ctrl-C, as ros2cli
     for rate, unit, count, mean, minimum, maximum in reports:
         assert 2 <= int(count) <= 20
         assert float(minimum) <= float(mean) <= float(maximum)
@@ -128,9 +130,9 @@ def test_topic_bw(graph):
 
 
 def test_topic_delay(graph):
-    reports, status = periodic_reports(["topic", "delay", "/world_state", "-s"], DELAY_REPORT,
-                                       2)
-    assert status == 2
+    reports, status, text = periodic_reports(["topic", "delay", "/world_state", "-s"],
+                                             DELAY_REPORT, 2)
+    assert status == 2, text[-3000:]
     for mean, minimum, maximum, _std_dev, window in reports:
         # with -s the clock follows /clock, published with each frame: stamp and arrival
         # are the same simulated time, give or take the frames received in between
