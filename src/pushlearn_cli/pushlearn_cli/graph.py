@@ -127,9 +127,14 @@ class CliNode:
                   "s: the answer may be partial", file=sys.stderr, flush=True)
         return self.node
 
-    def __exit__(self, *exc_info):
+    def __exit__(self, exc_type, exc, traceback):
+        # A Ctrl-C shuts the context down under a running spin: rclpy then raises RCLError
+        # ("the given context is not valid") instead of ExternalShutdownException.
+        shut_down_by_signal = exc_type is not None and not rclpy.ok()
         self.node.destroy_node()
         rclpy.try_shutdown()
+        if shut_down_by_signal and issubclass(exc_type, Exception):
+            raise ExternalShutdownException() from exc
         return False
 
 
