@@ -170,7 +170,6 @@ class AbstractCollection:
         return sum(forward.n_nodes for _, _, forward in self.parts)
 
 
-
 class InteractionModel(PushModelBase):
     """Interaction-state model with the PushModel interface (``core.model.PushModel``)."""
 
