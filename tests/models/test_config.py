@@ -174,6 +174,8 @@ def test_a_dict_fully_describes_a_model():
     ({"gating": {"predictor_lr_in": 1.2}}, "gating.predictor_lr_in"),
     ({"gating": {"predictor_sigma": 0.0}}, "gating.predictor_sigma"),
     ({"gating": {"blocked_sigma": -0.1}}, "gating.blocked_sigma"),
+    ({"gating": {"separation_share": 1.5}}, "gating.separation_share"),
+    ({"gating": {"separation_share": "half"}}, "gating.separation_share"),
     ({"interaction": {"selector_inputs": []}}, "interaction.selector_inputs"),
     ({"interaction": {"other_inputs": [13]}}, "interaction.other_inputs"),
     ({"interaction": {"forward_neighbours": 0}}, "interaction.forward_neighbours"),

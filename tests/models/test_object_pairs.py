@@ -280,3 +280,59 @@ def test_a_mirrored_pair_predicts_the_mirrored_chain_it_never_saw():
     assert abs(finals["x"].get("blue").y - truth[-1].get("blue").y) < 0.01
     # unmirrored, the red block is not predicted down with the blue one
     assert finals["none"].get("red").y > guess.y + 0.15
+
+
+def separating(share):
+    config = paired(True)
+    return dataclasses.replace(config, gating=dataclasses.replace(config.gating,
+                                                                  separation_share=share))
+
+
+def test_predicted_blocks_are_pushed_apart_where_they_would_overlap():
+    """A model that learned single-block pushes only has no pair predictor: the blue block
+    it predicts to move drives into the red block (0.05 m in front of it) and the red one
+    stays. ``separation_share`` keeps the outlines apart: 1 pushes the red block ahead of
+    the blue one, which moves as without it; 0 holds the blue block at the red one."""
+    from pushlearn_models.core.features import signed_distance
+    from test_gating import scripted_run
+
+    start = chain_run(0.0, (0.0, 0.5), run=9)[0]
+    rollouts = {}
+    for share in (None, 1.0, 0.0):
+        model = GatingModel(separating(share))
+        for i, offset in enumerate((0.0, 0.15, -0.2)):
+            learn_run(model, scripted_run(offset, run=i))
+        assert not any(name.startswith("pair_") for name in model.node_counts())
+        rollouts[share] = rollout(model, start, 150)
+    free = rollouts[None][-1]
+    assert free.get("blue").y > 0.75  # pushed ~0.5 m: through the red block (0.35-0.65)
+    assert min(signed_distance(w.get("blue"), w.get("red"))[0] for w in rollouts[None]) < -0.05
+    assert free.get("red").y == start.get("red").y
+    for share in (1.0, 0.0):
+        assert all(signed_distance(w.get("blue"), w.get("red"))[0] > -1e-9
+                   for w in rollouts[share])
+    pushed = rollouts[1.0]
+    assert [w.get("blue") for w in pushed] == [w.get("blue") for w in rollouts[None]]
+    red = pushed[-1].get("red")
+    # the red block's near edge ahead of the blue block's far edge, touching it
+    assert red.y - RED_HALF == pytest.approx(pushed[-1].get("blue").y + 0.05, abs=1e-9)
+    assert red.vy > 0.0 and red.x == start.get("red").x and red.yaw == 0.0
+    held = rollouts[0.0][-1]
+    assert held.get("red") == start.get("red")
+    assert held.get("blue").y == pytest.approx(0.5 - RED_HALF - 0.05, abs=1e-9)
+
+
+def test_separation_leaves_an_overlap_nothing_was_predicted_to_move_into():
+    """Two blocks that overlap in the world the model starts from, with the actuator far
+    away, are predicted to stay as they are: the separation only corrects predicted
+    moves."""
+    from test_gating import scripted_run
+
+    model = GatingModel(separating(1.0))
+    learn_run(model, scripted_run(0.0))
+    start = chain_run(0.0, (0.0, 0.42), run=9)[0]  # red's edge 0.03 m inside the blue one
+    away = Action(0.0, -0.5)
+    predicted = rollout(model, start, 20, action=away)[-1]
+    assert predicted.get("red").x == start.get("red").x
+    assert (predicted.get("red").y, predicted.get("blue").y) == (start.get("red").y,
+                                                                 start.get("blue").y)

@@ -227,6 +227,11 @@ class GatingConfig:
     at x < 0) or both ("xy", one quadrant) (``core.frame_mirror``); the pair predictors
     of ``object_pairs`` likewise, keyed on where the other object stands; "none": the
     whole frame (thesis).
+    ``separation_share``: with ``object_pairs``, two movable boxes whose predicted outlines
+    overlap (one of them predicted to move) are pushed apart along their separating axis
+    until they touch (rigid blocks cannot overlap, ``core.overlap``), the pushed one (the
+    effect) taking this share of the depth and its pusher (the cause) the rest; predictions
+    only, nothing learned changes; null = overlaps stay.
     """
 
     change_threshold: float = 0.0
@@ -246,9 +251,13 @@ class GatingConfig:
     object_pairs: bool = False
     blocked_sigma: float | None = None
     mirror: str = "none"
+    separation_share: float | None = None
 
     def __post_init__(self):
         _check(self.change_threshold >= 0, "gating.change_threshold", "must be >= 0")
+        _check(self.separation_share is None or 0.0 <= self.separation_share <= 1.0,
+               "gating.separation_share", f"must be null or in [0, 1], got "
+               f"{self.separation_share!r}")
         _check(self.mirror in MIRROR_AXES, "gating.mirror",
                f"must be one of {', '.join(MIRROR_AXES)}, got {self.mirror!r}")
         _check("x" not in self.mirror or REL_Y in self.predictor_inputs, "gating.mirror",

@@ -24,6 +24,7 @@ import math
 
 import numpy as np
 
+from .overlap import box_overlap
 from .state import SHAPE_BOX, SHAPE_SPHERE, ObjectState, wrap_angle
 
 # Positions of the features in the relative feature vector (Table 4.4).
@@ -166,36 +167,16 @@ def closest_distance(ref: ObjectState, other: ObjectState):
     return best - ref_radius - other_radius, unit
 
 
-def _box_overlap(a: ObjectState, b: ObjectState):
-    """(depth, unit axis from ``a`` towards ``b``) of two overlapping box footprints, or
-    None when they do not overlap. Separating-axis test: the footprints overlap when their
-    projections overlap on each of the four edge directions; the depth is the smallest of
-    those four overlaps (how far ``b`` must move along that axis to clear ``a``)."""
-    dx, dy = b.x - a.x, b.y - a.y
-    ca, sa, cb, sb = math.cos(a.yaw), math.sin(a.yaw), math.cos(b.yaw), math.sin(b.yaw)
-    best = None
-    for ux, uy in ((ca, sa), (-sa, ca), (cb, sb), (-sb, cb)):
-        reach = 0.5 * (a.scale[0] * abs(ux * ca + uy * sa) + a.scale[1] * abs(uy * ca - ux * sa)
-                       + b.scale[0] * abs(ux * cb + uy * sb) + b.scale[1] * abs(uy * cb - ux * sb))
-        along = ux * dx + uy * dy
-        overlap = reach - abs(along)
-        if overlap <= 0.0:
-            return None
-        if best is None or overlap < best[0]:
-            sign = 1.0 if along >= 0.0 else -1.0
-            best = (overlap, (sign * ux, sign * uy))
-    return best
-
-
 def signed_distance(ref: ObjectState, other: ObjectState):
     """``closest_distance`` that is negative where the outlines overlap: minus the
-    penetration depth (two boxes: ``_box_overlap``; a sphere whose centre lies inside a box:
-    its depth inside plus its radius). The corner-edge distance is positive for overlapping
+    penetration depth (two boxes: ``overlap.box_overlap``; a sphere whose centre lies inside a
+    box: its depth inside plus its radius). The corner-edge distance is positive for overlapping
     outlines too (the distance of a corner inside the other outline to its nearest edge), so
     that a gap and an overlap of the same size look alike; an open-loop prediction that
     pushes one block into another must see the overlap as contact."""
     if ref.shape == SHAPE_BOX and other.shape == SHAPE_BOX:
-        overlap = _box_overlap(ref, other)
+        overlap = box_overlap((ref.x, ref.y, ref.yaw), (ref.scale[0], ref.scale[1]),
+                              (other.x, other.y, other.yaw), (other.scale[0], other.scale[1]))
         if overlap is not None:
             return -overlap[0], overlap[1]
     elif SHAPE_SPHERE in (ref.shape, other.shape) and SHAPE_BOX in (ref.shape, other.shape):

@@ -69,7 +69,9 @@ from .object_pairs import (
     pair_mirror,
     within_range,
 )
+from .overlap import separated
 from .state import (
+    SHAPE_BOX,
     Action,
     ObjectState,
     Target,
@@ -397,7 +399,11 @@ class GatingModel(PushModelBase):
                 objects.append(self._predict_object(obj, actuator, step,
                                                     self._displacement(obj), world))
         if self._pairs is not None:
+            causes = {o.name for o, old in zip(objects, world.objects, strict=True)
+                      if o.name != self.actuator and (o.x, o.y, o.yaw) != (old.x, old.y, old.yaw)}
             objects = self._predict_pushed(world, objects)
+            if self.settings.separation_share is not None:
+                self._separate(world, objects, causes)
         return WorldState(frame=world.frame + 1, objects=tuple(objects), run=world.run,
                           time=world.time + self.frame_period)
 
@@ -439,6 +445,44 @@ class GatingModel(PushModelBase):
                 objects[i] = obj
                 movers.add(obj.name)
         return objects
+
+    def _separate(self, world: WorldState, objects: list, causes: set[str]) -> None:
+        """Non-penetration of the predicted ``objects`` (in place): two movable boxes whose
+        outlines overlap, one of them predicted to move, are pushed apart along their
+        separating axis until they touch (``core.overlap``; rigid blocks cannot overlap).
+        The effect takes ``separation_share`` of the depth, the cause the rest; ``causes``:
+        the objects the actuator is predicted to move (between two of them, or two objects
+        moved by others, each takes half). Each moved object carries the velocity of its
+        whole step from ``world``. Predictions only: nothing learned changes."""
+        before = {obj.name: obj for obj in world.objects}
+        index = {obj.name: i for i, obj in enumerate(objects)}
+        near = self._neighbours.of(world)
+
+        def pose(obj):
+            return (obj.x, obj.y, obj.yaw)
+
+        for _ in range(len(objects)):
+            resolved = False
+            for name, others in near.items():
+                for other in others:
+                    a, b = objects[index[name]], objects[index[other]]
+                    if (other < name or a.shape != SHAPE_BOX or b.shape != SHAPE_BOX
+                            or (pose(a) == pose(before[name])
+                                and pose(b) == pose(before[other]))):
+                        continue
+                    if b.name in causes and a.name not in causes:
+                        a, b = b, a  # a: the cause, b: its effect
+                    share = (self.settings.separation_share
+                             if (a.name in causes) != (b.name in causes) else 0.5)
+                    poses = separated(pose(a), tuple(a.scale[:2]), pose(b),
+                                      tuple(b.scale[:2]), share)
+                    if poses is None:
+                        continue
+                    for obj, moved in zip((a, b), poses, strict=True):
+                        objects[index[obj.name]] = self._moved_to(before[obj.name], *moved)
+                    resolved = True
+            if not resolved:
+                return
 
     def _moved_by(self, obj: ObjectState, change) -> ObjectState:
         """``obj`` after a predicted local change, with the velocity the change implies."""
