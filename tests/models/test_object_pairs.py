@@ -322,6 +322,25 @@ def test_predicted_blocks_are_pushed_apart_where_they_would_overlap():
     assert held.get("blue").y == pytest.approx(0.5 - RED_HALF - 0.05, abs=1e-9)
 
 
+def test_a_block_pushed_out_of_the_way_pushes_the_next_one():
+    """Blue -> red -> green, none of the pairs learned: the blue block pushes the red one
+    out of its way, and the red one the green one behind it (0.02 m apart)."""
+    from pushlearn_models.core.features import signed_distance
+    from test_gating import scripted_run
+
+    model = GatingModel(separating(1.0))
+    learn_run(model, scripted_run(0.0))
+    start = chain_run(0.0, (0.0, 0.5), run=9)[0]
+    green = ObjectState("green", 3, SHAPE_BOX, (0.3, 0.3, 0.1), 0.0, 0.82, 0.0)
+    start = WorldState(frame=0, objects=(*start.objects, green), run=9, time=0.0)
+    end = rollout(model, start, 150)[-1]
+    blue, red, green = (end.get(name) for name in ("blue", "red", "green"))
+    assert red.y - RED_HALF == pytest.approx(blue.y + 0.05, abs=1e-9)
+    assert green.y - RED_HALF == pytest.approx(red.y + RED_HALF, abs=1e-9)
+    assert green.y > 0.82 + 0.1
+    assert signed_distance(red, green)[0] > -1e-9
+
+
 def test_separation_leaves_an_overlap_nothing_was_predicted_to_move_into():
     """Two blocks that overlap in the world the model starts from, with the actuator far
     away, are predicted to stay as they are: the separation only corrects predicted

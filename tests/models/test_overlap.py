@@ -62,3 +62,10 @@ def test_unequal_boxes_separate_along_the_shallow_axis():
     a, b = separated((0.0, 0.0, 0.0), SQUARE, (0.05, 0.13, 0.0), (0.5, 0.1), 0.5)
     assert a == pytest.approx((0.0, -0.01, 0.0), abs=1e-12)
     assert b == pytest.approx((0.05, 0.14, 0.0), abs=1e-12)
+
+
+def test_an_overlap_within_the_tolerance_counts_as_touching():
+    a, b = (0.0, 0.0, 0.0), (0.2 - 1e-10, 0.0, 0.0)
+    assert box_overlap(a, SQUARE, b, SQUARE)[0] == pytest.approx(1e-10, abs=1e-15)
+    assert separated(a, SQUARE, b, SQUARE, 1.0, tolerance=1e-9) is None
+    assert separated(a, SQUARE, b, SQUARE, 1.0)[1][0] == pytest.approx(0.2, abs=1e-15)

@@ -69,7 +69,7 @@ from .object_pairs import (
     pair_mirror,
     within_range,
 )
-from .overlap import separated
+from .overlap import TOUCHING, separated
 from .state import (
     SHAPE_BOX,
     Action,
@@ -450,10 +450,11 @@ class GatingModel(PushModelBase):
         """Non-penetration of the predicted ``objects`` (in place): two movable boxes whose
         outlines overlap, one of them predicted to move, are pushed apart along their
         separating axis until they touch (``core.overlap``; rigid blocks cannot overlap).
-        The effect takes ``separation_share`` of the depth, the cause the rest; ``causes``:
-        the objects the actuator is predicted to move (between two of them, or two objects
-        moved by others, each takes half). Each moved object carries the velocity of its
-        whole step from ``world``. Predictions only: nothing learned changes."""
+        The effect takes ``separation_share`` of the depth, the cause the rest: the cause is
+        the one the actuator is predicted to move (``causes``), else the one another object
+        is predicted to move, the effect the other; between two alike each takes half. Each
+        moved object carries the velocity of its whole step from ``world``. Predictions
+        only: nothing learned changes."""
         before = {obj.name: obj for obj in world.objects}
         index = {obj.name: i for i, obj in enumerate(objects)}
         near = self._neighbours.of(world)
@@ -461,25 +462,29 @@ class GatingModel(PushModelBase):
         def pose(obj):
             return (obj.x, obj.y, obj.yaw)
 
+        # 0: moved by the actuator, 1: by another object, 2: not predicted to move
+        rank = {obj.name: 0 if obj.name in causes else 1 + (pose(obj) == pose(before[obj.name]))
+                for obj in objects}
         for _ in range(len(objects)):
             resolved = False
             for name, others in near.items():
                 for other in others:
                     a, b = objects[index[name]], objects[index[other]]
                     if (other < name or a.shape != SHAPE_BOX or b.shape != SHAPE_BOX
-                            or (pose(a) == pose(before[name])
-                                and pose(b) == pose(before[other]))):
+                            or rank[name] == rank[other] == 2):
                         continue
-                    if b.name in causes and a.name not in causes:
+                    if rank[other] < rank[name]:
                         a, b = b, a  # a: the cause, b: its effect
-                    share = (self.settings.separation_share
-                             if (a.name in causes) != (b.name in causes) else 0.5)
+                    share = (self.settings.separation_share if rank[a.name] != rank[b.name]
+                             else 0.5)
                     poses = separated(pose(a), tuple(a.scale[:2]), pose(b),
-                                      tuple(b.scale[:2]), share)
+                                      tuple(b.scale[:2]), share, TOUCHING)
                     if poses is None:
                         continue
                     for obj, moved in zip((a, b), poses, strict=True):
                         objects[index[obj.name]] = self._moved_to(before[obj.name], *moved)
+                    if share > 0.0:  # the effect moved: another object's cause in turn
+                        rank[b.name] = min(rank[b.name], 1)
                     resolved = True
             if not resolved:
                 return

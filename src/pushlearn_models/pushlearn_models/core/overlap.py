@@ -18,6 +18,10 @@ import math
 Pose = tuple[float, float, float]
 Extents = tuple[float, float]
 
+# An overlap no deeper than this (m) counts as touching: what rounding leaves of an overlap
+# just separated (about 1e-17 m), far below any contact the simulator resolves.
+TOUCHING = 1e-9
+
 
 def box_overlap(a: Pose, a_extents: Extents, b: Pose,
                 b_extents: Extents) -> tuple[float, tuple[float, float]] | None:
@@ -42,14 +46,14 @@ def box_overlap(a: Pose, a_extents: Extents, b: Pose,
     return best
 
 
-def separated(a: Pose, a_extents: Extents, b: Pose, b_extents: Extents,
-              share: float) -> tuple[Pose, Pose] | None:
+def separated(a: Pose, a_extents: Extents, b: Pose, b_extents: Extents, share: float,
+              tolerance: float = 0.0) -> tuple[Pose, Pose] | None:
     """The poses of two overlapping boxes moved apart along their separating axis until they
     touch: ``b`` by ``share`` of the overlap depth, ``a`` by the rest the other way (share 1:
     only ``b`` moves, 0.5: both alike, 0: only ``a``); orientations unchanged. None where they
-    do not overlap."""
+    do not overlap by more than ``tolerance`` (m)."""
     found = box_overlap(a, a_extents, b, b_extents)
-    if found is None:
+    if found is None or found[0] <= tolerance:
         return None
     depth, (ux, uy) = found
     back, on = (1.0 - share) * depth, share * depth
