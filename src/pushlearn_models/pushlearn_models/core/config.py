@@ -590,6 +590,9 @@ def default_config() -> ModelConfig:
             # core.frame_mirror; the pairs keyed on where the other block stands):
             # tuning.md "gating.mirror = y" and "The frame mirror for the pairs".
             mirror="y",
+            # Two predicted blocks never overlap: the block pushed by another is moved out of
+            # its way (core.overlap): tuning.md "Non-penetration in prediction".
+            separation_share=1.0,
         ),
         interaction=InteractionConfig(
             # S per object, at most four ACs (§7.1 "combine both concepts"): tuning.md
