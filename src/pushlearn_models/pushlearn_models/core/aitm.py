@@ -102,7 +102,6 @@ class AITM:
         self._eps_max2 = config.eps_max**2
         self._k = 1 if self._classify else config.neighbours
         self._linear = config.lr_linear > 0 and not self._classify
-        self._reach = config.linear_reach if config.linear_reach > 0 else None
         self._adapts = config.lr_in > 0 or config.lr_out > 0 or self._linear
         self._allocate(_INITIAL_CAPACITY)
         self._n_updates = 0
@@ -237,12 +236,7 @@ class AITM:
         """y^i(x) = w_out^i + A^i (x - w_in^i) for the given rows (eq. 4.8)."""
         if self._a is None:
             return self._w_out.take(rows, axis=0)
-        if self._reach is None:
-            return self._bias.take(rows, axis=0) + self._a.take(rows, axis=0) @ xs
-        offsets = xs - self._w_in.take(rows, axis=0)  # linear_reach: the offsets shortened
-        offsets *= (self._reach / np.maximum(np.sqrt(_row_norms2(offsets)), self._reach))[:, None]
-        return self._w_out.take(rows, axis=0) + _einsum("ijk,ik->ij",
-                                                        self._a.take(rows, axis=0), offsets)
+        return self._bias.take(rows, axis=0) + self._a.take(rows, axis=0) @ xs
 
     def _mix(self, outputs: np.ndarray, d2: np.ndarray) -> np.ndarray:
         """eq. 4.9 over node outputs, weights exp(-|x - w_in|^2 / sigma^2) (4.10), computed

@@ -59,10 +59,6 @@ class AITMConfig:
     # Same improvement: a node inserted next to a winner starts with the winner's A
     # (a smooth linear field) instead of the zero matrix (footnote 12).
     inherit_linear_map: bool = False
-    # Same improvement, at the edge of what was learned: a node's linear map extrapolates at
-    # most this far from its input (|x - w_in| in the scaled metric; beyond it the map's
-    # value at that distance along x - w_in, eq. 4.8); 0 = without a limit.
-    linear_reach: float = 0.0
     # Improvement "feature scaling / metric adaptation" (§6.1, §7.1): per-dimension weights
     # of the input metric, |diag(input_scale) (x - w_in)|. Empty = the Euclidean norm.
     input_scale: tuple[float, ...] = ()
@@ -97,8 +93,6 @@ class AITMConfig:
             _check(0 <= value <= 1, f"aitm.{name}", f"must lie in [0, 1], got {value}")
         _check(self.neighbours >= 1, "aitm.neighbours", "must be >= 1")
         _check(self.linear_regularisation >= 0, "aitm.linear_regularisation", "must be >= 0")
-        _check(self.linear_reach >= 0 and math.isfinite(self.linear_reach),
-               "aitm.linear_reach", "must be finite and >= 0")
         _check(all(s > 0 and math.isfinite(s) for s in self.input_scale), "aitm.input_scale",
                "every weight must be finite and > 0")
         _check(self.close_update in ("half", "mean"), "aitm.close_update",
@@ -210,8 +204,7 @@ class GatingConfig:
     ``predictor_lr_out``: η_out of the predictors (null = ``aitm.lr_out``).
     ``predictor_lr_in``: η_in of the predictors (null = ``aitm.lr_in``).
     ``predictor_sigma``: σ of the predictors' output weights (eq. 4.10; null =
-    ``aitm.sigma``). ``predictor_linear_reach``: ``aitm.linear_reach`` of the predictors
-    (null = the ``aitm`` section's).
+    ``aitm.sigma``).
     ``decimals``: rounding of observed poses, features and changes (reference: 3, §5.1.2;
     null = full precision). ``observed_velocity``: an observed object's velocity in the
     features is the displacement between its last two observed poses (§4.3.1, "the finite
@@ -234,19 +227,6 @@ class GatingConfig:
     at x < 0) or both ("xy", one quadrant) (``core.frame_mirror``); the pair predictors
     of ``object_pairs`` likewise, keyed on where the other object stands; "none": the
     whole frame (thesis).
-    ``closing_at_contact``: the closing speed of the actuator's features (eq. 4.6) takes
-    the object's velocity where the actuator touches it, its centre's plus its turn's
-    (v_ref + ω × (p_actuator − p_ref); ω from the object's state), instead of its centre's
-    alone: an object turning away from or into the actuator is separating or closing there.
-    ``closing_at_rest``: that closing speed takes the object as at rest, c = n · v_actuator
-    (the actuator's speed into the outline), so that a pass along its side does not look
-    like a steady push (the object moving ahead of the actuator, rv ≈ 0).
-    ``relative_velocity``: the predictors' velocity inputs (rel_vx, rel_vy) are the
-    actuator's velocity relative to the object's (rv of eq. 4.6 in the object's frame)
-    instead of the actuator's own.
-    ``gate_boundary``: where the ``DistanceGate`` puts the contact boundary between the
-    largest distance at which the object was seen to change (0) and the smallest
-    contact-free distance beyond it (1); 0.5 = halfway (the maximum margin).
     """
 
     change_threshold: float = 0.0
@@ -259,7 +239,6 @@ class GatingConfig:
     predictor_lr_out: float | None = None
     predictor_lr_in: float | None = None
     predictor_sigma: float | None = None
-    predictor_linear_reach: float | None = None
     decimals: int | None = 3
     observed_velocity: bool = True
     nearest_alternative: bool = False
@@ -267,10 +246,6 @@ class GatingConfig:
     object_pairs: bool = False
     blocked_sigma: float | None = None
     mirror: str = "none"
-    closing_at_contact: bool = False
-    closing_at_rest: bool = False
-    relative_velocity: bool = False
-    gate_boundary: float = 0.5
 
     def __post_init__(self):
         _check(self.change_threshold >= 0, "gating.change_threshold", "must be >= 0")
@@ -280,13 +255,6 @@ class GatingConfig:
                "about the x axis needs rel_y among gating.predictor_inputs")
         _check("y" not in self.mirror or REL_X in self.predictor_inputs, "gating.mirror",
                "about the y axis needs rel_x among gating.predictor_inputs")
-        _check(not (self.closing_at_contact and self.observed_velocity),
-               "gating.closing_at_contact", "needs the states' velocities "
-               "(gating.observed_velocity false): observed steps carry no turn")
-        _check(not (self.closing_at_contact and self.closing_at_rest), "gating.closing_at_rest",
-               "excludes gating.closing_at_contact")
-        _check(0.0 <= self.gate_boundary <= 1.0, "gating.gate_boundary",
-               f"must lie in [0, 1], got {self.gate_boundary!r}")
         _check(self.gate in ("aitm", "distance"), "gating.gate",
                f"must be 'aitm' or 'distance', got {self.gate!r}")
         for name in ("gate", "predictor"):

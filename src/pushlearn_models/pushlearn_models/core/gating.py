@@ -49,7 +49,6 @@ from .features import (
     apply_local_change,
     local_change,
     relative_features,
-    vector_to_local,
 )
 from .frame_mirror import folded, local_change_mirror
 from .model import PushModelBase
@@ -93,11 +92,9 @@ class DistanceGate:
     stores the samples it got wrong and puts the boundary halfway between its first nodes.
     """
 
-    def __init__(self, contact_max: float = -math.inf, free_min: float = math.inf,
-                 place: float = 0.5):
+    def __init__(self, contact_max: float = -math.inf, free_min: float = math.inf):
         self.contact_max = float(contact_max)
         self.free_min = float(free_min)
-        self.place = float(place)  # of the boundary between the two (gating.gate_boundary)
 
     n_nodes = 0
 
@@ -114,7 +111,7 @@ class DistanceGate:
     def boundary(self) -> float:
         if math.isinf(self.free_min):
             return self.contact_max
-        return self.contact_max + self.place * (self.free_min - self.contact_max)
+        return 0.5 * (self.contact_max + self.free_min)
 
     def predict_one(self, distance: float) -> int:
         return int(distance <= self.boundary)
@@ -159,9 +156,6 @@ class GatingModel(PushModelBase):
         # column indices as arrays, built once (a list index is converted on every call)
         self._gate_columns = np.array(self.settings.gate_inputs, dtype=np.intp)
         self._predictor_columns = np.array(self.settings.predictor_inputs, dtype=np.intp)
-        # the predictor columns that take the object's own velocity off (relative_velocity)
-        self._velocity_columns = [self._column(f) for f in (REL_VX, REL_VY)] \
-            if self.settings.relative_velocity else [None, None]
         self._distance_gate = self.settings.gate == "distance"  # tested on every frame
         self._actuator_model = AITM(2, 2, config=self.config.aitm)
         # (model, its version, action key, displacement) of the last actuator query
@@ -188,7 +182,7 @@ class GatingModel(PushModelBase):
 
     def _new_gate(self):
         if self.settings.gate == "distance":
-            return DistanceGate(place=self.settings.gate_boundary)
+            return DistanceGate()
         return AITM(len(self.settings.gate_inputs), 1, mode="classification",
                     config=self._aitm_config(self.settings.gate_scale))
 
@@ -210,12 +204,6 @@ class GatingModel(PushModelBase):
         return steps.get(obj.name, (0.0, 0.0))
 
     def _features(self, obj: ObjectState, actuator: ObjectState, actuator_step, obj_step):
-        if self.settings.closing_at_rest:  # closing = the actuator's speed into the outline
-            obj_step = (0.0, 0.0)
-        elif self.settings.closing_at_contact:  # + ω × (p_actuator − p_object), per frame
-            turn = obj.wz * self.frame_period
-            obj_step = (obj_step[0] - turn * (actuator.y - obj.y),
-                        obj_step[1] + turn * (actuator.x - obj.x))
         return relative_features(obj, actuator, other_velocity=actuator_step,
                                  ref_velocity=obj_step, decimals=self.settings.decimals)
 
@@ -255,8 +243,7 @@ class GatingModel(PushModelBase):
                 continue  # another object is the cause: the actuator's learners skip it
             self._gate.learn_one(self._gate_input(features), int(changed))
             if changed:
-                self._learn_change(old, features, world, change,
-                                   self._object_step(old, steps))
+                self._learn_change(old, features, world, change)
                 self._inverse[old.id].learn_one(features, change)
         if self._observed is not None:
             self._observed.observe(world, next_world)
@@ -305,7 +292,6 @@ class GatingModel(PushModelBase):
                      (("lr_linear", self.settings.predictor_lr_linear),
                       ("lr_out", self.settings.predictor_lr_out),
                       ("lr_in", self.settings.predictor_lr_in),
-                      ("linear_reach", self.settings.predictor_linear_reach),
                       ("sigma", sigma if sigma is not None else self.settings.predictor_sigma))
                      if value is not None}
         scale = self.settings.predictor_scale
@@ -314,24 +300,13 @@ class GatingModel(PushModelBase):
         config = self._aitm_config(scale, **overrides)
         return AITM(len(self.settings.predictor_inputs) + extra_inputs, 3, config=config)
 
-    def _predictor_input(self, obj: ObjectState, features: np.ndarray, obj_step) -> np.ndarray:
-        """The predictor's columns of ``features``; with ``relative_velocity`` the
-        actuator's velocity relative to ``obj``'s (its step ``obj_step``, per frame) in the
-        object's frame (rv of eq. 4.6)."""
-        selected = features.take(self._predictor_columns)
-        own = vector_to_local(obj.yaw, *obj_step)
-        for column, value in zip(self._velocity_columns, own, strict=True):
-            if column is not None:
-                selected[column] -= value
-        return selected
-
     def _learn_change(self, old: ObjectState, features: np.ndarray, world: WorldState,
-                      change: np.ndarray, obj_step) -> None:
-        """The actuator changed ``old`` (moving by ``obj_step`` per frame before): its
-        predictor learns the change — with object pairs, the object's blocked predictor
-        where another object blocks it (``object_pairs.blocking``)."""
+                      change: np.ndarray) -> None:
+        """The actuator changed ``old``: its predictor learns the change — with object
+        pairs, the object's blocked predictor where another object blocks it
+        (``object_pairs.blocking``)."""
         predictor = self._predictor(old)
-        selected = self._predictor_input(old, features, obj_step)
+        selected = features.take(self._predictor_columns)
         block = self._blocking(old, world)
         if block is None:
             inputs, signs = folded(self._mirror, selected)
@@ -346,11 +321,10 @@ class GatingModel(PushModelBase):
         return inputs.index(feature) if feature in inputs else None
 
     def _predicted_change(self, predictor: AITM, obj: ObjectState, features: np.ndarray,
-                          world: WorldState, obj_step) -> np.ndarray:
-        """The actuator's predicted change of ``obj`` (moving by ``obj_step`` per frame):
-        its blocked predictor's where another object blocks it and that predictor has
-        learned, else ``predictor``'s."""
-        selected = self._predictor_input(obj, features, obj_step)
+                          world: WorldState) -> np.ndarray:
+        """The actuator's predicted change of ``obj``: its blocked predictor's where another
+        object blocks it and that predictor has learned, else ``predictor``'s."""
+        selected = features.take(self._predictor_columns)
         block = self._blocking(obj, world)
         if block is not None:
             inputs, signs = folded(self._blocked_mirror, np.append(selected, block))
@@ -409,8 +383,7 @@ class GatingModel(PushModelBase):
         predictor = self._predictors.get(obj.id)
         if predictor is None or not self._gate_says_contact(features):
             return obj.with_motion(obj.x, obj.y, obj.yaw, 0.0, 0.0, 0.0)
-        return self._moved_by(obj, self._predicted_change(predictor, obj, features, world,
-                                                          obj_step))
+        return self._moved_by(obj, self._predicted_change(predictor, obj, features, world))
 
     def predict(self, world: WorldState, action: Action) -> WorldState:
         actuator, step = self._predict_actuator(world.get(self.actuator), action)
@@ -562,6 +535,3 @@ class GatingModel(PushModelBase):
         if self._pairs is not None:
             self._pairs.restore(state.get("object_pairs", []), gate_type)
             self._pairs.restore_blocked(state.get("blocked_predictors", []))
-        if self._distance_gate:  # the boundary's place is the config's, not the state's
-            for gate in (self._gate, *(() if self._pairs is None else self._pairs.gates.values())):
-                gate.place = self.settings.gate_boundary
