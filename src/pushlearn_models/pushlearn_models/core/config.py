@@ -311,6 +311,10 @@ class InteractionConfig:
     the real frame; "none": the whole frame (thesis).
     ``aim_keep_zero_dims``: the ``aim`` section's ``keep_zero_dims`` for this model's AIM
     (null = the section's value).
+    ``object_pairs``: the interaction states between two blocks get learners of their own
+    (``core.interaction_pairs``: a moving block as the cause of another's change, §3.2 and
+    the open problem of §3.3.3 / §6.1.4) instead of the ACs; false = the thesis's, whose ACs
+    learn them and whose finalisation takes a block from its state with the actuator.
     """
 
     noise_threshold: float = 0.001
@@ -335,6 +339,7 @@ class InteractionConfig:
     predicted_velocity: bool = False
     mirror: str = "none"
     aim_keep_zero_dims: bool | None = None
+    object_pairs: bool = False
 
     def __post_init__(self):
         _check(self.noise_threshold >= 0, "interaction.noise_threshold", "must be >= 0")
@@ -634,6 +639,9 @@ def default_config() -> ModelConfig:
             # so that the push for a position does not drift to the block's end while the
             # model learns on: tuning.md "interaction.aim_keep_zero_dims = true".
             aim_keep_zero_dims=True,
+            # Object-object pairs (§3.2 "pairs of objects", the open problem of §3.3.3 /
+            # §6.1.4): a block pushed by another block; README "Object-object interactions".
+            object_pairs=True,
         ),
         # tuning.md "Move-to-target section": one subsection per switch below.
         move_to_target=MoveToTargetConfig(

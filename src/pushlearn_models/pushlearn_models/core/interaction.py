@@ -39,8 +39,10 @@ import numpy as np
 from .aim import AIM
 from .aitm import AITM
 from .config import InteractionConfig
-from .features import closest_distance
+from .distance_gate import DistanceGate
+from .features import apply_local_change, closest_distance, local_change
 from .frame_mirror import FrameMirror, axis_mirror, folded
+from .interaction_pairs import N_PAIR_INPUTS, PAIR_SCALE, InteractionPairs
 from .interaction_state import (
     FEATURE_NAMES,
     N_FEATURES,
@@ -191,6 +193,12 @@ class InteractionModel(PushModelBase):
         # (observed world, its interaction states) of the last transition's next world: the
         # pre states of the transition that follows it
         self._last_states: tuple[WorldState, dict] | None = None
+        self._pairs = InteractionPairs(
+            self.actuator, lambda: AITM(N_PAIR_INPUTS, 3, config=self._aitm_config(
+                PAIR_SCALE, neighbours=self.settings.forward_neighbours,
+                **self._forward_rates())),
+            self.settings.mirror, lambda: self.frame_period,
+        ) if self.settings.object_pairs else None
 
     def _aim_config(self):
         """The ``aim`` section with ``interaction.aim_keep_zero_dims`` where that is set."""
@@ -257,8 +265,7 @@ class InteractionModel(PushModelBase):
         (the actuator's own motion, from the action) learns with the ``aitm`` section's
         rates."""
         settings = self.settings
-        rates = {"lr_out": settings.forward_lr_out, "lr_linear": settings.forward_lr_linear,
-                 "lr_in": settings.forward_lr_in, "sigma": settings.forward_sigma}
+        rates = self._forward_rates()
         groups = [(features, settings.forward_inputs, settings.forward_scale, rates)]
         if settings.other_inputs:
             reference = tuple(i for i in features if i in REFERENCE_POSE_FEATURES)
@@ -268,6 +275,12 @@ class InteractionModel(PushModelBase):
         return [(part, inputs, AITM(len(inputs), len(part), config=self._aitm_config(
                     scale, neighbours=settings.forward_neighbours, **overrides)))
                 for part, inputs, scale, overrides in groups if part]
+
+    def _forward_rates(self) -> dict:
+        """η_out, η_A, η_in and σ of the forward AITMs (None: the ``aitm`` section's)."""
+        settings = self.settings
+        return {"lr_out": settings.forward_lr_out, "lr_linear": settings.forward_lr_linear,
+                "lr_in": settings.forward_lr_in, "sigma": settings.forward_sigma}
 
     # -- learning (Alg. 4.1) --------------------------------------------------------------
 
@@ -291,7 +304,7 @@ class InteractionModel(PushModelBase):
         self._last_states = (next_world, post_states)
         for key, pre in pre_states.items():
             post = post_states.get(key)
-            if post is None:
+            if post is None or not self._learns_state(key, world, next_world):
                 continue
             episode = Episode.observe(pre, action.vector, post, self.settings.relative_other_yaw)
             # S does not change under the mirror (it only flips signs); the ACs and the ACS
@@ -303,6 +316,21 @@ class InteractionModel(PushModelBase):
             if collection.n_episodes >= self.config.interaction.min_episodes:
                 self._learn_selection(key, self._selector_view(situation), collection.id,
                                       world.frame)
+
+    def _learns_state(self, key: tuple[str, str], world: WorldState,
+                      next_world: WorldState) -> bool:
+        """Whether the ACs, the ACS and the AIM learn the pair ``key`` of this transition:
+        every pair without ``object_pairs``; with them the block's state with the actuator
+        where the actuator is the cause of its change or it did not change
+        (``core.interaction_pairs``, whose learners take the pairs of two blocks)."""
+        if self._pairs is None:
+            return True
+        name, other = key
+        if other != self.actuator:
+            return False
+        change = local_change(world.get(name), next_world.get(name))
+        changed = bool(np.any(np.abs(change) > self.settings.noise_threshold))
+        return self._pairs.learn(world, next_world, name, changed, change)
 
     def _selector_view(self, situation: np.ndarray) -> np.ndarray:
         """The ACS's inputs, folded with its mirror (a label does not change sign)."""
@@ -330,6 +358,8 @@ class InteractionModel(PushModelBase):
         predicted = {}
         for key, state in interaction_states(world, self.actuator,
                                              self.settings.decimals).items():
+            if self._pairs is not None and state.other != self.actuator:
+                continue  # the pair learners answer for two blocks (self._pairs.chain)
             situation = self._situation(state, world, action.vector)
             collection = self._select(situation)
             if collection is None:
@@ -340,12 +370,21 @@ class InteractionModel(PushModelBase):
         next_world = finalize(world, predicted, self.actuator,
                               time=world.time + self.frame_period,
                               relative_other_yaw=self.settings.relative_other_yaw)
-        if not self.settings.predicted_velocity:
+        if self.settings.predicted_velocity:
+            next_world = next_world.with_objects(tuple(
+                self._moved_to(old, new.x, new.y, new.yaw)
+                for old, new in zip(world.objects, next_world.objects, strict=True)))
+        if self._pairs is None:
             return next_world
-        return next_world.with_objects(tuple(self._moved_to(old, new.x, new.y, new.yaw)
-                                             for old, new in zip(world.objects,
-                                                                 next_world.objects,
-                                                                 strict=True)))
+        return next_world.with_objects(tuple(self._pairs.chain(
+            world, list(next_world.objects), self._moved_by)))
+
+    def _moved_by(self, obj, change: np.ndarray):
+        """``obj`` after a predicted change [dx, dy, dyaw] in its frame, with the velocity it
+        implies where ``predicted_velocity`` says so."""
+        x, y, yaw = apply_local_change(obj, change)
+        return self._moved_to(obj, x, y, yaw) if self.settings.predicted_velocity else \
+            obj.moved(x, y, yaw)
 
     # -- acting (§3.2.3, §4.2.3) ----------------------------------------------------------
 
@@ -384,6 +423,8 @@ class InteractionModel(PushModelBase):
         for collection in self._collections:
             if collection.parts:
                 counts[collection.name] = collection.n_nodes()
+        if self._pairs is not None:
+            counts.update(self._pairs.learners.node_counts())
         return counts
 
     def collections(self) -> list[tuple[tuple[int, ...], int]]:
@@ -391,7 +432,10 @@ class InteractionModel(PushModelBase):
         return [(c.features, c.n_episodes) for c in self._collections]
 
     def _learned_state(self) -> dict:
+        pairs = {} if self._pairs is None else {
+            "object_pairs": self._pairs.learners.state_dict()}
         return {
+            **pairs,
             "selector": self._selector.state_dict(),
             "inverse": self._inverse.state_dict(),
             "last_selection": [
@@ -420,6 +464,8 @@ class InteractionModel(PushModelBase):
             collection.n_episodes = int(entry["episodes"])
             self._collections.append(collection)
             self._by_features[features] = collection
+        if self._pairs is not None:
+            self._pairs.learners.restore(state.get("object_pairs", []), DistanceGate)
         for entry in state["last_selection"]:
             reference, other = (str(name) for name in entry["pair"])
             self._last_selection[(reference, other)] = (

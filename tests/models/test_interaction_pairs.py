@@ -1,0 +1,169 @@
+"""Object-object pairs of the interaction-state model (``core.interaction_pairs``,
+``interaction.object_pairs``; thesis §3.2 "pairs of objects", the open problem of §3.3.3 /
+§6.1.4) on the scripted chain of pushes of test_object_pairs (no physics): the actuator
+pushes the blue block straight up and the blue block carries the red block along."""
+
+import dataclasses
+from itertools import pairwise
+
+import numpy as np
+import pytest
+from pushlearn_models.core.config import preset
+from pushlearn_models.core.interaction import InteractionModel
+from pushlearn_models.core.interaction_pairs import InteractionPairs
+from pushlearn_models.core.state import SHAPE_BOX, SHAPE_SPHERE, ObjectState, WorldState
+from streams import learn_run, rollout
+from test_object_pairs import TRAINING, chain_run
+
+
+def paired(enabled: bool, name: str = "default"):
+    config = preset(name)
+    return dataclasses.replace(config, interaction=dataclasses.replace(
+        config.interaction, object_pairs=enabled))
+
+
+def trained(config, runs):
+    """An interaction model that learned the chain runs (actuator offset, red block's
+    position) ``runs``."""
+    model = InteractionModel(config)
+    for states in (chain_run(offset, red, run=i) for i, (offset, red) in enumerate(runs)):
+        learn_run(model, states)
+    return model
+
+
+def test_presets_switch_object_pairs():
+    assert preset("thesis").interaction.object_pairs is False
+    assert preset("default").interaction.object_pairs is True
+
+
+def test_the_red_block_pushed_by_the_blue_one_is_learned_and_predicted():
+    model = trained(paired(True), TRAINING)
+    # red never pushed blue: only the pair red <- blue learned a change
+    assert [k for k in model.node_counts() if k.startswith("pair_predictor")] == [
+        "pair_predictor:red<-blue"]
+    reality = chain_run(0.05, (0.05, 0.57), run=9)
+    predicted = rollout(model, reality[0], 150)
+    assert reality[-1].get("red").y - reality[0].get("red").y > 0.2
+    # the largest error over the 150 open-loop frames, per block and coordinate; the
+    # scripted red block moves 0.23 m, the pair learned three runs of the chain: 0.02 m is
+    # a tenth of its way, and it moves straight (x within 5 mm)
+    worst = {(name, axis): max(abs(getattr(p.get(name), axis) - getattr(r.get(name), axis))
+                               for p, r in zip(predicted, reality, strict=True))
+             for name in ("red", "blue") for axis in ("x", "y")}
+    assert worst[("red", "y")] < 0.02
+    assert worst[("red", "x")] < 0.005
+    assert worst[("blue", "y")] < 0.01
+
+
+def test_a_red_block_out_of_reach_is_predicted_to_stay_exactly():
+    model = trained(paired(True), TRAINING)
+    test = chain_run(0.0, (0.0, 1.2), run=9)
+    assert test[-1].get("red").y == test[0].get("red").y
+    predicted = rollout(model, test[0], 150)[-1]
+    red = test[0].get("red")
+    assert (predicted.get("red").x, predicted.get("red").y, predicted.get("red").yaw) == (
+        red.x, red.y, red.yaw)
+
+
+def test_a_change_caused_by_a_block_is_not_learned_against_the_actuator():
+    """The red block's pushed frames go to its pair: the ACs learn the two blocks' states
+    with the actuator, the red block's only while nothing moved it (without pairs: every
+    state, the two blocks' pairs included)."""
+    runs = [chain_run(offset, red, run=i) for i, (offset, red) in enumerate(TRAINING)]
+    transitions = sum(len(states) - 1 for states in runs)
+    red_pushed = sum(after.get("red").y != before.get("red").y
+                     for states in runs for before, after in pairwise(states))
+    assert red_pushed > 50
+
+    def episodes(model):
+        return sum(n for _, n in model.collections())
+
+    assert episodes(trained(paired(False), TRAINING)) == 4 * transitions
+    assert episodes(trained(paired(True), TRAINING)) == 2 * transitions - red_pushed
+
+
+def _pairs():
+    return InteractionPairs("actuator", lambda: pytest.fail("no pair should learn a change"),
+                            "none", lambda: 0.01)
+
+
+def _world(frame, actuator_y, blue_y, red_y):
+    actuator = ObjectState("actuator", 0, SHAPE_SPHERE, (0.025,) * 3, 0.0, actuator_y, 0.0)
+    blue = ObjectState("blue", 1, SHAPE_BOX, (0.5, 0.1, 0.1), 0.0, blue_y, 0.0)
+    red = ObjectState("red", 2, SHAPE_BOX, (0.3, 0.3, 0.1), 0.0, red_y, 0.0)
+    return WorldState(frame=frame, objects=(actuator, blue, red), run=0, time=frame * 0.01)
+
+
+def test_the_nearest_cause_after_its_move_takes_the_change():
+    # the blue block (far edge 0.3) moves 5 mm into the red block (near edge 0.3); the
+    # actuator stays 0.125 m below the red block's edge
+    world, next_world = _world(0, 0.15, 0.25, 0.45), _world(1, 0.155, 0.255, 0.455)
+    change = np.array([0.0, 0.005, 0.0])
+    learned = []
+    pairs = InteractionPairs("actuator", lambda: _Recorder(learned), "none", lambda: 0.01)
+    assert pairs.learn(world, next_world, "red", True, change) is False
+    assert len(learned) == 1
+    inputs, output = learned[0]
+    # closing (the blue block's 5 mm step towards red: negative, along minus the normal
+    # from red to blue), its new position (0, -0.195) and its step (0, 0.005) in the red
+    # block's frame, relative yaw 0 and no turn
+    np.testing.assert_allclose(inputs, [-0.005, 0.0, -0.195, 0.0, 0.005, 0.0, 0.0],
+                               atol=1e-12)
+    np.testing.assert_allclose(output, change)
+    gate = pairs.learners.gates[(2, 1)]
+    assert gate.contact_max == pytest.approx(-0.005)  # the 5 mm overlap, signed
+
+
+def test_the_actuator_keeps_its_changes_and_unchanged_blocks_teach_the_gate():
+    pairs = _pairs()
+    # the red block is 0.2 m from the blue one: out of range, no pair at all
+    world, next_world = _world(0, 0.15, 0.25, 0.7), _world(1, 0.155, 0.255, 0.7)
+    assert pairs.learn(world, next_world, "blue", True, np.array([0.0, 0.005, 0.0]))
+    assert pairs.learners.gates == {}
+    # within range and unchanged: the pair's gate learns "no contact" at 0.045 m
+    world, next_world = _world(0, 0.15, 0.25, 0.5), _world(1, 0.155, 0.255, 0.5)
+    assert pairs.learn(world, next_world, "red", False, np.zeros(3))
+    assert pairs.learners.gates[(2, 1)].free_min == pytest.approx(0.045)
+    # the blue block changed with the actuator touching it: the actuator is the cause
+    assert pairs.learn(world, next_world, "blue", True, np.array([0.0, 0.005, 0.0]))
+
+
+class _Recorder:
+    """A stand-in pair AITM that records what it is taught."""
+
+    def __init__(self, learned):
+        self.learned = learned
+
+    def learn_one(self, inputs, output):
+        self.learned.append((np.array(inputs), np.array(output)))
+
+
+def test_single_block_streams_are_learned_exactly_as_without_pairs():
+    """Reuse of the single-block model: with one block there is no pair, and the switch
+    changes no prediction and no learner (bit-identical on this machine)."""
+    from test_gating import scripted_run
+
+    runs = [scripted_run(offset, run=i) for i, offset in enumerate((0.0, 0.15, -0.2))]
+    start = scripted_run(0.05, run=7)[0]
+    predictions, counts = [], []
+    for enabled in (True, False):
+        model = InteractionModel(paired(enabled))
+        for states in runs:
+            learn_run(model, states)
+        predictions.append([w.objects for w in rollout(model, start, 150)])
+        counts.append(model.node_counts())
+    assert predictions[0] == predictions[1]
+    assert counts[0] == counts[1]
+    assert predictions[0][-1][1].y > start.get("blue").y + 0.2  # it learned the push
+
+
+def test_a_restored_model_keeps_its_pairs():
+    model = trained(paired(True), TRAINING[:1])
+    restored = InteractionModel.from_state_dict(model.state_dict())
+    assert restored.node_counts() == model.node_counts()
+    assert restored.node_counts()["pair_predictor:red<-blue"] >= 1
+    start = chain_run(0.0, (0.0, 0.55), run=9)[0]
+    ours, theirs = rollout(model, start, 150)[-1], rollout(restored, start, 150)[-1]
+    # a state dict holds the learners' arrays as they are: the same arithmetic follows
+    assert ours.get("red").y == theirs.get("red").y
+    assert ours.get("red").y > start.get("red").y + 0.1
