@@ -8,18 +8,30 @@ from itertools import pairwise
 
 import numpy as np
 import pytest
-from pushlearn_models.core.config import preset
-from pushlearn_models.core.interaction import InteractionModel
+from pushlearn_models.core.aitm import AITM
+from pushlearn_models.core.config import ConfigError, ModelConfig, preset
+from pushlearn_models.core.interaction import (
+    ACTION_X,
+    BLOCK_FREE,
+    BLOCK_X,
+    BLOCK_Y,
+    REF_X,
+    AbstractCollection,
+    InteractionModel,
+)
 from pushlearn_models.core.interaction_pairs import InteractionPairs
 from pushlearn_models.core.state import SHAPE_BOX, SHAPE_SPHERE, ObjectState, WorldState
 from streams import learn_run, rollout
 from test_object_pairs import TRAINING, chain_run
 
 
-def paired(enabled: bool, name: str = "default"):
-    config = preset(name)
+def paired(enabled: bool, blocked_forward: bool | None = None):
+    """The default preset with ``object_pairs`` switched (and ``blocked_forward`` with it,
+    unless given)."""
+    config = preset("default")
+    blocked = enabled if blocked_forward is None else blocked_forward
     return dataclasses.replace(config, interaction=dataclasses.replace(
-        config.interaction, object_pairs=enabled))
+        config.interaction, object_pairs=enabled, blocked_forward=blocked))
 
 
 def trained(config, runs):
@@ -167,3 +179,61 @@ def test_a_restored_model_keeps_its_pairs():
     # a state dict holds the learners' arrays as they are: the same arithmetic follows
     assert ours.get("red").y == theirs.get("red").y
     assert ours.get("red").y > start.get("red").y + 0.1
+
+
+def test_blocked_forward_needs_the_pairs():
+    config = preset("default").to_dict()
+    config["interaction"].update(object_pairs=False, blocked_forward=True)
+    with pytest.raises(ConfigError, match="interaction.blocked_forward"):
+        ModelConfig.from_dict(config)
+
+
+def _collection(mirror="none"):
+    """An AC of the reference block's x with a free and a blocked forward AITM."""
+    config = preset("default")
+    aitm = dataclasses.replace(config.aitm, input_scale=())
+    free = [((REF_X,), (ACTION_X,), AITM(1, 1, config=aitm))]
+    blocked = [((REF_X,), (ACTION_X, BLOCK_FREE, BLOCK_X, BLOCK_Y), AITM(4, 1, config=aitm))]
+    return AbstractCollection(0, (REF_X,), free, mirror, blocked)
+
+
+def _situation(action_x):
+    situation = np.zeros(BLOCK_FREE)
+    situation[ACTION_X] = action_x
+    return situation
+
+
+def test_a_blocked_episode_teaches_the_blocked_forward_model_only():
+    collection = _collection()
+    d = np.zeros(8)
+    d[REF_X] = 0.004
+    # before any blocked episode the free model answers for a blocked block too
+    collection.learn(_situation(0.5), d)
+    assert collection.predict(_situation(0.5), (0.2, 0.0, 0.3))[REF_X] == pytest.approx(0.004)
+    d[REF_X] = 0.001
+    collection.learn(_situation(0.5), d, (0.2, 0.0, 0.3))
+    assert (collection.n_episodes, collection.n_blocked) == (2, 1)
+    assert collection.predict(_situation(0.5))[REF_X] == pytest.approx(0.004)
+    assert collection.predict(_situation(0.5), (0.2, 0.0, 0.3))[REF_X] == pytest.approx(0.001)
+    assert collection.n_nodes() == 2
+
+
+def test_the_blockers_centre_mirrors_with_the_situation():
+    """About the block's y axis (x -> -x) the blocker's x changes sign with the action's x
+    and the change of the block's x: a blocker at -bx answers as the mirrored one at +bx."""
+    collection = _collection("y")
+    d = np.zeros(8)
+    d[REF_X] = 0.003
+    collection.learn(_situation(0.5), d, (0.2, 0.1, 0.3))
+    mirrored = collection.predict(_situation(-0.5), (0.2, -0.1, 0.3))
+    assert mirrored[REF_X] == pytest.approx(-0.003)
+
+
+def test_the_blue_block_held_by_the_red_one_is_learned_apart():
+    model = trained(paired(True), TRAINING)
+    blocked = sum(c.n_blocked for c in model._collections)
+    free = trained(paired(True, blocked_forward=False), TRAINING)
+    assert blocked > 50  # the frames the blue block pushes the red one
+    assert all(c.n_blocked == 0 for c in free._collections)
+    assert sum(c.n_episodes for c in model._collections) == sum(
+        c.n_episodes for c in free._collections)

@@ -315,6 +315,10 @@ class InteractionConfig:
     (``core.interaction_pairs``: a moving block as the cause of another's change, §3.2 and
     the open problem of §3.3.3 / §6.1.4) instead of the ACs; false = the thesis's, whose ACs
     learn them and whose finalisation takes a block from its state with the actuator.
+    ``blocked_forward`` (with ``object_pairs``): a block's episodes with the actuator while
+    another block blocks it are learned and predicted by forward AITMs of their own in
+    each AC, which also see how near the other block is and where it stands
+    (``object_pairs.blocking``), as the gating model's blocked predictors.
     """
 
     noise_threshold: float = 0.001
@@ -340,6 +344,7 @@ class InteractionConfig:
     mirror: str = "none"
     aim_keep_zero_dims: bool | None = None
     object_pairs: bool = False
+    blocked_forward: bool = False
 
     def __post_init__(self):
         _check(self.noise_threshold >= 0, "interaction.noise_threshold", "must be >= 0")
@@ -352,6 +357,8 @@ class InteractionConfig:
                    *self.forward_inputs, *self.other_inputs, *self.selector_inputs),
                "interaction.mirror", "cannot mirror other_yaw (situation input 7): remove it "
                "from the forward, other and selector inputs")
+        _check(self.object_pairs or not self.blocked_forward, "interaction.blocked_forward",
+               "needs interaction.object_pairs (the blocks that block are its pairs)")
         _check(self.min_episodes >= 0, "interaction.min_episodes", "must be >= 0")
         for name in ("forward", "selector", "other"):
             _check_inputs("interaction", name, getattr(self, f"{name}_inputs"),
@@ -642,6 +649,10 @@ def default_config() -> ModelConfig:
             # Object-object pairs (§3.2 "pairs of objects", the open problem of §3.3.3 /
             # §6.1.4): a block pushed by another block; README "Object-object interactions".
             object_pairs=True,
+            # A blocked block's pushes learned apart, with where the other block stands
+            # (as gating's blocked predictors): tuning.md "Object pairs of the interaction
+            # model (issue 17)".
+            blocked_forward=True,
         ),
         # tuning.md "Move-to-target section": one subsection per switch below.
         move_to_target=MoveToTargetConfig(

@@ -10,6 +10,10 @@ Parts:
 * one global Averaging Inverse Model trained on all episodes (§4.2.3: local inverse models
   see only part of a feature's preconditions);
 * finalisation of the predicted interaction states back to object states (§4.2.1).
+* with ``interaction.object_pairs`` (the open problem of §3.3.3 / §6.1.4): the states of
+  two blocks learned by pair learners of their own, a block's change attributed to its
+  nearest cause, prediction chained actuator -> block -> block (``core.interaction_pairs``);
+  with ``blocked_forward`` each AC learns a blocked block's episodes apart.
 
 Update (Alg. 4.1): for every pair of the new world, the episode (old state, action, new
 state) trains the AC of its changed-feature set, the AIM and the ACS. Prediction (§3.2.2):
@@ -80,15 +84,20 @@ N_PRECONDITIONS = N_FEATURES + 2
 # Feature groups of the two objects of a pair (Table 4.2).
 _OBJECT_GROUPS = ((2, 3, 4), (5, 6, 7))
 REF_X, REF_Y = REF_POSITION.start, REF_POSITION.start + 1
+# With ``blocked_forward``: what ``object_pairs.blocking`` appends to the situation of a
+# blocked block (free, bx, by), and its metric weights in the blocked forward AITMs (metres,
+# as the gating model's blocked predictors weigh it).
+BLOCK_FREE, BLOCK_X, BLOCK_Y = range(len(SITUATION_NAMES), len(SITUATION_NAMES) + 3)
+BLOCKING_SCALE = (1.0, 1.0, 1.0)
 
 
 # Per axis of the reference frame: the situation features a reflection about it changes in
 # sign, the features of d it changes, and the inputs that may decide it, in this order.
 _REFLECTIONS = {
-    "x": ((REF_Y, REF_YAW, OTHER_Y, OTHER_YAW, ACTION_Y), (REF_Y, REF_YAW, OTHER_Y, OTHER_YAW),
-          (OTHER_Y, ACTION_Y)),
-    "y": ((REF_X, REF_YAW, OTHER_X, OTHER_YAW, ACTION_X), (REF_X, REF_YAW, OTHER_X, OTHER_YAW),
-          (OTHER_X, ACTION_X)),
+    "x": ((REF_Y, REF_YAW, OTHER_Y, OTHER_YAW, ACTION_Y, BLOCK_Y),
+          (REF_Y, REF_YAW, OTHER_Y, OTHER_YAW), (OTHER_Y, ACTION_Y)),
+    "y": ((REF_X, REF_YAW, OTHER_X, OTHER_YAW, ACTION_X, BLOCK_X),
+          (REF_X, REF_YAW, OTHER_X, OTHER_YAW), (OTHER_X, ACTION_X)),
 }
 
 
@@ -138,38 +147,62 @@ class AbstractCollection:
     """The episodes whose changed-feature set is ``features`` and their local forward model
     (§3.2.1): one AITM per part of ``features`` with its own inputs (``parts``: (features,
     input indices, AITM)), each folded with its ``situation_mirror`` about the ``mirror``
-    axes. An AC of the empty set predicts no change."""
+    axes. An AC of the empty set predicts no change. ``blocked_parts``
+    (``interaction.blocked_forward``): the same for the episodes of a block that another
+    block blocks, on the situation with ``object_pairs.blocking`` appended (``BLOCK_FREE``
+    ...); they answer for a blocked block once they learned one."""
 
     def __init__(self, identifier: int, features: tuple[int, ...],
-                 parts: list[tuple[tuple[int, ...], tuple[int, ...], AITM]], mirror: str):
+                 parts: list[tuple[tuple[int, ...], tuple[int, ...], AITM]], mirror: str,
+                 blocked_parts: list | None = None):
         self.id = identifier
         self.features = features
         self.parts = parts
-        # the same indices as arrays, built once (a list index is converted on every call)
-        self._indices = [(np.array(f, dtype=np.intp), np.array(i, dtype=np.intp), forward,
-                          situation_mirror(mirror, i, f)) for f, i, forward in parts]
+        self.blocked_parts = blocked_parts
+
+        def indexed(parts):
+            # the indices as arrays, built once (a list index is converted on every call)
+            return [(np.array(f, dtype=np.intp), np.array(i, dtype=np.intp), forward,
+                     situation_mirror(mirror, i, f)) for f, i, forward in parts]
+
+        self._indices = indexed(parts)
+        self._blocked = None if blocked_parts is None else indexed(blocked_parts)
         self.n_episodes = 0
+        self.n_blocked = 0
+
+    def _learners(self, situation: np.ndarray, block, learning: bool):
+        """The parts that answer for ``situation`` and its view: the blocked parts with
+        ``block`` appended where it is given (and, predicting, where they learned)."""
+        if block is None or self._blocked is None or not (learning or self.n_blocked):
+            return self._indices, situation
+        return self._blocked, np.append(situation, block)
 
     @property
     def name(self) -> str:
         return "ac[" + ",".join(FEATURE_NAMES[i] for i in self.features) + "]"
 
-    def learn(self, situation: np.ndarray, difference: np.ndarray) -> None:
+    def learn(self, situation: np.ndarray, difference: np.ndarray, block=None) -> None:
+        """One episode; ``block``: ``object_pairs.blocking`` where another block blocks the
+        reference block (None: free)."""
         self.n_episodes += 1
-        for features, inputs, forward, mirror in self._indices:
+        parts, situation = self._learners(situation, block, learning=True)
+        self.n_blocked += parts is self._blocked
+        for features, inputs, forward, mirror in parts:
             part_inputs, signs = folded(mirror, situation.take(inputs))
             forward.learn_one(part_inputs, difference.take(features) * signs)
 
-    def predict(self, situation: np.ndarray) -> np.ndarray:
+    def predict(self, situation: np.ndarray, block=None) -> np.ndarray:
         """The predicted difference vector d (zero outside ``features``)."""
         change = np.zeros(N_FEATURES)
-        for features, inputs, forward, mirror in self._indices:
+        parts, situation = self._learners(situation, block, learning=False)
+        for features, inputs, forward, mirror in parts:
             part_inputs, signs = folded(mirror, situation.take(inputs))
             change[features] = forward.predict_one(part_inputs) * signs
         return change
 
     def n_nodes(self) -> int:
-        return sum(forward.n_nodes for _, _, forward in self.parts)
+        return sum(forward.n_nodes for _, _, forward in (*self.parts,
+                                                          *(self.blocked_parts or ())))
 
 
 class InteractionModel(PushModelBase):
@@ -253,24 +286,32 @@ class InteractionModel(PushModelBase):
         """The AC responsible for ``features``, created when first seen (Alg. 4.1, l. 5-7)."""
         collection = self._by_features.get(features)
         if collection is None:
+            blocked = (self._forward_parts(features, blocked=True)
+                       if self.settings.blocked_forward else None)
             collection = AbstractCollection(len(self._collections), features,
-                                            self._forward_parts(features), self.settings.mirror)
+                                            self._forward_parts(features), self.settings.mirror,
+                                            blocked)
             self._collections.append(collection)
             self._by_features[features] = collection
         return collection
 
-    def _forward_parts(self, features: tuple[int, ...]):
+    def _forward_parts(self, features: tuple[int, ...], blocked: bool = False):
         """The forward AITMs of a new AC: one over all of S, or (``other_inputs``) one for
         the reference object's and one for the second object's features of S; the latter
         (the actuator's own motion, from the action) learns with the ``aitm`` section's
-        rates."""
+        rates. ``blocked``: those of its blocked parts, whose reference-object AITM sees
+        ``object_pairs.blocking`` as well."""
         settings = self.settings
         rates = self._forward_rates()
-        groups = [(features, settings.forward_inputs, settings.forward_scale, rates)]
+        forward_inputs, forward_scale = settings.forward_inputs, settings.forward_scale
+        if blocked:
+            forward_inputs = (*forward_inputs, BLOCK_FREE, BLOCK_X, BLOCK_Y)
+            forward_scale = (*forward_scale, *BLOCKING_SCALE) if forward_scale else ()
+        groups = [(features, forward_inputs, forward_scale, rates)]
         if settings.other_inputs:
             reference = tuple(i for i in features if i in REFERENCE_POSE_FEATURES)
             other = tuple(i for i in features if i not in REFERENCE_POSE_FEATURES)
-            groups = [(reference, settings.forward_inputs, settings.forward_scale, rates),
+            groups = [(reference, forward_inputs, forward_scale, rates),
                       (other, settings.other_inputs, settings.other_scale, {})]
         return [(part, inputs, AITM(len(inputs), len(part), config=self._aitm_config(
                     scale, neighbours=settings.forward_neighbours, **overrides)))
@@ -311,7 +352,7 @@ class InteractionModel(PushModelBase):
             # fold the situation with their mirrors, the AIM plans in the real frame (§4.2.3)
             collection = self._collection(self._changed_set(episode.difference))
             situation = self._situation(pre, world, action.vector)
-            collection.learn(situation, episode.difference)
+            collection.learn(situation, episode.difference, self._blocking(pre, world))
             self._inverse.learn_one(situation[:N_PRECONDITIONS], episode.difference)
             if collection.n_episodes >= self.config.interaction.min_episodes:
                 self._learn_selection(key, self._selector_view(situation), collection.id,
@@ -331,6 +372,13 @@ class InteractionModel(PushModelBase):
         change = local_change(world.get(name), next_world.get(name))
         changed = bool(np.any(np.abs(change) > self.settings.noise_threshold))
         return self._pairs.learn(world, next_world, name, changed, change)
+
+    def _blocking(self, state: InteractionState, world: WorldState):
+        """``object_pairs.blocking`` of the state's reference block with ``blocked_forward``
+        where another block blocks it, else None."""
+        if self._pairs is None or not self.settings.blocked_forward:
+            return None
+        return self._pairs.blocking(world.get(state.reference), world)
 
     def _selector_view(self, situation: np.ndarray) -> np.ndarray:
         """The ACS's inputs, folded with its mirror (a label does not change sign)."""
@@ -365,7 +413,7 @@ class InteractionModel(PushModelBase):
             if collection is None:
                 predicted[key] = state
             else:
-                change = collection.predict(situation)
+                change = collection.predict(situation, self._blocking(state, world))
                 predicted[key] = state.with_features(state.features + change)
         next_world = finalize(world, predicted, self.actuator,
                               time=world.time + self.frame_period,
@@ -443,8 +491,10 @@ class InteractionModel(PushModelBase):
                 for key, (inputs, label, frame) in sorted(self._last_selection.items())],
             "collections": [
                 {"features": list(c.features), "episodes": c.n_episodes,
-                 "parts": [{"features": list(f), "inputs": list(i), "forward": a.state_dict()}
-                           for f, i, a in c.parts]}
+                 "parts": _parts_state(c.parts),
+                 **({} if c.blocked_parts is None else {
+                     "blocked_parts": _parts_state(c.blocked_parts),
+                     "blocked_episodes": c.n_blocked})}
                 for c in self._collections
             ],
         }
@@ -456,12 +506,12 @@ class InteractionModel(PushModelBase):
             features = tuple(int(i) for i in entry["features"])
             if not all(0 <= i < N_FEATURES for i in features) or features in self._by_features:
                 raise ValueError(f"bad changed-feature set {features}")
-            parts = [(tuple(int(i) for i in part["features"]),
-                      tuple(int(i) for i in part["inputs"]),
-                      AITM.from_state_dict(part["forward"])) for part in entry["parts"]]
-            collection = AbstractCollection(len(self._collections), features, parts,
-                                            self.settings.mirror)
+            blocked = entry.get("blocked_parts")
+            collection = AbstractCollection(
+                len(self._collections), features, _restored_parts(entry["parts"]),
+                self.settings.mirror, None if blocked is None else _restored_parts(blocked))
             collection.n_episodes = int(entry["episodes"])
+            collection.n_blocked = int(entry.get("blocked_episodes", 0))
             self._collections.append(collection)
             self._by_features[features] = collection
         if self._pairs is not None:
@@ -471,3 +521,14 @@ class InteractionModel(PushModelBase):
             self._last_selection[(reference, other)] = (
                 np.asarray(entry["inputs"], dtype=float), int(entry["label"]),
                 int(entry["frame"]))
+
+
+def _parts_state(parts) -> list[dict]:
+    return [{"features": list(f), "inputs": list(i), "forward": a.state_dict()}
+            for f, i, a in parts]
+
+
+def _restored_parts(state: list[dict]):
+    """The parts ``_parts_state`` described."""
+    return [(tuple(int(i) for i in part["features"]), tuple(int(i) for i in part["inputs"]),
+             AITM.from_state_dict(part["forward"])) for part in state]

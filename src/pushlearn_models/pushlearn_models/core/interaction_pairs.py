@@ -20,7 +20,9 @@ of the block is learned only when the actuator is the cause or nothing changed. 
 chains: the blocks the actuator is predicted to move become causes for the blocks it left
 in place, whose pairs answer (nearest cause first); blocks moved in turn become causes too,
 until nothing more moves. With ``interaction.mirror`` the pair AITMs fold their inputs as
-the gating model's pairs do (``object_pairs.pair_mirror``).
+the gating model's pairs do (``object_pairs.pair_mirror``). ``blocking`` tells the model
+where another block blocks a block (``interaction.blocked_forward``: the ACs' blocked
+forward AITMs).
 """
 
 from __future__ import annotations
@@ -29,19 +31,11 @@ from collections.abc import Callable
 
 import numpy as np
 
+from . import object_pairs
 from .aitm import AITM
 from .distance_gate import DistanceGate
 from .features import CLOSING, DISTANCE, REL_VX, REL_VY, REL_X, REL_Y, relative_features
 from .frame_mirror import local_change_mirror
-from .object_pairs import (
-    PAIR_EXTRA_INPUTS,
-    Neighbours,
-    ObjectPairs,
-    nearest_cause,
-    pair_input,
-    pair_mirror,
-    within_range,
-)
 from .state import ObjectState, WorldState, wrap_angle
 
 # The pair AITMs' inputs: closing speed, the cause's position and step in the effect's
@@ -50,7 +44,7 @@ from .state import ObjectState, WorldState, wrap_angle
 # (``gating.predictor_scale``), positions and angles 1 (metres, radians).
 PAIR_FEATURES = (CLOSING, REL_X, REL_Y, REL_VX, REL_VY)
 PAIR_SCALE = (20.0, 1.0, 1.0, 40.0, 40.0, 1.0, 1.0)
-N_PAIR_INPUTS = len(PAIR_FEATURES) + PAIR_EXTRA_INPUTS
+N_PAIR_INPUTS = len(PAIR_FEATURES) + object_pairs.PAIR_EXTRA_INPUTS
 # Neighbours within the pairs' range plus one frame's move (m), as the gating model's.
 NEIGHBOUR_MARGIN = 0.06
 
@@ -72,9 +66,18 @@ class InteractionPairs:
         self._columns = np.array(PAIR_FEATURES, dtype=np.intp)
         folds = local_change_mirror(PAIR_FEATURES, (REL_X, REL_Y), (REL_VX, REL_VY), mirror)
         # no blocked predictors: the ACs keep the actuator's pushes of a blocked block
-        self.learners = ObjectPairs(DistanceGate, new_forward, lambda f: float(f[DISTANCE]),
-                                    None, pair_mirror(folds))
-        self._neighbours = Neighbours(actuator, NEIGHBOUR_MARGIN)
+        self.learners = object_pairs.ObjectPairs(
+            DistanceGate, new_forward, lambda f: float(f[DISTANCE]), None,
+            object_pairs.pair_mirror(folds))
+        self._neighbours = object_pairs.Neighbours(actuator, NEIGHBOUR_MARGIN)
+
+    def blocking(self, obj: ObjectState, world: WorldState):
+        """``object_pairs.blocking`` of ``obj`` by the blocks within range of it in
+        ``world``, or None where none is (free)."""
+        near = [name for name in self._neighbours.of(world).get(obj.name, ())
+                if object_pairs.within_range(obj, world.get(name))]
+        block = object_pairs.blocking(obj, world, near)
+        return None if block[0] >= 1.0 else block
 
     def _step(self, obj: ObjectState) -> tuple[float, float]:
         """The velocity a state carries as a per-frame displacement."""
@@ -88,7 +91,7 @@ class InteractionPairs:
         step = (cause.x - cause_before.x, cause.y - cause_before.y)
         features = relative_features(effect, cause, other_velocity=step,
                                      ref_velocity=self._step(effect), signed=True)
-        inputs = pair_input(features.take(self._columns), effect, cause,
+        inputs = object_pairs.pair_input(features.take(self._columns), effect, cause,
                             wrap_angle(cause.yaw - cause_before.yaw))
         return features, inputs
 
@@ -102,12 +105,13 @@ class InteractionPairs:
         found = {}
         for other in self._neighbours.of(next_world).get(name, ()):
             cause = next_world.get(other)
-            if other in world and within_range(old, cause):
+            if other in world and object_pairs.within_range(old, cause):
                 found[other] = (cause, *self.situation(old, cause, world.get(other)))
         blamed = None
         if changed and found:
             actuator = relative_features(old, next_world.get(self.actuator))
-            blamed = nearest_cause(actuator, {k: v[1] for k, v in found.items()})
+            blamed = object_pairs.nearest_cause(actuator,
+                                                {k: v[1] for k, v in found.items()})
         for other, (cause, features, inputs) in found.items():
             self.learners.learn((old.id, cause.id), (name, other), features, inputs, changed,
                                 blamed == other, change)
@@ -141,7 +145,7 @@ class InteractionPairs:
                 before: dict[str, ObjectState]) -> np.ndarray | None:
         """The change of ``effect`` its nearest cause that answers predicts, or None."""
         found = [(cause, *self.situation(effect, cause, before[cause.name]))
-                 for cause in causes if within_range(effect, cause)]
+                 for cause in causes if object_pairs.within_range(effect, cause)]
         for cause, features, inputs in sorted(found, key=lambda f: float(f[1][DISTANCE])):
             change = self.learners.predict((effect.id, cause.id), features, inputs)
             if change is not None:
