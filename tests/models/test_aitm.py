@@ -335,6 +335,17 @@ def test_adaptation_dead_zone(tolerance, adapted_output):
     assert (net.version == version) == (adapted_output == 1.0)
 
 
+@pytest.mark.parametrize(("factor", "target", "inserted"), [
+    (1.0, 1.15, True),    # error 0.15 > eps_ITM = 0.1
+    (2.0, 1.15, False),   # ... but below 2 eps_ITM
+    (2.0, 1.25, True),    # error 0.25 > 0.2
+])
+def test_insertion_factor_scales_eps_itm(factor, target, inserted):
+    net = _two_node_net(replace(THESIS, insertion_factor=factor))
+    assert net.learn_one([0.01], [target]) == inserted
+    assert net.n_nodes == (3 if inserted else 2)
+
+
 def test_repeated_queries_of_an_unchanged_network_give_its_current_answer():
     net = _two_node_net(replace(THESIS, lr_out=0.5))
     first = net.predict_one([0.0])

@@ -99,6 +99,8 @@ def test_configs_are_frozen():
     ({"aitm": {"close_update": "third"}}, "aitm.close_update"),
     ({"aitm": {"adapt_tolerance": -1e-9}}, "aitm.adapt_tolerance"),
     ({"aitm": {"label_absorption": "average"}}, "aitm.label_absorption"),
+    ({"aitm": {"insertion_factor": 0.0}}, "aitm.insertion_factor"),
+    ({"interaction": {"insertion_factor": -1.0}}, "interaction.insertion_factor"),
     ({"move_to_target": {"circle_min_distance": 0.1}}, "move_to_target.circle_min_distance"),
     ({"move_to_target": {"push_line_band": -0.01}}, "move_to_target.push_line_band"),
     ({"move_to_target": {"seam_margin": 0.6}}, "move_to_target.seam_margin"),

@@ -444,3 +444,19 @@ def test_predicted_velocity_is_the_one_the_change_implies(carries):
         assert block.vy == pytest.approx((block.y - 0.375) / 0.01, rel=1e-9)
     else:  # the velocities of the state it was predicted from
         assert (block.vx, block.vy, actuator.vy) == (0.0, 0.0, 0.0)
+
+
+def test_insertion_factor_is_the_interaction_models_own():
+    # interaction.insertion_factor sets aitm.insertion_factor (eq. 4.13 scaled,
+    # test_aitm.test_insertion_factor_scales_eps_itm) for every AITM of this model alone;
+    # null keeps the aitm section's
+    cfg = config("default")
+    for factor, expected in ((None, cfg.aitm.insertion_factor), (1.7, 1.7)):
+        model = InteractionModel(dataclasses.replace(cfg, interaction=dataclasses.replace(
+            cfg.interaction, insertion_factor=factor)))
+        learn_run(model, push_run())
+        learners = [model._selector] + [forward for collection in model._collections
+                                        for _, _, forward in collection.parts]
+        assert len(learners) == 4  # the selector, the actuator's AC, the push AC's 2 parts
+        assert {learner.config.insertion_factor for learner in learners} == {expected}
+    assert cfg.aitm.insertion_factor == 1.0

@@ -13,7 +13,7 @@ Training a sample (x, y), in this order:
 3. edge n-s, pruning of n's edges by eq. 4.18, deletion of nodes left isolated;
 4. if |y_net - y| > eps_ITM(|y|) (eqs. 4.13, 4.16): insert a node at (x, y) linked to n,
    unless |x - w_in^n| <= eps_max (eq. 4.14), where the winner's output moves halfway to y
-   instead (eq. 4.15);
+   instead (eq. 4.15); ``insertion_factor`` > 1 asks for an error of that many eps_ITM;
 5. the second winner is deleted when it lies closer than eps_max to the winner (classic ITM;
    the printed eq. 4.17 has the inequality reversed).
 
@@ -320,9 +320,10 @@ class AITM:
         self._connect(n, s)
         self._prune_edges(n, s)
         inserted = False
+        threshold = self.config.insertion_factor * insertion_threshold(
+            math.sqrt(yv @ yv), self.config.zero_output_exponent)
         needs_node = (wrong if self._classify and self.config.label_insertion
-                      else error > insertion_threshold(math.sqrt(yv @ yv),
-                                                       self.config.zero_output_exponent))
+                      else error > threshold)
         if needs_node:
             if gap2 > self._eps_max2:  # eq. 4.14, after the adaptation
                 a = self._a[n] if self._a is not None and self.config.inherit_linear_map \

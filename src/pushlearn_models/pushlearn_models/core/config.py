@@ -84,6 +84,10 @@ class AITMConfig:
     # level (a kinematic actuator repeats its displacement to 1e-16 m) then leaves the network
     # unchanged, so a repeated query is answered from the last one (``AITM.version``).
     adapt_tolerance: float = 0.0
+    # Improvement "insertion that does not grow linearly with experience" (§6.1, §6.3): a
+    # node is inserted where the error |y_net - y| exceeds this multiple of eps_ITM (eqs.
+    # 4.13, 4.16); 1 = the thesis.
+    insertion_factor: float = 1.0
 
     def __post_init__(self):
         _check(self.sigma > 0 and math.isfinite(self.sigma), "aitm.sigma", "must be > 0")
@@ -102,6 +106,8 @@ class AITMConfig:
         _check(self.index_min_nodes >= 2, "aitm.index_min_nodes", "must be >= 2")
         _check(1 <= self.index_dims <= 4, "aitm.index_dims", "must lie in 1..4")
         _check(self.adapt_tolerance >= 0, "aitm.adapt_tolerance", "must be >= 0")
+        _check(self.insertion_factor > 0 and math.isfinite(self.insertion_factor),
+               "aitm.insertion_factor", "must be > 0")
 
 
 @dataclass(frozen=True)
@@ -310,7 +316,8 @@ class InteractionConfig:
     one quadrant) (``interaction.situation_mirror``, ``core.frame_mirror``); the AIM keeps
     the real frame; "none": the whole frame (thesis).
     ``aim_keep_zero_dims``: the ``aim`` section's ``keep_zero_dims`` for this model's AIM
-    (null = the section's value).
+    (null = the section's value). ``insertion_factor``: the ``aitm`` section's
+    ``insertion_factor`` for this model's AITMs (null = the section's).
     """
 
     noise_threshold: float = 0.001
@@ -335,6 +342,7 @@ class InteractionConfig:
     predicted_velocity: bool = False
     mirror: str = "none"
     aim_keep_zero_dims: bool | None = None
+    insertion_factor: float | None = None
 
     def __post_init__(self):
         _check(self.noise_threshold >= 0, "interaction.noise_threshold", "must be >= 0")
@@ -356,6 +364,9 @@ class InteractionConfig:
                "interaction.forward_neighbours", "must be >= 1 or null")
         _check_rates(self, "interaction", ("forward_lr_out", "forward_lr_linear",
                                            "forward_lr_in"), ("forward_sigma",))
+        _check(self.insertion_factor is None or (
+                   self.insertion_factor > 0 and math.isfinite(self.insertion_factor)),
+               "interaction.insertion_factor", "must be > 0 or null")
         _check_decimals("interaction.decimals", self.decimals)
 
 

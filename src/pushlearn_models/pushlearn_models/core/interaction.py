@@ -200,8 +200,9 @@ class InteractionModel(PushModelBase):
         return dataclasses.replace(self.config.aim, keep_zero_dims=keep_zero_dims)
 
     def _aitm_config(self, scale, **overrides):
-        """The shared ``aitm`` section with this metric and the given values (None = the
-        section's)."""
+        """The shared ``aitm`` section with this metric, ``interaction.insertion_factor``
+        and the given values (None = the section's)."""
+        overrides = {"insertion_factor": self.settings.insertion_factor, **overrides}
         return dataclasses.replace(self.config.aitm, input_scale=tuple(scale),
                                    **{k: v for k, v in overrides.items() if v is not None})
 
