@@ -401,8 +401,7 @@ def test_default_selector_predicts_no_push_beside_the_block():
 
 def test_forward_rates_apply_to_the_reference_part_only():
     """forward_lr_linear / lr_in / sigma / lr_out reach the AITM of the block's change; the
-    actuator's part learns with the shared aitm section (its linear map alone is exact) and
-    the model's insertion_factor."""
+    actuator's part learns with the shared aitm section (its linear map alone is exact)."""
     overrides = {"lr_linear": 0.2, "lr_in": 0.05, "sigma": 0.07, "lr_out": 0.04}
     cfg = config("default")
     cfg = dataclasses.replace(cfg, interaction=dataclasses.replace(
@@ -414,8 +413,7 @@ def test_forward_rates_apply_to_the_reference_part_only():
     assert {k: getattr(block_part.config, k) for k in overrides} == overrides
     assert actuator_part.config == dataclasses.replace(
         cfg.aitm, input_scale=cfg.interaction.other_scale,
-        neighbours=cfg.interaction.forward_neighbours,
-        insertion_factor=cfg.interaction.insertion_factor)
+        neighbours=cfg.interaction.forward_neighbours)
 
 
 def test_closing_is_relative_to_the_moving_reference_object():

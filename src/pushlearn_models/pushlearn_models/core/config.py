@@ -645,10 +645,6 @@ def default_config() -> ModelConfig:
             # so that the push for a position does not drift to the block's end while the
             # model learns on: tuning.md "interaction.aim_keep_zero_dims = true".
             aim_keep_zero_dims=True,
-            # A node where the error exceeds 1.18 eps_ITM (eq. 4.13; §6.1, §6.3): fewer nodes
-            # in turned worlds without a missed goal on tuning draws 1-3: tuning.md "Where
-            # the yaw_2 nodes come from, and interaction.insertion_factor".
-            insertion_factor=1.18,
         ),
         # tuning.md "Move-to-target section": one subsection per switch below.
         move_to_target=MoveToTargetConfig(
