@@ -237,3 +237,54 @@ def test_the_blue_block_held_by_the_red_one_is_learned_apart():
     assert all(c.n_blocked == 0 for c in free._collections)
     assert sum(c.n_episodes for c in model._collections) == sum(
         c.n_episodes for c in free._collections)
+
+
+def separating(share):
+    """``paired(True)`` with ``interaction.separation_share`` = ``share``."""
+    config = paired(True)
+    return dataclasses.replace(config, interaction=dataclasses.replace(
+        config.interaction, separation_share=share))
+
+
+def test_separation_share_needs_the_pairs_and_lies_in_the_unit_interval():
+    for settings in ({"separation_share": 1.0}, {"object_pairs": True,
+                                                 "separation_share": 1.5}):
+        with pytest.raises(ConfigError, match="interaction.separation_share"):
+            ModelConfig.from_dict({"interaction": settings})
+    assert preset("thesis").interaction.separation_share is None
+
+
+def test_predicted_blocks_are_pushed_apart_where_they_would_overlap():
+    """An interaction model that learned single-block pushes only has no pair learner: the
+    blue block it predicts to move drives into the red block (0.05 m in front of it), which
+    moves only once the actuator itself reaches its outline (frame 66, the actuator at
+    0.33 m) and then with the actuator's step, 0.1 m inside the blue one.
+    ``interaction.separation_share`` keeps the outlines apart after the chain: 1 pushes the
+    red block ahead of the blue one, which moves as without it; 0 holds the blue block at
+    the red one, which moves as without it."""
+    from pushlearn_models.core.features import signed_distance
+    from test_object_pairs import RED_HALF, separation_rollouts
+
+    start, rollouts = separation_rollouts(lambda share: InteractionModel(separating(share)))
+
+    def first_move(worlds):
+        return next(w.frame for w in worlds if w.get("red").y != start.get("red").y)
+
+    free = rollouts[None]
+    assert free[-1].get("blue").y > 0.75  # pushed ~0.5 m: into the red block (0.35-0.65)
+    assert min(signed_distance(w.get("blue"), w.get("red"))[0] for w in free) < -0.05
+    assert first_move(free) > 60
+    for share in (1.0, 0.0):
+        assert all(signed_distance(w.get("blue"), w.get("red"))[0] > -1e-9
+                   for w in rollouts[share])
+    pushed = rollouts[1.0]
+    assert [w.get("blue") for w in pushed] == [w.get("blue") for w in free]
+    assert first_move(pushed) < 50  # when the blue block's far edge reaches it
+    red = pushed[-1].get("red")
+    # the red block's near edge at the blue block's far edge (0.05 m from its centre)
+    assert red.y - RED_HALF == pytest.approx(pushed[-1].get("blue").y + 0.05, abs=1e-9)
+    assert red.x == start.get("red").x and red.yaw == 0.0
+    held = rollouts[0.0]
+    assert [w.get("red") for w in held] == [w.get("red") for w in free]
+    assert held[-1].get("blue").y == pytest.approx(held[-1].get("red").y - RED_HALF - 0.05,
+                                                   abs=1e-9)

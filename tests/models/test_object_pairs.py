@@ -288,22 +288,31 @@ def separating(share):
                                                                   separation_share=share))
 
 
+def separation_rollouts(new_model):
+    """(start, {share: 150 open-loop frames from start}) of the blue block pushed towards
+    the red one 0.05 m in front of it, by ``new_model(share)`` for the separation shares
+    None, 1 and 0, each trained on three single-block pushes (no pair learned)."""
+    from test_gating import scripted_run
+
+    start = chain_run(0.0, (0.0, 0.5), run=9)[0]
+    rollouts = {}
+    for share in (None, 1.0, 0.0):
+        model = new_model(share)
+        for i, offset in enumerate((0.0, 0.15, -0.2)):
+            learn_run(model, scripted_run(offset, run=i))
+        assert not any(name.startswith("pair_") for name in model.node_counts())
+        rollouts[share] = rollout(model, start, 150)
+    return start, rollouts
+
+
 def test_predicted_blocks_are_pushed_apart_where_they_would_overlap():
     """A model that learned single-block pushes only has no pair predictor: the blue block
     it predicts to move drives into the red block (0.05 m in front of it) and the red one
     stays. ``separation_share`` keeps the outlines apart: 1 pushes the red block ahead of
     the blue one, which moves as without it; 0 holds the blue block at the red one."""
     from pushlearn_models.core.features import signed_distance
-    from test_gating import scripted_run
 
-    start = chain_run(0.0, (0.0, 0.5), run=9)[0]
-    rollouts = {}
-    for share in (None, 1.0, 0.0):
-        model = GatingModel(separating(share))
-        for i, offset in enumerate((0.0, 0.15, -0.2)):
-            learn_run(model, scripted_run(offset, run=i))
-        assert not any(name.startswith("pair_") for name in model.node_counts())
-        rollouts[share] = rollout(model, start, 150)
+    start, rollouts = separation_rollouts(lambda share: GatingModel(separating(share)))
     free = rollouts[None][-1]
     assert free.get("blue").y > 0.75  # pushed ~0.5 m: through the red block (0.35-0.65)
     assert min(signed_distance(w.get("blue"), w.get("red"))[0] for w in rollouts[None]) < -0.05

@@ -181,6 +181,11 @@ def _check_decimals(key: str, decimals: int | None) -> None:
     _check(decimals is None or decimals >= 0, key, "must be >= 0 or null (no rounding)")
 
 
+def _check_share(key: str, share: float | None) -> None:
+    _check(share is None or 0.0 <= share <= 1.0, key, f"must be null or in [0, 1], got "
+           f"{share!r}")
+
+
 def _check_rates(config, section: str, rates: tuple[str, ...],
                  sigmas: tuple[str, ...]) -> None:
     """Optional learner overrides of a section: the rates lie in [0, 1], each σ is > 0, or
@@ -261,9 +266,7 @@ class GatingConfig:
 
     def __post_init__(self):
         _check(self.change_threshold >= 0, "gating.change_threshold", "must be >= 0")
-        _check(self.separation_share is None or 0.0 <= self.separation_share <= 1.0,
-               "gating.separation_share", f"must be null or in [0, 1], got "
-               f"{self.separation_share!r}")
+        _check_share("gating.separation_share", self.separation_share)
         _check(self.mirror in MIRROR_AXES, "gating.mirror",
                f"must be one of {', '.join(MIRROR_AXES)}, got {self.mirror!r}")
         _check("x" not in self.mirror or REL_Y in self.predictor_inputs, "gating.mirror",
@@ -335,6 +338,10 @@ class InteractionConfig:
     another block blocks it are learned and predicted by forward AITMs of their own in
     each AC, which also see how near the other block is and where it stands
     (``object_pairs.blocking``), as the gating model's blocked predictors.
+    ``separation_share`` (with ``object_pairs``): after the chained prediction of a frame,
+    two movable boxes whose predicted outlines overlap are pushed apart until they touch,
+    the pushed one taking this share of the depth (``overlap.separate``, as
+    ``gating.separation_share``); null = overlaps stay.
     """
 
     noise_threshold: float = 0.001
@@ -362,9 +369,14 @@ class InteractionConfig:
     object_pairs: bool = False
     blocked_forward: bool = False
     insertion_factor: float | None = None
+    separation_share: float | None = None
 
     def __post_init__(self):
         _check(self.noise_threshold >= 0, "interaction.noise_threshold", "must be >= 0")
+        _check_share("interaction.separation_share", self.separation_share)
+        _check(self.object_pairs or self.separation_share is None,
+               "interaction.separation_share",
+               "needs interaction.object_pairs (the chain it separates)")
         _check(self.mirror in MIRROR_AXES, "interaction.mirror",
                f"must be one of {', '.join(MIRROR_AXES)}, got {self.mirror!r}")
         # the actuator pair's other_yaw is minus the block's world yaw (the actuator's own

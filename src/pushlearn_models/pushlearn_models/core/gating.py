@@ -70,9 +70,8 @@ from .object_pairs import (
     pair_mirror,
     within_range,
 )
-from .overlap import TOUCHING, separated
+from .overlap import separate
 from .state import (
-    SHAPE_BOX,
     Action,
     ObjectState,
     Target,
@@ -359,7 +358,8 @@ class GatingModel(PushModelBase):
                       if o.name != self.actuator and (o.x, o.y, o.yaw) != (old.x, old.y, old.yaw)}
             objects = self._predict_pushed(world, objects)
             if self.settings.separation_share is not None:
-                self._separate(world, objects, causes)
+                separate(world, objects, causes, self._neighbours.of(world),
+                         self.settings.separation_share, self._moved_to)
         return WorldState(frame=world.frame + 1, objects=tuple(objects), run=world.run,
                           time=world.time + self.frame_period)
 
@@ -401,49 +401,6 @@ class GatingModel(PushModelBase):
                 objects[i] = obj
                 movers.add(obj.name)
         return objects
-
-    def _separate(self, world: WorldState, objects: list, causes: set[str]) -> None:
-        """Non-penetration of the predicted ``objects`` (in place): two movable boxes whose
-        outlines overlap, one of them predicted to move, are pushed apart along their
-        separating axis until they touch (``core.overlap``; rigid blocks cannot overlap).
-        The effect takes ``separation_share`` of the depth, the cause the rest: the cause is
-        the one the actuator is predicted to move (``causes``), else the one another object
-        is predicted to move, the effect the other; between two alike each takes half. Each
-        moved object carries the velocity of its whole step from ``world``. Predictions
-        only: nothing learned changes."""
-        before = {obj.name: obj for obj in world.objects}
-        index = {obj.name: i for i, obj in enumerate(objects)}
-        near = self._neighbours.of(world)
-
-        def pose(obj):
-            return (obj.x, obj.y, obj.yaw)
-
-        # 0: moved by the actuator, 1: by another object, 2: not predicted to move
-        rank = {obj.name: 0 if obj.name in causes else 1 + (pose(obj) == pose(before[obj.name]))
-                for obj in objects}
-        for _ in range(len(objects)):
-            resolved = False
-            for name, others in near.items():
-                for other in others:
-                    a, b = objects[index[name]], objects[index[other]]
-                    if (other < name or a.shape != SHAPE_BOX or b.shape != SHAPE_BOX
-                            or rank[name] == rank[other] == 2):
-                        continue
-                    if rank[other] < rank[name]:
-                        a, b = b, a  # a: the cause, b: its effect
-                    share = (self.settings.separation_share if rank[a.name] != rank[b.name]
-                             else 0.5)
-                    poses = separated(pose(a), tuple(a.scale[:2]), pose(b),
-                                      tuple(b.scale[:2]), share, TOUCHING)
-                    if poses is None:
-                        continue
-                    for obj, moved in zip((a, b), poses, strict=True):
-                        objects[index[obj.name]] = self._moved_to(before[obj.name], *moved)
-                    if share > 0.0:  # the effect moved: another object's cause in turn
-                        rank[b.name] = min(rank[b.name], 1)
-                    resolved = True
-            if not resolved:
-                return
 
     def _moved_by(self, obj: ObjectState, change) -> ObjectState:
         """``obj`` after a predicted local change, with the velocity the change implies."""

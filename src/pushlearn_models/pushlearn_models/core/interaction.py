@@ -66,6 +66,7 @@ from .move_to_target import (
     plan_action,
     target_side,
 )
+from .overlap import separate
 from .state import Action, Target, WorldState, is_continuation
 
 # Layout of the situation vector the learners see: the 8 interaction-state features, the
@@ -425,13 +426,22 @@ class InteractionModel(PushModelBase):
                 for old, new in zip(world.objects, next_world.objects, strict=True)))
         if self._pairs is None:
             return next_world
-        return next_world.with_objects(tuple(self._pairs.chain(
-            world, list(next_world.objects), self._moved_by)))
+        objects = self._pairs.chain(world, list(next_world.objects), self._moved_by)
+        if self.settings.separation_share is not None:
+            causes = {new.name for old, new in zip(world.objects, next_world.objects, strict=True)
+                      if new.name != self.actuator
+                      and (new.x, new.y, new.yaw) != (old.x, old.y, old.yaw)}
+            separate(world, objects, causes, self._pairs.neighbours.of(world),
+                     self.settings.separation_share, self._placed)
+        return next_world.with_objects(tuple(objects))
 
     def _moved_by(self, obj, change: np.ndarray):
-        """``obj`` after a predicted change [dx, dy, dyaw] in its frame, with the velocity it
-        implies where ``predicted_velocity`` says so."""
-        x, y, yaw = apply_local_change(obj, change)
+        """``obj`` after a predicted change [dx, dy, dyaw] in its frame."""
+        return self._placed(obj, *apply_local_change(obj, change))
+
+    def _placed(self, obj, x: float, y: float, yaw: float):
+        """``obj`` at a predicted pose, with the velocity that step implies where
+        ``predicted_velocity`` says so."""
         return self._moved_to(obj, x, y, yaw) if self.settings.predicted_velocity else \
             obj.moved(x, y, yaw)
 

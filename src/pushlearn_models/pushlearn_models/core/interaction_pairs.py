@@ -69,12 +69,12 @@ class InteractionPairs:
         self.learners = object_pairs.ObjectPairs(
             DistanceGate, new_forward, lambda f: float(f[DISTANCE]), None,
             object_pairs.pair_mirror(folds))
-        self._neighbours = object_pairs.Neighbours(actuator, NEIGHBOUR_MARGIN)
+        self.neighbours = object_pairs.Neighbours(actuator, NEIGHBOUR_MARGIN)
 
     def blocking(self, obj: ObjectState, world: WorldState):
         """``object_pairs.blocking`` of ``obj`` by the blocks within range of it in
         ``world``, or None where none is (free)."""
-        near = [name for name in self._neighbours.of(world).get(obj.name, ())
+        near = [name for name in self.neighbours.of(world).get(obj.name, ())
                 if object_pairs.within_range(obj, world.get(name))]
         block = object_pairs.blocking(obj, world, near)
         return None if block[0] >= 1.0 else block
@@ -103,7 +103,7 @@ class InteractionPairs:
         learned too."""
         old = world.get(name)
         found = {}
-        for other in self._neighbours.of(next_world).get(name, ()):
+        for other in self.neighbours.of(next_world).get(name, ()):
             cause = next_world.get(other)
             if other in world and object_pairs.within_range(old, cause):
                 found[other] = (cause, *self.situation(old, cause, world.get(other)))
@@ -126,7 +126,7 @@ class InteractionPairs:
         objects = {obj.name: obj for obj in predicted}
         movers = {name for name, obj in objects.items()
                   if name != self.actuator and _pose(obj) != _pose(before[name])}
-        near = self._neighbours.of(world)
+        near = self.neighbours.of(world)
         while True:
             pushed = {}
             for name, obj in objects.items():

@@ -9,11 +9,17 @@ geometry the world state carries (poses and footprint extents), nothing learned.
 
 Poses are (x, y, yaw) in the world frame (m, rad); extents (full width along the box's own
 x, full width along its own y) in m, as ``ObjectState.scale`` gives them for a box.
+
+``separate`` applies this to a predicted frame of either model with object pairs
+(``gating.separation_share``, ``interaction.separation_share``).
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+
+from .state import SHAPE_BOX, ObjectState, WorldState
 
 Pose = tuple[float, float, float]
 Extents = tuple[float, float]
@@ -59,3 +65,51 @@ def separated(a: Pose, a_extents: Extents, b: Pose, b_extents: Extents, share: f
     back, on = (1.0 - share) * depth, share * depth
     return ((a[0] - back * ux, a[1] - back * uy, a[2]),
             (b[0] + on * ux, b[1] + on * uy, b[2]))
+
+
+def _pose(obj: ObjectState) -> Pose:
+    return (obj.x, obj.y, obj.yaw)
+
+
+def separate(world: WorldState, objects: list[ObjectState], causes: set[str],
+             near: dict[str, tuple[str, ...]], share: float,
+             moved_to: Callable[[ObjectState, float, float, float], ObjectState]) -> None:
+    """Non-penetration of the predicted ``objects`` of ``world``'s next frame (in place, in
+    the order of ``world.objects``): two movable boxes whose outlines overlap, one of them
+    predicted to move, are pushed apart along their separating axis until they touch
+    (``separated``; rigid blocks cannot overlap). Only the pairs of ``near`` (the movable
+    objects within reach of each, ``object_pairs.Neighbours.of(world)``) are looked at. The
+    effect takes ``share`` of the depth, the cause the rest: the cause is the one the
+    actuator is predicted to move (``causes``), else the one another object is predicted to
+    move, the effect the other; between two alike each takes half. ``moved_to(old, x, y,
+    yaw)`` builds a moved object from its state in ``world`` (with the velocity the model
+    gives a predicted step). Repeated while a pair was pushed apart (an effect moved
+    becomes a cause in turn), at most once per object. Predictions only: nothing learned
+    changes."""
+    before = {obj.name: obj for obj in world.objects}
+    index = {obj.name: i for i, obj in enumerate(objects)}
+    # 0: moved by the actuator, 1: by another object, 2: not predicted to move
+    rank = {obj.name: 0 if obj.name in causes else 1 + (_pose(obj) == _pose(before[obj.name]))
+            for obj in objects}
+    for _ in range(len(objects)):
+        resolved = False
+        for name, others in near.items():
+            for other in others:
+                a, b = objects[index[name]], objects[index[other]]
+                if (other < name or a.shape != SHAPE_BOX or b.shape != SHAPE_BOX
+                        or rank[name] == rank[other] == 2):
+                    continue
+                if rank[other] < rank[name]:
+                    a, b = b, a  # a: the cause, b: its effect
+                effect_share = share if rank[a.name] != rank[b.name] else 0.5
+                poses = separated(_pose(a), tuple(a.scale[:2]), _pose(b), tuple(b.scale[:2]),
+                                  effect_share, TOUCHING)
+                if poses is None:
+                    continue
+                for obj, pose in zip((a, b), poses, strict=True):
+                    objects[index[obj.name]] = moved_to(before[obj.name], *pose)
+                if effect_share > 0.0:  # the effect moved: another object's cause in turn
+                    rank[b.name] = min(rank[b.name], 1)
+                resolved = True
+        if not resolved:
+            return
