@@ -27,11 +27,13 @@ from test_object_pairs import TRAINING, chain_run
 
 def paired(enabled: bool, blocked_forward: bool | None = None):
     """The default preset with ``object_pairs`` switched (and ``blocked_forward`` with it,
-    unless given)."""
+    unless given; without the pairs no ``separation_share``, which needs them)."""
     config = preset("default")
     blocked = enabled if blocked_forward is None else blocked_forward
+    share = config.interaction.separation_share if enabled else None
     return dataclasses.replace(config, interaction=dataclasses.replace(
-        config.interaction, object_pairs=enabled, blocked_forward=blocked))
+        config.interaction, object_pairs=enabled, blocked_forward=blocked,
+        separation_share=share))
 
 
 def trained(config, runs):
@@ -183,7 +185,8 @@ def test_a_restored_model_keeps_its_pairs():
 
 def test_blocked_forward_needs_the_pairs():
     config = preset("default").to_dict()
-    config["interaction"].update(object_pairs=False, blocked_forward=True)
+    config["interaction"].update(object_pairs=False, blocked_forward=True,
+                                 separation_share=None)
     with pytest.raises(ConfigError, match="interaction.blocked_forward"):
         ModelConfig.from_dict(config)
 

@@ -688,6 +688,9 @@ def default_config() -> ModelConfig:
             # (as gating's blocked predictors): tuning.md "Object pairs of the interaction
             # model (issue 17)".
             blocked_forward=True,
+            # Two predicted blocks never overlap, as gating's separation_share: tuning.md
+            # "Non-penetration for the interaction model".
+            separation_share=1.0,
         ),
         # tuning.md "Move-to-target section": one subsection per switch below.
         move_to_target=MoveToTargetConfig(
