@@ -1,7 +1,7 @@
 """The object_object experiment through the graph (issue 17): simulator (scenario
 object_object, recorder in the loop), gating model node, recorder and push-task runner in
-separate processes; the offline evaluation of the bag gives the figures of the in-process
-run of the same plan on the physics core. A small protocol: one fold, two training runs,
+separate processes; the offline evaluation of the bag gives, for both `default` models, the
+figures of the in-process run of the same plan on the physics core. A small protocol: one fold, two training runs,
 two test offsets at each of the three placements of the red block."""
 
 import dataclasses
@@ -60,17 +60,18 @@ def test_graph_bag_evaluates_like_the_in_process_run(start_process, start_model,
     plan = small_plan()
     assert [r.spec for r in recorded] == plan
     simulated = simulate_plan(plan)
-    model = ModelSpec("gating", "default")
-    (from_bag,), (in_process,) = (evaluate_push_fold(runs, model) for runs in
-                                  (recorded, simulated))
-    assert from_bag["n"] == in_process["n"] == TRAIN_RUNS
-    assert from_bag["node_counts"] == in_process["node_counts"]
-    row = {"model": model.label, "n": TRAIN_RUNS, "folds": 1,
-           "node_counts": {}}
-    figures = [object_object.entry(row, point["outcomes"]) for point in (from_bag, in_process)]
-    for key in ("second_moved_position_m", "second_moved_orientation_rad",
-                "second_static_position_m", "first_position_m", "first_orientation_rad"):
-        # the same physics from the same start: the same figures up to float noise
-        assert figures[0][key] == pytest.approx(figures[1][key], abs=1e-6), key
-    assert figures[0]["test_runs"] == figures[1]["test_runs"]
-    assert figures[0]["test_runs"]["second_moved"] > 0
+    # both models that learn object-object pushes, replayed from the bag and in process
+    for model in (ModelSpec("gating", "default"), ModelSpec("interaction", "default")):
+        (from_bag,), (in_process,) = (evaluate_push_fold(runs, model) for runs in
+                                      (recorded, simulated))
+        assert from_bag["n"] == in_process["n"] == TRAIN_RUNS
+        assert from_bag["node_counts"] == in_process["node_counts"]
+        row = {"model": model.label, "n": TRAIN_RUNS, "folds": 1,
+               "node_counts": {}}
+        figures = [object_object.entry(row, point["outcomes"]) for point in (from_bag, in_process)]
+        for key in ("second_moved_position_m", "second_moved_orientation_rad",
+                    "second_static_position_m", "first_position_m", "first_orientation_rad"):
+            # the same physics from the same start: the same figures up to float noise
+            assert figures[0][key] == pytest.approx(figures[1][key], abs=1e-6), key
+        assert figures[0]["test_runs"] == figures[1]["test_runs"]
+        assert figures[0]["test_runs"]["second_moved"] > 0
