@@ -1,8 +1,9 @@
 """The object_object experiment through the graph (issue 17): simulator (scenario
 object_object, recorder in the loop), gating model node, recorder and push-task runner in
 separate processes; the offline evaluation of the bag gives, for both `default` models, the
-figures of the in-process run of the same plan on the physics core. A small protocol: one fold, two training runs,
-two test offsets at each of the three placements of the red block."""
+figures of the in-process run of the same plan on the physics core. A small protocol: one
+fold, two training runs, two test offsets at each of the three placements of the red
+block."""
 
 import dataclasses
 import json
