@@ -428,9 +428,7 @@ class InteractionModel(PushModelBase):
             return next_world
         objects = self._pairs.chain(world, list(next_world.objects), self._moved_by)
         if self.settings.separation_share is not None:
-            causes = {new.name for old, new in zip(world.objects, next_world.objects, strict=True)
-                      if new.name != self.actuator
-                      and (new.x, new.y, new.yaw) != (old.x, old.y, old.yaw)}
+            causes = self._pairs.moved(world, list(next_world.objects))
             separate(world, objects, causes, self._pairs.neighbours.of(world),
                      self.settings.separation_share, self._placed)
         return next_world.with_objects(tuple(objects))

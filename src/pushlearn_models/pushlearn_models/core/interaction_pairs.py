@@ -36,6 +36,7 @@ from .aitm import AITM
 from .distance_gate import DistanceGate
 from .features import CLOSING, DISTANCE, REL_VX, REL_VY, REL_X, REL_Y, relative_features
 from .frame_mirror import local_change_mirror
+from .overlap import pose_of
 from .state import ObjectState, WorldState, wrap_angle
 
 # The pair AITMs' inputs: closing speed, the cause's position and step in the effect's
@@ -47,10 +48,6 @@ PAIR_SCALE = (20.0, 1.0, 1.0, 40.0, 40.0, 1.0, 1.0)
 N_PAIR_INPUTS = len(PAIR_FEATURES) + object_pairs.PAIR_EXTRA_INPUTS
 # Neighbours within the pairs' range plus one frame's move (m), as the gating model's.
 NEIGHBOUR_MARGIN = 0.06
-
-
-def _pose(obj: ObjectState) -> tuple[float, float, float]:
-    return (obj.x, obj.y, obj.yaw)
 
 
 class InteractionPairs:
@@ -117,6 +114,12 @@ class InteractionPairs:
                                 blamed == other, change)
         return blamed is None
 
+    def moved(self, world: WorldState, predicted: list[ObjectState]) -> set[str]:
+        """The names of the objects other than the actuator whose pose in ``predicted``
+        differs from their pose in ``world``."""
+        return {obj.name for old, obj in zip(world.objects, predicted, strict=True)
+                if obj.name != self.actuator and pose_of(obj) != pose_of(old)}
+
     def chain(self, world: WorldState, predicted: list[ObjectState],
               move: Callable[[ObjectState, np.ndarray], ObjectState]) -> list[ObjectState]:
         """``predicted`` (the objects of ``world`` after the actuator's predicted push) with
@@ -124,8 +127,7 @@ class InteractionPairs:
         an object after a change in its frame."""
         before = {obj.name: obj for obj in world.objects}
         objects = {obj.name: obj for obj in predicted}
-        movers = {name for name, obj in objects.items()
-                  if name != self.actuator and _pose(obj) != _pose(before[name])}
+        movers = self.moved(world, predicted)
         near = self.neighbours.of(world)
         while True:
             pushed = {}

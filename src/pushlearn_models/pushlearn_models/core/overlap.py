@@ -67,7 +67,8 @@ def separated(a: Pose, a_extents: Extents, b: Pose, b_extents: Extents, share: f
             (b[0] + on * ux, b[1] + on * uy, b[2]))
 
 
-def _pose(obj: ObjectState) -> Pose:
+def pose_of(obj: ObjectState) -> Pose:
+    """(x, y, yaw) of ``obj``."""
     return (obj.x, obj.y, obj.yaw)
 
 
@@ -89,7 +90,7 @@ def separate(world: WorldState, objects: list[ObjectState], causes: set[str],
     before = {obj.name: obj for obj in world.objects}
     index = {obj.name: i for i, obj in enumerate(objects)}
     # 0: moved by the actuator, 1: by another object, 2: not predicted to move
-    rank = {obj.name: 0 if obj.name in causes else 1 + (_pose(obj) == _pose(before[obj.name]))
+    rank = {obj.name: 0 if obj.name in causes else 1 + (pose_of(obj) == pose_of(before[obj.name]))
             for obj in objects}
     for _ in range(len(objects)):
         resolved = False
@@ -102,7 +103,7 @@ def separate(world: WorldState, objects: list[ObjectState], causes: set[str],
                 if rank[other] < rank[name]:
                     a, b = b, a  # a: the cause, b: its effect
                 effect_share = share if rank[a.name] != rank[b.name] else 0.5
-                poses = separated(_pose(a), tuple(a.scale[:2]), _pose(b), tuple(b.scale[:2]),
+                poses = separated(pose_of(a), tuple(a.scale[:2]), pose_of(b), tuple(b.scale[:2]),
                                   effect_share, TOUCHING)
                 if poses is None:
                     continue
