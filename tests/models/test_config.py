@@ -178,6 +178,7 @@ def test_a_dict_fully_describes_a_model():
     ({"gating": {"blocked_sigma": -0.1}}, "gating.blocked_sigma"),
     ({"gating": {"separation_share": 1.5}}, "gating.separation_share"),
     ({"gating": {"separation_share": "half"}}, "gating.separation_share"),
+    ({"gating": {"gate_approach": 1.5}}, "gating.gate_approach"),
     ({"interaction": {"selector_inputs": []}}, "interaction.selector_inputs"),
     ({"interaction": {"other_inputs": [13]}}, "interaction.other_inputs"),
     ({"interaction": {"forward_neighbours": 0}}, "interaction.forward_neighbours"),

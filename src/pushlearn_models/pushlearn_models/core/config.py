@@ -243,6 +243,11 @@ class GatingConfig:
     until they touch (rigid blocks cannot overlap, ``core.overlap``), the pushed one (the
     effect) taking this share of the depth and its pusher (the cause) the rest; predictions
     only, nothing learned changes; null = overlaps stay.
+    ``gate_approach``: where the gate says contact but the object is at rest (its state's
+    change per frame at most ``change_threshold``), contact also needs the actuator's step to
+    enter the object's outline at this share of its length (n · step <= -share x |step|):
+    an actuator passing along an edge or a corner does not push; prediction and acting
+    only, the gate learns as before; null = the gate alone.
     """
 
     change_threshold: float = 0.0
@@ -263,10 +268,12 @@ class GatingConfig:
     blocked_sigma: float | None = None
     mirror: str = "none"
     separation_share: float | None = None
+    gate_approach: float | None = None
 
     def __post_init__(self):
         _check(self.change_threshold >= 0, "gating.change_threshold", "must be >= 0")
         _check_share("gating.separation_share", self.separation_share)
+        _check_share("gating.gate_approach", self.gate_approach)
         _check(self.mirror in MIRROR_AXES, "gating.mirror",
                f"must be one of {', '.join(MIRROR_AXES)}, got {self.mirror!r}")
         _check("x" not in self.mirror or REL_Y in self.predictor_inputs, "gating.mirror",
@@ -628,6 +635,10 @@ def default_config() -> ModelConfig:
             # Two predicted blocks never overlap: the block pushed by another is moved out of
             # its way (core.overlap): tuning.md "Non-penetration in prediction".
             separation_share=1.0,
+            # A block at rest is touched only where the actuator's step enters its outline
+            # (closing speed, eq. 4.6, with the block at rest; §4.3 gate): a pass along an
+            # edge or a corner is no push: tuning.md "friction_high after 30 runs".
+            gate_approach=0.2,
         ),
         interaction=InteractionConfig(
             # S per object, at most four ACs (§7.1 "combine both concepts"): tuning.md

@@ -48,6 +48,7 @@ from .features import (
     REL_X,
     REL_Y,
     apply_local_change,
+    closest_distance,
     local_change,
     relative_features,
 )
@@ -169,8 +170,31 @@ class GatingModel(PushModelBase):
             return float(features[DISTANCE])
         return features.take(self._gate_columns)
 
-    def _gate_says_contact(self, features: np.ndarray) -> bool:
-        return self._gate.predict_one(self._gate_input(features)) == 1
+    def _gate_says_contact(self, features: np.ndarray, obj: ObjectState,
+                           actuator: ObjectState, step) -> bool:
+        """The gate's answer for ``obj`` and the actuator's new state (its ``step`` into
+        it); with ``gate_approach``, a block at rest is touched only where that step enters
+        its outline (``_moves_into``)."""
+        if self._gate.predict_one(self._gate_input(features)) != 1:
+            return False
+        return self.settings.gate_approach is None or not self._at_rest(obj) \
+            or self._moves_into(obj, actuator, step)
+
+    def _at_rest(self, obj: ObjectState) -> bool:
+        """The state's own change per frame ([dx, dy, dyaw] from its velocities) is at most
+        ε_change (``change_threshold``, §4.3): the block was not seen, or not predicted, to
+        move into this frame."""
+        dt = self.frame_period
+        return math.sqrt((obj.vx * dt) ** 2 + (obj.vy * dt) ** 2 + (obj.wz * dt) ** 2) \
+            <= self.settings.change_threshold
+
+    def _moves_into(self, obj: ObjectState, actuator: ObjectState, step) -> bool:
+        """The actuator's step enters the outline of ``obj`` taken as at rest: n · step <=
+        -``gate_approach`` x |step|, n the outline's normal towards the actuator (the closing
+        speed of eq. 4.6 with the block at rest). A pass along an edge or a corner (n · step
+        about 0) is not a push."""
+        _, (nx, ny) = closest_distance(obj, actuator)
+        return nx * step[0] + ny * step[1] <= -self.settings.gate_approach * math.hypot(*step)
 
     # -- learning (Alg. 4.2) --------------------------------------------------------------
 
@@ -338,7 +362,7 @@ class GatingModel(PushModelBase):
                         obj_step, world: WorldState) -> ObjectState:
         features = self._features(obj, actuator, step, obj_step)
         predictor = self._predictors.get(obj.id)
-        if predictor is None or not self._gate_says_contact(features):
+        if predictor is None or not self._gate_says_contact(features, obj, actuator, step):
             return obj.with_motion(obj.x, obj.y, obj.yaw, 0.0, 0.0, 0.0)
         return self._moved_by(obj, self._predicted_change(predictor, obj, features, world))
 
@@ -432,7 +456,8 @@ class GatingModel(PushModelBase):
             # (otherwise a goal point on the object's outline could never be reached: every
             # approach to it touches the object).
             moved, step = self._predict_actuator(actuator, candidate)
-            if not self._gate_says_contact(self._features(obj, moved, step, obj_step)):
+            if not self._gate_says_contact(self._features(obj, moved, step, obj_step), obj,
+                                           moved, step):
                 return False
             predicted = self._predict_object(obj, moved, step, obj_step, world)
             after = target_difference(predicted, target)
