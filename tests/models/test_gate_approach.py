@@ -1,6 +1,7 @@
-"""``gating.gate_approach`` (docs/tuning.md "friction_high after 30 runs"): a block at rest
-is touched only where the actuator's step enters its outline; an actuator passing along an
-edge or a corner within the gate's contact distance does not push it."""
+"""``gating.gate_approach`` (docs/tuning.md "friction_high after 30 runs"): in prediction a
+block at rest is touched only where the actuator's step enters its outline; an actuator
+passing along an edge or a corner within the gate's contact distance does not push it. Move
+to target's candidate actions keep the gate alone."""
 
 import pytest
 from pushlearn_models.core.config import ModelConfig
@@ -34,7 +35,8 @@ def test_a_pass_along_the_end_face_of_a_block_at_rest_is_not_a_push():
     world = _pass_along_the_end()
     before = _block(world)
     plain, approach = _pushed_model(None), _pushed_model(0.2)
-    assert plain._gate_says_contact(*_gate_call(plain, world))  # the distance alone: contact
+    features, *_ = _gate_call(plain, world)
+    assert plain._gate_says_contact(features)  # the distance alone: contact
     after = _block(approach.predict(world, PUSH))
     assert (after.x, after.y, after.yaw) == (before.x, before.y, before.yaw)
     moved = _block(plain.predict(world, PUSH))
@@ -52,9 +54,22 @@ def test_a_head_on_push_of_a_block_at_rest_is_still_a_push():
 
 def test_the_rule_leaves_a_moving_block_to_the_gate():
     # the block already moves (a push under way): the gate's distance decides alone
-    world = _pass_along_the_end(block_v=(0.0, 0.5))
     model = _pushed_model(0.2)
-    assert model._gate_says_contact(*_gate_call(model, world))
+    _, block, moved, step = _gate_call(model, _pass_along_the_end())
+    assert model._passes_by(block, moved, step)
+    _, block, moved, step = _gate_call(model, _pass_along_the_end(block_v=(0.0, 0.5)))
+    assert not model._passes_by(block, moved, step)
+
+
+def test_move_to_target_still_counts_such_a_pass_as_a_contact():
+    # a candidate action of the planner: the pass is predicted as the gate alone predicts it
+    world = _pass_along_the_end()
+    model, plain = _pushed_model(0.2), _pushed_model(None)
+    _, block, moved, step = _gate_call(model, world)
+    planned = model._predict_object(block, moved, step, (0.0, 0.0), world, planning=True)
+    unruled = plain._predict_object(block, moved, step, (0.0, 0.0), world)
+    assert abs(planned.y - block.y) > 1e-4
+    assert (planned.x, planned.y, planned.yaw) == (unruled.x, unruled.y, unruled.yaw)
 
 
 def _gate_call(model, world):

@@ -246,8 +246,9 @@ class GatingConfig:
     ``gate_approach``: where the gate says contact but the object is at rest (its state's
     change per frame at most ``change_threshold``), contact also needs the actuator's step to
     enter the object's outline at this share of its length (n · step <= -share x |step|):
-    an actuator passing along an edge or a corner does not push; prediction and acting
-    only, the gate learns as before; null = the gate alone.
+    an actuator passing along an edge or a corner does not push; prediction only (the gate
+    learns as before, and move to target still avoids such a pass as a contact); null = the
+    gate alone.
     """
 
     change_threshold: float = 0.0

@@ -170,15 +170,15 @@ class GatingModel(PushModelBase):
             return float(features[DISTANCE])
         return features.take(self._gate_columns)
 
-    def _gate_says_contact(self, features: np.ndarray, obj: ObjectState,
-                           actuator: ObjectState, step) -> bool:
-        """The gate's answer for ``obj`` and the actuator's new state (its ``step`` into
-        it); with ``gate_approach``, a block at rest is touched only where that step enters
-        its outline (``_moves_into``)."""
-        if self._gate.predict_one(self._gate_input(features)) != 1:
-            return False
-        return self.settings.gate_approach is None or not self._at_rest(obj) \
-            or self._moves_into(obj, actuator, step)
+    def _gate_says_contact(self, features: np.ndarray) -> bool:
+        return self._gate.predict_one(self._gate_input(features)) == 1
+
+    def _passes_by(self, obj: ObjectState, actuator: ObjectState, step) -> bool:
+        """``gate_approach``: ``obj`` is at rest and the actuator's new state (its ``step``
+        into it) does not enter its outline (``_moves_into``): where the gate says contact,
+        a pass along an edge or a corner, not a push."""
+        return self.settings.gate_approach is not None and self._at_rest(obj) \
+            and not self._moves_into(obj, actuator, step)
 
     def _at_rest(self, obj: ObjectState) -> bool:
         """The state's own change per frame ([dx, dy, dyaw] from its velocities) is at most
@@ -359,10 +359,15 @@ class GatingModel(PushModelBase):
         return moved, (dx, dy)
 
     def _predict_object(self, obj: ObjectState, actuator: ObjectState, step,
-                        obj_step, world: WorldState) -> ObjectState:
+                        obj_step, world: WorldState, planning: bool = False) -> ObjectState:
+        """``obj`` after the actuator's move to ``actuator`` (§3.3.1); ``planning``: for a
+        candidate action of move to target, where a pass that the gate says touches the
+        block counts as a push (``_passes_by`` left out: a direct approach that close is
+        avoided, as without ``gate_approach``)."""
         features = self._features(obj, actuator, step, obj_step)
         predictor = self._predictors.get(obj.id)
-        if predictor is None or not self._gate_says_contact(features, obj, actuator, step):
+        if predictor is None or not self._gate_says_contact(features) or (
+                not planning and self._passes_by(obj, actuator, step)):
             return obj.with_motion(obj.x, obj.y, obj.yaw, 0.0, 0.0, 0.0)
         return self._moved_by(obj, self._predicted_change(predictor, obj, features, world))
 
@@ -456,10 +461,9 @@ class GatingModel(PushModelBase):
             # (otherwise a goal point on the object's outline could never be reached: every
             # approach to it touches the object).
             moved, step = self._predict_actuator(actuator, candidate)
-            if not self._gate_says_contact(self._features(obj, moved, step, obj_step), obj,
-                                           moved, step):
+            if not self._gate_says_contact(self._features(obj, moved, step, obj_step)):
                 return False
-            predicted = self._predict_object(obj, moved, step, obj_step, world)
+            predicted = self._predict_object(obj, moved, step, obj_step, world, planning=True)
             after = target_difference(predicted, target)
             # the yaw on the same branch as ``difference`` (YawFollower)
             after[2] = difference[2] - wrap_angle(predicted.yaw - obj.yaw)
