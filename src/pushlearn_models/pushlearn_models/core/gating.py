@@ -48,6 +48,7 @@ from .features import (
     REL_X,
     REL_Y,
     apply_local_change,
+    closest_distance,
     local_change,
     relative_features,
 )
@@ -171,6 +172,29 @@ class GatingModel(PushModelBase):
 
     def _gate_says_contact(self, features: np.ndarray) -> bool:
         return self._gate.predict_one(self._gate_input(features)) == 1
+
+    def _passes_by(self, obj: ObjectState, actuator: ObjectState, step) -> bool:
+        """``gate_approach``: ``obj`` is at rest and the actuator's new state (its ``step``
+        into it) does not enter its outline (``_moves_into``): where the gate says contact,
+        a pass along an edge or a corner, not a push."""
+        return self.settings.gate_approach is not None and self._at_rest(obj) \
+            and not self._moves_into(obj, actuator, step)
+
+    def _at_rest(self, obj: ObjectState) -> bool:
+        """The state's own change per frame ([dx, dy, dyaw] from its velocities) is at most
+        ε_change (``change_threshold``, §4.3): the block was not seen, or not predicted, to
+        move into this frame."""
+        dt = self.frame_period
+        return math.sqrt((obj.vx * dt) ** 2 + (obj.vy * dt) ** 2 + (obj.wz * dt) ** 2) \
+            <= self.settings.change_threshold
+
+    def _moves_into(self, obj: ObjectState, actuator: ObjectState, step) -> bool:
+        """The actuator's step enters the outline of ``obj`` taken as at rest: n · step <=
+        -``gate_approach`` x |step|, n the outline's normal towards the actuator (the closing
+        speed of eq. 4.6 with the block at rest). A pass along an edge or a corner (n · step
+        about 0) is not a push."""
+        _, (nx, ny) = closest_distance(obj, actuator)
+        return nx * step[0] + ny * step[1] <= -self.settings.gate_approach * math.hypot(*step)
 
     # -- learning (Alg. 4.2) --------------------------------------------------------------
 
@@ -335,10 +359,15 @@ class GatingModel(PushModelBase):
         return moved, (dx, dy)
 
     def _predict_object(self, obj: ObjectState, actuator: ObjectState, step,
-                        obj_step, world: WorldState) -> ObjectState:
+                        obj_step, world: WorldState, planning: bool = False) -> ObjectState:
+        """``obj`` after the actuator's move to ``actuator`` (§3.3.1); ``planning``: for a
+        candidate action of move to target, where a pass that the gate says touches the
+        block counts as a push (``_passes_by`` left out: a direct approach that close is
+        avoided, as without ``gate_approach``)."""
         features = self._features(obj, actuator, step, obj_step)
         predictor = self._predictors.get(obj.id)
-        if predictor is None or not self._gate_says_contact(features):
+        if predictor is None or not self._gate_says_contact(features) or (
+                not planning and self._passes_by(obj, actuator, step)):
             return obj.with_motion(obj.x, obj.y, obj.yaw, 0.0, 0.0, 0.0)
         return self._moved_by(obj, self._predicted_change(predictor, obj, features, world))
 
@@ -434,7 +463,7 @@ class GatingModel(PushModelBase):
             moved, step = self._predict_actuator(actuator, candidate)
             if not self._gate_says_contact(self._features(obj, moved, step, obj_step)):
                 return False
-            predicted = self._predict_object(obj, moved, step, obj_step, world)
+            predicted = self._predict_object(obj, moved, step, obj_step, world, planning=True)
             after = target_difference(predicted, target)
             # the yaw on the same branch as ``difference`` (YawFollower)
             after[2] = difference[2] - wrap_angle(predicted.yaw - obj.yaw)
