@@ -256,6 +256,68 @@ def test_k_neighbour_interpolation_mixes_three_nodes():
     assert two.predict_one([0.05])[0] == pytest.approx(0.5)
 
 
+def test_support_counts_the_samples_each_node_learned_from():
+    """``AITM.support``: 1 for the sample a node was inserted for, +1 for each sample it won
+    since (absorbed or well predicted), and a deleted too close second's."""
+    net = AITM(1, 1, config=replace(THESIS, close_update="mean"))
+    net.learn_one([0.0], [1.0])
+    net.learn_one([5.0], [0.0])
+    assert net.support().tolist() == [1.0, 1.0]
+    assert not net.learn_one([0.0005], [2.0])  # absorbed by the node at 0
+    assert not net.learn_one([5.0], [0.0])  # predicted exactly: the node at 5 wins it
+    assert net.support().tolist() == [2.0, 2.0]
+    assert net.learn_one([2.5], [3.0])  # a new node: its own sample only
+    assert net.support().tolist() == [2.0, 2.0, 1.0]
+    merged = AITM(2, 1, config=THESIS)
+    for x, y in (([0.0, 0.0], [0.0]), ([0.0, 0.0], [0.0]), ([1.0, 0.0], [1.0])):
+        merged.learn_one(x, y)
+    # the node inserted at (1, 0) deleted the second node at the origin (eq. 4.17), whose
+    # sample is the winner's now
+    assert merged.nodes()[0].tolist() == [[0.0, 0.0], [1.0, 0.0]]
+    assert merged.support().tolist() == [2.0, 1.0]
+
+
+@pytest.mark.parametrize(("exponent", "expected"), [
+    (None, 0.5), (0.0, 0.5), (1.0, 1.0 / 4.0), (2.0, 1.0 / 10.0)])
+def test_support_exponent_weighs_the_output_mix(exponent, expected):
+    """``aitm.support_exponent``: each mixed node's eq. 4.10 weight times its support to that
+    power. Nodes at 0 (y = 0, 3 samples) and 0.1 (y = 1, 1 sample), queried halfway: equal
+    eq. 4.10 weights, so y = 1 / (1 + 3^p); null mixes as eq. 4.9."""
+    net = AITM(1, 1, config=replace(THESIS, support_exponent=exponent))
+    for x, y in ((0.0, 0.0), (0.1, 1.0), (0.0, 0.0), (0.0, 0.0)):
+        net.learn_one([x], [y])
+    assert net.support().tolist() == [3.0, 1.0]
+    assert net.predict_one([0.05])[0] == pytest.approx(expected, rel=1e-12)
+
+
+def test_support_exponent_leaves_learning_as_eq_4_9():
+    """The support weights apply to predictions only: a network with them learns the same
+    nodes from the same stream as one without."""
+    rng = np.random.default_rng(3)
+    xs, ys = rng.normal(size=(300, 3)) * 0.1, rng.normal(size=(300, 2))
+    plain, weighted = (AITM(3, 2, config=replace(DEFAULT, support_exponent=p))
+                       for p in (None, 1.0))
+    for x, y in zip(xs, ys, strict=True):
+        assert plain.learn_one(x, y) == weighted.learn_one(x, y)
+    a, b = plain.state_dict(), weighted.state_dict()
+    for key in ("w_in", "w_out", "support", "edges", "linear_maps"):
+        assert np.array_equal(a[key], b[key])
+    answers = [(plain.predict_one(q), weighted.predict_one(q)) for q in xs[:20]]
+    assert any(not np.allclose(p, w) for p, w in answers)
+
+
+def test_state_dict_keeps_the_support():
+    net = AITM(1, 1, config=replace(THESIS, support_exponent=1.0))
+    for x, y in ((0.0, 0.0), (0.1, 1.0), (0.0, 0.0)):
+        net.learn_one([x], [y])
+    copy = AITM.from_state_dict(net.state_dict())
+    assert copy.support().tolist() == net.support().tolist() == [2.0, 1.0]
+    assert copy.predict_one([0.05])[0] == net.predict_one([0.05])[0]
+    older = net.state_dict()
+    del older["support"]  # saved before nodes counted their samples: one each
+    assert AITM.from_state_dict(older).support().tolist() == [1.0, 1.0]
+
+
 def test_input_scale_changes_the_metric():
     plain = AITM(2, 1, mode="classification", config=THESIS)
     scaled = AITM(2, 1, mode="classification", config=replace(THESIS, input_scale=(1.0, 100.0)))

@@ -166,6 +166,22 @@ def test_the_blocked_predictor_has_its_own_sigma():
             assert predictor.config.sigma == base.gating.predictor_sigma
 
 
+def test_the_blocked_predictor_weighs_its_nodes_by_support():
+    """``gating.blocked_support`` sets the support exponent of the blocked predictors alone
+    (``aitm.support_exponent``): the free block's and the pairs' predictors keep the
+    ``aitm`` section's; null = the ``aitm`` section's."""
+    base = paired(True)
+    assert base.gating.blocked_support is not None and base.aitm.support_exponent is None
+    for support, expected in ((2.0, 2.0), (None, None)):
+        config = dataclasses.replace(base, gating=dataclasses.replace(
+            base.gating, blocked_support=support))
+        model = trained(config, TRAINING)
+        assert model._pairs.blocked and model._pairs.predictors and model._predictors
+        assert {p.config.support_exponent for p in model._pairs.blocked.values()} == {expected}
+        for predictor in (*model._pairs.predictors.values(), *model._predictors.values()):
+            assert predictor.config.support_exponent is None
+
+
 def test_snapshot_keeps_the_pairs(tmp_path):
     model = trained(paired(True), TRAINING[:1])
     path = tmp_path / "model.npz"

@@ -120,6 +120,7 @@ class AITM:
         # w_out - A w_in, so that y^i(x) = bias^i + A^i x costs one product (eq. 4.8)
         self._bias = np.zeros((capacity, self.output_dim)) if self._linear else None
         self._absorbed = np.zeros(capacity)  # samples each node's output averages ("mean")
+        self._support = np.zeros(capacity)  # samples each node was learned from (``support``)
         self._edges: list[set[int]] = [set() for _ in range(capacity)]
         self._free: list[int] = []
         self._top = 0  # rows ever used; rows >= _top are unused
@@ -136,6 +137,7 @@ class AITM:
                 [self._a, np.zeros((extra, self.output_dim, self.input_dim))])
             self._bias = np.vstack([self._bias, np.zeros((extra, self.output_dim))])
         self._absorbed = np.concatenate([self._absorbed, np.zeros(extra)])
+        self._support = np.concatenate([self._support, np.zeros(extra)])
         self._edges.extend(set() for _ in range(extra))
 
     def _insert(self, xs: np.ndarray, y: np.ndarray, a: np.ndarray | None = None) -> int:
@@ -153,6 +155,7 @@ class AITM:
             self._a[row] = 0.0 if a is None else a
             self._refresh_bias(row)
         self._absorbed[row] = 1.0
+        self._support[row] = 1.0
         self._n_nodes += 1
         self._version += 1
         if self._index is not None:
@@ -250,6 +253,17 @@ class AITM:
         weights = np.exp((d2[0] - d2) * self._inv_sigma2)
         return weights @ outputs / np.add.reduce(weights)
 
+    def _supported_mix(self, rows: np.ndarray, d2: np.ndarray,
+                       outputs: np.ndarray) -> np.ndarray:
+        """eq. 4.9 with each node's eq. 4.10 weight times its support to the power
+        ``support_exponent``: a node that won many samples (a steady push, learned frame
+        after frame) outweighs one inserted for a single sample (an impact) at about the
+        same distance, as the samples themselves would in a kernel average."""
+        used = len(outputs)
+        weights = (np.exp((d2[0] - d2[:used]) * self._inv_sigma2)
+                   * self._support.take(rows[:used]) ** self.config.support_exponent)
+        return weights @ outputs / np.add.reduce(weights)
+
     def _query(self, xs: np.ndarray) -> tuple:
         """Regression at xs (n_nodes >= 1): the rows of the max(2, k) nearest nodes and their
         squared distances, the outputs y^i(x) (eq. 4.8) of the k nearest and the network
@@ -276,7 +290,10 @@ class AITM:
             return int(self._w_out[self._winner(xs), 0])
         if self._k == 1:  # the nearest node's output: the weight of eq. 4.10 is 1
             return self._node_outputs(np.array((self._winner(xs),)), xs)[0]
-        return self._query(xs)[3].copy()
+        rows, d2, outputs, mixed = self._query(xs)
+        if self.config.support_exponent is None:
+            return mixed.copy()
+        return self._supported_mix(rows, d2, outputs)
 
     # -- training -------------------------------------------------------------------------
 
@@ -332,6 +349,8 @@ class AITM:
                 inserted = True
             else:
                 self._absorb(n, yv)
+        if not inserted:
+            self._support[n] += 1.0
         if self._n_nodes > 2 and self._second_too_close(n, s, gap2, d2_second):
             self._delete_second(n, s)
         return inserted
@@ -416,6 +435,7 @@ class AITM:
         """The second winner lies closer than eps_max to the winner: delete it, and delete
         its former neighbours (other than the winner) that are left isolated."""
         neighbours = [c for c in self._edges[s] if c != n]
+        self._support[n] += self._support[s]  # its samples lie nearer the winner now
         self._delete(s)
         for c in neighbours:
             if not self._edges[c] and self._n_nodes > 2:
@@ -426,6 +446,12 @@ class AITM:
     @property
     def n_nodes(self) -> int:
         return self._n_nodes
+
+    def support(self) -> np.ndarray:
+        """Per node, in ``nodes()`` order, the samples it was learned from: the one it was
+        inserted for, each it won since (adapted to or absorbed) and those of a too close
+        second winner it replaced (eq. 4.17)."""
+        return self._support[self._alive_rows()].copy()
 
     @property
     def n_updates(self) -> int:
@@ -474,6 +500,7 @@ class AITM:
             "squared_norms": np.where(self._sq[:top] < np.inf, self._sq[:top], 0.0),
             "w_out": self._w_out[:top].copy(),
             "absorbed": self._absorbed[:top].copy(),
+            "support": self._support[:top].copy(),
             "edges": edges,
         }
         if self._a is not None:
@@ -492,6 +519,8 @@ class AITM:
             alive = np.asarray(state["alive"], dtype=bool).reshape(top)
             rows = {"w_in": model.input_dim, "squared_norms": None, "w_out": model.output_dim,
                     "absorbed": None}
+            if "support" in state:  # a network saved before nodes counted it: one each
+                rows["support"] = None
             arrays = {}
             for key, width in rows.items():
                 shape = (top,) if width is None else (top, width)
@@ -513,6 +542,7 @@ class AITM:
             model._sq[:top] = np.where(alive, arrays["squared_norms"], np.inf)
             model._w_out[:top] = arrays["w_out"]
             model._absorbed[:top] = arrays["absorbed"]
+            model._support[:top] = arrays.get("support", alive.astype(float))
             if model._a is not None:
                 model._a[:top] = np.asarray(state["linear_maps"], dtype=float).reshape(
                     top, model.output_dim, model.input_dim)

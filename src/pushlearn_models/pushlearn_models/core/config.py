@@ -88,6 +88,10 @@ class AITMConfig:
     # node is inserted where the error |y_net - y| exceeds this multiple of eps_ITM (eqs.
     # 4.13, 4.16); 1 = the thesis.
     insertion_factor: float = 1.0
+    # Output weights by support: the eq. 4.10 weight of each mixed node times the number of
+    # samples it was learned from (``AITM.support``) to this power, in predictions (learning
+    # mixes as eq. 4.9); null = eq. 4.10 alone (the thesis).
+    support_exponent: float | None = None
 
     def __post_init__(self):
         _check(self.sigma > 0 and math.isfinite(self.sigma), "aitm.sigma", "must be > 0")
@@ -108,6 +112,9 @@ class AITMConfig:
         _check(self.adapt_tolerance >= 0, "aitm.adapt_tolerance", "must be >= 0")
         _check(self.insertion_factor > 0 and math.isfinite(self.insertion_factor),
                "aitm.insertion_factor", "must be > 0")
+        _check(self.support_exponent is None
+               or (self.support_exponent >= 0 and math.isfinite(self.support_exponent)),
+               "aitm.support_exponent", "must be >= 0 or null")
 
 
 @dataclass(frozen=True)
@@ -233,6 +240,10 @@ class GatingConfig:
     free object's; false = the thesis's model, in which only the actuator changes objects.
     ``blocked_sigma``: σ of the blocked predictors' output weights (eq. 4.10; null =
     ``predictor_sigma``).
+    ``blocked_support``: the blocked predictors weigh each node's output by the samples it
+    was learned from to this power (``aitm.support_exponent``): a steady push held by
+    another block, learned frame after frame, outweighs the one frame of an impact next to
+    it; null = eq. 4.10 alone.
     ``mirror``: the predictors learn and predict in one half of the object's frame,
     mirrored about its x axis ("x": where the actuator stands at y < 0), its y axis ("y":
     at x < 0) or both ("xy", one quadrant) (``core.frame_mirror``); the pair predictors
@@ -261,6 +272,7 @@ class GatingConfig:
     direct_push_rule: str = "target"
     object_pairs: bool = False
     blocked_sigma: float | None = None
+    blocked_support: float | None = None
     mirror: str = "none"
     separation_share: float | None = None
 
@@ -280,6 +292,9 @@ class GatingConfig:
                           getattr(self, f"{name}_scale"), N_RELATIVE_FEATURES)
         _check_rates(self, "gating", ("predictor_lr_linear", "predictor_lr_out",
                                       "predictor_lr_in"), ("predictor_sigma", "blocked_sigma"))
+        _check(self.blocked_support is None
+               or (self.blocked_support >= 0 and math.isfinite(self.blocked_support)),
+               "gating.blocked_support", "must be >= 0 or null")
         _check_decimals("gating.decimals", self.decimals)
         _check(self.direct_push_rule in ("target", "dimension"), "gating.direct_push_rule",
                f"must be 'target' or 'dimension', got {self.direct_push_rule!r}")
@@ -620,6 +635,10 @@ def default_config() -> ModelConfig:
             # A blocked block's predictor interpolates wider (σ, eq. 4.10): tuning.md
             # "Object pairs (issue 17)", "blocked predictor's σ".
             blocked_sigma=0.13,
+            # ... and weighs its nodes by the samples each was learned from, so that an
+            # impact's one frame does not outvote a steady push beside it: tuning.md
+            # "The blocked predictor's read-out (issue 17, continued)".
+            blocked_support=1.0,
             # The predictors learn in one half of the object's frame, mirrored about its y
             # axis where the actuator stands at x < 0 (a uniform box's symmetry,
             # core.frame_mirror; the pairs keyed on where the other block stands):

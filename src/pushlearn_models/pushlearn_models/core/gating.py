@@ -126,7 +126,8 @@ class GatingModel(PushModelBase):
                                            (REL_VX, REL_VY), self.settings.mirror)
         self._pairs = ObjectPairs(
             self._new_gate, lambda: self._new_predictor(PAIR_EXTRA_INPUTS), self._gate_input,
-            lambda: self._new_predictor(BLOCKING_INPUTS, self.settings.blocked_sigma),
+            lambda: self._new_predictor(BLOCKING_INPUTS, self.settings.blocked_sigma,
+                                        self.settings.blocked_support),
             pair_mirror(self._mirror),
         ) if self.settings.object_pairs else None
         self._neighbours = Neighbours(self.actuator, BLOCKING_RANGE + 0.01)  # + a frame's move
@@ -242,14 +243,18 @@ class GatingModel(PushModelBase):
                               cause == name, change)
         return cause is None
 
-    def _new_predictor(self, extra_inputs: int = 0, sigma: float | None = None) -> AITM:
+    def _new_predictor(self, extra_inputs: int = 0, sigma: float | None = None,
+                       support: float | None = None) -> AITM:
         """A predictor AITM on ``predictor_inputs`` and ``extra_inputs`` more (weight 1);
-        ``sigma`` its σ (eq. 4.10; None = ``predictor_sigma``)."""
+        ``sigma`` its σ (eq. 4.10; None = ``predictor_sigma``), ``support`` the exponent of
+        its nodes' support in its output weights (``aitm.support_exponent``; None = the
+        ``aitm`` section's)."""
         overrides = {key: value for key, value in
                      (("lr_linear", self.settings.predictor_lr_linear),
                       ("lr_out", self.settings.predictor_lr_out),
                       ("lr_in", self.settings.predictor_lr_in),
-                      ("sigma", sigma if sigma is not None else self.settings.predictor_sigma))
+                      ("sigma", sigma if sigma is not None else self.settings.predictor_sigma),
+                      ("support_exponent", support))
                      if value is not None}
         scale = self.settings.predictor_scale
         if extra_inputs and scale:
