@@ -151,35 +151,25 @@ def test_a_blocked_block_learns_apart_from_the_free_one():
         "blue")
 
 
-def test_the_blocked_predictor_has_its_own_sigma():
-    """``gating.blocked_sigma`` sets σ of the blocked predictors alone: the free block's
-    and the pairs' predictors keep ``predictor_sigma``; null = ``predictor_sigma``."""
+@pytest.mark.parametrize(("key", "field", "value", "fallback"), [
+    ("blocked_sigma", "sigma", 0.2, lambda config: config.gating.predictor_sigma),
+    ("blocked_support", "support_exponent", 2.0, lambda config: config.aitm.support_exponent),
+])
+def test_the_blocked_predictor_has_its_own_setting(key, field, value, fallback):
+    """``gating.blocked_sigma`` (σ) and ``gating.blocked_support`` (the support exponent,
+    ``aitm.support_exponent``) set that setting of the blocked predictors alone: the free
+    block's and the pairs' predictors keep theirs (``predictor_sigma``, the ``aitm``
+    section's); null = theirs."""
     base = paired(True)
-    assert base.gating.blocked_sigma != base.gating.predictor_sigma
-    for blocked_sigma, expected in ((0.2, 0.2), (None, base.gating.predictor_sigma)):
+    assert getattr(base.gating, key) != fallback(base)
+    for setting, expected in ((value, value), (None, fallback(base))):
         config = dataclasses.replace(base, gating=dataclasses.replace(
-            base.gating, blocked_sigma=blocked_sigma))
+            base.gating, **{key: setting}))
         model = trained(config, TRAINING)
         assert model._pairs.blocked and model._pairs.predictors and model._predictors
-        assert {p.config.sigma for p in model._pairs.blocked.values()} == {expected}
+        assert {getattr(p.config, field) for p in model._pairs.blocked.values()} == {expected}
         for predictor in (*model._pairs.predictors.values(), *model._predictors.values()):
-            assert predictor.config.sigma == base.gating.predictor_sigma
-
-
-def test_the_blocked_predictor_weighs_its_nodes_by_support():
-    """``gating.blocked_support`` sets the support exponent of the blocked predictors alone
-    (``aitm.support_exponent``): the free block's and the pairs' predictors keep the
-    ``aitm`` section's; null = the ``aitm`` section's."""
-    base = paired(True)
-    assert base.gating.blocked_support is not None and base.aitm.support_exponent is None
-    for support, expected in ((2.0, 2.0), (None, None)):
-        config = dataclasses.replace(base, gating=dataclasses.replace(
-            base.gating, blocked_support=support))
-        model = trained(config, TRAINING)
-        assert model._pairs.blocked and model._pairs.predictors and model._predictors
-        assert {p.config.support_exponent for p in model._pairs.blocked.values()} == {expected}
-        for predictor in (*model._pairs.predictors.values(), *model._predictors.values()):
-            assert predictor.config.support_exponent is None
+            assert getattr(predictor.config, field) == fallback(base)
 
 
 def test_snapshot_keeps_the_pairs(tmp_path):
