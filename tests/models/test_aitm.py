@@ -56,6 +56,28 @@ def test_zero_output_exponent_sets_threshold_of_zero_outputs():
     assert insertion_threshold(0.0, zero_output_exponent=5) == pytest.approx(1e-5)
 
 
+@pytest.mark.parametrize(("norm", "ceiling", "threshold"), [
+    (0.0093, 0.001, 1e-3),   # below the decade step: eq. 4.16's 0.001, the ceiling no lower
+    (0.016, 0.001, 1e-3),    # eq. 4.16 gives 0.01 here; the ceiling holds it at 0.001
+    (0.016, 0.002, 2e-3),
+    (0.016, 0.05, 1e-2),     # a ceiling above eps_ITM changes nothing
+    (0.0, 0.0001, 1e-4),     # also for a zero output (footnote 13's 10^-k)
+])
+def test_insertion_threshold_ceiling(norm, ceiling, threshold):
+    assert insertion_threshold(norm, ceiling=ceiling) == pytest.approx(threshold)
+
+
+@pytest.mark.parametrize(("ceiling", "inserted"), [
+    (None, False),  # |y| = 1.05: eps_ITM = 0.1 above the error 0.05, as eq. 4.13
+    (0.2, False),
+    (0.04, True),   # the error 0.05 exceeds the ceiling
+])
+def test_insertion_threshold_max_caps_eps_itm(ceiling, inserted):
+    net = _two_node_net(replace(THESIS, insertion_threshold_max=ceiling))
+    assert net.learn_one([0.01], [1.05]) == inserted
+    assert net.n_nodes == (3 if inserted else 2)
+
+
 @pytest.mark.parametrize(("target", "below", "above"), [
     (0.05, 0.009, 0.011),   # eps_ITM = 0.01
     (0.5, 0.09, 0.11),      # eps_ITM = 0.1

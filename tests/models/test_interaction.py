@@ -446,17 +446,23 @@ def test_predicted_velocity_is_the_one_the_change_implies(carries):
         assert (block.vx, block.vy, actuator.vy) == (0.0, 0.0, 0.0)
 
 
-def test_insertion_factor_is_the_interaction_models_own():
-    # interaction.insertion_factor sets aitm.insertion_factor (eq. 4.13 scaled,
-    # test_aitm.test_insertion_factor_scales_eps_itm) for every AITM of this model alone;
+@pytest.mark.parametrize(("key", "value"), [
+    ("insertion_factor", 1.7),
+    ("insertion_threshold_max", 0.002),
+])
+def test_insertion_rule_is_the_interaction_models_own(key, value):
+    # interaction.insertion_factor / insertion_threshold_max set the aitm section's key
+    # (eq. 4.13 scaled, eq. 4.16 capped: test_aitm) for every AITM of this model alone;
     # null keeps the aitm section's
     cfg = config("default")
-    for factor, expected in ((None, cfg.aitm.insertion_factor), (1.7, 1.7)):
+    section = getattr(cfg.aitm, key)
+    for setting, expected in ((None, section), (value, value)):
         model = InteractionModel(dataclasses.replace(cfg, interaction=dataclasses.replace(
-            cfg.interaction, insertion_factor=factor)))
+            cfg.interaction, **{key: setting})))
         learn_run(model, push_run())
         learners = [model._selector] + [forward for collection in model._collections
                                         for _, _, forward in collection.parts]
         assert len(learners) == 4  # the selector, the actuator's AC, the push AC's 2 parts
-        assert {learner.config.insertion_factor for learner in learners} == {expected}
-    assert cfg.aitm.insertion_factor == 1.0
+        assert {getattr(learner.config, key) for learner in learners} == {expected}
+    # the shared section (the gating model's) keeps the thesis's rule
+    assert section == getattr(config("thesis").aitm, key) != value

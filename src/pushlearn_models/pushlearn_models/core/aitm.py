@@ -13,7 +13,8 @@ Training a sample (x, y), in this order:
 3. edge n-s, pruning of n's edges by eq. 4.18, deletion of nodes left isolated;
 4. if |y_net - y| > eps_ITM(|y|) (eqs. 4.13, 4.16): insert a node at (x, y) linked to n,
    unless |x - w_in^n| <= eps_max (eq. 4.14), where the winner's output moves halfway to y
-   instead (eq. 4.15); ``insertion_factor`` > 1 asks for an error of that many eps_ITM;
+   instead (eq. 4.15); ``insertion_factor`` > 1 asks for an error of that many eps_ITM,
+   ``insertion_threshold_max`` caps eps_ITM;
 5. the second winner is deleted when it lies closer than eps_max to the winner (classic ITM;
    the printed eq. 4.17 has the inequality reversed).
 
@@ -56,18 +57,22 @@ def _row_norms2(rows: np.ndarray) -> np.ndarray:
     return _einsum("ij,ij->i", rows, rows)
 
 
-def insertion_threshold(output_norm: float, zero_output_exponent: int = 3) -> float:
-    """eps_ITM = 10^d of eq. 4.16 for a target output of norm ``output_norm``.
+def insertion_threshold(output_norm: float, zero_output_exponent: int = 3,
+                        ceiling: float | None = None) -> float:
+    """eps_ITM = 10^d of eq. 4.16 for a target output of norm ``output_norm``, at most
+    ``ceiling`` where one is given (``AITMConfig.insertion_threshold_max``).
 
     d = floor(log10 |y|) for |y| > 0, except d = -1 for the whole interval 1 <= |y| < 10
     (reference implementation; the printed text applies it to |y| = 1 only), and
     d = -k for |y| = 0 (k = ``zero_output_exponent``, footnote 13).
     """
     if not output_norm > 0:
-        return 10.0 ** (-zero_output_exponent)
-    if 1.0 <= output_norm < 10.0:
-        return 0.1
-    return 10.0 ** math.floor(math.log10(output_norm))
+        eps = 10.0 ** (-zero_output_exponent)
+    elif 1.0 <= output_norm < 10.0:
+        eps = 0.1
+    else:
+        eps = 10.0 ** math.floor(math.log10(output_norm))
+    return eps if ceiling is None else min(eps, ceiling)
 
 
 class AITM:
@@ -321,7 +326,8 @@ class AITM:
         self._prune_edges(n, s)
         inserted = False
         threshold = self.config.insertion_factor * insertion_threshold(
-            math.sqrt(yv @ yv), self.config.zero_output_exponent)
+            math.sqrt(yv @ yv), self.config.zero_output_exponent,
+            self.config.insertion_threshold_max)
         needs_node = (wrong if self._classify and self.config.label_insertion
                       else error > threshold)
         if needs_node:

@@ -88,6 +88,11 @@ class AITMConfig:
     # node is inserted where the error |y_net - y| exceeds this multiple of eps_ITM (eqs.
     # 4.13, 4.16); 1 = the thesis.
     insertion_factor: float = 1.0
+    # Improvement "an insertion threshold that does not coarsen tenfold with the turn rate"
+    # (§6.1, §6.3): eps_ITM of eq. 4.16 is at most this (null = eq. 4.16 unbounded, the
+    # thesis). Its decade steps make a sample of |y| >= 0.01 (a block turning 0.01 rad per
+    # frame) ten times harder to insert than one just below.
+    insertion_threshold_max: float | None = None
 
     def __post_init__(self):
         _check(self.sigma > 0 and math.isfinite(self.sigma), "aitm.sigma", "must be > 0")
@@ -108,6 +113,10 @@ class AITMConfig:
         _check(self.adapt_tolerance >= 0, "aitm.adapt_tolerance", "must be >= 0")
         _check(self.insertion_factor > 0 and math.isfinite(self.insertion_factor),
                "aitm.insertion_factor", "must be > 0")
+        _check(self.insertion_threshold_max is None or (
+                   self.insertion_threshold_max > 0
+                   and math.isfinite(self.insertion_threshold_max)),
+               "aitm.insertion_threshold_max", "must be > 0 or null")
 
 
 @dataclass(frozen=True)
@@ -328,8 +337,8 @@ class InteractionConfig:
     one quadrant) (``interaction.situation_mirror``, ``core.frame_mirror``); the AIM keeps
     the real frame; "none": the whole frame (thesis).
     ``aim_keep_zero_dims``: the ``aim`` section's ``keep_zero_dims`` for this model's AIM
-    (null = the section's value). ``insertion_factor``: the ``aitm`` section's
-    ``insertion_factor`` for this model's AITMs (null = the section's).
+    (null = the section's value). ``insertion_factor``, ``insertion_threshold_max``: the
+    ``aitm`` section's values of these for this model's AITMs (null = the section's).
     ``object_pairs``: the interaction states between two blocks get learners of their own
     (``core.interaction_pairs``: a moving block as the cause of another's change, §3.2 and
     the open problem of §3.3.3 / §6.1.4) instead of the ACs; false = the thesis's, whose ACs
@@ -369,6 +378,7 @@ class InteractionConfig:
     object_pairs: bool = False
     blocked_forward: bool = False
     insertion_factor: float | None = None
+    insertion_threshold_max: float | None = None
     separation_share: float | None = None
 
     def __post_init__(self):
@@ -400,6 +410,10 @@ class InteractionConfig:
         _check(self.insertion_factor is None or (
                    self.insertion_factor > 0 and math.isfinite(self.insertion_factor)),
                "interaction.insertion_factor", "must be > 0 or null")
+        _check(self.insertion_threshold_max is None or (
+                   self.insertion_threshold_max > 0
+                   and math.isfinite(self.insertion_threshold_max)),
+               "interaction.insertion_threshold_max", "must be > 0 or null")
         _check_decimals("interaction.decimals", self.decimals)
 
 

@@ -242,9 +242,12 @@ class InteractionModel(PushModelBase):
         return dataclasses.replace(self.config.aim, keep_zero_dims=keep_zero_dims)
 
     def _aitm_config(self, scale, **overrides):
-        """The shared ``aitm`` section with this metric, ``interaction.insertion_factor``
-        and the given values (None = the section's)."""
-        overrides = {"insertion_factor": self.settings.insertion_factor, **overrides}
+        """The shared ``aitm`` section with this metric, ``interaction.insertion_factor``,
+        ``interaction.insertion_threshold_max`` and the given values (None = the
+        section's)."""
+        overrides = {"insertion_factor": self.settings.insertion_factor,
+                     "insertion_threshold_max": self.settings.insertion_threshold_max,
+                     **overrides}
         return dataclasses.replace(self.config.aitm, input_scale=tuple(scale),
                                    **{k: v for k, v in overrides.items() if v is not None})
 
