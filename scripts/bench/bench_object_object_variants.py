@@ -20,12 +20,14 @@ Tune on folds the report does not use (the README reports folds 0-4):
 
 ``--force first`` (or ``second``) is a diagnostic only: the named block's predicted state
 is replaced every frame by the state reality reached (teacher forcing), so that the other
-block's error is split from the error it inherits through the open-loop chain.
+block's error is split from the error it inherits through the open-loop chain (the gating
+and the interaction model, ``teacher_forced``).
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import pickle
@@ -36,6 +38,7 @@ from pathlib import Path
 
 from pushlearn_models.core.config import ModelConfig
 from pushlearn_models.core.registry import create_model
+from pushlearn_models.core.state import WorldState
 from pushlearn_models.evaluation import protocol
 from pushlearn_models.evaluation.inprocess import simulate_plan
 from pushlearn_models.evaluation.object_object import FIRST, SECOND, second_block_moved
@@ -80,27 +83,64 @@ def recorded_fold(fold: int, cache: Path):
     return runs
 
 
-def force_truth(model, run, name: str) -> None:
-    """Diagnostic: ``model`` predicts object ``name`` as the state reality reached in
-    ``run`` (its other objects as before), every frame of that run."""
+@contextlib.contextmanager
+def teacher_forced(model, run, name: str):
+    """Diagnostic: within the block, ``model`` predicts object ``name`` as the state reality
+    reached in ``run`` (its other objects as before), every frame of that run, and the
+    other objects see that state where they are predicted from it (the gating model's pairs
+    and the interaction model's chain: the cause's true new pose and step). Only instance
+    attributes are set, and removed on exit: the model's code is not changed."""
     first_frame = run.worlds[0].frame
-    predict_object = type(model)._predict_object
 
-    def forced(obj, actuator, step, obj_step, world):
-        if obj.name != name:
-            return predict_object(model, obj, actuator, step, obj_step, world)
+    def truth(world: WorldState):
         return run.worlds[world.frame + 1 - first_frame].get(name)
 
-    model._predict_object = forced
+    def with_truth(objects, world: WorldState) -> list:
+        return [truth(world) if obj.name == name else obj for obj in objects]
+
+    patched = []
+    if model.kind == "gating":
+        predict_object = type(model)._predict_object
+
+        def forced_object(obj, actuator, step, obj_step, world):
+            if obj.name != name:
+                return predict_object(model, obj, actuator, step, obj_step, world)
+            return truth(world)
+
+        patched.append((model, "_predict_object", forced_object))
+    elif model.kind == "interaction":
+        predict = type(model).predict
+
+        def forced_predict(world, action):
+            predicted = predict(model, world, action)
+            return predicted.with_objects(tuple(with_truth(predicted.objects, world)))
+
+        patched.append((model, "predict", forced_predict))
+        pairs = model._pairs
+        if pairs is not None:
+            chain = type(pairs).chain
+
+            def forced_chain(world, predicted, move):
+                return with_truth(chain(pairs, world, with_truth(predicted, world), move),
+                                  world)
+
+            patched.append((pairs, "chain", forced_chain))
+    else:
+        raise SystemExit(f"--force: the gating and interaction models only, not {model.kind}")
+    for owner, attribute, value in patched:
+        setattr(owner, attribute, value)
+    try:
+        yield model
+    finally:
+        for owner, attribute, _ in patched:
+            delattr(owner, attribute)
 
 
 def scored(model, run, force: str | None):
-    if force is not None:
-        force_truth(model, run, {"first": FIRST, "second": SECOND}[force])
-    outcome = push_outcome(run, predict_open_loop(model, run))
-    if force is not None:
-        del model._predict_object
-    return outcome
+    if force is None:
+        return push_outcome(run, predict_open_loop(model, run))
+    with teacher_forced(model, run, {"first": FIRST, "second": SECOND}[force]):
+        return push_outcome(run, predict_open_loop(model, run))
 
 
 def evaluate(runs, config: ModelConfig, kind: str, ns: list[int], force: str | None):
