@@ -291,3 +291,54 @@ def test_predicted_blocks_are_pushed_apart_where_they_would_overlap():
     assert [w.get("red") for w in held] == [w.get("red") for w in free]
     assert held[-1].get("blue").y == pytest.approx(held[-1].get("red").y - RED_HALF - 0.05,
                                                    abs=1e-9)
+
+
+def blocked_setting(**settings):
+    """``paired(True)`` with the given ``interaction`` values."""
+    config = paired(True)
+    return dataclasses.replace(config, interaction=dataclasses.replace(
+        config.interaction, **settings))
+
+
+def test_blocked_neighbours_and_range_need_blocked_forward_and_sane_values():
+    for settings in ({"blocked_neighbours": 0}, {"blocked_range": 0.0},
+                     {"blocked_forward": False, "blocked_neighbours": 1},
+                     {"blocked_forward": False, "blocked_range": 0.01}):
+        key = next(k for k in settings if k != "blocked_forward")
+        with pytest.raises(ConfigError, match=f"interaction.{key}"):
+            blocked_setting(**settings)
+    assert preset("thesis").interaction.blocked_neighbours is None
+    assert preset("thesis").interaction.blocked_range is None
+
+
+def test_blocked_neighbours_set_the_blocked_blocks_forward_aitms_only():
+    model = InteractionModel(blocked_setting(blocked_neighbours=1, forward_neighbours=4))
+    collection = model._collection((REF_X,))
+    (_, free_inputs, free), = collection.parts
+    (_, blocked_inputs, blocked), = collection.blocked_parts
+    assert (free.config.neighbours, blocked.config.neighbours) == (4, 1)
+    assert len(blocked_inputs) == len(free_inputs) + 3
+    default = InteractionModel(blocked_setting(blocked_neighbours=None, forward_neighbours=4))
+    (_, _, blocked), = default._collection((REF_X,)).blocked_parts
+    assert blocked.config.neighbours == 4
+
+
+def test_blocked_range_leaves_a_block_farther_off_free():
+    """The blue block's far edge at 0.30 m, the red block's near edge 0.02 m / 0.005 m
+    beyond it: blocked within the 0.05 m of ``object_pairs.BLOCKING_RANGE``, within a
+    ``blocked_range`` of 0.01 m only at 0.005 m."""
+    from pushlearn_models.core.interaction_state import interaction_states
+
+    def blocking(model, red_y):
+        world = _world(0, 0.15, 0.25, red_y)
+        state = interaction_states(world, "actuator", None)[("blue", "actuator")]
+        return model._blocking(state, world)
+
+    wide = InteractionModel(blocked_setting(blocked_range=None))
+    narrow = InteractionModel(blocked_setting(blocked_range=0.01))
+    for red_y, gap in ((0.47, 0.02), (0.455, 0.005)):
+        block = blocking(wide, red_y)
+        assert block[0] == pytest.approx(gap / 0.05)
+        assert block[1:] == pytest.approx((0.0, (1.0 - gap / 0.05) * (red_y - 0.25)))
+    assert blocking(narrow, 0.47) is None
+    assert blocking(narrow, 0.455) == blocking(wide, 0.455)

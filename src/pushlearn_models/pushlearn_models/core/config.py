@@ -341,7 +341,12 @@ class InteractionConfig:
     ``separation_share`` (with ``object_pairs``): after the chained prediction of a frame,
     two movable boxes whose predicted outlines overlap are pushed apart until they touch,
     the pushed one taking this share of the depth (``overlap.separate``, as
-    ``gating.separation_share``); null = overlaps stay.
+    ``gating.separation_share``); null = overlaps stay. ``blocked_neighbours`` (with
+    ``blocked_forward``): the output nodes the blocked forward AITMs of the reference
+    block mix (null: ``forward_neighbours``). ``blocked_range`` (with ``blocked_forward``,
+    m): the outline gap below which another block counts as blocking for them (null:
+    ``object_pairs.BLOCKING_RANGE``, 0.05 m; larger values change nothing); farther off
+    the block is pushed as a free one, by the free forward AITMs.
     """
 
     noise_threshold: float = 0.001
@@ -370,9 +375,18 @@ class InteractionConfig:
     blocked_forward: bool = False
     insertion_factor: float | None = None
     separation_share: float | None = None
+    blocked_neighbours: int | None = None
+    blocked_range: float | None = None
 
     def __post_init__(self):
         _check(self.noise_threshold >= 0, "interaction.noise_threshold", "must be >= 0")
+        _check(self.blocked_neighbours is None or self.blocked_neighbours >= 1,
+               "interaction.blocked_neighbours", "must be >= 1 or null")
+        _check(self.blocked_range is None or self.blocked_range > 0.0,
+               "interaction.blocked_range", "must be > 0 (m) or null")
+        for key in ("blocked_neighbours", "blocked_range"):
+            _check(self.blocked_forward or getattr(self, key) is None, f"interaction.{key}",
+                   "needs interaction.blocked_forward (the learners it sets)")
         _check_share("interaction.separation_share", self.separation_share)
         _check(self.object_pairs or self.separation_share is None,
                "interaction.separation_share",

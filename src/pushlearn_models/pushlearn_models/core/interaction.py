@@ -66,6 +66,7 @@ from .move_to_target import (
     plan_action,
     target_side,
 )
+from .object_pairs import BLOCKING_RANGE
 from .overlap import separate
 from .state import Action, Target, WorldState, is_continuation
 
@@ -302,13 +303,16 @@ class InteractionModel(PushModelBase):
         the reference object's and one for the second object's features of S; the latter
         (the actuator's own motion, from the action) learns with the ``aitm`` section's
         rates. ``blocked``: those of its blocked parts, whose reference-object AITM sees
-        ``object_pairs.blocking`` as well."""
+        ``object_pairs.blocking`` as well and mixes ``interaction.blocked_neighbours``
+        output nodes (null: ``forward_neighbours``)."""
         settings = self.settings
         rates = self._forward_rates()
         forward_inputs, forward_scale = settings.forward_inputs, settings.forward_scale
         if blocked:
             forward_inputs = (*forward_inputs, BLOCK_FREE, BLOCK_X, BLOCK_Y)
             forward_scale = (*forward_scale, *BLOCKING_SCALE) if forward_scale else ()
+        if blocked and settings.blocked_neighbours is not None:
+            rates = {**rates, "neighbours": settings.blocked_neighbours}
         groups = [(features, forward_inputs, forward_scale, rates)]
         if settings.other_inputs:
             reference = tuple(i for i in features if i in REFERENCE_POSE_FEATURES)
@@ -316,7 +320,7 @@ class InteractionModel(PushModelBase):
             groups = [(reference, forward_inputs, forward_scale, rates),
                       (other, settings.other_inputs, settings.other_scale, {})]
         return [(part, inputs, AITM(len(inputs), len(part), config=self._aitm_config(
-                    scale, neighbours=settings.forward_neighbours, **overrides)))
+                    scale, **{"neighbours": settings.forward_neighbours, **overrides})))
                 for part, inputs, scale, overrides in groups if part]
 
     def _forward_rates(self) -> dict:
@@ -377,10 +381,15 @@ class InteractionModel(PushModelBase):
 
     def _blocking(self, state: InteractionState, world: WorldState):
         """``object_pairs.blocking`` of the state's reference block with ``blocked_forward``
-        where another block blocks it, else None."""
+        where another block blocks it — its outline within ``interaction.blocked_range``
+        of the block's (null: ``object_pairs.BLOCKING_RANGE``) — else None."""
         if self._pairs is None or not self.settings.blocked_forward:
             return None
-        return self._pairs.blocking(world.get(state.reference), world)
+        block = self._pairs.blocking(world.get(state.reference), world)
+        reach = self.settings.blocked_range
+        if block is None or reach is None or block[0] * BLOCKING_RANGE < reach:
+            return block
+        return None
 
     def _selector_view(self, situation: np.ndarray) -> np.ndarray:
         """The ACS's inputs, folded with its mirror (a label does not change sign)."""
