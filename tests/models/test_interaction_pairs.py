@@ -300,15 +300,17 @@ def blocked_setting(**settings):
         config.interaction, **settings))
 
 
-def test_blocked_neighbours_and_range_need_blocked_forward_and_sane_values():
+def test_blocked_learner_keys_need_blocked_forward_and_sane_values():
     for settings in ({"blocked_neighbours": 0}, {"blocked_range": 0.0},
+                     {"blocked_support": -1.0}, {"blocked_support": float("inf")},
                      {"blocked_forward": False, "blocked_neighbours": 1},
-                     {"blocked_forward": False, "blocked_range": 0.01}):
+                     {"blocked_forward": False, "blocked_range": 0.01},
+                     {"blocked_forward": False, "blocked_support": 1.0}):
         key = next(k for k in settings if k != "blocked_forward")
         with pytest.raises(ConfigError, match=f"interaction.{key}"):
             blocked_setting(**settings)
-    assert preset("thesis").interaction.blocked_neighbours is None
-    assert preset("thesis").interaction.blocked_range is None
+    for key in ("blocked_neighbours", "blocked_range", "blocked_support"):
+        assert getattr(preset("thesis").interaction, key) is None
 
 
 def test_blocked_neighbours_set_the_blocked_blocks_forward_aitms_only():
@@ -321,6 +323,28 @@ def test_blocked_neighbours_set_the_blocked_blocks_forward_aitms_only():
     default = InteractionModel(blocked_setting(blocked_neighbours=None, forward_neighbours=4))
     (_, _, blocked), = default._collection((REF_X,)).blocked_parts
     assert blocked.config.neighbours == 4
+
+
+@pytest.mark.parametrize(("support", "expected"), [
+    (None, 0.5), (0.0, 0.5), (1.0, 1.0 / 4.0), (2.0, 1.0 / 10.0)])
+def test_blocked_support_weighs_the_blocked_forward_aitms_output(support, expected):
+    """``interaction.blocked_support`` sets the support exponent of the blocked forward
+    AITMs alone (``aitm.support_exponent``). Their nodes at 0 (y = 0, 3 samples) and 0.05 m
+    along REF_X (y = 1, 1 sample), mixed as two output neighbours and queried halfway: equal
+    eq. 4.10 weights, so y = 1 / (1 + 3^p); null mixes as eq. 4.9 (0.5)."""
+    model = InteractionModel(blocked_setting(blocked_support=support, blocked_neighbours=2))
+    collection = model._collection((REF_X,))
+    (_, _, free), = collection.parts
+    (_, _, blocked), = collection.blocked_parts
+    assert free.config.support_exponent is None
+    assert blocked.config.support_exponent == support
+    near, far = np.zeros(blocked.input_dim), np.zeros(blocked.input_dim)
+    far[0] = 0.05
+    for x, y in ((near, 0.0), (far, 1.0), (near, 0.0), (near, 0.0)):
+        blocked.learn_one(x, [y])
+    assert blocked.nodes()[1].ravel().tolist() == [0.0, 1.0]
+    assert blocked.support().tolist() == [3.0, 1.0]
+    assert blocked.predict_one((near + far) / 2)[0] == pytest.approx(expected, rel=1e-12)
 
 
 def test_blocked_range_leaves_a_block_farther_off_free():

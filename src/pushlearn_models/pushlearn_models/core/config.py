@@ -112,9 +112,7 @@ class AITMConfig:
         _check(self.adapt_tolerance >= 0, "aitm.adapt_tolerance", "must be >= 0")
         _check(self.insertion_factor > 0 and math.isfinite(self.insertion_factor),
                "aitm.insertion_factor", "must be > 0")
-        _check(self.support_exponent is None
-               or (self.support_exponent >= 0 and math.isfinite(self.support_exponent)),
-               "aitm.support_exponent", "must be >= 0 or null")
+        _check_exponent("aitm.support_exponent", self.support_exponent)
 
 
 @dataclass(frozen=True)
@@ -191,6 +189,12 @@ def _check_decimals(key: str, decimals: int | None) -> None:
 def _check_share(key: str, share: float | None) -> None:
     _check(share is None or 0.0 <= share <= 1.0, key, f"must be null or in [0, 1], got "
            f"{share!r}")
+
+
+def _check_exponent(key: str, exponent: float | None) -> None:
+    """A support exponent (``aitm.support_exponent``): >= 0 and finite, or null."""
+    _check(exponent is None or (exponent >= 0 and math.isfinite(exponent)), key,
+           "must be >= 0 or null")
 
 
 def _check_rates(config, section: str, rates: tuple[str, ...],
@@ -292,9 +296,7 @@ class GatingConfig:
                           getattr(self, f"{name}_scale"), N_RELATIVE_FEATURES)
         _check_rates(self, "gating", ("predictor_lr_linear", "predictor_lr_out",
                                       "predictor_lr_in"), ("predictor_sigma", "blocked_sigma"))
-        _check(self.blocked_support is None
-               or (self.blocked_support >= 0 and math.isfinite(self.blocked_support)),
-               "gating.blocked_support", "must be >= 0 or null")
+        _check_exponent("gating.blocked_support", self.blocked_support)
         _check_decimals("gating.decimals", self.decimals)
         _check(self.direct_push_rule in ("target", "dimension"), "gating.direct_push_rule",
                f"must be 'target' or 'dimension', got {self.direct_push_rule!r}")
@@ -361,7 +363,10 @@ class InteractionConfig:
     block mix (null: ``forward_neighbours``). ``blocked_range`` (with ``blocked_forward``,
     m): the outline gap below which another block counts as blocking for them (null:
     ``object_pairs.BLOCKING_RANGE``, 0.05 m; larger values change nothing); farther off
-    the block is pushed as a free one, by the free forward AITMs.
+    the block is pushed as a free one, by the free forward AITMs. ``blocked_support``
+    (with ``blocked_forward``): those AITMs weigh each mixed node's output by the samples
+    it was learned from to this power in their predictions (``aitm.support_exponent``, as
+    ``gating.blocked_support``); null = eq. 4.10 alone.
     """
 
     noise_threshold: float = 0.001
@@ -392,6 +397,7 @@ class InteractionConfig:
     separation_share: float | None = None
     blocked_neighbours: int | None = None
     blocked_range: float | None = None
+    blocked_support: float | None = None
 
     def __post_init__(self):
         _check(self.noise_threshold >= 0, "interaction.noise_threshold", "must be >= 0")
@@ -399,7 +405,8 @@ class InteractionConfig:
                "interaction.blocked_neighbours", "must be >= 1 or null")
         _check(self.blocked_range is None or self.blocked_range > 0.0,
                "interaction.blocked_range", "must be > 0 (m) or null")
-        for key in ("blocked_neighbours", "blocked_range"):
+        _check_exponent("interaction.blocked_support", self.blocked_support)
+        for key in ("blocked_neighbours", "blocked_range", "blocked_support"):
             _check(self.blocked_forward or getattr(self, key) is None, f"interaction.{key}",
                    "needs interaction.blocked_forward (the learners it sets)")
         _check_share("interaction.separation_share", self.separation_share)

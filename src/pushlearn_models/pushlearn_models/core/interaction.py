@@ -303,16 +303,19 @@ class InteractionModel(PushModelBase):
         the reference object's and one for the second object's features of S; the latter
         (the actuator's own motion, from the action) learns with the ``aitm`` section's
         rates. ``blocked``: those of its blocked parts, whose reference-object AITM sees
-        ``object_pairs.blocking`` as well and mixes ``interaction.blocked_neighbours``
-        output nodes (null: ``forward_neighbours``)."""
+        ``object_pairs.blocking`` as well, mixes ``interaction.blocked_neighbours`` output
+        nodes (null: ``forward_neighbours``) and weighs them by their support to the power
+        ``interaction.blocked_support`` (null: the ``aitm`` section's)."""
         settings = self.settings
         rates = self._forward_rates()
         forward_inputs, forward_scale = settings.forward_inputs, settings.forward_scale
         if blocked:
             forward_inputs = (*forward_inputs, BLOCK_FREE, BLOCK_X, BLOCK_Y)
             forward_scale = (*forward_scale, *BLOCKING_SCALE) if forward_scale else ()
-        if blocked and settings.blocked_neighbours is not None:
-            rates = {**rates, "neighbours": settings.blocked_neighbours}
+        if blocked:  # None keeps forward_neighbours / the aitm section's exponent
+            rates = {**rates, "support_exponent": settings.blocked_support,
+                     **({} if settings.blocked_neighbours is None
+                        else {"neighbours": settings.blocked_neighbours})}
         groups = [(features, forward_inputs, forward_scale, rates)]
         if settings.other_inputs:
             reference = tuple(i for i in features if i in REFERENCE_POSE_FEATURES)
