@@ -181,6 +181,7 @@ def test_a_dict_fully_describes_a_model():
     ({"gating": {"predictor_sigma": 0.0}}, "gating.predictor_sigma"),
     ({"gating": {"blocked_sigma": -0.1}}, "gating.blocked_sigma"),
     ({"gating": {"blocked_support": -1.0}}, "gating.blocked_support"),
+    ({"gating": {"blocked_relative": "spin"}}, "gating.blocked_relative"),
     ({"interaction": {"blocked_support": -1.0}}, "interaction.blocked_support"),
     ({"gating": {"separation_share": 1.5}}, "gating.separation_share"),
     ({"gating": {"separation_share": "half"}}, "gating.separation_share"),

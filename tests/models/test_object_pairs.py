@@ -370,3 +370,47 @@ def test_separation_leaves_an_overlap_nothing_was_predicted_to_move_into():
     assert predicted.get("red").x == start.get("red").x
     assert (predicted.get("red").y, predicted.get("blue").y) == (start.get("red").y,
                                                                  start.get("blue").y)
+
+
+def test_blocker_step_is_the_blockers_velocity_per_frame_in_the_blocks_frame():
+    """``object_pairs.blocker_step``: the blocker's (vx, vy) x frame period rotated into the
+    frame of the block (yaw pi/2: world +x is the block's -y), its wz x frame period; "turn"
+    keeps the yaw step alone."""
+    from pushlearn_models.core.object_pairs import blocker_step
+
+    block = ObjectState("blue", 1, SHAPE_BOX, (0.5, 0.1, 0.1), 0.0, 0.25, math.pi / 2)
+    red = ObjectState("red", 2, SHAPE_BOX, (0.3, 0.3, 0.1), 0.0, 0.45, vx=1.0, wz=2.0)
+    assert blocker_step(block, red, 0.01, "change") == pytest.approx((0.0, -0.01, 0.02),
+                                                                     abs=1e-12)
+    assert blocker_step(block, red, 0.01, "turn") == pytest.approx((0.0, 0.0, 0.02),
+                                                                   abs=1e-12)
+
+
+@pytest.mark.parametrize("relative", [None, "turn", "change"])
+def test_the_blocked_predictor_learns_the_change_beyond_the_blockers_step(relative):
+    """``gating.blocked_relative``: one blocked transition (the red block touching the blue
+    one and moving at (0.2, 0.3) m/s, turning at 0.5 rad/s) teaches the blocked predictor
+    the blue block's change minus the red block's step in the blue block's frame (null: the
+    change itself); predicting the same world gives back the blue block's real change."""
+    from pushlearn_models.core.features import local_change
+
+    base = paired(True)
+    model = GatingModel(dataclasses.replace(base, gating=dataclasses.replace(
+        base.gating, blocked_relative=relative)))
+    states = chain_run(0.05, (0.0, 0.45))
+    k = next(i for i in range(len(states) - 1)
+             if states[i + 1].get("blue").y != states[i].get("blue").y)
+    world, after = states[k], states[k + 1]
+    red = world.get("red")
+    moving = dataclasses.replace(red, vx=0.2, vy=0.3, wz=0.5)
+    world = dataclasses.replace(world, objects=(*world.objects[:2], moving))
+    model.learn(world, PUSH, after)
+    change = local_change(world.get("blue"), after.get("blue"))
+    step = {None: np.zeros(3), "turn": np.array((0.0, 0.0, 0.005)),
+            "change": np.array((0.002, 0.003, 0.005))}[relative]
+    learned = next(iter(model._pairs.blocked.values()))
+    assert learned.n_nodes == 1
+    output = np.abs(learned.state_dict()["w_out"][0])  # the sample's target, sign-folded
+    assert output == pytest.approx(np.abs(change - step), abs=1e-9)
+    predicted = model.predict(world, PUSH).get("blue")
+    assert local_change(world.get("blue"), predicted) == pytest.approx(change, abs=1e-9)

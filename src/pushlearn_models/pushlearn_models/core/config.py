@@ -257,6 +257,11 @@ class GatingConfig:
     was learned from to this power (``aitm.support_exponent``): a steady push held by
     another block, learned frame after frame, outweighs the one frame of an impact next to
     it; null = eq. 4.10 alone.
+    ``blocked_relative``: the blocked predictors learn and predict a blocked block's change
+    minus its blocker's step (the blocker's velocities times the frame period, in the
+    block's frame, ``object_pairs.blocker_step``): "turn" its yaw step alone (the two
+    blocks turning as one body), "change" all of [dx, dy, dyaw] (moving as one body); null
+    = the block's own change.
     ``mirror``: the predictors learn and predict in one half of the object's frame,
     mirrored about its x axis ("x": where the actuator stands at y < 0), its y axis ("y":
     at x < 0) or both ("xy", one quadrant) (``core.frame_mirror``); the pair predictors
@@ -292,6 +297,7 @@ class GatingConfig:
     object_pairs: bool = False
     blocked_sigma: float | None = None
     blocked_support: float | None = None
+    blocked_relative: str | None = None
     mirror: str = "none"
     separation_share: float | None = None
     gate_approach: float | None = None
@@ -314,6 +320,8 @@ class GatingConfig:
         _check_rates(self, "gating", ("predictor_lr_linear", "predictor_lr_out",
                                       "predictor_lr_in"), ("predictor_sigma", "blocked_sigma"))
         _check_exponent("gating.blocked_support", self.blocked_support)
+        _check(self.blocked_relative in (None, "turn", "change"), "gating.blocked_relative",
+               f"must be 'turn', 'change' or null, got {self.blocked_relative!r}")
         _check_decimals("gating.decimals", self.decimals)
         _check(self.direct_push_rule in ("target", "dimension"), "gating.direct_push_rule",
                f"must be 'target' or 'dimension', got {self.direct_push_rule!r}")

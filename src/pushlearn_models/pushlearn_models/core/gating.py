@@ -65,7 +65,9 @@ from .object_pairs import (
     PAIR_EXTRA_INPUTS,
     Neighbours,
     ObjectPairs,
+    blocker_step,
     blocking,
+    nearest_blocker,
     nearest_cause,
     pair_input,
     pair_mirror,
@@ -299,7 +301,9 @@ class GatingModel(PushModelBase):
             predictor.learn_one(inputs, change * signs)
         else:
             inputs, signs = folded(self._blocked_mirror, np.append(selected, block))
-            self._pairs.learn_blocked(old, inputs, change * signs)
+            offset = self._blocker_step(old, world)
+            relative = change if offset is None else change - offset
+            self._pairs.learn_blocked(old, inputs, relative * signs)
 
     def _column(self, feature: int) -> int | None:
         """The predictor input column of a relative feature (None: not an input)."""
@@ -316,7 +320,8 @@ class GatingModel(PushModelBase):
             inputs, signs = folded(self._blocked_mirror, np.append(selected, block))
             change = self._pairs.predict_blocked(obj, inputs)
             if change is not None:
-                return change * signs
+                offset = self._blocker_step(obj, world)
+                return change * signs if offset is None else change * signs + offset
         inputs, signs = folded(self._mirror, selected)
         return predictor.predict_one(inputs) * signs
 
@@ -325,10 +330,24 @@ class GatingModel(PushModelBase):
         or where nothing blocks it (a free object: the single-object predictor)."""
         if self._pairs is None:
             return None
-        near = [name for name in self._neighbours.of(world).get(obj.name, ())
-                if within_range(obj, world.get(name))]
-        block = blocking(obj, world, near)
+        block = blocking(obj, world, self._near(obj, world))
         return None if block[0] >= 1.0 else block
+
+    def _near(self, obj: ObjectState, world: WorldState) -> list[str]:
+        """The movable objects whose bounding circles reach within ``BLOCKING_RANGE`` of
+        ``obj`` in ``world`` (``object_pairs.within_range``)."""
+        return [name for name in self._neighbours.of(world).get(obj.name, ())
+                if within_range(obj, world.get(name))]
+
+    def _blocker_step(self, obj: ObjectState, world: WorldState) -> np.ndarray | None:
+        """What the blocked predictor's output is relative to (``gating.blocked_relative``):
+        the step of the object that blocks ``obj`` in ``world`` (``object_pairs.blocker_step``);
+        None with the key null (the block's own change)."""
+        relative = self.settings.blocked_relative
+        if relative is None:
+            return None
+        _, blocker = nearest_blocker(obj, world, self._near(obj, world))
+        return blocker_step(obj, blocker, self.frame_period, relative)
 
     def _predictor(self, obj: ObjectState) -> AITM:
         if obj.id not in self._predictors:

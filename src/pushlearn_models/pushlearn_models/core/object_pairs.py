@@ -37,7 +37,7 @@ from collections.abc import Callable
 import numpy as np
 
 from .aitm import AITM
-from .features import DISTANCE, signed_distance, to_local
+from .features import DISTANCE, signed_distance, to_local, vector_to_local
 from .frame_mirror import FrameMirror, folded
 from .state import SHAPE_SPHERE, WorldState
 
@@ -235,17 +235,40 @@ def blocking(obj, world, near: tuple[str, ...]) -> tuple[float, float, float]:
     than a free one, and by where the other one stands against it (centred: it is held
     back; at one end: it turns about that end); the blocked predictor tells these apart by
     this input."""
+    gap, nearest = nearest_blocker(obj, world, near)
+    if nearest is None:
+        return (1.0, 0.0, 0.0)
+    free = gap / BLOCKING_RANGE
+    bx, by = to_local(obj.x, obj.y, obj.yaw, nearest.x, nearest.y)
+    return (free, (1.0 - free) * bx, (1.0 - free) * by)
+
+
+def nearest_blocker(obj, world, near: tuple[str, ...]):
+    """(gap, object): the object of ``near`` whose outline is nearest to that of ``obj``
+    in ``world`` and the gap between them (``signed_distance``, an overlap is no gap), if
+    it is below ``BLOCKING_RANGE``; else (``BLOCKING_RANGE``, None)."""
     gap, nearest = BLOCKING_RANGE, None
     for name in near:
         other = world.get(name)
         distance = max(0.0, signed_distance(obj, other)[0])
         if distance < gap:
             gap, nearest = distance, other
-    if nearest is None:
-        return (1.0, 0.0, 0.0)
-    free = gap / BLOCKING_RANGE
-    bx, by = to_local(obj.x, obj.y, obj.yaw, nearest.x, nearest.y)
-    return (free, (1.0 - free) * bx, (1.0 - free) * by)
+    return gap, nearest
+
+
+# The parts of the blocker's step that ``blocker_step`` keeps, per ``gating.blocked_relative``
+RELATIVE_PARTS = {"turn": np.array((0.0, 0.0, 1.0)), "change": np.array((1.0, 1.0, 1.0))}
+
+
+def blocker_step(obj, blocker, frame_period: float, relative: str) -> np.ndarray:
+    """The change per frame [dx, dy, dyaw] of ``blocker`` in the frame of ``obj``, from the
+    velocities its state carries (an observed one's, or the one a predicted change implies),
+    the parts that ``relative`` names kept (``RELATIVE_PARTS``: "turn" the yaw step alone,
+    "change" all three), the others 0. A block held by another that moves (and turns) with
+    it as one body changes as its blocker did: with ``gating.blocked_relative`` the blocked
+    predictor learns and predicts what the block does beyond this."""
+    dx, dy = vector_to_local(obj.yaw, blocker.vx * frame_period, blocker.vy * frame_period)
+    return np.array((dx, dy, blocker.wz * frame_period)) * RELATIVE_PARTS[relative]
 
 
 def nearest_cause(actuator_features: np.ndarray, pair_features: dict) -> str | None:
