@@ -386,18 +386,20 @@ def test_blocker_step_is_the_blockers_velocity_per_frame_in_the_blocks_frame():
                                                                    abs=1e-12)
 
 
-@pytest.mark.parametrize("relative", [None, "turn", "change"])
-def test_the_blocked_predictor_learns_the_change_beyond_the_blockers_step(relative):
+@pytest.mark.parametrize(("relative", "gap"), [
+    (None, 0.0), ("turn", 0.0), ("change", 0.0), ("change", 0.01)])
+def test_the_blocked_predictor_learns_the_change_beyond_the_blockers_step(relative, gap):
     """``gating.blocked_relative``: one blocked transition (the red block touching the blue
     one and moving at (0.2, 0.3) m/s, turning at 0.5 rad/s) teaches the blocked predictor
     the blue block's change minus the red block's step in the blue block's frame (null: the
-    change itself); predicting the same world gives back the blue block's real change."""
+    change itself; with a gap of 0.01 m, above CONTACT_GAP, too); predicting the same world
+    gives back the blue block's real change."""
     from pushlearn_models.core.features import local_change
 
     base = paired(True)
     model = GatingModel(dataclasses.replace(base, gating=dataclasses.replace(
         base.gating, blocked_relative=relative)))
-    states = chain_run(0.05, (0.0, 0.45))
+    states = chain_run(0.05, (0.0, 0.45 + gap))
     k = next(i for i in range(len(states) - 1)
              if states[i + 1].get("blue").y != states[i].get("blue").y)
     world, after = states[k], states[k + 1]
@@ -407,7 +409,7 @@ def test_the_blocked_predictor_learns_the_change_beyond_the_blockers_step(relati
     model.learn(world, PUSH, after)
     change = local_change(world.get("blue"), after.get("blue"))
     step = {None: np.zeros(3), "turn": np.array((0.0, 0.0, 0.005)),
-            "change": np.array((0.002, 0.003, 0.005))}[relative]
+            "change": np.array((0.002, 0.003, 0.005))}[relative if not gap else None]
     learned = next(iter(model._pairs.blocked.values()))
     assert learned.n_nodes == 1
     output = np.abs(learned.state_dict()["w_out"][0])  # the sample's target, sign-folded

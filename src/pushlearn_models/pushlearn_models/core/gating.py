@@ -62,6 +62,7 @@ from .move_to_target import (
 from .object_pairs import (
     BLOCKING_INPUTS,
     BLOCKING_RANGE,
+    CONTACT_GAP,
     PAIR_EXTRA_INPUTS,
     Neighbours,
     ObjectPairs,
@@ -341,12 +342,15 @@ class GatingModel(PushModelBase):
 
     def _blocker_step(self, obj: ObjectState, world: WorldState) -> np.ndarray | None:
         """What the blocked predictor's output is relative to (``gating.blocked_relative``):
-        the step of the object that blocks ``obj`` in ``world`` (``object_pairs.blocker_step``);
-        None with the key null (the block's own change)."""
+        the step of the object that blocks ``obj`` in ``world`` (``object_pairs.blocker_step``)
+        where their outlines touch (gap at most ``object_pairs.CONTACT_GAP``); None with the
+        key null or a gap between them (the block's own change)."""
         relative = self.settings.blocked_relative
         if relative is None:
             return None
-        _, blocker = nearest_blocker(obj, world, self._near(obj, world))
+        gap, blocker = nearest_blocker(obj, world, self._near(obj, world))
+        if gap > CONTACT_GAP:
+            return None
         return blocker_step(obj, blocker, self.frame_period, relative)
 
     def _predictor(self, obj: ObjectState) -> AITM:

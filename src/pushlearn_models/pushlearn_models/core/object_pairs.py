@@ -256,6 +256,10 @@ def nearest_blocker(obj, world, near: tuple[str, ...]):
     return gap, nearest
 
 
+# Two outlines nearer than this (m) touch: a block this near its blocker moves with it as
+# one body (``gating.blocked_relative``); a gap of a frame's move at 0.2 m/s.
+CONTACT_GAP = 0.002
+
 # The parts of the blocker's step that ``blocker_step`` keeps, per ``gating.blocked_relative``
 RELATIVE_PARTS = {"turn": np.array((0.0, 0.0, 1.0)), "change": np.array((1.0, 1.0, 1.0))}
 
