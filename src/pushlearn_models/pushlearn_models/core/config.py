@@ -257,8 +257,9 @@ class GatingConfig:
     was learned from to this power (``aitm.support_exponent``): a steady push held by
     another block, learned frame after frame, outweighs the one frame of an impact next to
     it; null = eq. 4.10 alone.
-    ``blocked_relative``: the blocked predictors learn and predict a blocked block's change
-    minus its blocker's step (the blocker's velocities times the frame period, in the
+    ``blocked_relative``: where a blocked block's outline touches its blocker's (gap at
+    most ``object_pairs.CONTACT_GAP``), the blocked predictors learn and predict its change
+    minus the blocker's step (the blocker's velocities times the frame period, in the
     block's frame, ``object_pairs.blocker_step``): "turn" its yaw step alone (the two
     blocks turning as one body), "change" all of [dx, dy, dyaw] (moving as one body); null
     = the block's own change.
