@@ -105,6 +105,7 @@ def test_configs_are_frozen():
     ({"aitm": {"insertion_threshold_max": 0.0}}, "aitm.insertion_threshold_max"),
     ({"interaction": {"insertion_threshold_max": -1e-3}},
      "interaction.insertion_threshold_max"),
+    ({"interaction": {"insertion_scope": "block"}}, "interaction.insertion_scope"),
     ({"move_to_target": {"circle_min_distance": 0.1}}, "move_to_target.circle_min_distance"),
     ({"move_to_target": {"push_line_band": -0.01}}, "move_to_target.push_line_band"),
     ({"move_to_target": {"seam_margin": 0.6}}, "move_to_target.seam_margin"),

@@ -9,7 +9,7 @@ import pytest
 from pushlearn_models.core.aim import Preconditions
 from pushlearn_models.core.config import preset
 from pushlearn_models.core.interaction import CLOSING, DISTANCE, GAP, InteractionModel
-from pushlearn_models.core.interaction_state import interaction_states
+from pushlearn_models.core.interaction_state import REFERENCE_POSE_FEATURES, interaction_states
 from pushlearn_models.core.registry import create_model
 from pushlearn_models.core.snapshot import SnapshotError
 from pushlearn_models.core.state import (
@@ -466,3 +466,27 @@ def test_insertion_rule_is_the_interaction_models_own(key, value):
         assert {getattr(learner.config, key) for learner in learners} == {expected}
     # the shared section (the gating model's) keeps the thesis's rule
     assert section == getattr(config("thesis").aitm, key) != value
+
+
+def test_insertion_scope_reference_sets_the_rule_of_the_reference_objects_parts_alone():
+    # insertion_scope "reference": the factor (eq. 4.13) and the ceiling (eq. 4.16) reach
+    # the ACs' forward AITMs of the reference object's features (free and blocked) alone;
+    # the selector and the second object's (actuator's) parts keep the aitm section's
+    cfg = config("default")
+    model = InteractionModel(dataclasses.replace(cfg, interaction=dataclasses.replace(
+        cfg.interaction, insertion_factor=1.7, insertion_threshold_max=0.002,
+        insertion_scope="reference")))
+    learn_run(model, push_run())
+    parts = [part for collection in model._collections
+             for part in (*collection.parts, *collection.blocked_parts)]
+    reference = [forward for features, _, forward in parts
+                 if set(features) & set(REFERENCE_POSE_FEATURES)]
+    others = [model._selector] + [forward for features, _, forward in parts
+                                  if not set(features) & set(REFERENCE_POSE_FEATURES)]
+    # the push AC's block part, free and blocked; the selector, the actuator's AC and the
+    # push AC's actuator part (free and blocked each)
+    assert len(reference) == 2 and len(others) == 5
+    assert {(f.config.insertion_factor, f.config.insertion_threshold_max)
+            for f in reference} == {(1.7, 0.002)}
+    assert {(f.config.insertion_factor, f.config.insertion_threshold_max)
+            for f in others} == {(cfg.aitm.insertion_factor, cfg.aitm.insertion_threshold_max)}

@@ -363,7 +363,10 @@ class InteractionConfig:
     the real frame; "none": the whole frame (thesis).
     ``aim_keep_zero_dims``: the ``aim`` section's ``keep_zero_dims`` for this model's AIM
     (null = the section's value). ``insertion_factor``, ``insertion_threshold_max``: the
-    ``aitm`` section's values of these for this model's AITMs (null = the section's).
+    ``aitm`` section's values of these for this model's AITMs (null = the section's);
+    ``insertion_scope`` "reference": for the ACs' forward AITMs of the reference object's
+    features alone (the block's change, free and blocked), the selector, the second
+    object's (actuator's) parts and the pair learners keeping the section's; null = all.
     ``object_pairs``: the interaction states between two blocks get learners of their own
     (``core.interaction_pairs``: a moving block as the cause of another's change, §3.2 and
     the open problem of §3.3.3 / §6.1.4) instead of the ACs; false = the thesis's, whose ACs
@@ -412,6 +415,7 @@ class InteractionConfig:
     blocked_forward: bool = False
     insertion_factor: float | None = None
     insertion_threshold_max: float | None = None
+    insertion_scope: str | None = None
     separation_share: float | None = None
     blocked_neighbours: int | None = None
     blocked_range: float | None = None
@@ -458,6 +462,8 @@ class InteractionConfig:
                    self.insertion_threshold_max > 0
                    and math.isfinite(self.insertion_threshold_max)),
                "interaction.insertion_threshold_max", "must be > 0 or null")
+        _check(self.insertion_scope in (None, "reference"), "interaction.insertion_scope",
+               f"must be \"reference\" or null, got {self.insertion_scope!r}")
         _check_decimals("interaction.decimals", self.decimals)
 
 

@@ -242,13 +242,16 @@ class InteractionModel(PushModelBase):
             return self.config.aim
         return dataclasses.replace(self.config.aim, keep_zero_dims=keep_zero_dims)
 
-    def _aitm_config(self, scale, **overrides):
+    def _aitm_config(self, scale, learns_reference=False, **overrides):
         """The shared ``aitm`` section with this metric, ``interaction.insertion_factor``,
-        ``interaction.insertion_threshold_max`` and the given values (None = the
-        section's)."""
-        overrides = {"insertion_factor": self.settings.insertion_factor,
-                     "insertion_threshold_max": self.settings.insertion_threshold_max,
-                     **overrides}
+        ``interaction.insertion_threshold_max`` (with ``insertion_scope`` "reference" only
+        for an AITM that ``learns_reference``: of the reference object's features of an AC)
+        and the given values (None = the section's)."""
+        settings = self.settings
+        if settings.insertion_scope is None or learns_reference:
+            overrides = {"insertion_factor": settings.insertion_factor,
+                         "insertion_threshold_max": settings.insertion_threshold_max,
+                         **overrides}
         return dataclasses.replace(self.config.aitm, input_scale=tuple(scale),
                                    **{k: v for k, v in overrides.items() if v is not None})
 
@@ -326,7 +329,8 @@ class InteractionModel(PushModelBase):
             groups = [(reference, forward_inputs, forward_scale, rates),
                       (other, settings.other_inputs, settings.other_scale, {})]
         return [(part, inputs, AITM(len(inputs), len(part), config=self._aitm_config(
-                    scale, **{"neighbours": settings.forward_neighbours, **overrides})))
+                    scale, any(i in REFERENCE_POSE_FEATURES for i in part),
+                    **{"neighbours": settings.forward_neighbours, **overrides})))
                 for part, inputs, scale, overrides in groups if part]
 
     def _forward_rates(self) -> dict:
