@@ -430,6 +430,18 @@ def test_insertion_factor_scales_eps_itm(factor, target, inserted):
     assert net.n_nodes == (3 if inserted else 2)
 
 
+@pytest.mark.parametrize(("from_nodes", "inserted"), [
+    (0, False),   # the factor 2 from the start: the error 0.15 is below 2 eps_ITM
+    (2, False),   # the network holds 2 nodes: the factor applies
+    (3, True),    # not yet: eq. 4.13 as printed, 0.15 > eps_ITM = 0.1
+])
+def test_insertion_factor_applies_from_insertion_factor_nodes_on(from_nodes, inserted):
+    net = _two_node_net(replace(THESIS, insertion_factor=2.0,
+                                insertion_factor_nodes=from_nodes))
+    assert net.learn_one([0.01], [1.15]) == inserted
+    assert net.n_nodes == (3 if inserted else 2)
+
+
 def test_repeated_queries_of_an_unchanged_network_give_its_current_answer():
     net = _two_node_net(replace(THESIS, lr_out=0.5))
     first = net.predict_one([0.0])

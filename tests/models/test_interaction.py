@@ -448,6 +448,7 @@ def test_predicted_velocity_is_the_one_the_change_implies(carries):
 
 @pytest.mark.parametrize(("key", "value"), [
     ("insertion_factor", 1.7),
+    ("insertion_factor_nodes", 12),
     ("insertion_threshold_max", 0.002),
 ])
 def test_insertion_rule_is_the_interaction_models_own(key, value):

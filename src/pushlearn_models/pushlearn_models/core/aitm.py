@@ -13,7 +13,8 @@ Training a sample (x, y), in this order:
 3. edge n-s, pruning of n's edges by eq. 4.18, deletion of nodes left isolated;
 4. if |y_net - y| > eps_ITM(|y|) (eqs. 4.13, 4.16): insert a node at (x, y) linked to n,
    unless |x - w_in^n| <= eps_max (eq. 4.14), where the winner's output moves halfway to y
-   instead (eq. 4.15); ``insertion_factor`` > 1 asks for an error of that many eps_ITM,
+   instead (eq. 4.15); ``insertion_factor`` > 1 asks for an error of that many eps_ITM
+   (once the network holds ``insertion_factor_nodes`` nodes),
    ``insertion_threshold_max`` caps eps_ITM;
 5. the second winner is deleted when it lies closer than eps_max to the winner (classic ITM;
    the printed eq. 4.17 has the inequality reversed).
@@ -342,7 +343,9 @@ class AITM:
         self._connect(n, s)
         self._prune_edges(n, s)
         inserted = False
-        threshold = self.config.insertion_factor * insertion_threshold(
+        factor = (self.config.insertion_factor
+                  if self._n_nodes >= self.config.insertion_factor_nodes else 1.0)
+        threshold = factor * insertion_threshold(
             math.sqrt(yv @ yv), self.config.zero_output_exponent,
             self.config.insertion_threshold_max)
         needs_node = (wrong if self._classify and self.config.label_insertion

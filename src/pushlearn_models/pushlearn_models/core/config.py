@@ -88,6 +88,10 @@ class AITMConfig:
     # node is inserted where the error |y_net - y| exceeds this multiple of eps_ITM (eqs.
     # 4.13, 4.16); 1 = the thesis.
     insertion_factor: float = 1.0
+    # ... from the moment the network holds this many nodes on (0 = from the start): the
+    # first samples of a new network keep eq. 4.13 as printed, so early learning (a few
+    # training runs) is that of the thesis's rule.
+    insertion_factor_nodes: int = 0
     # Output weights by support: the eq. 4.10 weight of each mixed node times the number of
     # samples it was learned from (``AITM.support``) to this power, in predictions (learning
     # mixes as eq. 4.9); null = eq. 4.10 alone (the thesis).
@@ -117,6 +121,8 @@ class AITMConfig:
         _check(self.adapt_tolerance >= 0, "aitm.adapt_tolerance", "must be >= 0")
         _check(self.insertion_factor > 0 and math.isfinite(self.insertion_factor),
                "aitm.insertion_factor", "must be > 0")
+        _check(self.insertion_factor_nodes >= 0, "aitm.insertion_factor_nodes",
+               "must be >= 0")
         _check_exponent("aitm.support_exponent", self.support_exponent)
         _check(self.insertion_threshold_max is None or (
                    self.insertion_threshold_max > 0
@@ -363,7 +369,8 @@ class InteractionConfig:
     the real frame; "none": the whole frame (thesis).
     ``aim_keep_zero_dims``: the ``aim`` section's ``keep_zero_dims`` for this model's AIM
     (null = the section's value). ``insertion_factor``, ``insertion_threshold_max``: the
-    ``aitm`` section's values of these for this model's AITMs (null = the section's);
+    ``aitm`` section's values of these for this model's AITMs (null = the section's), as
+    ``insertion_factor_nodes`` (the node count from which the factor applies);
     ``insertion_scope`` "reference": for the ACs' forward AITMs of the reference object's
     features alone (the block's change, free and blocked), the selector, the second
     object's (actuator's) parts and the pair learners keeping the section's; null = all.
@@ -415,6 +422,7 @@ class InteractionConfig:
     blocked_forward: bool = False
     insertion_factor: float | None = None
     insertion_threshold_max: float | None = None
+    insertion_factor_nodes: int | None = None
     insertion_scope: str | None = None
     separation_share: float | None = None
     blocked_neighbours: int | None = None
@@ -462,6 +470,8 @@ class InteractionConfig:
                    self.insertion_threshold_max > 0
                    and math.isfinite(self.insertion_threshold_max)),
                "interaction.insertion_threshold_max", "must be > 0 or null")
+        _check(self.insertion_factor_nodes is None or self.insertion_factor_nodes >= 0,
+               "interaction.insertion_factor_nodes", "must be >= 0 or null")
         _check(self.insertion_scope in (None, "reference"), "interaction.insertion_scope",
                f"must be \"reference\" or null, got {self.insertion_scope!r}")
         _check_decimals("interaction.decimals", self.decimals)

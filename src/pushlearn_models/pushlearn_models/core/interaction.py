@@ -244,12 +244,13 @@ class InteractionModel(PushModelBase):
 
     def _aitm_config(self, scale, learns_reference=False, **overrides):
         """The shared ``aitm`` section with this metric, ``interaction.insertion_factor``,
-        ``interaction.insertion_threshold_max`` (with ``insertion_scope`` "reference" only
-        for an AITM that ``learns_reference``: of the reference object's features of an AC)
-        and the given values (None = the section's)."""
+        ``insertion_factor_nodes``, ``insertion_threshold_max`` (with ``insertion_scope``
+        "reference" only for an AITM that ``learns_reference``: of the reference object's
+        features of an AC) and the given values (None = the section's)."""
         settings = self.settings
         if settings.insertion_scope is None or learns_reference:
             overrides = {"insertion_factor": settings.insertion_factor,
+                         "insertion_factor_nodes": settings.insertion_factor_nodes,
                          "insertion_threshold_max": settings.insertion_threshold_max,
                          **overrides}
         return dataclasses.replace(self.config.aitm, input_scale=tuple(scale),
