@@ -456,6 +456,9 @@ def test_insertion_rule_is_the_interaction_models_own(key, value):
     # (eq. 4.13 scaled, eq. 4.16 capped: test_aitm) for every AITM of this model alone;
     # null keeps the aitm section's
     cfg = config("default")
+    cfg = dataclasses.replace(cfg, interaction=dataclasses.replace(
+        cfg.interaction, insertion_factor=None, insertion_factor_nodes=None,
+        insertion_threshold_max=None, insertion_scope=None))
     section = getattr(cfg.aitm, key)
     for setting, expected in ((None, section), (value, value)):
         model = InteractionModel(dataclasses.replace(cfg, interaction=dataclasses.replace(

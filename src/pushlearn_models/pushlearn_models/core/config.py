@@ -773,6 +773,12 @@ def default_config() -> ModelConfig:
             # Two predicted blocks never overlap, as gating's separation_share: tuning.md
             # "Non-penetration for the interaction model".
             separation_share=1.0,
+            # tuning.md "The decade step of eps_ITM": eps_ITM at most 0.003 and 1.18 eps_ITM
+            # from the 20th node on, in the block's forward AITMs alone.
+            insertion_threshold_max=0.003,
+            insertion_factor=1.18,
+            insertion_factor_nodes=20,
+            insertion_scope="reference",
         ),
         # tuning.md "Move-to-target section": one subsection per switch below.
         move_to_target=MoveToTargetConfig(
