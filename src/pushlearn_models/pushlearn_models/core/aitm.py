@@ -247,27 +247,24 @@ class AITM:
             return self._w_out.take(rows, axis=0)
         return self._bias.take(rows, axis=0) + self._a.take(rows, axis=0) @ xs
 
-    def _mix(self, outputs: np.ndarray, d2: np.ndarray) -> np.ndarray:
+    def _mix(self, outputs: np.ndarray, d2: np.ndarray,
+             factors: np.ndarray | None = None) -> np.ndarray:
         """eq. 4.9 over node outputs, weights exp(-|x - w_in|^2 / sigma^2) (4.10), computed
-        relative to the nearest (``d2[0]``) so that far queries do not underflow to 0/0."""
-        if len(d2) == 1:
-            return outputs[0]
-        if len(d2) == 2:  # the usual case, from floats (the same values, fewer numpy calls)
-            d2_first, d2_second = d2.tolist()
-            far = np.exp((d2_first - d2_second) * self._inv_sigma2)  # the nearest's is 1
-            return np.array((1.0, far)) @ outputs / (1.0 + far)
+        relative to the nearest (``d2[0]``) so that far queries do not underflow to 0/0;
+        ``factors``: each node's weight times this (its support to the power
+        ``support_exponent``: a node that won many samples, a steady push learned frame
+        after frame, outweighs one inserted for a single sample, an impact, at about the
+        same distance, as the samples themselves would in a kernel average)."""
+        if factors is None:
+            if len(d2) == 1:
+                return outputs[0]
+            if len(d2) == 2:  # the usual case, from floats (the same values, fewer calls)
+                d2_first, d2_second = d2.tolist()
+                far = np.exp((d2_first - d2_second) * self._inv_sigma2)  # the nearest's is 1
+                return np.array((1.0, far)) @ outputs / (1.0 + far)
         weights = np.exp((d2[0] - d2) * self._inv_sigma2)
-        return weights @ outputs / np.add.reduce(weights)
-
-    def _supported_mix(self, rows: np.ndarray, d2: np.ndarray,
-                       outputs: np.ndarray) -> np.ndarray:
-        """eq. 4.9 with each node's eq. 4.10 weight times its support to the power
-        ``support_exponent``: a node that won many samples (a steady push, learned frame
-        after frame) outweighs one inserted for a single sample (an impact) at about the
-        same distance, as the samples themselves would in a kernel average."""
-        used = len(outputs)
-        weights = (np.exp((d2[0] - d2[:used]) * self._inv_sigma2)
-                   * self._support.take(rows[:used]) ** self.config.support_exponent)
+        if factors is not None:
+            weights = weights * factors
         return weights @ outputs / np.add.reduce(weights)
 
     def _query(self, xs: np.ndarray) -> tuple:
@@ -299,7 +296,9 @@ class AITM:
         rows, d2, outputs, mixed = self._query(xs)
         if self.config.support_exponent is None:
             return mixed.copy()
-        return self._supported_mix(rows, d2, outputs)
+        used = len(outputs)
+        return self._mix(outputs, d2[:used],
+                         self._support.take(rows[:used]) ** self.config.support_exponent)
 
     # -- training -------------------------------------------------------------------------
 

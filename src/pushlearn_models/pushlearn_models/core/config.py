@@ -124,10 +124,7 @@ class AITMConfig:
         _check(self.insertion_factor_nodes >= 0, "aitm.insertion_factor_nodes",
                "must be >= 0")
         _check_exponent("aitm.support_exponent", self.support_exponent)
-        _check(self.insertion_threshold_max is None or (
-                   self.insertion_threshold_max > 0
-                   and math.isfinite(self.insertion_threshold_max)),
-               "aitm.insertion_threshold_max", "must be > 0 or null")
+        _check_positive("aitm.insertion_threshold_max", self.insertion_threshold_max)
 
 
 @dataclass(frozen=True)
@@ -204,6 +201,11 @@ def _check_decimals(key: str, decimals: int | None) -> None:
 def _check_share(key: str, share: float | None) -> None:
     _check(share is None or 0.0 <= share <= 1.0, key, f"must be null or in [0, 1], got "
            f"{share!r}")
+
+
+def _check_positive(key: str, value: float | None) -> None:
+    """An optional factor or bound: > 0 and finite, or null."""
+    _check(value is None or (value > 0 and math.isfinite(value)), key, "must be > 0 or null")
 
 
 def _check_exponent(key: str, exponent: float | None) -> None:
@@ -463,13 +465,8 @@ class InteractionConfig:
                "interaction.forward_neighbours", "must be >= 1 or null")
         _check_rates(self, "interaction", ("forward_lr_out", "forward_lr_linear",
                                            "forward_lr_in"), ("forward_sigma",))
-        _check(self.insertion_factor is None or (
-                   self.insertion_factor > 0 and math.isfinite(self.insertion_factor)),
-               "interaction.insertion_factor", "must be > 0 or null")
-        _check(self.insertion_threshold_max is None or (
-                   self.insertion_threshold_max > 0
-                   and math.isfinite(self.insertion_threshold_max)),
-               "interaction.insertion_threshold_max", "must be > 0 or null")
+        _check_positive("interaction.insertion_factor", self.insertion_factor)
+        _check_positive("interaction.insertion_threshold_max", self.insertion_threshold_max)
         _check(self.insertion_factor_nodes is None or self.insertion_factor_nodes >= 0,
                "interaction.insertion_factor_nodes", "must be >= 0 or null")
         _check(self.insertion_scope in (None, "reference"), "interaction.insertion_scope",

@@ -316,10 +316,9 @@ class InteractionModel(PushModelBase):
         settings = self.settings
         rates = self._forward_rates()
         forward_inputs, forward_scale = settings.forward_inputs, settings.forward_scale
-        if blocked:
+        if blocked:  # None keeps forward_neighbours / the aitm section's exponent
             forward_inputs = (*forward_inputs, BLOCK_FREE, BLOCK_X, BLOCK_Y)
             forward_scale = (*forward_scale, *BLOCKING_SCALE) if forward_scale else ()
-        if blocked:  # None keeps forward_neighbours / the aitm section's exponent
             rates = {**rates, "support_exponent": settings.blocked_support,
                      **({} if settings.blocked_neighbours is None
                         else {"neighbours": settings.blocked_neighbours})}
