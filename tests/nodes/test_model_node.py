@@ -202,6 +202,31 @@ def test_silent_stream_is_reported_aborts_the_goal_and_is_served_again(client, s
     assert client.fresh_status()["driving"] == ""
 
 
+def test_a_goal_after_an_idle_silence_is_not_aborted_for_it(client, sim, start_model):
+    """In lock-step the simulator publishes nothing while nothing drives: a model left idle
+    longer than silence_timeout has reported the silence, and a goal sent then must not be
+    aborted for it at the node's next watchdog tick, before the simulator could answer the
+    goal's first command (the silent-stream test failed so on the loaded host: no feedback
+    in 20 s). The simulator is held (SIGSTOP) for 1 s after the goal, well within the 3 s
+    timeout, so that its first world state of the goal certainly comes after that tick."""
+    model = start_model("model:=gating", "silence_timeout:=3.0")
+    client.wait_model_ready()
+    assert model.wait_for_output("no world state for", 30), model.output()  # idle > 3 s
+    feedback = []
+    os.killpg(sim.proc.pid, signal.SIGSTOP)
+    try:
+        handle = send(client, goal(max_frames=3000), feedback.append)
+        time.sleep(1.0)  # the simulator held: the goal's first world state comes after this
+    finally:
+        os.killpg(sim.proc.pid, signal.SIGCONT)
+    result = handle.get_result_async()
+    client.wait(lambda: len(feedback) >= 3 or result.done(), 30,
+                "feedback of the goal or its result")
+    assert len(feedback) >= 3, result.result().result.message
+    client.result(handle.cancel_goal_async())
+    assert not client.result(result, timeout=30).result.message.startswith("no world state")
+
+
 def test_a_model_that_got_no_cpu_does_not_take_it_for_silence(client, sim, start_model):
     """A model process stopped (SIGSTOP, as a starved one) for longer than silence_timeout
     gets its world states when it runs again: the goal goes on, it is not aborted for a

@@ -28,7 +28,8 @@ Parameters: ``model`` (gating | interaction), ``preset`` (default | thesis),
 ``processing_delay`` (s slept on every accepted frame: an artificially slow model for overload
 tests, 0 = none), ``silence_timeout`` (s without a world state once frames have arrived:
 warn with how long the stream has been silent, abort a running goal; 0 = never; counted
-in the time the node itself runs, so that a stall of its own is not the simulator's silence).
+in the time the node itself runs, so that a stall of its own is not the simulator's silence,
+and from the start of a run or goal at the latest, since an idle lock-step world is silent).
 """
 
 from __future__ import annotations
@@ -413,7 +414,7 @@ class ModelNode(Node):
         response.message = (f"{MODES[request.mode]} run of {request.frames} frames with "
                             f"action ({action.vx:g}, {action.vy:g}) from frame "
                             f"{request.frame} of run {request.run}")
-        self.drive()
+        self.begin_driving()
         return response
 
     def on_goal_request(self, goal) -> GoalResponse:
@@ -443,8 +444,17 @@ class ModelNode(Node):
         self.pursuit = TargetPursuit(target, goal.tolerance, goal.max_frames)
         self.goal_handle = goal_handle
         done = self.goal_done = Future()
-        self.drive()  # a goal already within tolerance is finished here, with frames 0
+        self.begin_driving()  # a goal already within tolerance is finished here, frames 0
         return await done
+
+    def begin_driving(self):
+        """Answer the waiting frame of a run or goal just begun. Its silence is counted from
+        now: in lock-step the simulator publishes nothing while nothing drives, so the time
+        the node was idle is no silence of the simulator's; counted on, it aborted a goal
+        begun after an idle spell longer than silence_timeout at the first watchdog tick,
+        before the simulator could answer the goal's first command."""
+        self.silence = 0.0
+        self.drive()
 
     def describe_run(self) -> str:
         """The active scripted run, in words."""
