@@ -331,3 +331,42 @@ def test_commands_logged_after_the_next_runs_first_frame_stay_with_their_run(tmp
     replayed = offline.runs_from_bag(tmp_path / "lagging")
     assert [r.actions for r in replayed] == [first.actions, second.actions]
     assert [len(r.worlds) for r in replayed] == [len(first.worlds), len(second.worlds)]
+
+
+def test_a_first_command_logged_before_its_world_state_goes_to_its_run(tmp_path, fixed_runs):
+    """The simulator's run 0 (before the runner's first reset) is never stepped, so its frame 0
+    and the first run's frame 0 are both at simulated time 0. A recorder that logs a world
+    state when its callback runs, and a command at the time the middleware received it, can
+    log the first run's first command before that run's first world state (a single-host
+    reproduce.sh on the loaded host did, by 0.1 ms): it belongs to the run in which it was
+    applied (whose next frame exists), not to run 0 that was newest in the bag; before, run 0
+    counted as a run with commands and the evaluation failed ('has no run_info entry')."""
+    from pushlearn_bag.writer import BagWriter
+    from pushlearn_models.conversions import action_to_msg, world_to_msg
+    from rclpy.serialization import serialize_message
+    from std_msgs.msg import String
+
+    first = fixed_runs[0]
+    assert first.worlds[0].run == 1 and first.worlds[0].time == 0.0
+    idle = dataclasses.replace(first.worlds[0], run=0)  # run 0: the same frame 0, unstepped
+    clock = [1_000_000_000]
+
+    def put(writer, topic, msg):
+        clock[0] += 1000
+        writer.write(topic, serialize_message(msg), clock[0])
+
+    with BagWriter(tmp_path / "early_command") as writer:
+        writer.add_topic("/world_state", "pushlearn_msgs/msg/WorldState")
+        writer.add_topic("/actuator_command", "pushlearn_msgs/msg/ActuatorCommand")
+        writer.add_topic("/run_info", "std_msgs/msg/String")
+        put(writer, "/world_state", world_to_msg(idle))
+        put(writer, "/run_info", String(data=first.spec.to_json()))
+        for k, state in enumerate(first.worlds):
+            if k < len(first.actions):
+                put(writer, "/actuator_command",
+                    action_to_msg(first.actions[k], state.frame, state.time))
+            put(writer, "/world_state", world_to_msg(state))  # logged after its command
+    (replayed,) = offline.runs_from_bag(tmp_path / "early_command")
+    assert replayed.actions == first.actions
+    assert [(w.run, w.frame) for w in replayed.worlds] == [(w.run, w.frame)
+                                                           for w in first.worlds]

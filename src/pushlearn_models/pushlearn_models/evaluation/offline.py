@@ -430,10 +430,28 @@ def _stamp_bucket(stamp) -> int | None:
     """A header stamp in whole milliseconds, None for an unset (zero) stamp. The model node
     stamps each command with the simulated time of the world state it answers, so (stamp,
     frame) names that world state — and its run — also when a recorder that fell behind
-    logged the command after the next run's first world state; a command without a matching
-    world state goes to the run of the newest world state logged before it."""
+    logged the command after the next run's first world state; for other commands see
+    _run_of_command."""
     nanoseconds = int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
     return round(nanoseconds / STAMP_BUCKET_NS) if nanoseconds else None
+
+
+def _run_of_command(frame: int, run_at_stamp, newest_run: int, next_run, worlds) -> int:
+    """The run a recorded command answered: the one run with a world state of its stamp and
+    frame (``run_at_stamp``) if there is one; otherwise (no stamp, several runs at it, a
+    stamp of no recorded world state) the run of the newest world state logged before it or,
+    where the command was not applied in that run (it has no frame after the command's) but
+    was in the run of the next world state logged after it (``next_run``), that run. A
+    recorder logs a world state when its callback runs and a command when the middleware
+    received it: the first run's first command (stamp 0, as frame 0 of the simulator's
+    unstepped run 0) was once logged 0.1 ms before that run's first world state, after run
+    0's, and run 0 counted as a run with commands."""
+    if run_at_stamp is not None:
+        return run_at_stamp
+    for run in (newest_run, next_run):
+        if run is not None and frame in worlds[run] and frame + 1 in worlds[run]:
+            return run
+    return newest_run
 
 
 def _wanted_topics(bag_dir) -> list[str] | None:
@@ -508,7 +526,8 @@ def runs_from_bag(bag_dir, plan: list[protocol.RunSpec] | None = None,
 
     worlds = defaultdict(dict)
     answered = {}  # (stamp bucket, frame) of the world states -> their run (None: several)
-    recorded_commands = []  # (frame, stamp bucket, run of the newest world state, action)
+    # [frame, stamp bucket, run of the newest world state, of the next one, action]
+    recorded_commands, awaiting_next_world = [], []
     predictions = {}  # (run, frame) -> raw message, decoded only where a score needs it
     infos_by_run, infos_in_order = {}, []
     current_run = None
@@ -525,11 +544,15 @@ def runs_from_bag(bag_dir, plan: list[protocol.RunSpec] | None = None,
                     answered[key] = world.run if answered.get(key, world.run) == world.run \
                         else None
                 current_run = world.run
+                for command in awaiting_next_world:
+                    command[3] = world.run
+                awaiting_next_world.clear()
             elif _topic_is(topic, COMMAND_TOPIC):
                 if current_run is not None:
                     msg = decode(raw)
-                    recorded_commands.append((int(msg.frame), _stamp_bucket(msg.header.stamp),
-                                              current_run, action_from_msg(msg)))
+                    recorded_commands.append([int(msg.frame), _stamp_bucket(msg.header.stamp),
+                                              current_run, None, action_from_msg(msg)])
+                    awaiting_next_world.append(recorded_commands[-1])
             elif _topic_is(topic, PREDICTION_TOPIC):
                 key = peek_run_frame(raw.data)
                 if key is None:
@@ -545,9 +568,9 @@ def runs_from_bag(bag_dir, plan: list[protocol.RunSpec] | None = None,
         except (InvalidMessageError, protocol.ProtocolError):
             rejected += 1
     commands = defaultdict(dict)
-    for frame, stamp, newest_run, action in recorded_commands:
-        run = answered.get((stamp, frame)) if stamp is not None else None
-        commands[newest_run if run is None else run][frame] = action
+    for frame, stamp, newest_run, next_run, action in recorded_commands:
+        run = _run_of_command(frame, answered.get((stamp, frame)), newest_run, next_run, worlds)
+        commands[run][frame] = action
     run_ids = [r for r in sorted(worlds) if commands.get(r)]
     if not run_ids:
         raise BagContentError(f"{bag_dir}: no run with world states and actuator commands")
