@@ -86,7 +86,12 @@ from pushlearn_msgs.action import MoveToTarget
 from pushlearn_msgs.msg import ActuatorCommand, WorldState
 from pushlearn_msgs.srv import Snapshot, StartRun
 
-STREAM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
+# Reliable and as deep as the simulator's world states (sim_node.STATE_QOS): with KEEP_LAST
+# the writer's history is all a reader that missed samples can be repaired from, and it asks
+# again only at the writer's next heartbeat (Fast DDS: every 3 s). With 100, a recorder that
+# fell behind under load lost every command and prediction overwritten meanwhile (1-4 of a
+# reproduce.sh --hosts bag; 129 and 130 of a 400-frame run while it was stopped).
+STREAM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
                         reliability=ReliabilityPolicy.RELIABLE)
 WARN_PERIOD = 2.0  # s of wall time between repeated warnings of one kind
 STATUS_PERIOD = 0.5  # s of wall time between model_status messages

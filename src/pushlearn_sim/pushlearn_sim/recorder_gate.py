@@ -8,7 +8,7 @@ published ``WINDOW`` - 1 frames before k (counted in the order the simulator lef
 across resets). The commands and predictions of a frame come from the model node, which
 cannot answer a frame before the simulator has published it, so the recorder's lag stays
 below ``WINDOW`` + 1 messages on every topic: well inside the smallest queue on the way (the
-model node's publishers keep 100 messages, the simulator's 1,000, the recorder's
+model node's publishers and the simulator's keep 1,000 messages, the recorder's
 subscriptions 1,000), so nothing is ever dropped, and what is still queued when it stops is
 drained into the bag. Acknowledging the world states alone therefore suffices. A window
 instead of a strict hand-shake keeps the recorder off the critical path while it keeps up.
@@ -29,7 +29,7 @@ from pushlearn_common.recorder_progress import PROGRESS_QOS, PROGRESS_TOPIC
 from pushlearn_msgs.msg import RecorderProgress
 
 WAIT_WARNING_PERIOD = 2.0  # s of wall time
-WINDOW = 50  # frames the recorder may lag behind (< the model node's queue depth of 100)
+WINDOW = 50  # frames the recorder may lag behind (< the model node's queue depth of 1,000)
 
 
 class RecorderGate:
