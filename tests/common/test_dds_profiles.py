@@ -17,7 +17,8 @@ SHIPPED = [dds_profiles.LOCKSTEP_PROFILE, dds_profiles.INTEROP_LOOPBACK_PROFILE,
 
 
 def lockstep_settings(root):
-    """(participant properties, writer nackSupressionDuration) of the default profiles."""
+    """(participant properties, writer nackSupressionDuration, writer heartbeatPeriod) of the
+    default profiles."""
     profiles = root.find("dds:profiles", NS)
     participant = next(p for p in profiles.iterfind("dds:participant", NS)
                        if p.get("is_default_profile") == "true")
@@ -25,9 +26,13 @@ def lockstep_settings(root):
                   for p in participant.iterfind(".//dds:property", NS)}
     writer = next(w for w in profiles.iterfind("dds:data_writer", NS)
                   if w.get("is_default_profile") == "true")
-    duration = writer.find("dds:times/dds:nackSupressionDuration", NS)
-    return properties, (duration.findtext("dds:sec", namespaces=NS),
-                        duration.findtext("dds:nanosec", namespaces=NS))
+    return properties, *(_duration(writer.find(f"dds:times/dds:{name}", NS))
+                         for name in ("nackSupressionDuration", "heartbeatPeriod"))
+
+
+def _duration(element) -> tuple[str, str]:
+    return element.findtext("dds:sec", namespaces=NS), element.findtext("dds:nanosec",
+                                                                        namespaces=NS)
 
 
 def whitelist(root):
@@ -38,7 +43,8 @@ def whitelist(root):
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.name)
 def test_every_shipped_profile_keeps_the_lockstep_settings(path):
     expected = lockstep_settings(ET.parse(dds_profiles.LOCKSTEP_PROFILE).getroot())
-    assert expected == ({"fastdds.ignore_local_endpoints": "true"}, ("0", "3000000"))
+    assert expected == ({"fastdds.ignore_local_endpoints": "true"}, ("0", "3000000"),
+                        ("0", "100000000"))
     assert lockstep_settings(ET.parse(path).getroot()) == expected
 
 
@@ -115,7 +121,7 @@ USER_PROFILE = """<?xml version="1.0" encoding="UTF-8" ?>
       </rtps>
     </participant>
     <data_writer profile_name="my_writer" is_default_profile="true">
-      <times><heartbeatPeriod><sec>1</sec></heartbeatPeriod></times>
+      <times><initialHeartbeatDelay><sec>1</sec></initialHeartbeatDelay></times>
     </data_writer>
   </profiles>
 </dds>
@@ -135,13 +141,13 @@ def merged_root(environ, tmp_path, text, interop=""):
 
 def test_a_user_profile_gets_the_lockstep_settings_and_keeps_its_own(environ, tmp_path):
     root, note = merged_root(environ, tmp_path, USER_PROFILE)
-    properties, nack = lockstep_settings(root)
+    properties, nack, heartbeat = lockstep_settings(root)
     assert properties == {"my.property": "42", "fastdds.ignore_local_endpoints": "true"}
-    assert nack == ("0", "3000000")
+    assert nack == ("0", "3000000") and heartbeat == ("0", "100000000")
     profiles = root.find("dds:profiles", NS)
     assert len(profiles.findall("dds:participant", NS)) == 1  # merged, not added beside
     writer = profiles.find("dds:data_writer", NS)
-    assert writer.findtext("dds:times/dds:heartbeatPeriod/dds:sec", namespaces=NS) == "1"
+    assert writer.findtext("dds:times/dds:initialHeartbeatDelay/dds:sec", namespaces=NS) == "1"
     assert profiles.findtext("dds:participant/dds:rtps/dds:name", namespaces=NS) == \
         "my participant"
     assert "kept" not in note

@@ -120,19 +120,19 @@ def test_reproduce_on_two_host_pairs_gives_the_single_host_results(tmp_path):
     assert run_script([REPRODUCE, "--out", str(tmp_path / "single"), *JOBS], env, single_log,
                       SCRIPT_TIMEOUT) == 0, single_log.read_text()
 
-    # The evaluations are compared where no bag misses a prediction or a command (see
-    # test_multihost.py; one CI run had 3 commands counted missing in a --hosts bag, no
-    # prediction, and that evaluation differed).
+    # Every bag is complete: no prediction or command missing (the model node's publishers
+    # keep 1,000 samples and repair within a 100 ms heartbeat; with 100 samples and the 3 s
+    # default a --hosts bag missed 1-4 commands and predictions in 2 of 4 loaded runs, and
+    # this test compared the evaluations only where none was missing).
     missing = {f"{side}/{bag}": missing_from(bag_audit(tmp_path / side / bag))
                for side in ("single", "hosts") for bag in JOB_BAGS}
     print(f"predictions and commands missing: {missing}")
-    if not any(missing.values()):
-        results = {side: evaluation_rows(tmp_path / side / "report")
-                   for side in ("single", "hosts")}
-        assert len(results["single"]) > 0
-        assert far_apart(results["hosts"], results["single"], TOLERANCE) == {}
-        identical, leaves = equal_leaves(results["hosts"], results["single"])
-        print(f"report/results.json: {identical} of {leaves} values bit-identical")
+    assert not any(missing.values()), missing
+    results = {side: evaluation_rows(tmp_path / side / "report") for side in ("single", "hosts")}
+    assert len(results["single"]) > 0
+    assert far_apart(results["hosts"], results["single"], TOLERANCE) == {}
+    identical, leaves = equal_leaves(results["hosts"], results["single"])
+    print(f"report/results.json: {identical} of {leaves} values bit-identical")
     for result in LIVE_RESULTS:
         single = json.loads((tmp_path / "single" / result).read_text())["points"]
         hosts = json.loads((tmp_path / "hosts" / result).read_text())["points"]

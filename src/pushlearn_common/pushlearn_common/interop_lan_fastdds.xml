@@ -58,6 +58,12 @@
       wake-up serve the samples of 3 ms. It cannot hold back a repair: a reader answers a
       heartbeat (sent after the sample) only after its heartbeatResponseDelay of 5 ms (Fast
       DDS default), so its NACK always arrives after the 3 ms have passed.
+      heartbeatPeriod 100 ms (Fast DDS default 3 s): a reader that missed samples (its
+      receive buffers full while its process got no CPU) asks for them again only at the
+      writer's next heartbeat, and with KEEP_LAST they must still be in the writer's history
+      then: at the graph's 500-900 frames/s, 3 s outran the 1,000 samples the simulator and
+      the model node keep (a recorder across test hosts lost commands and predictions so).
+      Sent only while a reader has not acknowledged every sample.
     -->
     <data_writer profile_name="pushlearn_lockstep_writer" is_default_profile="true">
       <times>
@@ -65,6 +71,10 @@
           <sec>0</sec>
           <nanosec>3000000</nanosec>
         </nackSupressionDuration>
+        <heartbeatPeriod>
+          <sec>0</sec>
+          <nanosec>100000000</nanosec>
+        </heartbeatPeriod>
       </times>
     </data_writer>
   </profiles>
