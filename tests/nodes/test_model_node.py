@@ -231,7 +231,8 @@ def test_a_model_that_got_no_cpu_does_not_take_it_for_silence(client, sim, start
     """A model process stopped (SIGSTOP, as a starved one) for longer than silence_timeout
     gets its world states when it runs again: the goal goes on, it is not aborted for a
     silence of its own making. The default timeout of 5 s: a frame its middleware missed
-    while stopped is repaired at the simulator's next heartbeat, up to 3 s after SIGCONT."""
+    while stopped is repaired at the simulator's next heartbeat (every 0.1 s with the
+    lock-step profile, 3 s with Fast DDS's default)."""
     model = start_model("model:=gating")
     client.wait_model_ready()
     feedback = []

@@ -88,9 +88,10 @@ from pushlearn_msgs.srv import Snapshot, StartRun
 
 # Reliable and as deep as the simulator's world states (sim_node.STATE_QOS): with KEEP_LAST
 # the writer's history is all a reader that missed samples can be repaired from, and it asks
-# again only at the writer's next heartbeat (Fast DDS: every 3 s). With 100, a recorder that
-# fell behind under load lost every command and prediction overwritten meanwhile (1-4 of a
-# reproduce.sh --hosts bag; 129 and 130 of a 400-frame run while it was stopped).
+# again only at the writer's next heartbeat (every 0.1 s with the lock-step profile, 3 s with
+# Fast DDS's default). With 100 and 3 s, a recorder that fell behind under load lost every
+# command and prediction overwritten meanwhile (1-4 of a reproduce.sh --hosts bag; 129 and
+# 130 of a 400-frame run while it was stopped).
 STREAM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000,
                         reliability=ReliabilityPolicy.RELIABLE)
 WARN_PERIOD = 2.0  # s of wall time between repeated warnings of one kind
@@ -101,7 +102,8 @@ WATCHDOG_PERIOD = 0.05  # s of wall time between checks for cancels and lost com
 # Silence is counted in the time this process ran: one watchdog tick adds at most this much,
 # so that a stall of its own (no CPU, stopped, one callback that long) is not taken for a
 # silent simulator; the world states sent meanwhile come after it (those its middleware missed
-# while stopped are repaired at the writer's next heartbeat, up to 3 s later).
+# while stopped are repaired at the writer's next heartbeat: 0.1 s with the lock-step
+# profile, 3 s with Fast DDS's default).
 SILENCE_PER_TICK = 0.5  # s
 RESEND_AFTER = 0.25  # s without the next frame after which the last command is sent again
 
