@@ -78,6 +78,22 @@ def test_insertion_threshold_max_caps_eps_itm(ceiling, inserted):
     assert net.n_nodes == (3 if inserted else 2)
 
 
+@pytest.mark.parametrize(("reach", "inserted"), [
+    (None, False),  # eq. 4.13 alone: the network already answers 1.0 at x = 1.5 (error 0)
+    (2.0, False),   # the winner (x = 0) lies within reach
+    (1.5, False),   # ... on its boundary
+    (1.2, True),    # beyond reach: a node whatever the error
+])
+def test_insertion_reach_makes_a_far_sample_a_node(reach, inserted):
+    net = AITM(1, 1, config=replace(THESIS, insertion_reach=reach))
+    net.learn_one([0.0], [1.0])
+    net.learn_one([5.0], [1.0])
+    assert net.learn_one([1.5], [1.0]) == inserted
+    assert net.n_nodes == (3 if inserted else 2)
+    # a sample beside a node stays within reach: no node, as eq. 4.13 (error 0)
+    assert not net.learn_one([0.1], [1.0])
+
+
 @pytest.mark.parametrize(("target", "below", "above"), [
     (0.05, 0.009, 0.011),   # eps_ITM = 0.01
     (0.5, 0.09, 0.11),      # eps_ITM = 0.1

@@ -106,6 +106,8 @@ def test_configs_are_frozen():
     ({"interaction": {"insertion_threshold_max": -1e-3}},
      "interaction.insertion_threshold_max"),
     ({"interaction": {"insertion_scope": "block"}}, "interaction.insertion_scope"),
+    ({"aitm": {"insertion_reach": 0.0}}, "aitm.insertion_reach"),
+    ({"interaction": {"insertion_reach": -0.1}}, "interaction.insertion_reach"),
     ({"aitm": {"insertion_factor_nodes": -1}}, "aitm.insertion_factor_nodes"),
     ({"interaction": {"insertion_factor_nodes": -2}}, "interaction.insertion_factor_nodes"),
     ({"move_to_target": {"circle_min_distance": 0.1}}, "move_to_target.circle_min_distance"),

@@ -450,15 +450,17 @@ def test_predicted_velocity_is_the_one_the_change_implies(carries):
     ("insertion_factor", 1.7),
     ("insertion_factor_nodes", 12),
     ("insertion_threshold_max", 0.002),
+    ("insertion_reach", 0.3),
 ])
 def test_insertion_rule_is_the_interaction_models_own(key, value):
-    # interaction.insertion_factor / insertion_threshold_max set the aitm section's key
-    # (eq. 4.13 scaled, eq. 4.16 capped: test_aitm) for every AITM of this model alone;
+    # interaction.insertion_factor / insertion_threshold_max / insertion_reach set the aitm
+    # section's key (eq. 4.13 scaled, eq. 4.16 capped, far samples inserted: test_aitm) for
+    # every AITM of this model alone;
     # null keeps the aitm section's
     cfg = config("default")
     cfg = dataclasses.replace(cfg, interaction=dataclasses.replace(
         cfg.interaction, insertion_factor=None, insertion_factor_nodes=None,
-        insertion_threshold_max=None, insertion_scope=None))
+        insertion_threshold_max=None, insertion_reach=None, insertion_scope=None))
     section = getattr(cfg.aitm, key)
     for setting, expected in ((None, section), (value, value)):
         model = InteractionModel(dataclasses.replace(cfg, interaction=dataclasses.replace(
@@ -473,13 +475,14 @@ def test_insertion_rule_is_the_interaction_models_own(key, value):
 
 
 def test_insertion_scope_reference_sets_the_rule_of_the_reference_objects_parts_alone():
-    # insertion_scope "reference": the factor (eq. 4.13) and the ceiling (eq. 4.16) reach
-    # the ACs' forward AITMs of the reference object's features (free and blocked) alone;
-    # the selector and the second object's (actuator's) parts keep the aitm section's
+    # insertion_scope "reference": the factor (eq. 4.13), the ceiling (eq. 4.16) and the
+    # insertion reach apply to the ACs' forward AITMs of the reference object's features
+    # (free and blocked) alone; the selector and the second object's (actuator's) parts
+    # keep the aitm section's
     cfg = config("default")
     model = InteractionModel(dataclasses.replace(cfg, interaction=dataclasses.replace(
         cfg.interaction, insertion_factor=1.7, insertion_threshold_max=0.002,
-        insertion_scope="reference")))
+        insertion_reach=0.4, insertion_scope="reference")))
     learn_run(model, push_run())
     parts = [part for collection in model._collections
              for part in (*collection.parts, *collection.blocked_parts)]
@@ -490,7 +493,8 @@ def test_insertion_scope_reference_sets_the_rule_of_the_reference_objects_parts_
     # the push AC's block part, free and blocked; the selector, the actuator's AC and the
     # push AC's actuator part (free and blocked each)
     assert len(reference) == 2 and len(others) == 5
-    assert {(f.config.insertion_factor, f.config.insertion_threshold_max)
-            for f in reference} == {(1.7, 0.002)}
-    assert {(f.config.insertion_factor, f.config.insertion_threshold_max)
-            for f in others} == {(cfg.aitm.insertion_factor, cfg.aitm.insertion_threshold_max)}
+    assert {(f.config.insertion_factor, f.config.insertion_threshold_max,
+             f.config.insertion_reach) for f in reference} == {(1.7, 0.002, 0.4)}
+    assert {(f.config.insertion_factor, f.config.insertion_threshold_max,
+             f.config.insertion_reach) for f in others} == {
+        (cfg.aitm.insertion_factor, cfg.aitm.insertion_threshold_max, cfg.aitm.insertion_reach)}

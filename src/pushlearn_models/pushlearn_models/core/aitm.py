@@ -15,7 +15,8 @@ Training a sample (x, y), in this order:
    unless |x - w_in^n| <= eps_max (eq. 4.14), where the winner's output moves halfway to y
    instead (eq. 4.15); ``insertion_factor`` > 1 asks for an error of that many eps_ITM
    (once the network holds ``insertion_factor_nodes`` nodes),
-   ``insertion_threshold_max`` caps eps_ITM;
+   ``insertion_threshold_max`` caps eps_ITM; a sample farther than ``insertion_reach``
+   from the winner (before the adaptation) needs a node whatever its error;
 5. the second winner is deleted when it lies closer than eps_max to the winner (classic ITM;
    the printed eq. 4.17 has the inequality reversed).
 
@@ -347,8 +348,10 @@ class AITM:
         threshold = factor * insertion_threshold(
             math.sqrt(yv @ yv), self.config.zero_output_exponent,
             self.config.insertion_threshold_max)
+        reach = self.config.insertion_reach
         needs_node = (wrong if self._classify and self.config.label_insertion
-                      else error > threshold)
+                      else error > threshold
+                      or (reach is not None and d2_winner > reach * reach))
         if needs_node:
             if gap2 > self._eps_max2:  # eq. 4.14, after the adaptation
                 a = self._a[n] if self._a is not None and self.config.inherit_linear_map \

@@ -101,6 +101,12 @@ class AITMConfig:
     # thesis). Its decade steps make a sample of |y| >= 0.01 (a block turning 0.01 rad per
     # frame) ten times harder to insert than one just below.
     insertion_threshold_max: float | None = None
+    # Improvement "a linear map trusted only near its node" (§6.3): a sample farther than
+    # this from the winner's input (the scaled metric of eq. 4.11) becomes a node whatever
+    # its error (eq. 4.13 inserts only on the error, which the winner's linear map, fitted
+    # over the nearest samples, can keep below eps_ITM far from the node); null = eq. 4.13
+    # alone (the thesis).
+    insertion_reach: float | None = None
 
     def __post_init__(self):
         _check(self.sigma > 0 and math.isfinite(self.sigma), "aitm.sigma", "must be > 0")
@@ -125,6 +131,7 @@ class AITMConfig:
                "must be >= 0")
         _check_exponent("aitm.support_exponent", self.support_exponent)
         _check_positive("aitm.insertion_threshold_max", self.insertion_threshold_max)
+        _check_positive("aitm.insertion_reach", self.insertion_reach)
 
 
 @dataclass(frozen=True)
@@ -372,7 +379,8 @@ class InteractionConfig:
     ``aim_keep_zero_dims``: the ``aim`` section's ``keep_zero_dims`` for this model's AIM
     (null = the section's value). ``insertion_factor``, ``insertion_threshold_max``: the
     ``aitm`` section's values of these for this model's AITMs (null = the section's), as
-    ``insertion_factor_nodes`` (the node count from which the factor applies);
+    ``insertion_factor_nodes`` (the node count from which the factor applies) and
+    ``insertion_reach`` (the distance beyond which a sample becomes a node);
     ``insertion_scope`` "reference": for the ACs' forward AITMs of the reference object's
     features alone (the block's change, free and blocked), the selector, the second
     object's (actuator's) parts and the pair learners keeping the section's; null = all.
@@ -426,6 +434,7 @@ class InteractionConfig:
     insertion_threshold_max: float | None = None
     insertion_factor_nodes: int | None = None
     insertion_scope: str | None = None
+    insertion_reach: float | None = None
     separation_share: float | None = None
     blocked_neighbours: int | None = None
     blocked_range: float | None = None
@@ -467,6 +476,7 @@ class InteractionConfig:
                                            "forward_lr_in"), ("forward_sigma",))
         _check_positive("interaction.insertion_factor", self.insertion_factor)
         _check_positive("interaction.insertion_threshold_max", self.insertion_threshold_max)
+        _check_positive("interaction.insertion_reach", self.insertion_reach)
         _check(self.insertion_factor_nodes is None or self.insertion_factor_nodes >= 0,
                "interaction.insertion_factor_nodes", "must be >= 0 or null")
         _check(self.insertion_scope in (None, "reference"), "interaction.insertion_scope",

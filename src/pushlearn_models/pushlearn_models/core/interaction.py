@@ -252,6 +252,7 @@ class InteractionModel(PushModelBase):
             overrides = {"insertion_factor": settings.insertion_factor,
                          "insertion_factor_nodes": settings.insertion_factor_nodes,
                          "insertion_threshold_max": settings.insertion_threshold_max,
+                         "insertion_reach": settings.insertion_reach,
                          **overrides}
         return dataclasses.replace(self.config.aitm, input_scale=tuple(scale),
                                    **{k: v for k, v in overrides.items() if v is not None})
