@@ -786,6 +786,9 @@ def default_config() -> ModelConfig:
             insertion_factor=1.18,
             insertion_factor_nodes=20,
             insertion_scope="reference",
+            # ... and a sample farther than 0.35 (scaled metric) from its winner becomes a
+            # node whatever its error: tuning.md "A node where the linear map reaches far".
+            insertion_reach=0.35,
         ),
         # tuning.md "Move-to-target section": one subsection per switch below.
         move_to_target=MoveToTargetConfig(
