@@ -13,8 +13,9 @@ Prints per condition and variant the N = 5 and N = 30 final block position / ori
 errors (mean over folds), the N = 5 shares of the baseline's, the N = 30 paired
 differences to it and the nodes; with ``--targets`` also move to target (reached, mean
 frames, the mirrored pair) exact and from jittered starts, and with ``--offsets`` the
-N = 5 / N = 30 position error per test offset. Tune on draws 1 and 2, never on the
-reporting draw 0.
+N = 5 / N = 30 position error per test offset; with ``--goals`` the issue-16 checks
+(``generalisation_run.suite_goals``) each variant misses, with their margins. Tune on the
+tuning draws 1-4, never on the reporting draw 0.
 """
 
 from __future__ import annotations
@@ -34,6 +35,7 @@ from pushlearn_models.evaluation import protocol
 from pushlearn_models.evaluation.generalisation_run import (
     run_targets,
     simulate_conditions,
+    suite_goals,
     summarise_push,
     summarise_targets,
 )
@@ -124,6 +126,34 @@ def print_targets(moves: dict, labels: list[str]) -> None:
     print()
 
 
+def missed_checks(push: list[dict], moves: dict, label: str) -> tuple[list[tuple], int]:
+    """The checks of ``suite_goals`` that ``label`` misses, as (condition, check, value,
+    limit, margin) with margin = value - limit (> 0: by how much it misses), and how many
+    checks there were."""
+    goals = suite_goals(push, moves, label)
+    checks = [(condition, check, goal) for condition, entry in goals.items()
+              if condition != "all_met" for check, goal in entry.items()]
+    missed = []
+    for condition, check, goal in checks:
+        if goal["met"]:
+            continue
+        value, limit = goal["value"], goal["limit"]
+        numeric = isinstance(value, (int, float)) and isinstance(limit, (int, float))
+        missed.append((condition, check, value, limit, value - limit if numeric else None))
+    return missed, len(checks)
+
+
+def print_goals(push: list[dict], moves: dict, labels: list[str]) -> None:
+    for label in labels:
+        missed, total = missed_checks(push, moves, label)
+        print(f"{label}: {len(missed)} of {total} checks missed")
+        for condition, check, value, limit, margin in missed:
+            shown = "None" if value is None else f"{value:.6f}"
+            over = "" if margin is None else f" margin {margin:+.6f}"
+            print(f"  {condition:14s} {check:28s} {shown} (goal {limit}){over}")
+    print()
+
+
 def parse_variant(text: str) -> tuple[str, str]:
     name, sep, overlay = text.partition("=")
     if not sep:
@@ -145,6 +175,8 @@ def main(argv=None) -> int:
     parser.add_argument("--targets", action="store_true", help="also move to target")
     parser.add_argument("--no-push", action="store_true", help="move to target only")
     parser.add_argument("--offsets", action="store_true", help="per test offset errors")
+    parser.add_argument("--goals", action="store_true",
+                        help="the issue-16 checks each variant misses, with their margins")
     parser.add_argument("--jitter-repetitions", type=int, default=suite.JITTER_REPETITIONS)
     parser.add_argument("--max-frames", type=int, default=protocol.TARGET_MAX_FRAMES)
     parser.add_argument("--workers", type=int, default=2)
@@ -154,6 +186,7 @@ def main(argv=None) -> int:
     models += [VariantSpec(args.kind, *parse_variant(v)) for v in args.variant]
     labels = [m.label for m in models]
     started, cpu = time.perf_counter(), time.process_time()
+    push, moves = [], {}
     if not args.no_push:
         runs = simulated_runs(args.draw, args.folds, args.cache, args.workers)
         wanted = set(filter(None, args.conditions.split(",")))
@@ -163,12 +196,16 @@ def main(argv=None) -> int:
         groups = share_test_runs(group_runs(runs))
         results = evaluate_push_groups(groups, [BASELINE, *models], suite.N_LIST,
                                        args.workers)
-        print_push(summarise_push(conditions, results), labels, args.offsets)
+        push = summarise_push(conditions, results)
+        print_push(push, labels, args.offsets)
     if args.targets or args.no_push:
         targets = suite.draw_targets(args.draw)
         found = run_targets(models, targets, args.draw, args.jitter_repetitions,
                             args.max_frames, args.workers)
-        print_targets(summarise_targets(targets, found, args.max_frames), labels)
+        moves = summarise_targets(targets, found, args.max_frames)
+        print_targets(moves, labels)
+    if args.goals:
+        print_goals(push, moves, labels)
     print(f"wall {time.perf_counter() - started:.0f} s, main-process CPU "
           f"{time.process_time() - cpu:.0f} s", file=sys.stderr)
     return 0
