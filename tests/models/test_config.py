@@ -105,6 +105,7 @@ def test_configs_are_frozen():
     ({"aitm": {"insertion_threshold_max": 0.0}}, "aitm.insertion_threshold_max"),
     ({"interaction": {"insertion_threshold_max": -1e-3}},
      "interaction.insertion_threshold_max"),
+    ({"gating": {"insertion_threshold_max": 0.0}}, "gating.insertion_threshold_max"),
     ({"interaction": {"insertion_scope": "block"}}, "interaction.insertion_scope"),
     ({"aitm": {"insertion_factor_nodes": -1}}, "aitm.insertion_factor_nodes"),
     ({"interaction": {"insertion_factor_nodes": -2}}, "interaction.insertion_factor_nodes"),

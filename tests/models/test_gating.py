@@ -180,6 +180,27 @@ def test_predictor_learning_rates_override_the_shared_aitm_section():
         (base.aitm.lr_linear, base.aitm.lr_out, base.aitm.lr_in, base.aitm.sigma)
 
 
+def test_insertion_threshold_max_is_the_predictors_own():
+    # gating.insertion_threshold_max caps eq. 4.16's eps_ITM (test_aitm) in the predictors
+    # alone; the actuator model keeps the aitm section's rule (null = eq. 4.16 unbounded)
+    base = preset("default")
+    counts = {}
+    for cap in (None, 0.003):
+        config = dataclasses.replace(base, gating=dataclasses.replace(
+            base.gating, insertion_threshold_max=cap))
+        model = GatingModel(config)
+        # 0.012 m per frame: the block's change has |y| >= 0.01, where eq. 4.16 gives
+        # eps_ITM = 0.01 and the cap 0.003 makes the predictor insert where it absorbed
+        for run, offset in enumerate((0.0, 0.1, -0.15)):
+            learn_run(model, scripted_run(offset, run=run, action=Action(0.0, 1.2)))
+        predictor = model._predictors[next(iter(model._predictors))]
+        assert predictor.config.insertion_threshold_max == cap
+        assert model._actuator_model.config.insertion_threshold_max == \
+            base.aitm.insertion_threshold_max is None
+        counts[cap] = model.node_counts()["predictor:blue"]
+    assert counts[0.003] > counts[None]
+
+
 def test_predicted_state_carries_the_implied_velocities():
     model = GatingModel(preset("default"))
     learn_run(model, scripted_run(0.0))

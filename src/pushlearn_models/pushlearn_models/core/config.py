@@ -281,6 +281,9 @@ class GatingConfig:
     an actuator passing along an edge or a corner does not push; prediction only (the gate
     learns as before, and move to target still avoids such a pass as a contact); null = the
     gate alone.
+    ``insertion_threshold_max``: the ``aitm`` section's ``insertion_threshold_max`` for the
+    predictors (free, blocked and pair: the AITMs of an object's change; eq. 4.16's eps_ITM
+    at most this), the actuator model keeping the section's; null = the section's.
     """
 
     change_threshold: float = 0.0
@@ -303,9 +306,11 @@ class GatingConfig:
     mirror: str = "none"
     separation_share: float | None = None
     gate_approach: float | None = None
+    insertion_threshold_max: float | None = None
 
     def __post_init__(self):
         _check(self.change_threshold >= 0, "gating.change_threshold", "must be >= 0")
+        _check_positive("gating.insertion_threshold_max", self.insertion_threshold_max)
         _check_share("gating.separation_share", self.separation_share)
         _check_share("gating.gate_approach", self.gate_approach)
         _check(self.mirror in MIRROR_AXES, "gating.mirror",

@@ -272,13 +272,14 @@ class GatingModel(PushModelBase):
         """A predictor AITM on ``predictor_inputs`` and ``extra_inputs`` more (weight 1);
         ``sigma`` its σ (eq. 4.10; None = ``predictor_sigma``), ``support`` the exponent of
         its nodes' support in its output weights (``aitm.support_exponent``; None = the
-        ``aitm`` section's)."""
+        ``aitm`` section's); eq. 4.16's ceiling ``gating.insertion_threshold_max``."""
         overrides = {key: value for key, value in
                      (("lr_linear", self.settings.predictor_lr_linear),
                       ("lr_out", self.settings.predictor_lr_out),
                       ("lr_in", self.settings.predictor_lr_in),
                       ("sigma", sigma if sigma is not None else self.settings.predictor_sigma),
-                      ("support_exponent", support))
+                      ("support_exponent", support),
+                      ("insertion_threshold_max", self.settings.insertion_threshold_max))
                      if value is not None}
         scale = self.settings.predictor_scale
         if extra_inputs and scale:
