@@ -172,6 +172,21 @@ def test_the_blocked_predictor_has_its_own_setting(key, field, value, fallback):
             assert getattr(predictor.config, field) == fallback(base)
 
 
+def test_insertion_threshold_max_is_the_free_predictors_alone():
+    """``gating.insertion_threshold_max`` (eq. 4.16's ceiling) reaches the free blocks'
+    predictors; the blocked and pair predictors keep the ``aitm`` section's (null): they
+    lost with it on the object-object folds (docs/tuning.md "The decade step of eps_ITM in
+    the gating predictors")."""
+    base = paired(True)
+    assert base.gating.insertion_threshold_max == 0.003
+    assert base.aitm.insertion_threshold_max is None
+    model = trained(base, TRAINING)
+    assert model._pairs.blocked and model._pairs.predictors and model._predictors
+    assert {p.config.insertion_threshold_max for p in model._predictors.values()} == {0.003}
+    for predictor in (*model._pairs.predictors.values(), *model._pairs.blocked.values()):
+        assert predictor.config.insertion_threshold_max is None
+
+
 def test_snapshot_keeps_the_pairs(tmp_path):
     model = trained(paired(True), TRAINING[:1])
     path = tmp_path / "model.npz"

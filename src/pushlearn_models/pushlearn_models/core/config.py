@@ -281,9 +281,10 @@ class GatingConfig:
     an actuator passing along an edge or a corner does not push; prediction only (the gate
     learns as before, and move to target still avoids such a pass as a contact); null = the
     gate alone.
-    ``insertion_threshold_max``: the ``aitm`` section's ``insertion_threshold_max`` for the
-    predictors (free, blocked and pair: the AITMs of an object's change; eq. 4.16's eps_ITM
-    at most this), the actuator model keeping the section's; null = the section's.
+    ``insertion_threshold_max``: the ``aitm`` section's ``insertion_threshold_max`` (eq.
+    4.16's eps_ITM at most this) for the free objects' predictors alone; the blocked and pair
+    predictors of ``object_pairs`` and the actuator model keep the section's; null = the
+    section's.
     """
 
     change_threshold: float = 0.0
@@ -712,6 +713,10 @@ def default_config() -> ModelConfig:
             # (closing speed, eq. 4.6, with the block at rest; §4.3 gate): a pass along an
             # edge or a corner is no push: tuning.md "friction_high after 30 runs".
             gate_approach=0.2,
+            # eps_ITM (eq. 4.16) of the predictors at most 0.003: a block turning 0.01 rad
+            # per frame or more is learned as finely as a slower one: tuning.md "The decade
+            # step of eps_ITM in the gating predictors".
+            insertion_threshold_max=0.003,
         ),
         interaction=InteractionConfig(
             # S per object, at most four ACs (§7.1 "combine both concepts"): tuning.md

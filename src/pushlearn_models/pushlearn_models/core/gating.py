@@ -268,18 +268,20 @@ class GatingModel(PushModelBase):
         return cause is None
 
     def _new_predictor(self, extra_inputs: int = 0, sigma: float | None = None,
-                       support: float | None = None) -> AITM:
+                       support: float | None = None,
+                       threshold_max: float | None = None) -> AITM:
         """A predictor AITM on ``predictor_inputs`` and ``extra_inputs`` more (weight 1);
         ``sigma`` its σ (eq. 4.10; None = ``predictor_sigma``), ``support`` the exponent of
-        its nodes' support in its output weights (``aitm.support_exponent``; None = the
-        ``aitm`` section's); eq. 4.16's ceiling ``gating.insertion_threshold_max``."""
+        its nodes' support in its output weights (``aitm.support_exponent``) and
+        ``threshold_max`` its eq. 4.16 ceiling (``aitm.insertion_threshold_max``); None =
+        the ``aitm`` section's."""
         overrides = {key: value for key, value in
                      (("lr_linear", self.settings.predictor_lr_linear),
                       ("lr_out", self.settings.predictor_lr_out),
                       ("lr_in", self.settings.predictor_lr_in),
                       ("sigma", sigma if sigma is not None else self.settings.predictor_sigma),
                       ("support_exponent", support),
-                      ("insertion_threshold_max", self.settings.insertion_threshold_max))
+                      ("insertion_threshold_max", threshold_max))
                      if value is not None}
         scale = self.settings.predictor_scale
         if extra_inputs and scale:
@@ -333,7 +335,8 @@ class GatingModel(PushModelBase):
 
     def _predictor(self, obj: ObjectState) -> AITM:
         if obj.id not in self._predictors:
-            self._predictors[obj.id] = self._new_predictor()
+            self._predictors[obj.id] = self._new_predictor(
+                threshold_max=self.settings.insertion_threshold_max)
             self._inverse[obj.id] = AIM(3, self.config.aim, n_preconditions=N_FEATURES)
             self._group_names[obj.id] = obj.name
         return self._predictors[obj.id]
