@@ -181,8 +181,9 @@ def test_predictor_learning_rates_override_the_shared_aitm_section():
 
 
 def test_insertion_threshold_max_is_the_predictors_own():
-    # gating.insertion_threshold_max caps eq. 4.16's eps_ITM (test_aitm) in the predictors
-    # alone; the actuator model keeps the aitm section's rule (null = eq. 4.16 unbounded)
+    # gating.insertion_threshold_max caps eq. 4.16's eps_ITM (test_aitm) in the free
+    # predictors (not the blocked and pair ones: test_object_pairs); the actuator model keeps
+    # the aitm section's rule (null = eq. 4.16 unbounded)
     base = preset("default")
     counts = {}
     for cap in (None, 0.003):
