@@ -288,6 +288,10 @@ class GatingConfig:
     an actuator passing along an edge or a corner does not push; prediction only (the gate
     learns as before, and move to target still avoids such a pass as a contact); null = the
     gate alone.
+    ``insertion_threshold_max``: the ``aitm`` section's ``insertion_threshold_max`` (eq.
+    4.16's eps_ITM at most this) for the free objects' predictors alone; the blocked and pair
+    predictors of ``object_pairs`` and the actuator model keep the section's; null = the
+    section's.
     """
 
     change_threshold: float = 0.0
@@ -310,9 +314,11 @@ class GatingConfig:
     mirror: str = "none"
     separation_share: float | None = None
     gate_approach: float | None = None
+    insertion_threshold_max: float | None = None
 
     def __post_init__(self):
         _check(self.change_threshold >= 0, "gating.change_threshold", "must be >= 0")
+        _check_positive("gating.insertion_threshold_max", self.insertion_threshold_max)
         _check_share("gating.separation_share", self.separation_share)
         _check_share("gating.gate_approach", self.gate_approach)
         _check(self.mirror in MIRROR_AXES, "gating.mirror",
@@ -717,6 +723,10 @@ def default_config() -> ModelConfig:
             # (closing speed, eq. 4.6, with the block at rest; §4.3 gate): a pass along an
             # edge or a corner is no push: tuning.md "friction_high after 30 runs".
             gate_approach=0.2,
+            # eps_ITM (eq. 4.16) of the predictors at most 0.003: a block turning 0.01 rad
+            # per frame or more is learned as finely as a slower one: tuning.md "The decade
+            # step of eps_ITM in the gating predictors".
+            insertion_threshold_max=0.003,
         ),
         interaction=InteractionConfig(
             # S per object, at most four ACs (§7.1 "combine both concepts"): tuning.md
