@@ -172,6 +172,62 @@ def test_the_blocked_predictor_has_its_own_setting(key, field, value, fallback):
             assert getattr(predictor.config, field) == fallback(base)
 
 
+def with_blocked_memory(neighbours, sigma=None):
+    config = paired(True)
+    return dataclasses.replace(config, gating=dataclasses.replace(
+        config.gating, blocked_memory=neighbours, blocked_memory_sigma=sigma))
+
+
+def test_a_blocked_memory_keeps_every_blocked_sample_and_nothing_else_changes():
+    """``gating.blocked_memory``: the blocked predictor is a ``SampleMemory`` of every
+    sample the blocked AITM would learn from (its ``n_updates``), counted in node_counts;
+    the free block's predictor, the gate and the pairs learn the same as with the AITM."""
+    from pushlearn_models.core.sample_memory import SampleMemory
+
+    aitm = trained(with_blocked_memory(None), TRAINING)
+    memory = trained(with_blocked_memory(5), TRAINING)
+    blocked = memory._pairs.blocked[1]
+    assert isinstance(blocked, SampleMemory) and blocked.neighbours == 5
+    assert blocked.n_nodes == aitm._pairs.blocked[1].n_updates > 10
+    counts, aitm_counts = memory.node_counts(), aitm.node_counts()
+    assert counts.pop("blocked_predictor:blue") == blocked.n_nodes
+    assert aitm_counts.pop("blocked_predictor:blue") < blocked.n_nodes
+    assert counts == aitm_counts
+    free = chain_run(0.05, (0.0, 1.5), run=9)[0]  # nothing blocks the blue block
+    assert rollout(memory, free, 60)[-1].get("blue") == rollout(aitm, free, 60)[-1].get("blue")
+
+
+def test_a_one_neighbour_blocked_memory_predicts_a_learned_blocked_frame_exactly():
+    """Asked one step ahead from a training run's blocked frame, a memory with one
+    neighbour answers with the change learned there (equally near frames of the steady
+    push changed alike); the chain still pushes the red block ahead of the blue one."""
+    model = trained(with_blocked_memory(1), TRAINING)
+    states = chain_run(*TRAINING[0], run=0)
+    blocked = [k for k in range(len(states) - 1)
+               if model._blocking(states[k].get("blue"), states[k]) is not None]
+    assert len(blocked) > 10
+    for k in blocked[::7]:
+        predicted = model.predict(states[k], PUSH).get("blue")
+        assert predicted.y == pytest.approx(states[k + 1].get("blue").y, abs=1e-9)
+        assert predicted.x == pytest.approx(states[k + 1].get("blue").x, abs=1e-9)
+    test = chain_run(0.05, (0.05, 0.57), run=9)
+    predicted = rollout(model, test[0], 150)[-1]
+    assert abs(predicted.get("blue").y - test[-1].get("blue").y) < 0.01
+    assert abs(predicted.get("red").y - test[-1].get("red").y) < 0.02
+
+
+def test_snapshot_keeps_a_blocked_memory(tmp_path):
+    model = trained(with_blocked_memory(3, sigma=0.2), TRAINING[:1])
+    path = tmp_path / "model.npz"
+    model.save(path)
+    loaded = GatingModel.load(path)
+    assert loaded.node_counts() == model.node_counts()
+    assert loaded._pairs.blocked[1].sigma == 0.2
+    test = chain_run(0.0, (0.0, 0.55), run=9)
+    a, b = rollout(model, test[0], 150)[-1], rollout(loaded, test[0], 150)[-1]
+    assert a.get("blue") == b.get("blue") and a.get("red") == b.get("red")
+
+
 def test_snapshot_keeps_the_pairs(tmp_path):
     model = trained(paired(True), TRAINING[:1])
     path = tmp_path / "model.npz"

@@ -208,6 +208,13 @@ def _check_positive(key: str, value: float | None) -> None:
     _check(value is None or (value > 0 and math.isfinite(value)), key, "must be > 0 or null")
 
 
+def _check_neighbours(key: str, count: int | None) -> None:
+    """A number of neighbours: an integer >= 1, or null."""
+    _check(count is None or (isinstance(count, int) and not isinstance(count, bool)
+                             and count >= 1), key, f"must be an integer >= 1 or null, got "
+           f"{count!r}")
+
+
 def _check_exponent(key: str, exponent: float | None) -> None:
     """A support exponent (``aitm.support_exponent``): >= 0 and finite, or null."""
     _check(exponent is None or (exponent >= 0 and math.isfinite(exponent)), key,
@@ -265,6 +272,15 @@ class GatingConfig:
     was learned from to this power (``aitm.support_exponent``): a steady push held by
     another block, learned frame after frame, outweighs the one frame of an impact next to
     it; null = eq. 4.10 alone.
+    ``blocked_memory``: the blocked predictors are sample memories
+    (``core.sample_memory``) instead of AITMs: every blocked sample is kept (its input after
+    the mirror fold, in the blocked AITM's metric: ``predictor_scale`` and 1 for each
+    ``blocking`` input) and a blocked block's change is the mean change of this many
+    nearest samples (Lau et al.'s k-NN, §2.3.2; ``blocked_sigma`` and ``blocked_support``
+    then set nothing); null = the blocked AITMs.
+    ``blocked_memory_sigma`` (with ``blocked_memory``): the memory's mean weighs each
+    sample by exp(-d^2 / σ^2) of its distance as eq. 4.10 weighs an AITM's nodes; null =
+    the plain mean.
     ``mirror``: the predictors learn and predict in one half of the object's frame,
     mirrored about its x axis ("x": where the actuator stands at y < 0), its y axis ("y":
     at x < 0) or both ("xy", one quadrant) (``core.frame_mirror``); the pair predictors
@@ -300,6 +316,8 @@ class GatingConfig:
     object_pairs: bool = False
     blocked_sigma: float | None = None
     blocked_support: float | None = None
+    blocked_memory: int | None = None
+    blocked_memory_sigma: float | None = None
     mirror: str = "none"
     separation_share: float | None = None
     gate_approach: float | None = None
@@ -322,6 +340,11 @@ class GatingConfig:
         _check_rates(self, "gating", ("predictor_lr_linear", "predictor_lr_out",
                                       "predictor_lr_in"), ("predictor_sigma", "blocked_sigma"))
         _check_exponent("gating.blocked_support", self.blocked_support)
+        _check_neighbours("gating.blocked_memory", self.blocked_memory)
+        _check_positive("gating.blocked_memory_sigma", self.blocked_memory_sigma)
+        _check(self.blocked_memory is not None or self.blocked_memory_sigma is None,
+               "gating.blocked_memory_sigma", "needs gating.blocked_memory (the memory it "
+               "weighs)")
         _check_decimals("gating.decimals", self.decimals)
         _check(self.direct_push_rule in ("target", "dimension"), "gating.direct_push_rule",
                f"must be 'target' or 'dimension', got {self.direct_push_rule!r}")

@@ -72,6 +72,7 @@ from .object_pairs import (
     within_range,
 )
 from .overlap import separate
+from .sample_memory import SampleMemory
 from .state import (
     Action,
     ObjectState,
@@ -127,8 +128,7 @@ class GatingModel(PushModelBase):
                                            (REL_VX, REL_VY), self.settings.mirror)
         self._pairs = ObjectPairs(
             self._new_gate, lambda: self._new_predictor(PAIR_EXTRA_INPUTS), self._gate_input,
-            lambda: self._new_predictor(BLOCKING_INPUTS, self.settings.blocked_sigma,
-                                        self.settings.blocked_support),
+            self._new_blocked_predictor,
             pair_mirror(self._mirror),
         ) if self.settings.object_pairs else None
         self._neighbours = Neighbours(self.actuator, BLOCKING_RANGE + 0.01)  # + a frame's move
@@ -280,11 +280,26 @@ class GatingModel(PushModelBase):
                       ("sigma", sigma if sigma is not None else self.settings.predictor_sigma),
                       ("support_exponent", support))
                      if value is not None}
-        scale = self.settings.predictor_scale
-        if extra_inputs and scale:
-            scale = (*scale, *(1.0,) * extra_inputs)
-        config = self._aitm_config(scale, **overrides)
+        config = self._aitm_config(self._predictor_scale(extra_inputs), **overrides)
         return AITM(len(self.settings.predictor_inputs) + extra_inputs, 3, config=config)
+
+    def _predictor_scale(self, extra_inputs: int) -> tuple[float, ...]:
+        """The predictors' metric weights: ``predictor_scale`` and 1 for each of
+        ``extra_inputs`` more inputs (empty: Euclidean)."""
+        scale = self.settings.predictor_scale
+        return (*scale, *(1.0,) * extra_inputs) if extra_inputs and scale else scale
+
+    def _new_blocked_predictor(self) -> AITM | SampleMemory:
+        """A blocked predictor on the predictor's inputs and ``blocking``'s: an AITM with
+        ``blocked_sigma`` and ``blocked_support``, or with ``blocked_memory`` the memory of
+        every blocked sample in the same metric (``core.sample_memory``)."""
+        if self.settings.blocked_memory is None:
+            return self._new_predictor(BLOCKING_INPUTS, self.settings.blocked_sigma,
+                                       self.settings.blocked_support)
+        return SampleMemory(len(self.settings.predictor_inputs) + BLOCKING_INPUTS, 3,
+                            neighbours=self.settings.blocked_memory,
+                            input_scale=self._predictor_scale(BLOCKING_INPUTS),
+                            sigma=self.settings.blocked_memory_sigma)
 
     def _learn_change(self, old: ObjectState, features: np.ndarray, world: WorldState,
                       change: np.ndarray) -> None:
@@ -530,4 +545,5 @@ class GatingModel(PushModelBase):
             self._inverse[gid] = AIM.from_state_dict(group["inverse"], self.config.aim)
         if self._pairs is not None:
             self._pairs.restore(state.get("object_pairs", []), gate_type)
-            self._pairs.restore_blocked(state.get("blocked_predictors", []))
+            blocked_type = AITM if self.settings.blocked_memory is None else SampleMemory
+            self._pairs.restore_blocked(state.get("blocked_predictors", []), blocked_type)

@@ -39,6 +39,7 @@ import numpy as np
 from .aitm import AITM
 from .features import DISTANCE, signed_distance, to_local
 from .frame_mirror import FrameMirror, folded
+from .sample_memory import SampleMemory
 from .state import SHAPE_SPHERE, WorldState
 
 # How near another object must be to change how the actuator moves an object (m): with an
@@ -57,9 +58,10 @@ class ObjectPairs:
     ``new_gate()`` and ``new_predictor()`` create one learner of each (the gating model's
     gate and predictor kinds), ``gate_input(features)`` selects the gate's input from the
     relative feature vector; the predictor's input comes with every sample
-    (``pair_input``). ``new_blocked_predictor()`` creates a blocked predictor: the actuator
-    predictor's input and ``blocking``'s. A blocked block moves and turns otherwise than a
-    free one, so it learns apart: the free object's predictor stays the single-object
+    (``pair_input``). ``new_blocked_predictor()`` creates a blocked predictor (an AITM
+    or, with ``gating.blocked_memory``, a ``SampleMemory``): the actuator predictor's input
+    and ``blocking``'s. A blocked block moves and turns otherwise than a free one, so it
+    learns apart: the free object's predictor stays the single-object
     model's (what it learned from single-block pushes is kept, and what it predicts for
     them), and the blocked one has only blocked pushes to tell apart. ``mirror``: the fold
     of the pair predictors' inputs (``pair_mirror``; None: the whole frame)."""
@@ -73,7 +75,8 @@ class ObjectPairs:
         self.gates: dict[PairKey, object] = {}
         self.predictors: dict[PairKey, AITM] = {}
         self.names: dict[PairKey, tuple[str, str]] = {}
-        self.blocked: dict[int, AITM] = {}  # object id -> its blocked predictor
+        # object id -> its blocked predictor (an AITM or a ``SampleMemory``: the same API)
+        self.blocked: dict[int, AITM | SampleMemory] = {}
         self.blocked_names: dict[int, str] = {}
 
     def learn_blocked(self, obj, inputs: np.ndarray, change: np.ndarray) -> None:
@@ -92,12 +95,13 @@ class ObjectPairs:
         return [{"id": key, "name": self.blocked_names[key],
                  "predictor": self.blocked[key].state_dict()} for key in sorted(self.blocked)]
 
-    def restore_blocked(self, state: list[dict]) -> None:
-        """The blocked predictors ``blocked_state_dict`` described."""
+    def restore_blocked(self, state: list[dict], predictor_type=AITM) -> None:
+        """The blocked predictors ``blocked_state_dict`` described (``predictor_type``: the
+        class ``new_blocked_predictor`` creates)."""
         for item in state:
             key = int(item["id"])
             self.blocked_names[key] = str(item["name"])
-            self.blocked[key] = AITM.from_state_dict(item["predictor"])
+            self.blocked[key] = predictor_type.from_state_dict(item["predictor"])
 
     def _gate(self, key: PairKey, names: tuple[str, str]):
         if key not in self.gates:

@@ -2,7 +2,8 @@
 
 Lau et al. predict pushes by k-NN regression over every interaction they have seen. This
 baseline stores every observed transition of every episode without any abstraction and
-answers with the change of the single nearest stored one (k = 1), found by a linear scan:
+answers with the change of the single nearest stored one (k = 1, equally near ones
+averaged; ``core.sample_memory.SampleMemory``), found by a linear scan:
 
 * actuator: nearest stored action -> the actuator displacement it caused (world frame);
 * every other object: nearest stored situation ``[rel_x, rel_y, tau * rel_vx, tau * rel_vy]``
@@ -32,6 +33,7 @@ from pushlearn_models.core.features import (
     vector_to_local,
 )
 from pushlearn_models.core.registry import register
+from pushlearn_models.core.sample_memory import SampleMemory
 from pushlearn_models.core.state import (
     ACTUATOR_NAME,
     CMD_MOVE,
@@ -44,7 +46,6 @@ from pushlearn_models.core.state import (
     wrap_angle,
 )
 
-TIE = 1e-12  # squared distances this close count as equally near
 VELOCITY_SCALE = 0.1  # tau (s): 0.5 m/s counts like 0.05 m of position difference
 MOVED = 1e-4  # a stored change counts as a push when its norm exceeds this (m, rad)
 ROTATION_RADIUS = 0.25  # m of arc per rad when comparing changes of position and yaw
@@ -57,51 +58,6 @@ STRONG_PUSH = 0.25  # only pushes that changed the object by >= this share of th
 CORNER_MARGIN = 0.005  # m the detour corners lie outside the clearance zone
 AT_CORNER = 1e-3  # m: the actuator stands on a detour corner
 STICKY_SHARE = 0.8  # keep the current push while it makes this share of the best progress
-
-
-class _Memory:
-    """Growable array of (input, output) rows searched by brute force; rows at the same
-    smallest distance (e.g. every frame of one constant action) answer with their mean.
-
-    The last answer is kept until a row is added: an open-loop prediction asks the
-    actuator memory the same constant action every frame, and the scan and the mean over
-    its thousands of equal rows would be repeated for an identical result."""
-
-    def __init__(self, n_in: int, n_out: int):
-        self.inputs = np.empty((64, n_in))
-        self.outputs = np.empty((64, n_out))
-        self.size = 0
-        self._last = None  # (query bytes, answer) of the latest nearest() since add()
-
-    def add(self, x, y):
-        if self.size == len(self.inputs):
-            self.inputs = np.concatenate([self.inputs, np.empty_like(self.inputs)])
-            self.outputs = np.concatenate([self.outputs, np.empty_like(self.outputs)])
-        self.inputs[self.size] = x
-        self.outputs[self.size] = y
-        self.size += 1
-        self._last = None
-
-    def nearest(self, x) -> np.ndarray | None:
-        if self.size == 0:
-            return None
-        query = np.array(x, dtype=float)
-        key = query.tobytes()
-        if self._last is not None and self._last[0] == key:
-            return self._last[1]
-        d = self.inputs[: self.size] - query
-        d2 = np.einsum("ij,ij->i", d, d)
-        nearest = np.flatnonzero(d2 <= d2.min() + TIE)
-        if len(nearest) == 1:
-            answer = self.outputs[nearest[0]]
-        else:
-            answer = self.outputs[nearest].mean(axis=0)  # equally near rows: average
-        self._last = (key, answer)
-        return answer
-
-    def state(self) -> dict:
-        return {"inputs": self.inputs[: self.size].copy(),
-                "outputs": self.outputs[: self.size].copy()}
 
 
 def _situation(obj: ObjectState, actuator: ObjectState, action: Action) -> np.ndarray:
@@ -118,8 +74,8 @@ class NearestNeighbourModel:
 
     def __init__(self, config=None, actuator: str = ACTUATOR_NAME):
         self.actuator = actuator
-        self._actuator = _Memory(2, 2)
-        self._objects: dict[int, _Memory] = {}
+        self._actuator = SampleMemory(2, 2)
+        self._objects: dict[int, SampleMemory] = {}
         self._dt = 0.01
         self._push = None  # the stored push row act() currently follows
 
@@ -130,26 +86,27 @@ class NearestNeighbourModel:
         if next_world.time > world.time:
             self._dt = next_world.time - world.time
         act0, act1 = world.get(self.actuator), next_world.get(self.actuator)
-        self._actuator.add(action.vector, (act1.x - act0.x, act1.y - act0.y))
+        self._actuator.learn_one(action.vector, (act1.x - act0.x, act1.y - act0.y))
         for obj in world.objects:
             if obj.name == self.actuator or obj.is_static or obj.name not in next_world:
                 continue
-            memory = self._objects.setdefault(obj.id, _Memory(4, 3))
-            memory.add(_situation(obj, act0, action), local_change(obj, next_world.get(obj.name)))
+            memory = self._objects.setdefault(obj.id, SampleMemory(4, 3))
+            memory.learn_one(_situation(obj, act0, action),
+                             local_change(obj, next_world.get(obj.name)))
 
     def predict(self, world: WorldState, action: Action) -> WorldState:
         objects = []
         actuator = world.get(self.actuator) if self.actuator in world else None
         for obj in world.objects:
             if obj.name == self.actuator:
-                move = self._actuator.nearest(action.vector)
+                move = self._actuator.predict(action.vector)
                 dx, dy = (0.0, 0.0) if move is None else (float(move[0]), float(move[1]))
                 objects.append(obj.moved(obj.x + dx, obj.y + dy, obj.yaw))
                 continue
             memory = self._objects.get(obj.id)
             change = None
             if memory is not None and actuator is not None and not obj.is_static:
-                change = memory.nearest(_situation(obj, actuator, action))
+                change = memory.predict(_situation(obj, actuator, action))
             objects.append(obj if change is None else obj.moved(*apply_local_change(obj, change)))
         return WorldState(frame=world.frame + 1, objects=tuple(objects), run=world.run,
                           time=world.time + self._dt)
@@ -209,8 +166,8 @@ class NearestNeighbourModel:
         return counts
 
     def state_dict(self) -> dict:
-        return {"kind": self.kind, "dt": self._dt, "actuator": self._actuator.state(),
-                "objects": {oid: m.state() for oid, m in self._objects.items()}}
+        return {"kind": self.kind, "dt": self._dt, "actuator": self._actuator.state_dict(),
+                "objects": {oid: m.state_dict() for oid, m in self._objects.items()}}
 
 
 def _towards(actuator: ObjectState, x: float, y: float, speed: float, dt: float) -> Action:
