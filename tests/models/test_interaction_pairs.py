@@ -20,6 +20,7 @@ from pushlearn_models.core.interaction import (
     InteractionModel,
 )
 from pushlearn_models.core.interaction_pairs import InteractionPairs
+from pushlearn_models.core.interaction_state import REFERENCE_POSE_FEATURES
 from pushlearn_models.core.state import SHAPE_BOX, SHAPE_SPHERE, ObjectState, WorldState
 from streams import learn_run, rollout
 from test_object_pairs import TRAINING, chain_run
@@ -305,12 +306,47 @@ def test_blocked_learner_keys_need_blocked_forward_and_sane_values():
                      {"blocked_support": -1.0}, {"blocked_support": float("inf")},
                      {"blocked_forward": False, "blocked_neighbours": 1},
                      {"blocked_forward": False, "blocked_range": 0.01},
-                     {"blocked_forward": False, "blocked_support": 1.0}):
+                     {"blocked_forward": False, "blocked_support": 1.0},
+                     {"blocked_memory": 0}, {"blocked_memory": True},
+                     {"blocked_forward": False, "blocked_memory": 5}):
         key = next(k for k in settings if k != "blocked_forward")
         with pytest.raises(ConfigError, match=f"interaction.{key}"):
             blocked_setting(**settings)
-    for key in ("blocked_neighbours", "blocked_range", "blocked_support"):
+    for key in ("blocked_neighbours", "blocked_range", "blocked_support", "blocked_memory"):
         assert getattr(preset("thesis").interaction, key) is None
+
+
+def test_a_blocked_memory_keeps_the_blocked_blocks_episodes():
+    """``interaction.blocked_memory``: the blocked forward learner of the reference block's
+    features is a ``SampleMemory`` of every blocked episode it would learn (as many as the
+    blocked AITM's updates), in its metric, with that many neighbours; the free parts and
+    the actuator's blocked parts stay AITMs and learn the same; a state dict restores it."""
+    from pushlearn_models.core.sample_memory import SampleMemory
+
+    aitm = trained(blocked_setting(blocked_memory=None), TRAINING)
+    memory = trained(blocked_setting(blocked_memory=3), TRAINING)
+    memories = 0
+    for collection in memory._collections:
+        twin = aitm._by_features[collection.features]
+        for (_, _, ours), (_, _, theirs) in zip(collection.parts, twin.parts, strict=True):
+            assert ours.n_nodes == theirs.n_nodes
+        for (features, _, ours), (_, _, theirs) in zip(collection.blocked_parts,
+                                                       twin.blocked_parts, strict=True):
+            reference = any(f in REFERENCE_POSE_FEATURES for f in features)
+            assert isinstance(ours, SampleMemory) == reference
+            if reference:
+                assert ours.n_nodes == theirs.n_updates == collection.n_blocked
+                assert (ours.neighbours, ours.input_scale) == (3, theirs.config.input_scale)
+                memories += ours.n_nodes
+            else:
+                assert ours.n_nodes == theirs.n_nodes
+    assert memories > 50
+    restored = InteractionModel.from_state_dict(memory.state_dict())
+    assert restored.node_counts() == memory.node_counts()
+    start = chain_run(0.0, (0.0, 0.55), run=9)[0]
+    ours, theirs = rollout(memory, start, 150)[-1], rollout(restored, start, 150)[-1]
+    assert ours.get("blue") == theirs.get("blue") and ours.get("red") == theirs.get("red")
+    assert ours.get("red").y > start.get("red").y + 0.1
 
 
 def test_blocked_neighbours_set_the_blocked_blocks_forward_aitms_only():

@@ -418,7 +418,11 @@ class InteractionConfig:
     the block is pushed as a free one, by the free forward AITMs. ``blocked_support``
     (with ``blocked_forward``): those AITMs weigh each mixed node's output by the samples
     it was learned from to this power in their predictions (``aitm.support_exponent``, as
-    ``gating.blocked_support``); null = eq. 4.10 alone.
+    ``gating.blocked_support``); null = eq. 4.10 alone. ``blocked_memory`` (with
+    ``blocked_forward``): the blocked forward learner of the reference block's features is
+    a sample memory with this many neighbours (``core.sample_memory``, in that AITM's
+    metric, as ``gating.blocked_memory``; ``blocked_neighbours`` and ``blocked_support``
+    then set nothing for it); null = the blocked forward AITM.
     """
 
     noise_threshold: float = 0.001
@@ -453,6 +457,7 @@ class InteractionConfig:
     blocked_neighbours: int | None = None
     blocked_range: float | None = None
     blocked_support: float | None = None
+    blocked_memory: int | None = None
 
     def __post_init__(self):
         _check(self.noise_threshold >= 0, "interaction.noise_threshold", "must be >= 0")
@@ -461,7 +466,8 @@ class InteractionConfig:
         _check(self.blocked_range is None or self.blocked_range > 0.0,
                "interaction.blocked_range", "must be > 0 (m) or null")
         _check_exponent("interaction.blocked_support", self.blocked_support)
-        for key in ("blocked_neighbours", "blocked_range", "blocked_support"):
+        _check_neighbours("interaction.blocked_memory", self.blocked_memory)
+        for key in ("blocked_neighbours", "blocked_range", "blocked_support", "blocked_memory"):
             _check(self.blocked_forward or getattr(self, key) is None, f"interaction.{key}",
                    "needs interaction.blocked_forward (the learners it sets)")
         _check_share("interaction.separation_share", self.separation_share)

@@ -68,6 +68,7 @@ from .move_to_target import (
 )
 from .object_pairs import BLOCKING_RANGE
 from .overlap import separate
+from .sample_memory import SampleMemory
 from .state import Action, Target, WorldState, is_continuation
 
 # Layout of the situation vector the learners see: the 8 interaction-state features, the
@@ -328,10 +329,19 @@ class InteractionModel(PushModelBase):
             other = tuple(i for i in features if i not in REFERENCE_POSE_FEATURES)
             groups = [(reference, forward_inputs, forward_scale, rates),
                       (other, settings.other_inputs, settings.other_scale, {})]
-        return [(part, inputs, AITM(len(inputs), len(part), config=self._aitm_config(
-                    scale, any(i in REFERENCE_POSE_FEATURES for i in part),
-                    **{"neighbours": settings.forward_neighbours, **overrides})))
+        return [(part, inputs, self._forward_learner(part, inputs, scale, overrides, blocked))
                 for part, inputs, scale, overrides in groups if part]
+
+    def _forward_learner(self, part, inputs, scale, overrides, blocked: bool):
+        """The forward AITM of one part of an AC; of the reference block's features of a
+        blocked part with ``interaction.blocked_memory``, the sample memory of its episodes
+        in that AITM's metric (``core.sample_memory``)."""
+        reference = any(i in REFERENCE_POSE_FEATURES for i in part)
+        if blocked and reference and self.settings.blocked_memory is not None:
+            return SampleMemory(len(inputs), len(part), neighbours=self.settings.blocked_memory,
+                                input_scale=scale)
+        return AITM(len(inputs), len(part), config=self._aitm_config(
+            scale, reference, **{"neighbours": self.settings.forward_neighbours, **overrides}))
 
     def _forward_rates(self) -> dict:
         """η_out, η_A, η_in and σ of the forward AITMs (None: the ``aitm`` section's)."""
@@ -559,4 +569,11 @@ def _parts_state(parts) -> list[dict]:
 def _restored_parts(state: list[dict]):
     """The parts ``_parts_state`` described."""
     return [(tuple(int(i) for i in part["features"]), tuple(int(i) for i in part["inputs"]),
-             AITM.from_state_dict(part["forward"])) for part in state]
+             _restored_learner(part["forward"])) for part in state]
+
+
+def _restored_learner(state: dict):
+    """The forward learner ``state_dict`` described: a ``SampleMemory`` where its state
+    says so (``interaction.blocked_memory``), else an AITM."""
+    memory = state.get("kind") == SampleMemory.kind
+    return (SampleMemory if memory else AITM).from_state_dict(state)
