@@ -476,10 +476,11 @@ def test_insertion_scope_reference_sets_the_rule_of_the_reference_objects_parts_
     # insertion_scope "reference": the factor (eq. 4.13) and the ceiling (eq. 4.16) reach
     # the ACs' forward AITMs of the reference object's features (free and blocked) alone;
     # the selector and the second object's (actuator's) parts keep the aitm section's
+    # (the blocked reference part an AITM too: no blocked_memory)
     cfg = config("default")
     model = InteractionModel(dataclasses.replace(cfg, interaction=dataclasses.replace(
         cfg.interaction, insertion_factor=1.7, insertion_threshold_max=0.002,
-        insertion_scope="reference")))
+        insertion_scope="reference", blocked_memory=None)))
     learn_run(model, push_run())
     parts = [part for collection in model._collections
              for part in (*collection.parts, *collection.blocked_parts)]

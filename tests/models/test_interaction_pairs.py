@@ -28,13 +28,15 @@ from test_object_pairs import TRAINING, chain_run
 
 def paired(enabled: bool, blocked_forward: bool | None = None):
     """The default preset with ``object_pairs`` switched (and ``blocked_forward`` with it,
-    unless given; without the pairs no ``separation_share``, which needs them)."""
+    unless given; without the pairs no ``separation_share``, which needs them, and without
+    ``blocked_forward`` no ``blocked_memory``)."""
     config = preset("default")
     blocked = enabled if blocked_forward is None else blocked_forward
     share = config.interaction.separation_share if enabled else None
+    memory = config.interaction.blocked_memory if blocked else None
     return dataclasses.replace(config, interaction=dataclasses.replace(
         config.interaction, object_pairs=enabled, blocked_forward=blocked,
-        separation_share=share))
+        separation_share=share, blocked_memory=memory))
 
 
 def trained(config, runs):
@@ -316,11 +318,11 @@ def test_blocked_learner_keys_need_blocked_forward_and_sane_values():
         assert getattr(preset("thesis").interaction, key) is None
 
 
-def test_a_blocked_memory_keeps_the_blocked_blocks_episodes():
+def test_a_blocked_memory_keeps_the_blocked_blocks_episodes(tmp_path):
     """``interaction.blocked_memory``: the blocked forward learner of the reference block's
     features is a ``SampleMemory`` of every blocked episode it would learn (as many as the
     blocked AITM's updates), in its metric, with that many neighbours; the free parts and
-    the actuator's blocked parts stay AITMs and learn the same; a state dict restores it."""
+    the actuator's blocked parts stay AITMs and learn the same; a snapshot restores it."""
     from pushlearn_models.core.sample_memory import SampleMemory
 
     aitm = trained(blocked_setting(blocked_memory=None), TRAINING)
@@ -341,7 +343,8 @@ def test_a_blocked_memory_keeps_the_blocked_blocks_episodes():
             else:
                 assert ours.n_nodes == theirs.n_nodes
     assert memories > 50
-    restored = InteractionModel.from_state_dict(memory.state_dict())
+    memory.save(tmp_path / "model.npz")  # a snapshot file, as the model node writes it
+    restored = InteractionModel.load(tmp_path / "model.npz")
     assert restored.node_counts() == memory.node_counts()
     start = chain_run(0.0, (0.0, 0.55), run=9)[0]
     ours, theirs = rollout(memory, start, 150)[-1], rollout(restored, start, 150)[-1]
@@ -350,13 +353,15 @@ def test_a_blocked_memory_keeps_the_blocked_blocks_episodes():
 
 
 def test_blocked_neighbours_set_the_blocked_blocks_forward_aitms_only():
-    model = InteractionModel(blocked_setting(blocked_neighbours=1, forward_neighbours=4))
+    model = InteractionModel(blocked_setting(blocked_neighbours=1, forward_neighbours=4,
+                                             blocked_memory=None))
     collection = model._collection((REF_X,))
     (_, free_inputs, free), = collection.parts
     (_, blocked_inputs, blocked), = collection.blocked_parts
     assert (free.config.neighbours, blocked.config.neighbours) == (4, 1)
     assert len(blocked_inputs) == len(free_inputs) + 3
-    default = InteractionModel(blocked_setting(blocked_neighbours=None, forward_neighbours=4))
+    default = InteractionModel(blocked_setting(blocked_neighbours=None, forward_neighbours=4,
+                                               blocked_memory=None))
     (_, _, blocked), = default._collection((REF_X,)).blocked_parts
     assert blocked.config.neighbours == 4
 
@@ -368,7 +373,8 @@ def test_blocked_support_weighs_the_blocked_forward_aitms_output(support, expect
     AITMs alone (``aitm.support_exponent``). Their nodes at 0 (y = 0, 3 samples) and 0.05 m
     along REF_X (y = 1, 1 sample), mixed as two output neighbours and queried halfway: equal
     eq. 4.10 weights, so y = 1 / (1 + 3^p); null mixes as eq. 4.9 (0.5)."""
-    model = InteractionModel(blocked_setting(blocked_support=support, blocked_neighbours=2))
+    model = InteractionModel(blocked_setting(blocked_support=support, blocked_neighbours=2,
+                                             blocked_memory=None))
     collection = model._collection((REF_X,))
     (_, _, free), = collection.parts
     (_, _, blocked), = collection.blocked_parts

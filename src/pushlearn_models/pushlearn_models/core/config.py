@@ -799,6 +799,10 @@ def default_config() -> ModelConfig:
             # Two predicted blocks never overlap, as gating's separation_share: tuning.md
             # "Non-penetration for the interaction model".
             separation_share=1.0,
+            # A blocked block's change is the mean of the 5 nearest blocked episodes, a
+            # memory of them all (k-NN, §2.3.2): tuning.md "A sample memory for the blocked
+            # predictor".
+            blocked_memory=5,
             # tuning.md "The decade step of eps_ITM": eps_ITM at most 0.003 and 1.18 eps_ITM
             # from the 20th node on, in the block's forward AITMs alone.
             insertion_threshold_max=0.003,
