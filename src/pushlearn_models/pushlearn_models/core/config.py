@@ -215,6 +215,13 @@ def _check_positive(key: str, value: float | None) -> None:
     _check(value is None or (value > 0 and math.isfinite(value)), key, "must be > 0 or null")
 
 
+def _check_neighbours(key: str, count: int | None) -> None:
+    """A number of neighbours: an integer >= 1, or null."""
+    _check(count is None or (isinstance(count, int) and not isinstance(count, bool)
+                             and count >= 1), key, f"must be an integer >= 1 or null, got "
+           f"{count!r}")
+
+
 def _check_exponent(key: str, exponent: float | None) -> None:
     """A support exponent (``aitm.support_exponent``): >= 0 and finite, or null."""
     _check(exponent is None or (exponent >= 0 and math.isfinite(exponent)), key,
@@ -272,6 +279,15 @@ class GatingConfig:
     was learned from to this power (``aitm.support_exponent``): a steady push held by
     another block, learned frame after frame, outweighs the one frame of an impact next to
     it; null = eq. 4.10 alone.
+    ``blocked_memory``: the blocked predictors are sample memories
+    (``core.sample_memory``) instead of AITMs: every blocked sample is kept (its input after
+    the mirror fold, in the blocked AITM's metric: ``predictor_scale`` and 1 for each
+    ``blocking`` input) and a blocked block's change is the mean change of this many
+    nearest samples (Lau et al.'s k-NN, §2.3.2; ``blocked_sigma`` and ``blocked_support``
+    then set nothing); null = the blocked AITMs.
+    ``blocked_memory_sigma`` (with ``blocked_memory``): the memory's mean weighs each
+    sample by exp(-d^2 / σ^2) of its distance as eq. 4.10 weighs an AITM's nodes; null =
+    the plain mean.
     ``mirror``: the predictors learn and predict in one half of the object's frame,
     mirrored about its x axis ("x": where the actuator stands at y < 0), its y axis ("y":
     at x < 0) or both ("xy", one quadrant) (``core.frame_mirror``); the pair predictors
@@ -311,6 +327,8 @@ class GatingConfig:
     object_pairs: bool = False
     blocked_sigma: float | None = None
     blocked_support: float | None = None
+    blocked_memory: int | None = None
+    blocked_memory_sigma: float | None = None
     mirror: str = "none"
     separation_share: float | None = None
     gate_approach: float | None = None
@@ -335,6 +353,11 @@ class GatingConfig:
         _check_rates(self, "gating", ("predictor_lr_linear", "predictor_lr_out",
                                       "predictor_lr_in"), ("predictor_sigma", "blocked_sigma"))
         _check_exponent("gating.blocked_support", self.blocked_support)
+        _check_neighbours("gating.blocked_memory", self.blocked_memory)
+        _check_positive("gating.blocked_memory_sigma", self.blocked_memory_sigma)
+        _check(self.blocked_memory is not None or self.blocked_memory_sigma is None,
+               "gating.blocked_memory_sigma", "needs gating.blocked_memory (the memory it "
+               "weighs)")
         _check_decimals("gating.decimals", self.decimals)
         _check(self.direct_push_rule in ("target", "dimension"), "gating.direct_push_rule",
                f"must be 'target' or 'dimension', got {self.direct_push_rule!r}")
@@ -409,7 +432,11 @@ class InteractionConfig:
     the block is pushed as a free one, by the free forward AITMs. ``blocked_support``
     (with ``blocked_forward``): those AITMs weigh each mixed node's output by the samples
     it was learned from to this power in their predictions (``aitm.support_exponent``, as
-    ``gating.blocked_support``); null = eq. 4.10 alone.
+    ``gating.blocked_support``); null = eq. 4.10 alone. ``blocked_memory`` (with
+    ``blocked_forward``): the blocked forward learner of the reference block's features is
+    a sample memory with this many neighbours (``core.sample_memory``, in that AITM's
+    metric, as ``gating.blocked_memory``; ``blocked_neighbours`` and ``blocked_support``
+    then set nothing for it); null = the blocked forward AITM.
     """
 
     noise_threshold: float = 0.001
@@ -445,6 +472,7 @@ class InteractionConfig:
     blocked_neighbours: int | None = None
     blocked_range: float | None = None
     blocked_support: float | None = None
+    blocked_memory: int | None = None
 
     def __post_init__(self):
         _check(self.noise_threshold >= 0, "interaction.noise_threshold", "must be >= 0")
@@ -453,7 +481,8 @@ class InteractionConfig:
         _check(self.blocked_range is None or self.blocked_range > 0.0,
                "interaction.blocked_range", "must be > 0 (m) or null")
         _check_exponent("interaction.blocked_support", self.blocked_support)
-        for key in ("blocked_neighbours", "blocked_range", "blocked_support"):
+        _check_neighbours("interaction.blocked_memory", self.blocked_memory)
+        for key in ("blocked_neighbours", "blocked_range", "blocked_support", "blocked_memory"):
             _check(self.blocked_forward or getattr(self, key) is None, f"interaction.{key}",
                    "needs interaction.blocked_forward (the learners it sets)")
         _check_share("interaction.separation_share", self.separation_share)
@@ -790,6 +819,10 @@ def default_config() -> ModelConfig:
             # Two predicted blocks never overlap, as gating's separation_share: tuning.md
             # "Non-penetration for the interaction model".
             separation_share=1.0,
+            # A blocked block's change is the mean of the 5 nearest blocked episodes, a
+            # memory of them all (k-NN, §2.3.2): tuning.md "A sample memory for the blocked
+            # predictor".
+            blocked_memory=5,
             # tuning.md "The decade step of eps_ITM": eps_ITM at most 0.003 and 1.18 eps_ITM
             # from the 20th node on, in the block's forward AITMs alone.
             insertion_threshold_max=0.003,
