@@ -27,10 +27,9 @@ FIRST_BLOCK_MARGIN = 0.2  # the first block within 20 % of its single-block erro
 BASELINE_FACTOR = 0.6  # after 5 runs: second-block error <= 0.6 x the baseline's
 # Single-block benchmark (README "Push Task Simulation", learning_curve, 20 folds): position
 # error after 30 runs, all 21 test positions; the default presets with their frame mirror
-# (gating at commit 82f71ed, the same at 1057e45; interaction at 6ad6931, with its insertion
-# ceiling), the others at 4320c65.
-SINGLE_BLOCK_POSITION = {"gating/default": 0.0118, "gating/thesis": 0.0303,
-                         "interaction/default": 0.0123, "interaction/thesis": 0.0757,
+# and insertion ceilings (gating and interaction at commit 217e8b5), the others at 4320c65.
+SINGLE_BLOCK_POSITION = {"gating/default": 0.0106, "gating/thesis": 0.0303,
+                         "interaction/default": 0.0124, "interaction/thesis": 0.0757,
                          "nearest_neighbour": 0.0117}
 # The thesis's statement of the problem (§6.1.4, also §3.3.3).
 THESIS_STATEMENT = ("Neither model can predict an object that is pushed by another object: "
