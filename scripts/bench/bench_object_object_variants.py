@@ -39,6 +39,7 @@ from pathlib import Path
 from pushlearn_models.core.config import ModelConfig
 from pushlearn_models.core.registry import create_model
 from pushlearn_models.core.state import WorldState
+from pushlearn_models.evaluation import baseline as _baseline  # noqa: F401  registers "nearest_neighbour"
 from pushlearn_models.evaluation import protocol
 from pushlearn_models.evaluation.inprocess import simulate_plan
 from pushlearn_models.evaluation.object_object import FIRST, SECOND, second_block_moved
