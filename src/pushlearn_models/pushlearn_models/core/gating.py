@@ -549,5 +549,4 @@ class GatingModel(PushModelBase):
             self._inverse[gid] = AIM.from_state_dict(group["inverse"], self.config.aim)
         if self._pairs is not None:
             self._pairs.restore(state.get("object_pairs", []), gate_type)
-            blocked_type = AITM if self.settings.blocked_memory is None else SampleMemory
-            self._pairs.restore_blocked(state.get("blocked_predictors", []), blocked_type)
+            self._pairs.restore_blocked(state.get("blocked_predictors", []))

@@ -68,7 +68,7 @@ from .move_to_target import (
 )
 from .object_pairs import BLOCKING_RANGE
 from .overlap import separate
-from .sample_memory import SampleMemory
+from .sample_memory import SampleMemory, learner_from_state
 from .state import Action, Target, WorldState, is_continuation
 
 # Layout of the situation vector the learners see: the 8 interaction-state features, the
@@ -570,11 +570,4 @@ def _parts_state(parts) -> list[dict]:
 def _restored_parts(state: list[dict]):
     """The parts ``_parts_state`` described."""
     return [(tuple(int(i) for i in part["features"]), tuple(int(i) for i in part["inputs"]),
-             _restored_learner(part["forward"])) for part in state]
-
-
-def _restored_learner(state: dict):
-    """The forward learner ``state_dict`` described: a ``SampleMemory`` where its state
-    says so (``interaction.blocked_memory``), else an AITM."""
-    memory = state.get("kind") == SampleMemory.kind
-    return (SampleMemory if memory else AITM).from_state_dict(state)
+             learner_from_state(part["forward"])) for part in state]

@@ -39,7 +39,7 @@ import numpy as np
 from .aitm import AITM
 from .features import DISTANCE, signed_distance, to_local
 from .frame_mirror import FrameMirror, folded
-from .sample_memory import SampleMemory
+from .sample_memory import SampleMemory, learner_from_state
 from .state import SHAPE_SPHERE, WorldState
 
 # How near another object must be to change how the actuator moves an object (m): with an
@@ -95,13 +95,13 @@ class ObjectPairs:
         return [{"id": key, "name": self.blocked_names[key],
                  "predictor": self.blocked[key].state_dict()} for key in sorted(self.blocked)]
 
-    def restore_blocked(self, state: list[dict], predictor_type=AITM) -> None:
-        """The blocked predictors ``blocked_state_dict`` described (``predictor_type``: the
-        class ``new_blocked_predictor`` creates)."""
+    def restore_blocked(self, state: list[dict]) -> None:
+        """The blocked predictors ``blocked_state_dict`` described (AITMs or sample
+        memories, as each state says)."""
         for item in state:
             key = int(item["id"])
             self.blocked_names[key] = str(item["name"])
-            self.blocked[key] = predictor_type.from_state_dict(item["predictor"])
+            self.blocked[key] = learner_from_state(item["predictor"])
 
     def _gate(self, key: PairKey, names: tuple[str, str]):
         if key not in self.gates:

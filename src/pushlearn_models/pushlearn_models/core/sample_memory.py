@@ -27,6 +27,7 @@ import math
 
 import numpy as np
 
+from .aitm import AITM
 from .arrays import finite_vector
 
 TIE = 1e-12  # squared distances this close to the k-th nearest count as equally near
@@ -152,3 +153,10 @@ class SampleMemory:
         memory.outputs[: len(outputs)] = outputs
         memory.size = len(inputs)
         return memory
+
+
+def learner_from_state(state: dict) -> AITM | SampleMemory:
+    """The learner a ``state_dict`` described: a ``SampleMemory`` where its state says so
+    (``gating.blocked_memory``, ``interaction.blocked_memory``), else an AITM."""
+    memory = state.get("kind") == SampleMemory.kind
+    return (SampleMemory if memory else AITM).from_state_dict(state)
